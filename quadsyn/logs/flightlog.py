@@ -1,0 +1,181 @@
+"""The canonical flight log and the one validating function every reader passes its data through.
+
+Readers (CSV, MATLAB, ULog) only locate the signals; :func:`make_flight_log` checks and cleans
+them the same way for every format: finite values, strictly increasing time, body-frame
+velocities, unwrapped yaw. Repairs are announced with a :class:`DataWarning` that says what was
+done to how many samples; what cannot be repaired is a :class:`~quadsyn.errors.LogError`.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import LogError
+
+ETA = ("x", "y", "z", "psi")
+MU = ("u_l", "u_m", "u_n", "omega")
+MU_WORLD = ("vx", "vy", "vz", "psi_rate")
+MU_REF = ("u_l_ref", "u_m_ref", "u_n_ref", "omega_ref")
+
+MIN_SAMPLES = 50
+MIN_DURATION_S = 5.0
+GAP_WARN = 3.0      # steps longer than this many median steps are reported
+GAP_REFUSE = 10.0   # ... and longer than this are refused: the hold assumption breaks across them
+MAX_BAD_FRACTION = 0.2
+
+
+class DataWarning(UserWarning):
+    """A log was repaired; the message says what was done and to how many samples."""
+
+
+@dataclass(frozen=True)
+class FlightLog:
+    """One flight in canonical form.
+
+    Attributes
+    ----------
+    source : str
+        Where it came from (a path), used in every message about it.
+    t : ndarray, shape (N,)
+        Time [s], strictly increasing, starting at 0; steps may be irregular.
+    eta : ndarray, shape (N, 4)
+        Position x, y, z [m] and yaw psi [rad, unwrapped].
+    mu : ndarray, shape (N, 4)
+        Body-frame velocities u_l, u_m, u_n [m/s] and yaw rate omega [rad/s].
+    mu_ref : ndarray, shape (N, 4)
+        Commanded body velocities and yaw rate, sent at t[k] and held until t[k+1].
+    notes : tuple of str
+        The repairs that were made while reading.
+    """
+
+    source: str
+    t: np.ndarray
+    eta: np.ndarray
+    mu: np.ndarray
+    mu_ref: np.ndarray
+    notes: tuple[str, ...] = field(default=())
+
+    @property
+    def n(self) -> int:
+        return self.t.shape[0]
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1] - self.t[0])
+
+    def slice(self, start: int, stop: int | None = None, suffix: str = "") -> "FlightLog":
+        """The samples ``start:stop`` as a log of its own, time restarting at 0."""
+        sl = np.s_[start:stop]
+        t = self.t[sl]
+        return FlightLog(self.source + suffix, t - t[0], self.eta[sl], self.mu[sl],
+                         self.mu_ref[sl], self.notes)
+
+
+def world_to_body(psi: np.ndarray, v_world: np.ndarray) -> np.ndarray:
+    """Rotate world-frame (vx, vy, vz, psi_rate) into body (u_l, u_m, u_n, omega) with Rz(psi)'."""
+    c, s = np.cos(psi), np.sin(psi)
+    vx, vy = v_world[:, 0], v_world[:, 1]
+    # [u_l; u_m] = Rz(psi)' [vx; vy]
+    return np.column_stack([c * vx + s * vy, -s * vx + c * vy, v_world[:, 2], v_world[:, 3]])
+
+
+def _as_columns(name: str, value, n: int | None, source: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == 1:
+        arr = arr[:, None]
+    if arr.ndim != 2 or arr.shape[1] != 4 or (n is not None and arr.shape[0] != n):
+        want = f"({n if n is not None else 'N'}, 4)"
+        raise LogError(f"{source}: {name} has shape {arr.shape} but should be {want}")
+    return arr
+
+
+def make_flight_log(source: str, t, eta, mu_ref, mu=None, v_world=None,
+                    notes: tuple[str, ...] = ()) -> FlightLog:
+    """Check, clean and canonicalize one flight.
+
+    Parameters
+    ----------
+    source : str
+        The file the data came from (named in every message).
+    t : array_like, shape (N,)
+        Time stamps [s] as logged (not necessarily starting at 0).
+    eta : array_like, shape (N, 4)
+        x, y, z, psi. Yaw is unwrapped here.
+    mu_ref : array_like, shape (N, 4)
+        Body-frame commands.
+    mu, v_world : array_like, shape (N, 4)
+        Measured velocity, either in the body frame (``mu``) or in the world frame
+        (``v_world``: vx, vy, vz, psi_rate), which is rotated with the same sample's yaw.
+
+    Returns
+    -------
+    FlightLog
+
+    Raises
+    ------
+    LogError
+        Non-increasing time, gaps too long to hold a command across, too many non-finite
+        rows, or a log too short to fit.
+    """
+    notes = list(notes)
+    t = np.asarray(t, dtype=float).ravel()
+    n = t.shape[0]
+    eta = _as_columns("position/yaw (x, y, z, psi)", eta, n, source)
+    mu_ref = _as_columns("commands (u_l_ref, u_m_ref, u_n_ref, omega_ref)", mu_ref, n, source)
+    if (mu is None) == (v_world is None):
+        raise LogError(f"{source}: needs measured velocity either in the body frame "
+                       f"({', '.join(MU)}) or in the world frame ({', '.join(MU_WORLD)})")
+    vel = _as_columns("velocity", mu if mu is not None else v_world, n, source)
+
+    # non-finite rows: dropped (time is kept, so the step across them is simply longer)
+    finite = np.isfinite(t) & np.all(np.isfinite(eta), 1) & np.all(np.isfinite(mu_ref), 1) \
+        & np.all(np.isfinite(vel), 1)
+    bad = int(n - finite.sum())
+    if bad:
+        if bad > MAX_BAD_FRACTION * n:
+            raise LogError(f"{source}: {bad} of {n} samples hold NaN or inf values "
+                           f"(more than {MAX_BAD_FRACTION:.0%}); refusing to fit on it")
+        first = int(np.flatnonzero(~finite)[0])
+        _note(notes, source, f"dropped {bad} sample(s) with NaN or inf values (first at index {first})")
+        t, eta, mu_ref, vel = t[finite], eta[finite], mu_ref[finite], vel[finite]
+
+    dt = np.diff(t)
+    if np.any(dt < 0):
+        k = int(np.flatnonzero(dt < 0)[0])
+        raise LogError(f"{source}: time is not increasing: t[{k + 1}] = {t[k + 1]:.6g} s comes "
+                       f"after t[{k}] = {t[k]:.6g} s")
+    dup = dt == 0
+    if np.any(dup):
+        keep = np.concatenate([[True], ~dup])
+        _note(notes, source, f"dropped {int(dup.sum())} sample(s) with a duplicated timestamp "
+                             f"(first at t = {t[1:][dup][0]:.6g} s), keeping the first of each")
+        t, eta, mu_ref, vel = t[keep], eta[keep], mu_ref[keep], vel[keep]
+        dt = np.diff(t)
+
+    if t.shape[0] < MIN_SAMPLES or (t.shape[0] and t[-1] - t[0] < MIN_DURATION_S):
+        span = t[-1] - t[0] if t.shape[0] else 0.0
+        raise LogError(f"{source}: too short to fit: {t.shape[0]} samples over {span:.3g} s "
+                       f"(need at least {MIN_SAMPLES} samples and {MIN_DURATION_S:g} s)")
+
+    med = float(np.median(dt))
+    long = dt > GAP_WARN * med
+    if np.any(dt > GAP_REFUSE * med):
+        k = int(np.argmax(dt))
+        raise LogError(f"{source}: gap of {dt[k]:.3g} s at t = {t[k]:.6g} s is longer than "
+                       f"{GAP_REFUSE:g} median steps ({med:.3g} s); split the log there")
+    if np.any(long):
+        _note(notes, source, f"{int(long.sum())} step(s) longer than {GAP_WARN:g} median steps "
+                             f"(longest {dt.max():.3g} s); kept on the measured time grid")
+
+    eta = eta.copy()
+    eta[:, 3] = np.unwrap(eta[:, 3])
+    mu = vel if mu is not None else world_to_body(eta[:, 3], vel)
+    return FlightLog(source, t - t[0], eta, mu, mu_ref.copy(), tuple(notes))
+
+
+def _note(notes: list, source: str, text: str) -> None:
+    notes.append(text)
+    warnings.warn(f"{source}: {text}", DataWarning, stacklevel=3)
