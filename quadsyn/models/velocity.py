@@ -1,0 +1,208 @@
+"""The velocity-input model of the NMPC-vs-baseline paper (Drones 2023, eq. 20) with input delay.
+
+Dynamics, for the point of interest at (dx, dy) from the centre of mass::
+
+    mu_ref(t - tau) = M(pi, omega) mu_dot + C(pi, omega) mu          (eq. 20)
+    eta_dot = J(psi) mu                                              (kinematics)
+
+with eta = (x, y, z, psi), mu = (u_l, u_m, u_n, omega) and tau a per-axis input delay. The state
+of :class:`VelocityModel` is x = (eta, mu) in R^8, the input mu_ref in R^4.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ModelError
+
+PARAM_NAMES = tuple(f"p{i}" for i in range(1, 19))
+AXES = ("u_l", "u_m", "u_n", "omega")
+STATE_NAMES = ("x", "y", "z", "psi", "u_l", "u_m", "u_n", "omega")
+INPUT_NAMES = ("u_l_ref", "u_m_ref", "u_n_ref", "omega_ref")
+DIAGONAL = ("p1", "p3", "p5", "p8", "p9", "p11", "p13", "p18")
+# per axis: (inertia-like parameter in M, damping-like parameter in C)
+DIAGONAL_PAIRS = (("p1", "p9"), ("p3", "p11"), ("p5", "p13"), ("p8", "p18"))
+
+
+def inertia_matrix(p, omega, dx: float, dy: float, lib=np):
+    """M(pi, omega) of eq. 20 (``p`` indexed p[0] = p1)."""
+    z = 0 * omega
+    return _mat(lib, [[p[0] + z, z, z, dx * omega * p[1]],
+                      [z, p[2] + z, z, dy * omega * p[3]],
+                      [z, z, p[4] + z, z],
+                      [dx * omega * p[5], dy * omega * p[6], z, p[7] + z]])
+
+
+def damping_matrix(p, omega, dx: float, dy: float, lib=np):
+    """C(pi, omega) of eq. 20."""
+    z = 0 * omega
+    w2 = omega * omega
+    return _mat(lib, [[p[8] + z, z, z, dx * omega * p[9]],
+                      [z, p[10] + z, z, dy * omega * p[11]],
+                      [z, z, p[12] + z, z],
+                      [dy * w2 * p[13], dx * w2 * p[14], z,
+                       dx * dx * w2 * p[15] + dy * dy * w2 * p[16] + p[17]]])
+
+
+def jacobian(psi, dx: float, dy: float, lib=np):
+    """J(psi): body velocities of the point of interest to world-frame rates, eta_dot = J mu."""
+    c, s = lib.cos(psi), lib.sin(psi)
+    z = 0 * psi
+    return _mat(lib, [[c, -s, z, -(dx * s + dy * c)],
+                      [s, c, z, dx * c - dy * s],
+                      [z, z, z + 1, z],
+                      [z, z, z, z + 1]])
+
+
+def jacobian_inverse(psi, dx: float, dy: float) -> np.ndarray:
+    """J(psi)^-1 in closed form (J is block triangular with a rotation block)."""
+    c, s = np.cos(psi), np.sin(psi)
+    # [u_l; u_m] = Rz' ([xdot; ydot] - omega * r),  r = (-(dx s + dy c), dx c - dy s)
+    return np.array([[c, s, 0.0, dy],
+                     [-s, c, 0.0, -dx],
+                     [0.0, 0.0, 1.0, 0.0],
+                     [0.0, 0.0, 0.0, 1.0]])
+
+
+def _mat(lib, rows):
+    if lib is np:
+        return np.array(rows, dtype=float)
+    return ca.vertcat(*[ca.horzcat(*r) for r in rows])
+
+
+def mu_dot(p, mu, mu_ref, dx: float, dy: float) -> np.ndarray:
+    """mu_dot = M^-1 (mu_ref - C mu), eq. 20 solved for the acceleration."""
+    M = inertia_matrix(p, mu[3], dx, dy)
+    C = damping_matrix(p, mu[3], dx, dy)
+    return np.linalg.solve(M, mu_ref - C @ mu)
+
+
+@dataclass(frozen=True)
+class VelocityModel:
+    """The identified velocity-input model, ready to simulate.
+
+    Parameters
+    ----------
+    params : array_like, shape (18,)
+        p1 ... p18 of eq. 20.
+    delay_s : array_like, shape (4,)
+        Input delay per axis (u_l, u_m, u_n, omega) [s].
+    dx, dy : float
+        Point-of-interest offset from the centre of mass [m].
+    """
+
+    params: np.ndarray
+    delay_s: np.ndarray = field(default_factory=lambda: np.zeros(4))
+    dx: float = 0.0
+    dy: float = 0.0
+    structure: str = "diagonal"
+    name: str = "model"
+    state_names: tuple = STATE_NAMES
+    input_names: tuple = INPUT_NAMES
+    u_min: np.ndarray | None = None
+    u_max: np.ndarray | None = None
+    x_min: np.ndarray | None = None
+    x_max: np.ndarray | None = None
+
+    def __post_init__(self):
+        p = np.asarray(self.params, dtype=float)
+        if p.shape != (18,):
+            raise ModelError(f"params has shape {p.shape} but should be (18,)")
+        object.__setattr__(self, "params", p)
+        d = np.asarray(self.delay_s, dtype=float)
+        if d.shape != (4,) or np.any(d < 0):
+            raise ModelError(f"delay_s should be 4 non-negative values but is {d.tolist()}")
+        object.__setattr__(self, "delay_s", d)
+        object.__setattr__(self, "_diagonal_only", self.dx == 0 and self.dy == 0)
+
+    # -- dynamics -------------------------------------------------------------------------
+    def f(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """x_dot = (J(psi) mu, M^-1 (mu_ref - C mu)) for x = (eta, mu), u = mu_ref (delayed)."""
+        p, mu = self.params, x[4:]
+        if self._diagonal_only:
+            # offsets zero: M and C are diagonal, eq. 20 decouples per axis
+            acc = (u - p[[8, 10, 12, 17]] * mu) / p[[0, 2, 4, 7]]
+            c, s = np.cos(x[3]), np.sin(x[3])
+            return np.array([c * mu[0] - s * mu[1], s * mu[0] + c * mu[1], mu[2], mu[3],
+                             acc[0], acc[1], acc[2], acc[3]])
+        eta_dot = jacobian(x[3], self.dx, self.dy) @ mu
+        return np.concatenate([eta_dot, mu_dot(p, mu, u, self.dx, self.dy)])
+
+    def f_casadi(self, x, u):
+        """The same equations on CasADi symbols (SX or MX)."""
+        p = [float(v) for v in self.params]
+        mu = x[4:8]
+        M = inertia_matrix(p, mu[3], self.dx, self.dy, lib=ca)
+        C = damping_matrix(p, mu[3], self.dx, self.dy, lib=ca)
+        J = jacobian(x[3], self.dx, self.dy, lib=ca)
+        return ca.vertcat(J @ mu, ca.solve(M, u - C @ mu))
+
+    def mu_f(self, mu: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The velocity dynamics alone, mu_dot(mu, mu_ref)."""
+        return mu_dot(self.params, mu, u, self.dx, self.dy)
+
+    def M(self, omega: float) -> np.ndarray:
+        return inertia_matrix(self.params, omega, self.dx, self.dy)
+
+    def C(self, omega: float) -> np.ndarray:
+        return damping_matrix(self.params, omega, self.dx, self.dy)
+
+    # -- plant protocol -------------------------------------------------------------------
+    def initial_state(self, spec: dict, key: str) -> np.ndarray:
+        from ..checks import check_keys, check_vector
+        spec = check_keys(spec, key, ("eta", "mu"), required=("eta",))
+        eta = check_vector(spec["eta"], f"{key}.eta", 4)
+        mu = check_vector(spec.get("mu", [0, 0, 0, 0]), f"{key}.mu", 4)
+        return np.concatenate([eta, mu])
+
+    @staticmethod
+    def pose(X: np.ndarray) -> np.ndarray:
+        return np.asarray(X)[..., :4]
+
+    # -- serialization --------------------------------------------------------------------
+    def to_dict(self) -> dict:
+        return {"kind": "velocity", "structure": self.structure,
+                "params": {k: float(v) for k, v in zip(PARAM_NAMES, self.params)},
+                "delay_s": {k: float(v) for k, v in zip(AXES, self.delay_s)},
+                "point_of_interest": {"dx": float(self.dx), "dy": float(self.dy)}}
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str = "model") -> "VelocityModel":
+        """Build from a ``model.yaml`` mapping; errors name ``source`` and the key."""
+        if not isinstance(data, dict):
+            raise ModelError(f"{source}: should be a mapping with kind, params, delay_s")
+        if data.get("kind") != "velocity":
+            raise ModelError(f"{source}: kind should be 'velocity' but is {data.get('kind')!r}")
+        params = data.get("params")
+        if not isinstance(params, dict) or any(k not in params for k in PARAM_NAMES):
+            missing = [k for k in PARAM_NAMES if not isinstance(params, dict) or k not in params]
+            raise ModelError(f"{source}: params is missing {', '.join(missing[:3])}"
+                             f"{' ...' if len(missing) > 3 else ''} (all of p1..p18 are required)")
+        try:
+            p = np.array([float(params[k]) for k in PARAM_NAMES])
+            delay = data.get("delay_s") or {}
+            d = np.array([float(delay.get(a, 0.0)) for a in AXES])
+            poi = data.get("point_of_interest") or {}
+            dx, dy = float(poi.get("dx", 0.0)), float(poi.get("dy", 0.0))
+        except (TypeError, ValueError) as exc:
+            raise ModelError(f"{source}: non-numeric value in params/delay_s/point_of_interest "
+                             f"({exc})") from None
+        if not np.all(np.isfinite(p)):
+            raise ModelError(f"{source}: params must be finite")
+        return cls(p, d, dx, dy, structure=str(data.get("structure", "diagonal")))
+
+    def check_invertible(self, source: str, omega_max: float = 3.0) -> None:
+        """Refuse a model whose M is singular (or nearly) for |omega| <= omega_max."""
+        for w in np.linspace(-omega_max, omega_max, 13):
+            cond = np.linalg.cond(self.M(w))
+            if not np.isfinite(cond) or cond > 1e8:
+                raise ModelError(f"{source}: the inertia matrix M of eq. 20 is singular at "
+                                 f"omega = {w:.2f} rad/s (condition number {cond:.3g}); "
+                                 "p1, p3, p5, p8 must be non-zero")
+        pd = self.params[[0, 2, 4, 7, 8, 10, 12, 17]]
+        if np.any(pd <= 0):
+            raise ModelError(f"{source}: the diagonal parameters p1, p3, p5, p8, p9, p11, p13, p18 "
+                             f"should be positive for a stable model but are {pd.round(4).tolist()}")
