@@ -25,6 +25,7 @@ MIN_DURATION_S = 5.0
 GAP_WARN = 3.0      # steps longer than this many median steps are reported
 GAP_REFUSE = 10.0   # ... and longer than this are refused: the hold assumption breaks across them
 MAX_BAD_FRACTION = 0.2
+PRE_HISTORY_S = 1.0  # commands kept from before a cut: longer than any input delay we search
 
 
 class DataWarning(UserWarning):
@@ -49,6 +50,9 @@ class FlightLog:
         Commanded body velocities and yaw rate, sent at t[k] and held until t[k+1].
     notes : tuple of str
         The repairs that were made while reading.
+    pre_t, pre_mu_ref : ndarray, shapes (H,), (H, 4)
+        Commands sent before t = 0 that may still be in flight through the input delay (a log
+        cut from a longer one keeps the last second before the cut); empty for a whole log.
     """
 
     source: str
@@ -57,6 +61,8 @@ class FlightLog:
     mu: np.ndarray
     mu_ref: np.ndarray
     notes: tuple[str, ...] = field(default=())
+    pre_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    pre_mu_ref: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
 
     @property
     def n(self) -> int:
@@ -70,8 +76,9 @@ class FlightLog:
         """The samples ``start:stop`` as a log of its own, time restarting at 0."""
         sl = np.s_[start:stop]
         t = self.t[sl]
+        pre = (self.t < t[0]) & (self.t >= t[0] - PRE_HISTORY_S)
         return FlightLog(self.source + suffix, t - t[0], self.eta[sl], self.mu[sl],
-                         self.mu_ref[sl], self.notes)
+                         self.mu_ref[sl], self.notes, self.t[pre] - t[0], self.mu_ref[pre])
 
 
 def world_to_body(psi: np.ndarray, v_world: np.ndarray) -> np.ndarray:

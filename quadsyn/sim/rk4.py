@@ -29,13 +29,15 @@ def rk4_casadi(f: Callable, x, u, h: float, substeps: int = 1):
 
 
 def simulate_open_loop(f: Callable, x0: np.ndarray, t: np.ndarray, u: np.ndarray,
-                       delay_s: np.ndarray | None = None, substeps: int = 1) -> np.ndarray:
+                       delay_s: np.ndarray | None = None, substeps: int = 1,
+                       history=None) -> np.ndarray:
     """Integrate x_dot = f(x, u(t - delay)) on the grid ``t`` with zero-order-hold inputs.
 
     ``u[k]`` is held on [t[k], t[k+1]); with a per-input ``delay_s`` the applied input switches
     at t[k] + delay_s[i], and the step is split at every switch so that each RK4 piece sees a
     constant input (the integration stays fourth order). Before the first command arrives the
-    first command is applied (the log starts in steady flight).
+    first command is applied (the log starts in steady flight); ``history = (t_h, u_h)`` adds
+    commands sent before t[0].
     """
     t = np.asarray(t, float)
     u = np.asarray(u, float)
@@ -43,7 +45,11 @@ def simulate_open_loop(f: Callable, x0: np.ndarray, t: np.ndarray, u: np.ndarray
     X = np.empty((t.shape[0], x.shape[0]))
     X[0] = x
     delay = np.zeros(u.shape[1]) if delay_s is None else np.asarray(delay_s, float)
-    hold = DelayedHold(t, u, delay)
+    if history is not None and len(history[0]):
+        hold = DelayedHold(np.concatenate([history[0], t]), np.vstack([history[1], u]), delay,
+                           before=history[1][0])
+    else:
+        hold = DelayedHold(t, u, delay)
     for k in range(t.shape[0] - 1):
         for a, b, uk in hold.pieces(t[k], t[k + 1]):
             h = (b - a) / substeps

@@ -1,0 +1,108 @@
+"""The command line: each command parses its arguments, loads the recipe and calls one stage."""
+
+from __future__ import annotations
+
+import sys
+import warnings
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from .errors import QuadsynError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="quadsyn: flight logs -> identified model -> controllers -> validation.")
+
+RECIPE = typer.Argument(..., help="The recipe YAML file describing the pipeline.")
+OUT = typer.Option(None, "--out", help="Folder for this stage's artifacts "
+                   "(default runs/<recipe name>/<stage>/).")
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"warning: {message}", file=sys.stderr)
+
+
+def _guard(fn, *args):
+    """Run a stage: bad input -> exit 2 with one line; anything else -> exit 1."""
+    warnings.showwarning = _show_warning
+    try:
+        return fn(*args)
+    except QuadsynError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        raise typer.Exit(2) from None
+    except typer.Exit:
+        raise
+    except KeyboardInterrupt:
+        raise typer.Exit(130) from None
+    except Exception as exc:  # an internal error: still one line, but exit code 1
+        print(f"internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        raise typer.Exit(1) from None
+
+
+@app.command("identify")
+def identify_cmd(recipe: Path = RECIPE,
+                 log: Optional[list[Path]] = typer.Option(
+                     None, "--log", help="A training log to use instead of the recipe's "
+                     "identify.logs (repeat for several)."),
+                 out: Optional[Path] = OUT):
+    """Fit the velocity-input model (eq. 20, with input delays) to flight logs."""
+    def stage():
+        from .pipeline import run_identify
+        from .recipe import load_recipe
+        target = run_identify(load_recipe(recipe), log, out)
+        print(f"identify: wrote {target}/model.yaml, metrics.json, report.html")
+    _guard(stage)
+
+
+@app.command("synthesize")
+def synthesize_cmd(recipe: Path = RECIPE,
+                   model: Optional[Path] = typer.Option(
+                       None, "--model", help="model.yaml to build velocity-level controllers on "
+                       "(default: the recipe's model key, else identify's output)."),
+                   out: Optional[Path] = OUT):
+    """Build every controller of the recipe and certify it; one YAML per controller."""
+    def stage():
+        from .recipe import load_recipe
+        from .synthesize import run_synthesize
+        target = run_synthesize(load_recipe(recipe), model, out)
+        print(f"synthesize: wrote {target}")
+    _guard(stage)
+
+
+@app.command("validate")
+def validate_cmd(recipe: Path = RECIPE,
+                 controllers: Optional[Path] = typer.Option(
+                     None, "--controllers", help="Folder of synthesized controllers "
+                     "(default runs/<recipe name>/synthesize/)."),
+                 out: Optional[Path] = OUT):
+    """Fly every scenario x controller in closed-loop RK4 simulation; write metrics and report."""
+    def stage():
+        from .recipe import load_recipe
+        from .validate import run_validate
+        target = run_validate(load_recipe(recipe), controllers, out)
+        print(f"validate: wrote {target}/metrics.json, report.html, traces/")
+    _guard(stage)
+
+
+@app.command("run")
+def run_cmd(recipe: Path = RECIPE,
+            out: Optional[Path] = typer.Option(None, "--out", help="Folder holding the stage "
+                                               "folders (default runs/<recipe name>/)."),
+            force: bool = typer.Option(False, "--force", help="Run every stage even if its "
+                                       "artifacts are up to date.")):
+    """Run identify (if the recipe has it), synthesize and validate in order."""
+    def stage():
+        from .recipe import load_recipe
+        from .run import run_all
+        for line in run_all(load_recipe(recipe), out, force):
+            print(line)
+    _guard(stage)
+
+
+def main():
+    app()
+
+
+if __name__ == "__main__":
+    main()

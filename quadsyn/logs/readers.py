@@ -1,0 +1,185 @@
+"""Readers for CSV, MATLAB and PX4 ULog flight logs; each returns a :class:`FlightLog`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..errors import LogError
+from .flightlog import ETA, MU, MU_REF, MU_WORLD, FlightLog, make_flight_log
+
+FORMATS = ("auto", "csv", "mat", "ulog")
+_SUFFIX = {".csv": "csv", ".mat": "mat", ".ulg": "ulog"}
+
+
+def read_log(path, fmt: str = "auto", columns: dict | None = None,
+             time: str = "measured") -> FlightLog:
+    """Read one flight log.
+
+    Parameters
+    ----------
+    path : str or Path
+    fmt : {'auto', 'csv', 'mat', 'ulog'}
+        ``auto`` chooses by the file's suffix.
+    columns : dict, optional
+        CSV only: canonical name -> column name in the file.
+    time : {'measured', 'nominal'}
+        ``measured`` uses the logged timestamps (MATLAB: ``cumsum(dt)``); ``nominal`` the
+        nominal grid (MATLAB: ``t``; CSV and ULog have only measured time).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise LogError(f"{path}: no such log file")
+    if fmt == "auto":
+        fmt = _SUFFIX.get(path.suffix.lower())
+        if fmt is None:
+            raise LogError(f"{path}: cannot tell the format from suffix '{path.suffix}' "
+                           "(expected .csv, .mat or .ulg, or set identify.format)")
+    if fmt == "csv":
+        return read_csv(path, columns or {})
+    if columns:
+        raise LogError(f"{path}: identify.columns applies to CSV logs only")
+    if fmt == "mat":
+        return read_mat(path, time)
+    if fmt == "ulog":
+        return read_ulog(path)
+    raise LogError(f"{path}: unknown format {fmt!r} (expected one of {', '.join(FORMATS)})")
+
+
+def read_csv(path: Path, columns: dict) -> FlightLog:
+    """CSV with a header; canonical column names, or others mapped by ``columns``."""
+    try:
+        df = pd.read_csv(path)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        raise LogError(f"{path}: not a readable CSV file ({str(exc).splitlines()[0]})") from None
+    known = ("t", *ETA, *MU, *MU_WORLD, *MU_REF)
+    for canon, col in columns.items():
+        if canon not in known:
+            raise LogError(f"{path}: identify.columns maps unknown canonical name '{canon}' "
+                           f"(expected one of {', '.join(known)})")
+        if col not in df.columns:
+            raise LogError(f"{path}: identify.columns.{canon} names column '{col}', which the "
+                           f"file does not have (it has {', '.join(map(str, df.columns[:12]))})")
+    df = df.rename(columns={v: k for k, v in columns.items()})
+
+    def cols(names, required=True):
+        missing = [c for c in names if c not in df.columns]
+        if missing and required:
+            raise LogError(f"{path}: missing column '{missing[0]}' (needs {', '.join(names)}; "
+                           "map other names with identify.columns)")
+        if missing:
+            return None
+        try:
+            return df[list(names)].to_numpy(dtype=float)
+        except ValueError:
+            bad = next(c for c in names if not pd.api.types.is_numeric_dtype(df[c]))
+            raise LogError(f"{path}: column '{bad}' holds non-numeric values") from None
+
+    t = cols(("t",))[:, 0]
+    eta, mu_ref = cols(ETA), cols(MU_REF)
+    mu, vw = cols(MU, required=False), cols(MU_WORLD, required=False)
+    if mu is None and vw is None:
+        raise LogError(f"{path}: missing velocity columns: needs body-frame "
+                       f"{', '.join(MU)} or world-frame {', '.join(MU_WORLD)}")
+    return make_flight_log(str(path), t, eta, mu_ref, mu=mu, v_world=None if mu is not None else vw)
+
+
+def read_mat(path: Path, time: str) -> FlightLog:
+    """MATLAB files laid out like the M100 flights: t, dt, h, hp, ul_ref, um_ref, un_ref, w_ref."""
+    import scipy.io as sio
+    import warnings
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")   # duplicated 'None' variables in the M100 files
+            d = sio.loadmat(path)
+    except Exception as exc:  # scipy raises several unrelated types for corrupt files
+        raise LogError(f"{path}: not a readable MATLAB file ({exc})") from None
+    needed = ("h", "hp", "ul_ref", "um_ref", "un_ref", "w_ref")
+    missing = [k for k in needed if k not in d]
+    if missing:
+        raise LogError(f"{path}: missing variable '{missing[0]}' (an M100-style .mat needs "
+                       f"{', '.join(needed)} and t or dt)")
+    h, hp = np.asarray(d["h"], float), np.asarray(d["hp"], float)
+    refs = [np.asarray(d[k], float).ravel() for k in needed[2:]]
+    n = refs[0].shape[0]
+    if any(r.shape[0] != n for r in refs):
+        raise LogError(f"{path}: ul_ref, um_ref, un_ref, w_ref have different lengths "
+                       f"{[r.shape[0] for r in refs]}")
+    for name, arr in (("h", h), ("hp", hp)):
+        if arr.ndim != 2 or arr.shape[0] != 4 or arr.shape[1] < n:
+            raise LogError(f"{path}: {name} has shape {arr.shape} but should be (4, {n})")
+    if time == "measured" and "dt" in d:
+        dt = np.asarray(d["dt"], float).ravel()[:n]
+        if dt.shape[0] < n:
+            raise LogError(f"{path}: dt has {dt.shape[0]} samples but the commands have {n}")
+        t = np.concatenate([[0.0], np.cumsum(dt[:-1])])   # dt[k] is the period from k to k+1
+    elif "t" in d:
+        t = np.asarray(d["t"], float).ravel()[:n]
+    else:
+        raise LogError(f"{path}: missing variable 't' or 'dt' (time)")
+    return make_flight_log(str(path), t, h[:, :n].T, np.column_stack(refs), v_world=hp[:, :n].T)
+
+
+_SETPOINT_TOPICS = ("trajectory_setpoint", "vehicle_local_position_setpoint")
+
+
+def read_ulog(path: Path) -> FlightLog:
+    """PX4 ULog: state from vehicle_local_position (+ vehicle_attitude), commands from setpoints.
+
+    PX4 is NED with yaw from north; quadsyn's world frame is ENU-like with z up. Positions and
+    velocities are mapped x_enu = y_ned, y_enu = x_ned, z = -z_ned, psi = pi/2 - psi_ned. The
+    setpoints are resampled onto the state's time grid by zero-order hold (a setpoint holds until
+    the next) and their world-frame velocities rotated into the body frame with the same
+    sample's yaw.
+    """
+    try:
+        from pyulog import ULog
+        ulog = ULog(str(path), ["vehicle_local_position", "vehicle_attitude", *_SETPOINT_TOPICS])
+    except Exception as exc:  # pyulog raises bare Exceptions on corrupt files
+        raise LogError(f"{path}: not a readable ULog file ({exc})") from None
+    return flight_log_from_ulog(str(path), {d.name: d.data for d in ulog.data_list})
+
+
+def flight_log_from_ulog(source: str, topics: dict) -> FlightLog:
+    """Convert ULog topic data (name -> dict of field arrays, as pyulog gives) to a FlightLog."""
+    if "vehicle_local_position" not in topics:
+        raise LogError(f"{source}: missing topic vehicle_local_position (position and velocity)")
+    lp = topics["vehicle_local_position"]
+    sp_name = next((n for n in _SETPOINT_TOPICS if n in topics), None)
+    if sp_name is None:
+        raise LogError(f"{source}: no velocity setpoints: missing topics "
+                       f"{' and '.join(_SETPOINT_TOPICS)}, so there are no commands to identify from")
+    sp = topics[sp_name]
+    need = ("vx", "vy", "vz")
+    if any(k not in sp for k in need):
+        raise LogError(f"{source}: topic {sp_name} has no velocity fields vx, vy, vz")
+    t = np.asarray(lp["timestamp"], float) * 1e-6
+    if "heading" in lp:
+        psi_ned = np.asarray(lp["heading"], float)
+    elif "vehicle_attitude" in topics:
+        att = topics["vehicle_attitude"]
+        q0, q1, q2, q3 = (np.asarray(att[f"q[{i}]"], float) for i in range(4))
+        yaw = np.arctan2(2 * (q0 * q3 + q1 * q2), 1 - 2 * (q2 ** 2 + q3 ** 2))
+        psi_ned = np.interp(t, np.asarray(att["timestamp"], float) * 1e-6, np.unwrap(yaw))
+    else:
+        raise LogError(f"{source}: no yaw: vehicle_local_position has no heading and topic "
+                       "vehicle_attitude is missing")
+    psi = np.pi / 2 - np.unwrap(psi_ned)
+    eta = np.column_stack([lp["y"], lp["x"], -np.asarray(lp["z"], float), psi])
+    psi_rate = np.gradient(psi, t) if t.shape[0] > 1 else np.zeros_like(t)
+    v_world = np.column_stack([lp["vy"], lp["vx"], -np.asarray(lp["vz"], float), psi_rate])
+
+    ts = np.asarray(sp["timestamp"], float) * 1e-6
+    idx = np.clip(np.searchsorted(ts, t, side="right") - 1, 0, None)   # zero-order hold
+    vx_w, vy_w = np.asarray(sp["vy"], float)[idx], np.asarray(sp["vx"], float)[idx]
+    vz_w = -np.asarray(sp["vz"], float)[idx]
+    yawspeed = -np.asarray(sp["yawspeed"], float)[idx] if "yawspeed" in sp else np.zeros_like(t)
+    c, s = np.cos(psi), np.sin(psi)
+    mu_ref = np.column_stack([c * vx_w + s * vy_w, -s * vx_w + c * vy_w, vz_w, yawspeed])
+    before = t < ts[0]
+    if np.any(before):
+        t, eta, v_world, mu_ref = t[~before], eta[~before], v_world[~before], mu_ref[~before]
+    return make_flight_log(source, t, eta, mu_ref, v_world=v_world,
+                           notes=(f"commands from {sp_name}",))

@@ -1,0 +1,91 @@
+"""The stages: identify, synthesize, validate, and run (all three through their artifacts)."""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from .artifacts import read_yaml, sha256, staged_dir, write_json, write_yaml
+from .errors import LogError, ModelError, RecipeError
+from .identify.fit import IdentifyOptions, hold_out, identify
+from .identify.freerun import pooled_metrics
+from .logs.flightlog import DataWarning
+from .logs.readers import read_log
+from .models.velocity import VelocityModel
+from .recipe import Recipe
+
+STAGES = ("identify", "synthesize", "validate")
+
+
+def stage_dir(recipe: Recipe, stage: str, out: Path | None) -> Path:
+    return Path(out) if out is not None else Path("runs") / recipe.name / stage
+
+
+# -- identify -------------------------------------------------------------------------------
+def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | None = None) -> Path:
+    """Fit the velocity model to the recipe's logs (or ``logs``); write model, metrics, report."""
+    cfg = recipe.identify
+    if cfg is None:
+        raise RecipeError(f"{recipe.path}: has no identify section")
+    paths = [Path(p) for p in logs] if logs else list(cfg.logs)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", DataWarning)
+        train = [read_log(p, cfg.format, cfg.columns, cfg.time) for p in paths]
+        if cfg.validation_logs:
+            val = [read_log(p, cfg.format, cfg.columns, cfg.time) for p in cfg.validation_logs]
+        else:
+            train, val = hold_out(train, cfg.holdout)
+            for log in train + val:
+                if log.n < 20:
+                    raise LogError(f"{log.source}: too short to hold out {cfg.holdout:.0%} "
+                                   f"({log.n} samples)")
+        opts = IdentifyOptions(cfg.structure, cfg.filter_lambda, cfg.delay, cfg.refine,
+                               recipe.dx, recipe.dy)
+        result = identify(train, opts)
+        try:
+            result.model.check_invertible("identified model")
+        except ModelError as exc:
+            raise LogError(f"{', '.join(map(str, paths))}: {exc}") from None
+        train_m, train_sims = pooled_metrics(result.model, train)
+        val_m, val_sims = pooled_metrics(result.model, val)
+    notes = [str(w.message) for w in caught if issubclass(w.category, DataWarning)]
+    for n in notes:
+        warnings.warn(n, DataWarning, stacklevel=2)
+
+    model_doc = result.model.to_dict()
+    model_doc["stderr"] = result.stderr
+    model_doc["stderr_delay_s"] = result.stderr_delay
+    model_doc["filter_lambda"] = cfg.filter_lambda
+    model_doc["sources"] = [{"path": str(p), "sha256": sha256(p)}
+                            for p in paths + list(cfg.validation_logs)]
+    metrics = {"train": train_m, "validation": val_m,
+               "identifiability": result.identifiability, "warnings": notes}
+    from .report.identify_report import identify_report
+    page = identify_report(result, metrics, train, train_sims, val, val_sims, notes)
+    target = stage_dir(recipe, "identify", out)
+    with staged_dir(target) as tmp:
+        write_yaml(tmp / "model.yaml", model_doc)
+        write_json(tmp / "metrics.json", metrics)
+        (tmp / "report.html").write_text(page)
+    return target
+
+
+def load_model(path: Path) -> VelocityModel:
+    """A velocity model from a ``model.yaml``, checked."""
+    model = VelocityModel.from_dict(read_yaml(path), str(path))
+    model.check_invertible(str(path))
+    return model
+
+
+def resolve_model(recipe: Recipe, model: Path | None, out: Path | None = None):
+    """The model a stage should use: --model, the recipe's model key, or identify's output."""
+    for candidate in (model, recipe.model):
+        if candidate is not None:
+            return load_model(Path(candidate)), Path(candidate)
+    default = stage_dir(recipe, "identify", None if out is None else Path(out).parent / "identify")
+    if (default / "model.yaml").is_file():
+        return load_model(default / "model.yaml"), default / "model.yaml"
+    return None, None
+

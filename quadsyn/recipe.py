@@ -1,0 +1,223 @@
+"""The recipe: one YAML file describing one pipeline, loaded and checked in one place.
+
+Unknown keys are errors everywhere. Each stage's section becomes a typed config here; controller
+entries are checked for name, type and uniqueness here and for their own keys by their
+controller type's ``synthesize`` (which knows them).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from .checks import check_choice, check_float, check_keys, check_vector
+from .errors import RecipeError
+from .logs.readers import FORMATS
+from .models.velocity import AXES
+
+TOP_KEYS = ("name", "vehicle", "identify", "model", "synthesize", "validate")
+IDENTIFY_KEYS = ("logs", "validation_logs", "holdout", "format", "columns", "time", "structure",
+                 "filter_lambda", "delay", "refine")
+SCENARIO_KEYS = ("name", "duration_s", "reference", "initial", "plant", "controllers",
+                 "steady_after_s", "plant_options")
+PLANTS = ("model", "translational", "rigid_body")
+
+
+@dataclass(frozen=True)
+class IdentifyConfig:
+    logs: tuple[Path, ...]
+    validation_logs: tuple[Path, ...] = ()
+    holdout: float = 0.25
+    format: str = "auto"
+    columns: dict = field(default_factory=dict)
+    time: str = "measured"
+    structure: str = "diagonal"
+    filter_lambda: float = 1.0
+    delay: str | dict = "auto"
+    refine: str = "output_error"
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    duration_s: float
+    reference: dict
+    initial: dict
+    plant: str
+    controllers: tuple[str, ...]
+    steady_after_s: float
+    plant_options: dict
+    key: str
+
+
+@dataclass(frozen=True)
+class ValidateConfig:
+    dt: float
+    scenarios: tuple[Scenario, ...]
+
+
+@dataclass(frozen=True)
+class Recipe:
+    path: Path
+    name: str
+    dx: float
+    dy: float
+    identify: IdentifyConfig | None
+    model: Path | None
+    controllers: tuple[dict, ...]
+    validate: ValidateConfig | None
+
+    @property
+    def base_dir(self) -> Path:
+        return self.path.parent
+
+    def controller(self, name: str) -> dict:
+        for c in self.controllers:
+            if c["name"] == name:
+                return c
+        raise RecipeError(f"{self.path}: no controller named '{name}'")
+
+
+def _paths(value, key: str, base: Path) -> tuple[Path, ...]:
+    if isinstance(value, str):
+        value = [value]
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise RecipeError(f"{key} should be a list of file paths but is {value!r}")
+    return tuple((base / v) if not Path(v).is_absolute() else Path(v) for v in value)
+
+
+def _identify(d, base: Path) -> IdentifyConfig:
+    d = check_keys(d, "identify", IDENTIFY_KEYS, required=("logs",))
+    delay = d.get("delay", "auto")
+    if isinstance(delay, dict):
+        delay = check_keys(delay, "identify.delay", AXES, required=AXES)
+        delay = {a: check_float(delay[a], f"identify.delay.{a}", nonnegative=True) for a in AXES}
+    else:
+        check_choice(delay, "identify.delay", ("auto", "none"))
+    columns = d.get("columns") or {}
+    if not isinstance(columns, dict) or not all(isinstance(v, str) for v in columns.values()):
+        raise RecipeError("identify.columns should map canonical names to column names")
+    holdout = check_float(d.get("holdout", 0.25), "identify.holdout", positive=True)
+    if holdout >= 0.9:
+        raise RecipeError(f"identify.holdout should be a fraction below 0.9 but is {holdout:g}")
+    return IdentifyConfig(
+        logs=_paths(d["logs"], "identify.logs", base),
+        validation_logs=_paths(d.get("validation_logs", []), "identify.validation_logs", base),
+        holdout=holdout,
+        format=check_choice(d.get("format", "auto"), "identify.format", FORMATS),
+        columns=dict(columns),
+        time=check_choice(d.get("time", "measured"), "identify.time", ("measured", "nominal")),
+        structure=check_choice(d.get("structure", "diagonal"), "identify.structure",
+                               ("diagonal", "full")),
+        filter_lambda=check_float(d.get("filter_lambda", 1.0), "identify.filter_lambda",
+                                  positive=True),
+        delay=delay,
+        refine=check_choice(d.get("refine", "output_error"), "identify.refine",
+                            ("output_error", "none")))
+
+
+def _controllers(d) -> tuple[dict, ...]:
+    from .controllers import REGISTRY  # registers every family
+    d = check_keys(d, "synthesize", ("controllers",), required=("controllers",))
+    entries = d["controllers"]
+    if not isinstance(entries, list) or not entries:
+        raise RecipeError("synthesize.controllers should be a non-empty list")
+    seen = set()
+    out = []
+    for i, c in enumerate(entries):
+        key = f"synthesize.controllers[{i}]"
+        if not isinstance(c, dict):
+            raise RecipeError(f"{key} should be a mapping with name and type")
+        for k in ("name", "type"):
+            if k not in c:
+                raise RecipeError(f"{key}: missing required key '{k}'")
+        if not isinstance(c["name"], str) or not c["name"] or "/" in c["name"]:
+            raise RecipeError(f"{key}.name should be a non-empty string without '/'")
+        if c["name"] in seen:
+            raise RecipeError(f"{key}.name: controller name '{c['name']}' is used twice")
+        seen.add(c["name"])
+        check_choice(c["type"], f"{key}.type", sorted(REGISTRY))
+        out.append(dict(c))
+    return tuple(out)
+
+
+def _validate(d, names: set[str]) -> ValidateConfig:
+    d = check_keys(d, "validate", ("dt", "scenarios"), required=("scenarios",))
+    dt = check_float(d.get("dt", 0.01), "validate.dt", positive=True)
+    scen = d["scenarios"]
+    if not isinstance(scen, list) or not scen:
+        raise RecipeError("validate.scenarios should be a non-empty list")
+    out, seen = [], set()
+    for i, s in enumerate(scen):
+        key = f"validate.scenarios[{i}]"
+        s = check_keys(s, key, SCENARIO_KEYS,
+                       required=("name", "duration_s", "reference", "initial", "controllers"))
+        if not isinstance(s["name"], str) or s["name"] in seen or "/" in s["name"]:
+            raise RecipeError(f"{key}.name should be a unique string without '/'")
+        seen.add(s["name"])
+        dur = check_float(s["duration_s"], f"{key}.duration_s", positive=True)
+        if dur < 2 * dt:
+            raise RecipeError(f"{key}.duration_s = {dur:g} is shorter than two steps of dt = {dt:g}")
+        ctrls = s["controllers"]
+        if not isinstance(ctrls, list) or not ctrls:
+            raise RecipeError(f"{key}.controllers should be a non-empty list of controller names")
+        for c in ctrls:
+            if c not in names:
+                raise RecipeError(f"{key}.controllers: '{c}' is not a controller of "
+                                  f"synthesize.controllers (have {', '.join(sorted(names))})")
+        steady = check_float(s.get("steady_after_s", dur / 3.0), f"{key}.steady_after_s",
+                             nonnegative=True)
+        if steady >= dur:
+            raise RecipeError(f"{key}.steady_after_s = {steady:g} is not before the end "
+                              f"of the scenario ({dur:g} s)")
+        if not isinstance(s["reference"], dict) or not isinstance(s["initial"], dict):
+            raise RecipeError(f"{key}: reference and initial should be mappings")
+        opts = s.get("plant_options") or {}
+        if not isinstance(opts, dict):
+            raise RecipeError(f"{key}.plant_options should be a mapping")
+        out.append(Scenario(s["name"], dur, dict(s["reference"]), dict(s["initial"]),
+                            check_choice(s.get("plant", "model"), f"{key}.plant", PLANTS),
+                            tuple(ctrls), steady, dict(opts), key))
+    return ValidateConfig(dt, tuple(out))
+
+
+def load_recipe(path) -> Recipe:
+    """Read and check a recipe file; every error names the file and the key."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise RecipeError(f"{path}: cannot read recipe ({exc.strerror})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark else ""
+        raise RecipeError(f"{path}: not valid YAML{where} ({getattr(exc, 'problem', exc)})") from None
+    try:
+        return _recipe(path, data)
+    except RecipeError as exc:
+        raise RecipeError(f"{path}: {exc}") from None
+
+
+def _recipe(path: Path, data) -> Recipe:
+    data = check_keys(data, "recipe", TOP_KEYS, required=("name",))
+    name = data["name"]
+    if not isinstance(name, str) or not name or "/" in name:
+        raise RecipeError(f"name should be a non-empty string without '/' but is {name!r}")
+    vehicle = check_keys(data.get("vehicle") or {}, "vehicle", ("dx", "dy"))
+    base = path.parent
+    identify = _identify(data["identify"], base) if data.get("identify") is not None else None
+    model = None
+    if data.get("model") is not None:
+        if not isinstance(data["model"], str):
+            raise RecipeError("model should be a path to a model.yaml")
+        model = base / data["model"]
+    controllers = _controllers(data["synthesize"]) if data.get("synthesize") is not None else ()
+    validate = _validate(data["validate"], {c["name"] for c in controllers}) \
+        if data.get("validate") is not None else None
+    return Recipe(path, name, check_float(vehicle.get("dx", 0.0), "vehicle.dx"),
+                  check_float(vehicle.get("dy", 0.0), "vehicle.dy"), identify, model,
+                  controllers, validate)

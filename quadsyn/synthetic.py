@@ -1,0 +1,86 @@
+"""Synthetic flight logs from the project's own simulator, for tests, benchmarks and data/.
+
+A log is flown open loop: random-amplitude square-wave commands (like the M100 identification
+flights) on an irregular, jittered sample grid, integrated exactly through the delayed hold, with
+optional white measurement noise.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from .logs.flightlog import FlightLog, make_flight_log
+from .models.velocity import VelocityModel
+from .sim.rk4 import simulate_open_loop
+
+# a plausible M100-like parameter set (close to what the real Test2 flight identifies)
+TRUE_PARAMS = np.zeros(18)
+TRUE_PARAMS[[0, 2, 4, 7, 8, 10, 12, 17]] = [0.24, 0.23, 0.34, 0.19, 0.90, 0.94, 0.94, 1.05]
+TRUE_DELAY = np.array([0.20, 0.22, 0.15, 0.09])
+
+
+def square_wave_commands(t: np.ndarray, rng: np.random.Generator, amplitude=(0.7, 0.7, 0.5, 1.0),
+                         hold_s=(2.0, 5.0)) -> np.ndarray:
+    """Per axis: a level drawn uniformly in [-A, A] held for a random 2-5 s, then the next."""
+    out = np.zeros((t.shape[0], 4))
+    for i, amp in enumerate(amplitude):
+        switch = 0.0
+        level = 0.0
+        for k, tk in enumerate(t):
+            if tk >= switch:
+                level = rng.uniform(-amp, amp)
+                switch = tk + rng.uniform(*hold_s)
+            out[k, i] = level
+    return out
+
+
+def synthetic_flight(duration_s: float = 60.0, rate_hz: float = 30.0, *, seed: int = 0,
+                     model: VelocityModel | None = None, jitter: float = 0.0,
+                     noise: tuple[float, float] = (0.0, 0.0)) -> dict:
+    """Fly ``model`` (default: TRUE_PARAMS, TRUE_DELAY) open loop and return its signals.
+
+    Parameters
+    ----------
+    jitter : float
+        Relative sample-time jitter: each step is (1 + jitter * U(-1, 1)) / rate_hz.
+    noise : (float, float)
+        Standard deviation of white noise on the measured body velocities (linear, yaw rate).
+
+    Returns
+    -------
+    dict with t (N,), eta (N, 4), mu (N, 4) (noisy), mu_ref (N, 4), v_world (N, 4), model.
+    """
+    rng = np.random.default_rng(seed)
+    model = model or VelocityModel(TRUE_PARAMS, TRUE_DELAY)
+    n = int(duration_s * rate_hz)
+    steps = (1.0 + jitter * rng.uniform(-1, 1, n - 1)) / rate_hz
+    t = np.concatenate([[0.0], np.cumsum(steps)])
+    mu_ref = square_wave_commands(t, rng)
+    x0 = np.array([0.0, 0.0, 5.0, 0.3, 0.0, 0.0, 0.0, 0.0])
+    X = simulate_open_loop(model.f, x0, t, mu_ref, model.delay_s, substeps=2)
+    eta, mu = X[:, :4], X[:, 4:].copy()
+    mu[:, :3] += noise[0] * rng.standard_normal((n, 3))
+    mu[:, 3] += noise[1] * rng.standard_normal(n)
+    c, s = np.cos(eta[:, 3]), np.sin(eta[:, 3])
+    v_world = np.column_stack([c * mu[:, 0] - s * mu[:, 1], s * mu[:, 0] + c * mu[:, 1],
+                               mu[:, 2], mu[:, 3]])
+    return {"t": t, "eta": eta, "mu": mu, "mu_ref": mu_ref, "v_world": v_world, "model": model}
+
+
+def synthetic_log(source: str = "synthetic", **kwargs) -> FlightLog:
+    """:func:`synthetic_flight` as a :class:`FlightLog`."""
+    d = synthetic_flight(**kwargs)
+    return make_flight_log(source, d["t"], d["eta"], d["mu_ref"], mu=d["mu"])
+
+
+def to_csv_frame(d: dict) -> pd.DataFrame:
+    """Canonical CSV columns with world-frame velocities (as most autopilots log them)."""
+    cols = {"t": d["t"]}
+    for i, c in enumerate(("x", "y", "z", "psi")):
+        cols[c] = d["eta"][:, i]
+    for i, c in enumerate(("vx", "vy", "vz", "psi_rate")):
+        cols[c] = d["v_world"][:, i]
+    for i, c in enumerate(("u_l_ref", "u_m_ref", "u_n_ref", "omega_ref")):
+        cols[c] = d["mu_ref"][:, i]
+    return pd.DataFrame(cols)

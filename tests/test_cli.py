@@ -1,0 +1,81 @@
+import json
+
+import pytest
+import yaml
+
+from helpers import M100, ROOT, needs_m100, run_cli
+
+
+def test_identify_quickstart_end_to_end(tmp_path):
+    code, out, err = run_cli("identify", ROOT / "recipes" / "quickstart.yaml", "--out", tmp_path / "id")
+    assert code == 0, err
+    model = yaml.safe_load((tmp_path / "id" / "model.yaml").read_text())
+    assert model["kind"] == "velocity" and len(model["params"]) == 18
+    assert set(model["delay_s"]) == {"u_l", "u_m", "u_n", "omega"}
+    assert model["sources"][0]["sha256"]
+    metrics = json.loads((tmp_path / "id" / "metrics.json").read_text())
+    # the quickstart log is simulated with noise of 0.02 m/s: the free run should sit near it
+    assert all(v < 0.04 for v in metrics["validation"]["rmse"].values())
+    html = (tmp_path / "id" / "report.html").read_text()
+    assert html.count("data:image/png;base64") >= 2 and "Newey" in html
+
+
+def test_help_explains_options():
+    code, out, _ = run_cli("identify", "--help")
+    assert code == 0
+    for opt in ("--log", "--out", "recipe", "identify.logs"):
+        assert opt in out
+
+
+def recipe(tmp_path, text):
+    p = tmp_path / "r.yaml"
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize("text,message", [
+    ("name: a\nidentify: {logs: [x.csv], bogus: 1}\n", r"identify: unknown key 'bogus'"),
+    ("name: a\nidentify: {logs: [x.csv]}\n", r"x.csv: no such log file"),
+    ("name: a\nidentify: {logs: [x.csv], filter_lambda: -1}\n",
+     r"identify.filter_lambda should be positive but is -1"),
+    ("name: a\nidentify: {logs: [x.csv], structure: wide}\n",
+     r"identify.structure should be one of diagonal, full but is 'wide'"),
+    ("identify: {logs: [x.csv]}\n", r"recipe: missing required key 'name'"),
+    ("name: a\n  bad: [\n", r"not valid YAML"),
+    ("name: a\n", r"has no identify section"),
+])
+def test_bad_recipes_exit_2_with_one_line(tmp_path, text, message):
+    import re
+    code, out, err = run_cli("identify", recipe(tmp_path, text), "--out", tmp_path / "o")
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ")
+    assert re.search(message, lines[0]), lines[0]
+    assert "Traceback" not in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_missing_column_exit_2(tmp_path):
+    (tmp_path / "x.csv").write_text("t,x,y\n0,1,2\n")
+    code, _, err = run_cli("identify", recipe(tmp_path, "name: a\nidentify: {logs: [x.csv]}\n"))
+    assert code == 2 and "x.csv: missing column 'z'" in err
+
+
+def test_ulog_without_setpoints_exit_2(tmp_path):
+    from helpers import PX4
+    if not PX4.is_file():
+        pytest.skip("no PX4 log")
+    code, _, err = run_cli("identify", recipe(tmp_path, f"name: a\nidentify: {{logs: [{PX4}]}}\n"),
+                           "--out", tmp_path / "o")
+    assert code == 2
+    assert "missing topics trajectory_setpoint and vehicle_local_position_setpoint" in err
+
+
+@needs_m100
+def test_log_option_overrides_recipe_logs(tmp_path):
+    p = recipe(tmp_path, f"name: a\nidentify: {{logs: [nope.csv], validation_logs: "
+                         f"[{M100 / 'Test4.mat'}]}}\n")
+    code, _, err = run_cli("identify", p, "--log", M100 / "Test2.mat", "--out", tmp_path / "o")
+    assert code == 0, err
+    m = json.loads((tmp_path / "o" / "metrics.json").read_text())
+    assert m["validation"]["rmse"]["u_l"] < 0.146

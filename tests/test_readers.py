@@ -1,0 +1,180 @@
+import numpy as np
+import pandas as pd
+import pytest
+
+from quadsyn.errors import LogError
+from quadsyn.logs.flightlog import DataWarning, make_flight_log, world_to_body
+from quadsyn.logs.readers import flight_log_from_ulog, read_log
+from quadsyn.synthetic import synthetic_flight, to_csv_frame
+
+from helpers import M100, PX4, needs_m100
+
+
+@pytest.fixture
+def csv_log(tmp_path):
+    d = synthetic_flight(20.0, 30.0, seed=3)
+    df = to_csv_frame(d)
+    return tmp_path, df, d
+
+
+def write(tmp_path, df, name="log.csv"):
+    p = tmp_path / name
+    df.to_csv(p, index=False)
+    return p
+
+
+def test_csv_world_velocity_rotated_with_same_sample_yaw(csv_log):
+    tmp, df, d = csv_log
+    log = read_log(write(tmp, df))
+    np.testing.assert_allclose(log.mu, d["mu"], atol=1e-9)
+    np.testing.assert_allclose(log.t, d["t"])
+
+
+def test_world_to_body_hand_value():
+    # psi = 90 deg: world +x is body -u_m
+    mu = world_to_body(np.array([np.pi / 2]), np.array([[1.0, 0.0, 0.5, 0.1]]))
+    np.testing.assert_allclose(mu, [[0.0, -1.0, 0.5, 0.1]], atol=1e-12)
+
+
+def test_csv_columns_mapping(csv_log):
+    tmp, df, _ = csv_log
+    p = write(tmp, df.rename(columns={"t": "time_s", "u_l_ref": "cmd_fwd"}))
+    log = read_log(p, columns={"t": "time_s", "u_l_ref": "cmd_fwd"})
+    assert log.n == len(df)
+    with pytest.raises(LogError, match=r"missing column 't'"):
+        read_log(p)
+    with pytest.raises(LogError, match=r"identify.columns.t names column 'nope'"):
+        read_log(p, columns={"t": "nope"})
+
+
+def test_nan_rows_dropped_with_warning(csv_log):
+    tmp, df, _ = csv_log
+    df.loc[[10, 11, 40], "vx"] = np.nan
+    with pytest.warns(DataWarning, match=r"dropped 3 sample\(s\) with NaN or inf values "
+                                         r"\(first at index 10\)"):
+        log = read_log(write(tmp, df))
+    assert log.n == len(df) - 3
+
+
+def test_too_many_nan_rows_refused(csv_log):
+    tmp, df, _ = csv_log
+    df.loc[: len(df) // 2, "x"] = np.inf
+    with pytest.raises(LogError, match=r"samples hold NaN or inf values"):
+        read_log(write(tmp, df))
+
+
+def test_duplicated_timestamps_dropped_with_warning(csv_log):
+    tmp, df, _ = csv_log
+    df.loc[5, "t"] = df.loc[4, "t"]
+    with pytest.warns(DataWarning, match=r"dropped 1 sample\(s\) with a duplicated timestamp"):
+        log = read_log(write(tmp, df))
+    assert log.n == len(df) - 1 and np.all(np.diff(log.t) > 0)
+
+
+def test_decreasing_time_refused(csv_log):
+    tmp, df, _ = csv_log
+    df.loc[7, "t"] = df.loc[5, "t"] - 0.01
+    with pytest.raises(LogError, match=r"time is not increasing: t\[7\]"):
+        read_log(write(tmp, df))
+
+
+def test_long_gap_refused_short_gap_warned(csv_log):
+    tmp, df, _ = csv_log
+    g = df.copy()
+    g.loc[300:, "t"] += 0.15                  # ~5 median steps: kept, with a warning
+    with pytest.warns(DataWarning, match=r"1 step\(s\) longer than 3 median steps"):
+        log = read_log(write(tmp, g))
+    assert log.n == len(df)
+    g = df.copy()
+    g.loc[300:, "t"] += 2.0
+    with pytest.raises(LogError, match=r"gap of 2.03 s .* split the log there"):
+        read_log(write(tmp, g))
+
+
+def test_too_short_refused(csv_log):
+    tmp, df, _ = csv_log
+    with pytest.raises(LogError, match=r"too short to fit: 30 samples"):
+        read_log(write(tmp, df.iloc[:30]))
+
+
+def test_non_numeric_and_unreadable(tmp_path, csv_log):
+    _, df, _ = csv_log
+    df = df.astype({"x": object})
+    df.loc[3, "x"] = "oops"
+    with pytest.raises(LogError, match=r"column 'x' holds non-numeric values"):
+        read_log(write(tmp_path, df))
+    p = tmp_path / "junk.mat"
+    p.write_bytes(b"\x00\x01 not a mat file")
+    with pytest.raises(LogError, match=r"junk.mat: not a readable MATLAB file"):
+        read_log(p)
+    with pytest.raises(LogError, match=r"no such log file"):
+        read_log(tmp_path / "missing.csv")
+    with pytest.raises(LogError, match=r"cannot tell the format from suffix '.txt'"):
+        (tmp_path / "a.txt").write_text("t\n1\n")
+        read_log(tmp_path / "a.txt")
+
+
+def test_missing_velocity_columns(tmp_path, csv_log):
+    _, df, _ = csv_log
+    with pytest.raises(LogError, match=r"missing velocity columns"):
+        read_log(write(tmp_path, df.drop(columns=["vx"])))
+
+
+@needs_m100
+def test_m100_mat_measured_and_nominal_time():
+    log = read_log(M100 / "Test2.mat")
+    nominal = read_log(M100 / "Test2.mat", time="nominal")
+    assert log.n == nominal.n == 1801
+    assert nominal.duration == pytest.approx(60.0)
+    # measured time is cumsum(dt), about 5 % longer than the nominal grid
+    assert 1.03 < log.duration / nominal.duration < 1.08
+    # body velocities recomputed with the same sample's yaw reproduce the log's hp
+    import scipy.io as sio
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        d = sio.loadmat(M100 / "Test2.mat")
+    hp = d["hp"].astype(float)
+    psi = d["h"][3].astype(float)
+    np.testing.assert_allclose(log.mu[:, 0], np.cos(psi) * hp[0] + np.sin(psi) * hp[1], atol=1e-6)
+
+
+@needs_m100
+def test_mat_missing_variable(tmp_path):
+    import scipy.io as sio
+    sio.savemat(tmp_path / "bad.mat", {"h": np.zeros((4, 100)), "hp": np.zeros((4, 100))})
+    with pytest.raises(LogError, match=r"bad.mat: missing variable 'ul_ref'"):
+        read_log(tmp_path / "bad.mat")
+
+
+@pytest.mark.skipif(not PX4.is_file(), reason="PX4 sample log not found")
+def test_real_ulog_without_setpoints_names_missing_topics():
+    with pytest.raises(LogError, match=r"missing topics trajectory_setpoint and "
+                                       r"vehicle_local_position_setpoint"):
+        read_log(PX4)
+
+
+def test_ulog_conversion_ned_to_enu_and_body_frame():
+    n = 400
+    t_us = np.arange(n) * 20000                       # 50 Hz
+    heading = np.full(n, 0.0)                          # NED yaw 0: facing north = ENU +y
+    lp = {"timestamp": t_us, "x": np.linspace(0, 4, n), "y": np.zeros(n), "z": np.full(n, -2.0),
+          "vx": np.full(n, 0.5), "vy": np.zeros(n), "vz": np.zeros(n), "heading": heading}
+    sp = {"timestamp": t_us[::5], "vx": np.full(n // 5, 0.6), "vy": np.zeros(n // 5),
+          "vz": np.full(n // 5, -0.1), "yawspeed": np.zeros(n // 5)}
+    log = flight_log_from_ulog("fake.ulg", {"vehicle_local_position": lp, "trajectory_setpoint": sp})
+    np.testing.assert_allclose(log.eta[:, 2], 2.0)             # z up
+    np.testing.assert_allclose(log.eta[:, 3], np.pi / 2)        # ENU yaw of north
+    np.testing.assert_allclose(log.eta[-1, 1], 4.0)             # north -> ENU y
+    np.testing.assert_allclose(log.mu[:, 0], 0.5, atol=1e-9)    # flying forward
+    np.testing.assert_allclose(log.mu_ref[:, 0], 0.6, atol=1e-9)
+    np.testing.assert_allclose(log.mu_ref[:, 2], 0.1, atol=1e-9)  # climb command
+
+
+def test_make_flight_log_requires_one_velocity():
+    t = np.arange(100) * 0.1
+    z = np.zeros((100, 4))
+    with pytest.raises(LogError, match="needs measured velocity"):
+        make_flight_log("x", t, z, z)
+    with pytest.raises(LogError, match=r"has shape \(100, 3\) but should be \(100, 4\)"):
+        make_flight_log("x", t, z[:, :3], z, mu=z)
