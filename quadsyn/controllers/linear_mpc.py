@@ -1,0 +1,265 @@
+"""``type: linear_mpc``: four decoupled linear MPCs (x, y, z, yaw) flying the rigid-body plant.
+
+Each subsystem solves, every Ts, the condensed QP in the delta formulation around its
+steady-state target (x_s, u_s)::
+
+    min  sum_{k<N} dx_k' Q dx_k + du_k' R du_k + dx_N' P dx_N
+    s.t. dx_{k+1} = A dx_k + B du_k,   dx_0 = x - x_s,
+         u_lo <= u_s + du_k <= u_hi,   H_x (x_s + dx_k) <= h_x  (k = 1..N-1),
+         H_f dx_N <= lam h_f                                     (terminal set)
+
+with P the LQR Riccati matrix and {H_f x <= h_f} the maximal invariant set of the LQR loop.
+The target solves [[I - A, -B], [C, 0]] [x_s; u_s] = [B d; r]; it is affine in r, so the
+constraints restrict r to an interval and the least-violation target is r clipped into it.
+For a target away from the origin of the constraints the terminal set is scaled by
+lam = min_i (c_i - shift_i) / c_i <= 1, which keeps it invariant (the loop is linear) and
+admissible for the shifted constraints; only vectors change from step to step.
+
+The QP matrices are constant: the CasADi conic solver is built once in the constructor with them
+and each step passes only the linear term and the bounds (warm-started with the shifted plan).
+"""
+
+from __future__ import annotations
+
+import time
+
+import casadi as ca
+import numpy as np
+
+from ..models import rigid_body as rb
+from .base import ControllerType, register
+from .motor_design import SUBS, airframe_of, synthesize_linear
+
+_INF = 1e20
+
+
+def condensed(A, B, N):
+    """Phi (N n, n), Gamma (N n, N m) with [x_1; ...; x_N] = Phi x_0 + Gamma [u_0; ...]."""
+    n, m = B.shape
+    Phi = np.vstack([np.linalg.matrix_power(A, k) for k in range(1, N + 1)])
+    Gam = np.zeros((N * n, N * m))
+    for k in range(N):                    # x_{k+1} = sum_{j<=k} A^(k-j) B u_j
+        for j in range(k + 1):
+            Gam[k * n:(k + 1) * n, j * m:(j + 1) * m] = np.linalg.matrix_power(A, k - j) @ B
+    return Phi, Gam
+
+
+def steady_state_map(A, B, C):
+    """(x_s, u_s) = M [r; d]: the solution of [[I - A, -B], [C, 0]] [x_s; u_s] = [B d; r]."""
+    n, m = B.shape
+    S = np.block([[np.eye(n) - A, -B], [C, np.zeros((C.shape[0], m))]])
+    rhs = np.zeros((n + C.shape[0], C.shape[0] + m))
+    rhs[n:, :C.shape[0]] = np.eye(C.shape[0])          # r
+    rhs[:n, C.shape[0]:] = B                            # B d
+    return np.linalg.solve(S, rhs)
+
+
+class SubsystemMPC:
+    """The QP of one subsystem, built once; ``solve(x, r, d)`` returns the input deviation.
+
+    Parameters
+    ----------
+    sub : dict
+        One ``subsystems`` entry of the artifact (A, B, C, Q, R, P, K, input bounds, state
+        constraints, terminal set, input scale).
+    N : int
+    solver : str
+        A CasADi conic plugin.
+    """
+
+    def __init__(self, sub: dict, N: int, solver: str = "daqp"):
+        A, B, C = (np.asarray(sub[k], float) for k in ("A", "B", "C"))
+        Q, R, P = (np.asarray(sub[k], float) for k in ("Q", "R", "P"))
+        self.A, self.B, self.C, self.K = A, B, C, np.asarray(sub["K"], float)
+        self.scale = float(sub["input_scale"])
+        self.lo, self.hi = (float(v) for v in sub["input_bounds"])
+        self.Hx = np.asarray(sub["state_constraints"]["A"], float).reshape(-1, A.shape[0])
+        self.hx = np.asarray(sub["state_constraints"]["b"], float)
+        self.Hf = np.asarray(sub["terminal_set"]["A"], float)
+        self.hf = np.asarray(sub["terminal_set"]["b"], float)
+        self.N, self.n = N, A.shape[0]
+        n = self.n
+        Bs = B * self.scale                                  # the QP works on du / scale
+        Rs = R * self.scale ** 2
+        Phi, Gam = condensed(A, Bs, N)
+        Qbar = np.kron(np.eye(N), Q)
+        Qbar[-n:, -n:] = P
+        H = Gam.T @ Qbar @ Gam + np.kron(np.eye(N), Rs)      # 1/2 U'HU + g'U, times 2
+        self._G = Gam.T @ Qbar @ Phi                         # g = G dx_0
+        rows_x = [self.Hx @ Gam[k * n:(k + 1) * n] for k in range(N - 1)]
+        rows_f = self.Hf @ Gam[(N - 1) * n:]
+        self._Ax = np.vstack(rows_x) if rows_x and self.Hx.size else np.zeros((0, N))
+        self._PhiX = np.vstack([self.Hx @ Phi[k * n:(k + 1) * n] for k in range(N - 1)]) \
+            if self._Ax.shape[0] else np.zeros((0, n))
+        self._PhiF = self.Hf @ Phi[(N - 1) * n:]
+        Acon = np.vstack([self._Ax, rows_f])
+        self.n_con = Acon.shape[0]
+        self._H, self._Acon = ca.DM(2 * H), ca.DM(Acon)
+        opts = {"print_time": False, "error_on_fail": False}
+        if solver == "osqp":
+            opts["osqp"] = {"verbose": False, "eps_abs": 1e-7, "eps_rel": 1e-7}
+        elif solver == "qrqp":
+            opts["print_iter"] = False
+            opts["print_header"] = False
+        elif solver == "qpoases":
+            opts["printLevel"] = "none"
+        elif solver == "hpipm":
+            opts["hpipm"] = {"iter_max": 100}
+        self.qp = ca.conic("qp_" + solver, solver, {"h": self._H.sparsity(),
+                                                    "a": self._Acon.sparsity()}, opts)
+        self.ss_map = steady_state_map(A, B, C)
+        # the constraints of the terminal-set computation: rows c'(x, u) <= c in (dx, du)
+        self._lam_rows = np.concatenate([self.hx, [self.hi, -self.lo]])
+        self.reset()
+
+    def reset(self):
+        self._U = np.zeros(self.N)
+        self._lam_x = None
+        self._lam_a = None
+
+    def target(self, r: float, d: float = 0.0):
+        """Steady-state target (x_s, u_s, reachable) for output r and input disturbance d."""
+        n = self.n
+        M = self.ss_map
+        base, slope = M[:, 1] * d, M[:, 0]                   # [x_s; u_s] = base + slope r
+        # constraints: H_x x_s <= h_x and lo <= u_s <= hi, each affine in r
+        G = np.vstack([np.column_stack([self.Hx, np.zeros((self.Hx.shape[0], 1))]),
+                       np.eye(n + 1)[n], -np.eye(n + 1)[n]]) if self.Hx.size else \
+            np.vstack([np.eye(n + 1)[n], -np.eye(n + 1)[n]])
+        g = np.concatenate([self.hx, [self.hi, -self.lo]])
+        a, c = G @ slope, g - G @ base                       # a r <= c
+        r_lo, r_hi = -np.inf, np.inf
+        feasible = bool(np.all(c[np.abs(a) < 1e-12] >= -1e-12))
+        for ai, ci in zip(a, c):
+            if ai > 1e-12:
+                r_hi = min(r_hi, ci / ai)
+            elif ai < -1e-12:
+                r_lo = max(r_lo, ci / ai)
+        reachable = feasible and r_lo <= r <= r_hi
+        r_eff = float(np.clip(r, r_lo, r_hi)) if r_lo <= r_hi else r
+        z = base + slope * r_eff
+        xs, us = z[:n], float(z[n])
+        if not feasible or r_lo > r_hi:                     # no admissible steady state at all
+            us = float(np.clip(us, self.lo, self.hi))
+        return xs, us, reachable
+
+    def terminal_scale(self, xs, us) -> float:
+        """lam = min_i (c_i - shift_i) / c_i over the constraints the terminal set was built in."""
+        shift = np.concatenate([self.Hx @ xs if self.Hx.size else [], [us, -us]])
+        lam = np.min((self._lam_rows - shift) / self._lam_rows)
+        return float(np.clip(lam, 0.0, 1.0))
+
+    def solve(self, x, r: float, d: float = 0.0) -> tuple[float, dict]:
+        """Return (u, info): the subsystem input (deviation from hover) and solver info."""
+        xs, us, reachable = self.target(r, d)
+        lam = self.terminal_scale(xs, us)
+        dx0 = np.asarray(x, float) - xs
+        g = 2 * self._G @ dx0
+        ub_x = (np.tile(self.hx, self.N - 1) - np.tile(self.Hx @ xs, self.N - 1)
+                - self._PhiX @ dx0) if self._Ax.shape[0] else np.zeros(0)
+        ub_f = lam * self.hf - self._PhiF @ dx0
+        uba = np.concatenate([ub_x, ub_f])
+        lbx = np.full(self.N, (self.lo - us) / self.scale)
+        ubx = np.full(self.N, (self.hi - us) / self.scale)
+        x0 = np.clip(np.append(self._U[1:], self._U[-1]), lbx, ubx)
+        args = dict(h=self._H, a=self._Acon, g=g, lba=-_INF, uba=uba, lbx=lbx, ubx=ubx, x0=x0)
+        if self._lam_x is not None:
+            args["lam_x0"], args["lam_a0"] = self._lam_x, self._lam_a
+        tic = time.perf_counter()
+        sol = self.qp(**args)
+        elapsed = time.perf_counter() - tic
+        stats = self.qp.stats()
+        ok = bool(stats.get("success", False))
+        if ok:
+            U = np.array(sol["x"]).ravel()
+            self._U = U
+            self._lam_x, self._lam_a = sol["lam_x"], sol["lam_a"]
+            du = U[0] * self.scale
+        else:                                    # fall back on the saturated LQR law
+            du = float(np.clip(self.K @ dx0, self.lo - us, self.hi - us)[0])
+            self.reset()
+        u = float(np.clip(us + du, self.lo, self.hi))
+        return u, {"solve_time_s": elapsed, "success": ok,
+                   "status": str(stats.get("return_status", "")), "reachable": reachable,
+                   "terminal_scale": lam, "iterations": int(stats.get("iter_count", -1))}
+
+
+def subsystem_states(x: np.ndarray, heading: bool) -> dict:
+    """The four subsystem states from the 12-state plant state (heading frame if asked)."""
+    xh = rb.heading_frame(x) if heading else np.asarray(x, float)
+    return {s: xh[list(rb.SUBSYSTEMS[s][0])] for s in SUBS}
+
+
+def subsystem_references(x: np.ndarray, p: np.ndarray, heading: bool) -> dict:
+    """Outputs per subsystem: position in the (heading) frame, and yaw unwrapped near x."""
+    pxy = np.asarray(p[:2], float)
+    if heading:
+        c, s = np.cos(x[5]), np.sin(x[5])
+        pxy = np.array([[c, s], [-s, c]]) @ pxy
+    yaw = x[5] + np.angle(np.exp(1j * (p[3] - x[5])))      # nearest copy of the reference
+    return {"x": pxy[0], "y": pxy[1], "z": float(p[2]), "yaw": float(yaw)}
+
+
+class LinearMPC:
+    """The four subsystem MPCs merged into motor commands u = u_s + T^-1 dv."""
+
+    level = "motor"
+
+    def __init__(self, artifact: dict):
+        self.name = artifact["name"]
+        self.period = float(artifact["Ts"])
+        self.heading = bool(artifact["heading_frame"])
+        self.airframe = airframe_of(artifact)
+        self.u_hover = np.asarray(artifact["trim"]["u_s"], float)
+        self.Tinv = np.linalg.inv(np.asarray(artifact["T"], float))
+        self.u_min, self.u_max = self.airframe.u_min, self.airframe.u_max
+        self.mpcs = {s: SubsystemMPC(artifact["subsystems"][s], int(artifact["N"]),
+                                     artifact["solver"]) for s in SUBS}
+        self.diagnostics: dict = {}
+
+    def reset(self):
+        for m in self.mpcs.values():
+            m.reset()
+        self.diagnostics = {}
+
+    def disturbances(self, t, x, u_prev) -> dict:
+        """Input-disturbance estimate per subsystem (none here; offset-free MPC overrides)."""
+        return {}
+
+    def _compute(self, t, x, ref, d: dict, zs: dict | None = None) -> np.ndarray:
+        p, _, _ = ref.eval(t)
+        states = subsystem_states(x, self.heading)
+        if zs:
+            states.update(zs)
+        refs = subsystem_references(x, p, self.heading)
+        dv = np.zeros(4)
+        diag = {"solve_time_s": 0.0, "success": True, "status": "ok"}
+        for s in SUBS:
+            j = rb.SUBSYSTEMS[s][1]
+            dv[j], info = self.mpcs[s].solve(states[s], refs[s], d.get(s, 0.0))
+            diag["solve_time_s"] += info["solve_time_s"]
+            diag["success"] &= info["success"]
+            if not info["success"]:
+                diag["status"] = f"{s}: {info['status']}"
+            for k in ("solve_time_s", "iterations", "terminal_scale", "reachable", "success"):
+                diag[f"{s}_{k}"] = info[k]
+        u = np.clip(self.u_hover + self.Tinv @ dv, self.u_min, self.u_max)
+        self._last_dv = dv
+        self.diagnostics = diag
+        return u
+
+    def __call__(self, t, x, ref) -> np.ndarray:
+        return self._compute(t, np.asarray(x, float), ref, {})
+
+
+def synthesize(spec: dict, key: str, context=None) -> dict:
+    """Synthesis of ``type: linear_mpc`` (see :mod:`quadsyn.controllers.motor_design`)."""
+    return synthesize_linear(spec, key)[0]
+
+
+def build(artifact: dict, context=None) -> LinearMPC:
+    return LinearMPC(artifact)
+
+
+LINEAR_MPC = register(ControllerType(type="linear_mpc", level="motor", synthesize=synthesize,
+                                     build=build))

@@ -1,0 +1,171 @@
+"""Tests of the motor-level linear MPC: synthesis, steady-state target, QP, closed loop."""
+
+import numpy as np
+import pytest
+import yaml
+
+from quadsyn.controllers import linear_mpc as lm
+from quadsyn.controllers.base import REGISTRY
+from quadsyn.controllers.motor_design import input_bounds, motor_margin
+from quadsyn.errors import QuadsynError, RecipeError, SynthesisError
+from quadsyn.models import rigid_body as rb
+
+
+class StepRef:
+    """A stand-in reference: a constant pose (x, y, z, yaw)."""
+
+    def __init__(self, p):
+        self.p = np.asarray(p, float)
+
+    def eval(self, t):
+        if np.ndim(t) == 0:
+            return self.p.copy(), np.zeros(4), np.zeros(4)
+        n = len(t)
+        return np.tile(self.p, (n, 1)), np.zeros((n, 4)), np.zeros((n, 4))
+
+
+def rk4_loop(plant, ctrl, ref, x0, duration, dt=0.01):
+    """A small local closed loop: RK4 with zero-order hold at ctrl.period."""
+    every = int(round(ctrl.period / dt))
+    x, X, U, D = np.array(x0, float), [], [], []
+    ctrl.reset()
+    for k in range(int(round(duration / dt))):
+        if k % every == 0:
+            u = ctrl(k * dt, x, ref)
+            U.append(u)
+            X.append(x.copy())
+            D.append(dict(ctrl.diagnostics))
+        k1 = plant.f(x, u)
+        k2 = plant.f(x + dt / 2 * k1, u)
+        k3 = plant.f(x + dt / 2 * k2, u)
+        k4 = plant.f(x + dt * k3, u)
+        x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    X.append(x.copy())
+    return np.array(X), np.array(U), D
+
+
+@pytest.fixture(scope="module")
+def artifact():
+    return lm.synthesize({"name": "lmpc", "type": "linear_mpc"}, "synthesize.controllers[0]")
+
+
+def test_artifact_is_plain_yaml_with_certified_terminal_sets(artifact):
+    text = yaml.safe_dump(artifact)
+    assert "numpy" not in text
+    assert artifact["level"] == "motor" and REGISTRY["linear_mpc"].level == "motor"
+    assert artifact["certificate"]["passed"]
+    for s in ("x", "y", "z", "yaw"):
+        sub = artifact["subsystems"][s]
+        ts = sub["terminal_set"]
+        assert ts["n_rows"] == len(ts["b"]) and ts["vertex_count"] >= 2 * len(sub["states"])
+        assert artifact["certificate"][s]["invariance_sampling"]["violations"] == 0
+        assert artifact["certificate"][s]["invariance_lp"]["margin"] >= -1e-9
+        assert sub["closed_loop_spectral_radius"] < 1
+
+
+def test_input_bounds_keep_every_motor_inside_its_limits():
+    af = rb.ME425
+    lo, hi = input_bounds(af, {"F": 0.5, "M_alpha": 0.3, "M_beta": 0.3, "M_gamma": 0.2}, "k")
+    # closed form for the plus layout: F moves each motor by F/(4 k_F), M_b motors 1, 3 by
+    # M_b/(2 k_F L), M_g each motor by M_g/(4 k_M); headroom 1.5 - u_s up and u_s down
+    us = af.mass * af.g / (4 * af.k_F)
+    np.testing.assert_allclose(hi, [0.5 * (1.5 - us) * 4 * 28, 0.3 * us * 2 * 5.6,
+                                    0.3 * us * 2 * 5.6, 0.2 * us * 4 * 11])
+    np.testing.assert_allclose(lo[0], -0.5 * us * 4 * 28)
+    assert motor_margin(af, lo, hi) >= -1e-12
+    with pytest.raises(RecipeError, match="motor 1 take 1.2 of its headroom"):
+        input_bounds(af, {"F": 0.7, "M_alpha": 0.3, "M_beta": 0.3, "M_gamma": 0.2}, "k")
+
+
+def test_steady_state_target_solves_the_target_equations(artifact):
+    for s, sub in artifact["subsystems"].items():
+        mpc = lm.SubsystemMPC(sub, 5)
+        A, B, C = (np.asarray(sub[k]) for k in ("A", "B", "C"))
+        for r, d in ((0.7, 0.0), (-1.3, 0.05 * sub["input_bounds"][1])):
+            xs, us, ok = mpc.target(r, d)
+            assert ok
+            # [[I - A, -B], [C, 0]] [x_s; u_s] = [B d; r]
+            np.testing.assert_allclose((np.eye(len(xs)) - A) @ xs - B.ravel() * us,
+                                       B.ravel() * d, atol=1e-12)
+            np.testing.assert_allclose(C @ xs, [r], atol=1e-12)
+        # closed form: the integrator chains sit still at the reference with u_s = -d
+        xs, us, _ = mpc.target(0.7, 0.0)
+        np.testing.assert_allclose(xs, np.eye(len(xs))[-1] * 0.7, atol=1e-12)
+        xs, us, _ = mpc.target(0.7, 0.1 * sub["input_bounds"][1])
+        np.testing.assert_allclose(us, -0.1 * sub["input_bounds"][1], rtol=1e-12)
+
+
+def test_unreachable_reference_gets_the_least_violation_target():
+    art = lm.synthesize({"name": "l", "type": "linear_mpc", "output_limits": {"z": [-1, 1.5]}},
+                        "c")
+    mpc = lm.SubsystemMPC(art["subsystems"]["z"], 10)
+    xs, us, ok = mpc.target(3.0)
+    assert not ok and xs[1] == pytest.approx(1.5) and us == pytest.approx(0.0)
+    lo, hi = art["subsystems"]["z"]["input_bounds"]
+    xs, us, ok = mpc.target(0.5, d=-2 * hi)        # no input can cancel this disturbance
+    assert not ok and us == pytest.approx(hi)
+
+
+def test_condensed_prediction_matches_the_recursion():
+    rng = np.random.default_rng(4)
+    A, B = rng.normal(size=(3, 3)) * 0.5, rng.normal(size=(3, 1))
+    Phi, Gam = lm.condensed(A, B, 6)
+    x0, U = rng.normal(size=3), rng.normal(size=6)
+    x, pred = x0, []
+    for u in U:
+        x = A @ x + B.ravel() * u
+        pred.append(x)
+    np.testing.assert_allclose(Phi @ x0 + Gam @ U, np.concatenate(pred), atol=1e-12)
+
+
+def test_mpc_equals_lqr_where_no_constraint_is_active(artifact):
+    # with the LQR Riccati P as terminal cost the unconstrained MPC is the LQR law
+    for s, sub in artifact["subsystems"].items():
+        mpc = lm.SubsystemMPC(sub, 20)
+        x = 0.01 * np.ones(len(sub["states"]))
+        u, info = mpc.solve(x, 0.0)
+        assert info["success"]
+        np.testing.assert_allclose(u, (np.asarray(sub["K"]) @ x)[0], rtol=1e-6, atol=1e-9)
+
+
+def test_regulation_from_2m_and_45deg_within_8s_with_limits_held(artifact):
+    plant = rb.RigidBodyPlant(rb.ME425)
+    ctrl = lm.build(artifact)
+    x0 = plant.initial_state({"position": [2, 2, 2], "yaw_deg": 45}, "initial")
+    X, U, D = rk4_loop(plant, ctrl, StepRef([0, 0, 0, 0]), x0, 10.0)
+    t = np.arange(len(X)) * ctrl.period
+    late = t >= 8.0
+    assert np.all(np.abs(X[late][:, 9:12]) < 0.1) and np.all(np.abs(X[late][:, 5]) < 0.04)
+    assert np.abs(X[:, 3:5]).max() <= np.deg2rad(2.0)
+    assert U.min() >= rb.ME425.u_min and U.max() <= rb.ME425.u_max
+    assert all(d["success"] for d in D)
+
+
+def test_tracking_to_minus_2m_and_45deg_within_8s(artifact):
+    plant = rb.RigidBodyPlant(rb.ME425)
+    X, U, D = rk4_loop(plant, lm.build(artifact), StepRef([-2, -2, -2, np.pi / 4]),
+                       np.zeros(12), 10.0)
+    late = X[40:]                                  # from 8 s on (Ts = 0.2)
+    assert np.all(np.abs(late[:, 9:12] + 2) < 0.1)
+    assert np.all(np.abs(late[:, 5] - np.pi / 4) < 0.04)
+    assert np.abs(X[:, 3:5]).max() <= np.deg2rad(2.0)
+
+
+def test_constraints_that_leave_no_invariant_set_are_refused():
+    spec = {"name": "bad", "type": "linear_mpc", "output_limits": {"z": [0.5, 2.0]}}
+    with pytest.raises(SynthesisError, match=r"synthesize\.controllers\[1\]\.terminal_set\.z: "
+                                             r"the constraints exclude the equilibrium"):
+        lm.synthesize(spec, "synthesize.controllers[1]")
+    assert issubclass(SynthesisError, QuadsynError)      # the CLI maps it to exit code 2
+    with pytest.raises(SynthesisError, match=r"c\.terminal_set\.x: .*did not converge in 2 "
+                                             r"iterations"):
+        lm.synthesize({"name": "b", "type": "linear_mpc", "max_iterations": 2}, "c")
+
+
+def test_recipe_values_are_checked():
+    with pytest.raises(RecipeError, match="unknown key 'horizon'"):
+        lm.synthesize({"name": "l", "type": "linear_mpc", "horizon": 3}, "c")
+    with pytest.raises(RecipeError, match=r"c\.Q\.x has shape \(3,\) but should be \(4,\)"):
+        lm.synthesize({"name": "l", "type": "linear_mpc", "Q": {"x": [1, 1, 1]}}, "c")
+    with pytest.raises(RecipeError, match="c.solver should be one of"):
+        lm.synthesize({"name": "l", "type": "linear_mpc", "solver": "gurobi"}, "c")
