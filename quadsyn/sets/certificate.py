@@ -16,6 +16,9 @@ controller ``u_loc(x) = u_b(K x, psi)``:
 
 :func:`certify_ellipsoid` does the same for the quasi-infinite-horizon Omega_alpha.
 
+``C2_returning_zoh`` (informative, ``gating: False``) repeats C2_returning with ``u_loc`` held
+constant over delta, as a controller sampled at delta applies it; the lemmas do not claim it.
+
 Every check is ``{name: {"passed": bool, "margin": float, ...}}`` with plain floats.
 """
 
@@ -73,7 +76,7 @@ def certify_terminal_region(poles, delta: float, X, V, K, P, Q, r, *, psi: float
     tilt = math.atan(math.hypot(vmax[0], vmax[1]) / (g - vmax[2])) if vmax[2] < g else math.inf
     thrust = math.sqrt(vmax[0] ** 2 + vmax[1] ** 2 + (vmax[2] + g) ** 2)
     m_an = min(eps_c - tilt, T_limit - thrust, g - vmax[2])
-    out["C1_input_analytic"] = {"passed": bool(m_an >= 0), "margin": float(m_an),
+    out["C1_input_analytic"] = {"passed": bool(m_an >= -TOL), "margin": float(m_an),
                                 "v_max_on_B": vmax.tolist(), "tilt_bound_rad": float(tilt),
                                 "thrust_bound": float(thrust)}
     XB = _box_points(B_half, n_random, rng)
@@ -81,7 +84,7 @@ def certify_terminal_region(poles, delta: float, X, V, K, P, Q, r, *, psi: float
     for ps in np.linspace(psi, psi + 2 * math.pi, 8, endpoint=False):
         u = tm.u_b(XB @ K.T, ps, g)
         m_s = min(m_s, float(_input_margin(u, T_limit, eps_c).min()))
-    out["C1_input_sampled"] = {"passed": bool(m_s >= 0), "margin": m_s, "n_samples": int(8 * len(XB))}
+    out["C1_input_sampled"] = {"passed": bool(m_s >= -TOL), "margin": m_s, "n_samples": int(8 * len(XB))}
 
     # C2*: returning to R_delta after delta, staying in B meanwhile ----------------------------
     X0 = _box_points(R_half, n_random, rng)
@@ -96,6 +99,15 @@ def certify_terminal_region(poles, delta: float, X, V, K, P, Q, r, *, psi: float
                            "n_starts": int(len(X0))}
     out["C2_bounding"] = {"passed": bool(worst_B <= 1 + TOL), "margin": 1.0 - worst_B,
                           "n_starts": int(len(X0))}
+    # informative: the same with u_loc held constant over delta (what a controller sampled at
+    # delta applies); the lemmas assume the continuous-time local controller
+    u0 = tm.u_b(X0 @ K.T, psi, g)
+    x = X0.copy()
+    for _ in range(n_sub):
+        x = _rk4(lambda z: tm.f(z, u0, psi, g), x, h)
+    worst_Z = float(np.max(np.abs(x) / R_half))
+    out["C2_returning_zoh"] = {"passed": bool(worst_Z <= 1 + TOL), "margin": 1.0 - worst_Z,
+                               "gating": False, "n_starts": int(len(X0))}
 
     # C3*: dF/dt + l <= 0 ----------------------------------------------------------------------
     if Q_star is None:

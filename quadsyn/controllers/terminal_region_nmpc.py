@@ -1,0 +1,420 @@
+"""Terminal-region NMPC (Nguyen, Prodan, Lefevre) and quasi-infinite-horizon NMPC (Chen & Allgoewer).
+
+Both control the translational model of :mod:`quadsyn.models.translational` at the thrust/attitude
+level, ``u = (T, phi, theta)``, sampled every ``delta_s`` with a horizon ``T_p = horizon_s``
+(``N = T_p/delta`` shooting intervals). The optimal control problem, by multiple shooting::
+
+    min  sum_k int_{t_k}^{t_k+delta} l(e, u) dt + F(e_N),     e = x - x_ref, F(e) = e'Pe
+    s.t. x_0 = x(t),  x_{k+1} = RK4(x_k, u_k, delta),  u_k in U,
+         e_N in R_delta (box, terminal_region_nmpc)  or  e_N'Pe_N <= alpha (quasi_infinite_nmpc)
+
+With a zero-order-hold input the acceleration ``-g e3 + R(u) T e3`` is constant over an interval,
+so one RK4 step per interval is the exact discretisation of the model. The interval integral of
+``l`` is Simpson's rule on the exact (quadratic-in-time) state trajectory. Stage costs:
+``l = e'Qe + r_T (T - T_ref)^2 + r_phi (tan phi - tan phi_ref)^2 + r_theta (...)^2`` for the
+terminal-region NMPC (Lemma 3's cost) and ``e'Qe + (u - u_ref)'R(u - u_ref)`` for the baseline;
+``u_ref = u_b(ddp_ref)`` is (g, 0, 0) for a setpoint.
+
+Fallbacks: on a failed solve (solver status, or the terminal set missed by the *rolled-out* plan
+by more than 1e-6) the controller applies the next input of its last good plan (the shifted
+candidate of the feasibility proof) while it lasts, else the local controller, saturated to U if
+outside the terminal set. With ``dual_mode: true`` the local controller is used, without solving,
+whenever ``e`` is inside the terminal set (where it is certified). The local controllers:
+``u_b(ddp_ref + K e, psi)`` (feedback linearisation) and ``u_ref + K e`` (the baseline's linear
+feedback). Warm start: the previous solution shifted by one interval, completed with the local
+controller, primal and dual.
+
+Solvers (``solver:`` key), all built in the constructor. Median / p95 / max per-step solve time
+on this project's 2-core machine, 250 steps (5 scenarios x 5 s) each, Crazyflie recipe,
+``benchmarks/bench_terminal_region.py``:
+
+=============  =============================  ===============================
+solver         terminal_region_nmpc [ms]      quasi_infinite_nmpc [ms]
+=============  =============================  ===============================
+sqp (qrqp)     2.4 / 5.8 / 26                 2.6 / 6.0 / 24
+rti (1 iter)   0.60 / 0.72 / 2.6              0.68 / 0.81 / 2.1
+ipopt (warm)   12 / 19 / 42                   14 / 20 / 46
+=============  =============================  ===============================
+
+``sqp`` is CasADi's ``sqpmethod`` with the active-set ``qrqp`` QP solver, exact Hessian and
+``max_iter`` (default 20) iterations from the shifted warm start; ``rti`` is one such iteration
+per step (real-time iteration); ``ipopt`` is interior point, warm-started. ``sqp`` is the default.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import casadi as ca
+import numpy as np
+
+from ..checks import check_choice, check_float, check_int, check_keys, check_matrix, check_vector, \
+    check_weight
+from ..errors import RecipeError, SynthesisError
+from ..models import translational as tm
+from ..sets import certificate as cert
+from ..sets import terminal_region as tr
+from .base import ControllerType, register
+
+LEVEL = "thrust_attitude"
+SOLVERS = ("sqp", "rti", "ipopt")
+TERMINAL_TOL = 1e-6
+AXES = ("x", "y", "z")
+
+
+def _plain(v):
+    """numpy -> plain Python floats / lists (YAML-ready)."""
+    if isinstance(v, dict):
+        return {k: _plain(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_plain(x) for x in v]
+    if isinstance(v, np.ndarray):
+        return _plain(v.tolist())
+    if isinstance(v, (np.bool_, bool)):
+        return bool(v)
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, (np.floating, float)):
+        return float(v)
+    return v
+
+
+def _common(spec: dict, key: str) -> dict:
+    """Values shared by both controller types (already key-checked)."""
+    g = tm.G
+    eps_deg = check_float(spec.get("eps_c_deg", 10.0), f"{key}.eps_c_deg", positive=True)
+    if eps_deg >= 90:
+        raise RecipeError(f"{key}.eps_c_deg should be below 90 but is {eps_deg:g}")
+    T_limit = check_float(spec.get("T_limit", 2 * g), f"{key}.T_limit", positive=True)
+    if T_limit <= g:
+        raise RecipeError(f"{key}.T_limit = {T_limit:g} should exceed g = {g:g} (hover needs T = g)")
+    delta = check_float(spec["delta_s"], f"{key}.delta_s", positive=True)
+    horizon = check_float(spec.get("horizon_s", 1.0), f"{key}.horizon_s", positive=True)
+    steps = int(round(horizon / delta))
+    if steps < 1 or abs(steps * delta - horizon) > 1e-9 * horizon:
+        raise RecipeError(f"{key}.horizon_s = {horizon:g} should be a whole multiple of delta_s = {delta:g}")
+    dual = spec.get("dual_mode", False)
+    if not isinstance(dual, bool):
+        raise RecipeError(f"{key}.dual_mode should be true or false but is {dual!r}")
+    return {"g": g, "T_limit": T_limit, "eps_c_deg": eps_deg, "eps_c": math.radians(eps_deg),
+            "psi": check_float(spec.get("psi", 0.0), f"{key}.psi"), "delta_s": delta,
+            "horizon_s": horizon, "steps": steps, "dual_mode": dual,
+            "solver": check_choice(spec.get("solver", "sqp"), f"{key}.solver", SOLVERS),
+            "max_iter": check_int(spec.get("max_iter", 50), f"{key}.max_iter", minimum=1)}
+
+
+_COMMON_KEYS = ("name", "type", "T_limit", "eps_c_deg", "psi", "delta_s", "horizon_s", "solver",
+                "max_iter", "dual_mode")
+
+
+def _refuse_failed(checks: dict, key: str, what: str) -> None:
+    for name, c in checks.items():
+        if not c["passed"] and c.get("gating", True):
+            raise SynthesisError(f"{key}: the {what} certificate check {name} fails with margin "
+                                 f"{c['margin']:.3g}")
+
+
+# ---------------------------------------------------------------- terminal_region_nmpc
+def synthesize_terminal_region(spec: dict, key: str, context=None) -> dict:
+    """Lemmas 1-3 and the C1*-C3* certificate for ``type: terminal_region_nmpc``."""
+    spec = check_keys(spec, key, _COMMON_KEYS + ("U", "poles", "X", "V", "Q", "r"),
+                      required=("name", "type", "poles", "delta_s"))
+    c = _common(spec, key)
+    g, delta = c["g"], c["delta_s"]
+    poles = np.sort(check_matrix(spec["poles"], f"{key}.poles", (3, 2)), axis=1)
+    intervals = [tr.check_poles(poles[i], delta, f"{key}.poles", AXES[i]) for i in range(3)]
+    U_spec = spec.get("U", "auto")
+    if U_spec == "auto":
+        U = np.full(3, tr.lemma1_auto(g, c["T_limit"], c["eps_c"]))
+    else:
+        U = check_vector(U_spec, f"{key}.U", 3)
+    lemma1 = tr.check_lemma1(U, g, c["T_limit"], c["eps_c"], f"{key}.U")
+    X_spec, V_spec = spec.get("X", "auto"), spec.get("V", "auto")
+    if (X_spec == "auto") != (V_spec == "auto"):
+        raise RecipeError(f"{key}: X and V should both be 'auto' or both be lists of 3 numbers")
+    if X_spec == "auto":
+        X, V = np.array([tr.lemma2_auto(poles[i], delta, U[i]) for i in range(3)]).T
+    else:
+        X = check_vector(X_spec, f"{key}.X", 3, positive=True)
+        V = check_vector(V_spec, f"{key}.V", 3, positive=True)
+    lemma2 = [tr.check_lemma2(X[i], V[i], poles[i], delta, U[i], key, AXES[i]) for i in range(3)]
+    Xt = np.array([m["X_tilde"] for m in lemma2])
+    Vt = np.array([m["V_tilde"] for m in lemma2])
+    Q = check_weight(spec.get("Q", [10.0] * 6), f"{key}.Q", 6)
+    r = check_vector(spec.get("r", [1.0, 1.0, 1.0]), f"{key}.r", 3, nonnegative=True)
+    K = tr.gain_matrix(poles)
+    Q_star, Gamma, P = tr.lemma3(K, Q, r, U[2], g)
+    checks = cert.certify_terminal_region(poles, delta, X, V, K, P, Q, r, psi=c["psi"], g=g,
+                                          T_limit=c["T_limit"], eps_c=c["eps_c"], Q_star=Q_star)
+    _refuse_failed(checks, key, "terminal-region")
+    vol_R = tr.box_volume(np.concatenate([X, V]))
+    vol_B = tr.box_volume(np.concatenate([Xt, Vt]))
+    art = {"name": spec["name"], "type": "terminal_region_nmpc", "level": LEVEL,
+           **{k: c[k] for k in ("g", "T_limit", "eps_c_deg", "psi", "delta_s", "horizon_s", "steps",
+                                "solver", "max_iter", "dual_mode")},
+           "poles": poles, "K_p": [tr.gains(s)[0] for s in poles], "K_d": [tr.gains(s)[1] for s in poles],
+           "U": U, "U_auto": U_spec == "auto", "lemma1_margins": lemma1,
+           "ratio_interval": [list(iv) for iv in intervals], "X": X, "V": V, "X_tilde": Xt,
+           "V_tilde": Vt, "XV_auto": X_spec == "auto", "K": K, "Q": Q, "r": r, "Gamma": Gamma,
+           "Q_star": Q_star, "P": P, "terminal_set_volume": vol_R, "bounding_set_volume": vol_B,
+           "state_order": list(tm.STATE_NAMES), "certificate": checks}
+    return _plain(art)
+
+
+# ---------------------------------------------------------------- quasi_infinite_nmpc
+def synthesize_quasi_infinite(spec: dict, key: str, context=None) -> dict:
+    """P, alpha (computed) and the ellipsoid certificate for ``type: quasi_infinite_nmpc``."""
+    spec = check_keys(spec, key, _COMMON_KEYS + ("K", "Q", "R", "kappa", "alpha_condition"),
+                      required=("name", "type", "K", "delta_s"))
+    c = _common(spec, key)
+    g = c["g"]
+    Q = check_weight(spec.get("Q", [10.0] * 6), f"{key}.Q", 6)
+    R = check_weight(spec.get("R", [1.0] * 3), f"{key}.R", 3, positive=True)
+    kappa = check_float(spec.get("kappa", 1.0), f"{key}.kappa", positive=True)
+    cond = check_choice(spec.get("alpha_condition", "exact"), f"{key}.alpha_condition",
+                        ("exact", "lipschitz"))
+    K = tr.lqr_gain(Q, R, c["psi"], g) if spec["K"] == "lqr" else check_matrix(spec["K"], f"{key}.K", (3, 6))
+    A, B = tm.linearisation(c["psi"], g)
+    eig = np.linalg.eigvals(A + B @ K)
+    if eig.real.max() >= -kappa:
+        raise SynthesisError(
+            f"{key}.kappa: kappa = {kappa:g} is not below -max Re eig(A_K) = {-eig.real.max():.4g} "
+            f"(Chen & Allgoewer: A_K + kappa I must be Hurwitz)")
+    P = tr.qih_P(K, Q, R, kappa, c["psi"], g)
+    lo, hi = tr.input_deviation_bounds(g, c["T_limit"], c["eps_c"])
+    a_u = tr.alpha_input(K, P, lo, hi)
+    rem = tr.alpha_remainder(K, P, kappa, c["psi"], g, alpha_cap=10 * a_u)
+    a_rem = rem["alpha"] if cond == "exact" else rem["alpha_lipschitz"]
+    alpha = min(a_u, a_rem)
+    checks = cert.certify_ellipsoid(K, P, alpha, kappa, Q, R, psi=c["psi"], g=g, T_limit=c["T_limit"],
+                                    eps_c=c["eps_c"])
+    _refuse_failed(checks, key, "quasi-infinite")
+    vol = tr.ellipsoid_volume(P, alpha)
+    art = {"name": spec["name"], "type": "quasi_infinite_nmpc", "level": LEVEL,
+           **{k: c[k] for k in ("g", "T_limit", "eps_c_deg", "psi", "delta_s", "horizon_s", "steps",
+                                "solver", "max_iter", "dual_mode")},
+           "K": K, "K_lqr": spec["K"] == "lqr", "Q": Q, "R": R, "kappa": kappa, "P": P,
+           "alpha": alpha, "alpha_condition": cond, "alpha_input": a_u,
+           "alpha_remainder": rem["alpha"], "alpha_remainder_capped": rem["alpha"] >= 10 * a_u * (1 - 1e-12),
+           "alpha_lipschitz": rem["alpha_lipschitz"], "alpha_method": rem["method"],
+           "terminal_set_volume": vol, "state_order": list(tm.STATE_NAMES), "certificate": checks}
+    ratios = {}
+    for other in ((context.artifacts or {}).values() if context is not None else ()):
+        if isinstance(other, dict) and other.get("type") == "terminal_region_nmpc":
+            ratios[other["name"]] = {"R_delta_over_Omega": other["terminal_set_volume"] / vol,
+                                     "B_over_Omega": other["bounding_set_volume"] / vol}
+    if ratios:
+        art["volume_ratios"] = ratios
+    return _plain(art)
+
+
+# ---------------------------------------------------------------- the controller
+class TerminalSetNMPC:
+    """Multiple-shooting NMPC with a box (R_delta) or ellipsoidal (Omega_alpha) terminal set.
+
+    Parameters
+    ----------
+    artifact : dict
+        A ``terminal_region_nmpc`` or ``quasi_infinite_nmpc`` synthesis artifact.
+    solver : str, optional
+        Overrides the artifact's ``solver`` (``sqp``, ``rti``, ``ipopt``).
+    options : dict, optional
+        Extra CasADi ``nlpsol`` options (merged last), e.g. for benchmarking.
+    """
+
+    level = LEVEL
+
+    def __init__(self, artifact: dict, solver: str | None = None, options: dict | None = None):
+        a = artifact
+        self.name, self.kind = a["name"], a["type"]
+        self.period = self.delta = float(a["delta_s"])
+        self.N, self.g, self.psi = int(a["steps"]), float(a["g"]), float(a["psi"])
+        eps = math.radians(a["eps_c_deg"])
+        self.u_min = np.array([0.0, -eps, -eps])
+        self.u_max = np.array([a["T_limit"], eps, eps])
+        self.K, self.P, self.Q = (np.asarray(a[k], float) for k in ("K", "P", "Q"))
+        self.dual_mode = bool(a["dual_mode"])
+        self.solver_name = solver or a["solver"]
+        if self.kind == "terminal_region_nmpc":
+            self.half = np.concatenate([a["X"], a["V"]])
+            self.r = np.asarray(a["r"], float)
+        else:
+            self.alpha = float(a["alpha"])
+            self.R = np.asarray(a["R"], float)
+        self._build(int(a["max_iter"]), options or {})
+        self.diagnostics: dict = {}
+        self.reset()
+
+    # -- construction ------------------------------------------------------------------------
+    def _stage(self, e, u, uref):
+        du = u - uref
+        if self.kind == "terminal_region_nmpc":
+            return (ca.mtimes([e.T, self.Q, e]) + self.r[0] * du[0] ** 2
+                    + self.r[1] * (ca.tan(u[1]) - ca.tan(uref[1])) ** 2
+                    + self.r[2] * (ca.tan(u[2]) - ca.tan(uref[2])) ** 2)
+        return ca.mtimes([e.T, self.Q, e]) + ca.mtimes([du.T, self.R, du])
+
+    def _build(self, max_iter: int, extra: dict) -> None:
+        N, d, nx, nu = self.N, self.delta, 6, 3
+        xs, us = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
+        k1 = tm.f_casadi(xs, us, self.psi, self.g)
+        k2 = tm.f_casadi(xs + d / 2 * k1, us, self.psi, self.g)
+        k3 = tm.f_casadi(xs + d / 2 * k2, us, self.psi, self.g)
+        k4 = tm.f_casadi(xs + d * k3, us, self.psi, self.g)
+        self.F = ca.Function("F", [xs, us], [xs + d / 6 * (k1 + 2 * k2 + 2 * k3 + k4)]).expand()
+        acc = k1[3:]
+        x_mid = ca.vertcat(xs[:3] + d / 2 * xs[3:] + d ** 2 / 8 * acc, xs[3:] + d / 2 * acc)
+        Xv, Uv = ca.SX.sym("X", nx, N + 1), ca.SX.sym("U", nu, N)
+        x_init, Xr = ca.SX.sym("x0", nx), ca.SX.sym("Xr", nx, 2 * N + 1)   # refs at t_k and mid-points
+        Ur = ca.SX.sym("Ur", nu, N)
+        Fmid = ca.Function("Fmid", [xs, us], [x_mid])
+        J, g = 0, [Xv[:, 0] - x_init]
+        for k in range(N):
+            xk, uk = Xv[:, k], Uv[:, k]
+            l0 = self._stage(xk - Xr[:, 2 * k], uk, Ur[:, k])
+            lm = self._stage(Fmid(xk, uk) - Xr[:, 2 * k + 1], uk, Ur[:, k])
+            l1 = self._stage(Xv[:, k + 1] - Xr[:, 2 * k + 2], uk, Ur[:, k])
+            J += d / 6 * (l0 + 4 * lm + l1)                       # Simpson: int l dt over [t_k, t_k + delta]
+            g.append(Xv[:, k + 1] - self.F(xk, uk))
+        eN = Xv[:, N] - Xr[:, 2 * N]
+        J += ca.mtimes([eN.T, self.P, eN])                         # F(e_N) = e_N' P e_N
+        n_eq = nx * (N + 1)
+        if self.kind == "terminal_region_nmpc":
+            g.append(eN)                                           # -X <= e_N <= X (box R_delta)
+            lbt, ubt = -self.half, self.half
+        else:
+            g.append(ca.mtimes([eN.T, self.P, eN]))                 # e_N' P e_N <= alpha
+            lbt, ubt = np.array([-np.inf]), np.array([self.alpha])
+        w = ca.vertcat(ca.vec(Xv), ca.vec(Uv))
+        p = ca.vertcat(x_init, ca.vec(Xr), ca.vec(Ur))
+        nlp = {"x": w, "p": p, "f": J, "g": ca.vertcat(*g)}
+        common = {"print_time": False, "error_on_fail": False}
+        if self.solver_name == "ipopt":
+            opts = {**common, "ipopt": {"print_level": 0, "sb": "yes", "warm_start_init_point": "yes",
+                                        "tol": 1e-8, "max_iter": 200, "mu_init": 1e-3,
+                                        "warm_start_bound_push": 1e-6, "warm_start_mult_bound_push": 1e-6}}
+            self.solver = ca.nlpsol("nmpc", "ipopt", nlp, {**opts, **extra})
+        else:
+            opts = {**common, "qpsol": "qrqp", "print_header": False, "print_iteration": False,
+                    "print_status": False, "max_iter": 1 if self.solver_name == "rti" else max_iter,
+                    "convexify_strategy": "eigen-clip", "tol_pr": 1e-9, "tol_du": 1e-7,
+                    "qpsol_options": {"print_iter": False, "print_header": False, "print_info": False,
+                                      "error_on_fail": False}}
+            self.solver = ca.nlpsol("nmpc", "sqpmethod", nlp, {**opts, **extra})
+        lo_u = np.tile(self.u_min, N)
+        hi_u = np.tile(self.u_max, N)
+        self.lbw = np.concatenate([np.full(n_eq, -np.inf), lo_u])
+        self.ubw = np.concatenate([np.full(n_eq, np.inf), hi_u])
+        self.lbg = np.concatenate([np.zeros(n_eq), lbt])
+        self.ubg = np.concatenate([np.zeros(n_eq), ubt])
+        self.n_x = n_eq
+
+    # -- local controller, terminal set ---------------------------------------------------------
+    def local(self, e, ddp_ref) -> np.ndarray:
+        """The local controller at error ``e`` (unsaturated)."""
+        if self.kind == "terminal_region_nmpc":
+            return tm.u_b(np.asarray(ddp_ref) + self.K @ e, self.psi, self.g)   # u_b(a_ref + K e)
+        return tm.u_b(np.asarray(ddp_ref), self.psi, self.g) + self.K @ e        # u_ref + K e
+
+    def in_terminal_set(self, e, tol: float = 0.0) -> bool:
+        if self.kind == "terminal_region_nmpc":
+            return bool(np.all(np.abs(e) <= self.half + tol))
+        return bool(e @ self.P @ e <= self.alpha + tol)
+
+    def _local_sat(self, e, ddp):
+        return np.clip(self.local(e, ddp), self.u_min, self.u_max)
+
+    # -- stepping -------------------------------------------------------------------------------
+    def reset(self) -> None:
+        self._lam_x = self._lam_g = None
+        self._plan = None                   # inputs (3, n) of the last feasible plan still to apply
+        self.diagnostics = {}
+
+    def _refs(self, t, ref):
+        tt = t + self.delta * np.arange(2 * self.N + 1) / 2
+        p, dp, ddp = ref.eval(tt)
+        Xr = np.hstack([p[:, :3], dp[:, :3]]).T                     # (6, 2N+1)
+        Ur = tm.u_b(ddp[0:2 * self.N:2, :3], self.psi, self.g).T  # (3, N)
+        return Xr, Ur, ddp[::2, :3]
+
+    def _rollout(self, x0, U, Xr, ddp):
+        """States and inputs of ``U`` (3, n <= N) continued with the saturated local controller."""
+        X = np.empty((6, self.N + 1))
+        X[:, 0] = x0
+        n = 0 if U is None else U.shape[1]
+        Uo = np.empty((3, self.N))
+        for k in range(self.N):
+            Uo[:, k] = U[:, k] if k < n else self._local_sat(X[:, k] - Xr[:, 2 * k], ddp[k])
+            X[:, k + 1] = np.asarray(self.F(X[:, k], Uo[:, k])).ravel()
+        return X, Uo
+
+    def _feasible(self, X, U, Xr) -> tuple[bool, bool]:
+        """(terminal set reached, input bounds met) by a rolled-out plan, within 1e-6."""
+        term = self.in_terminal_set(X[:, -1] - Xr[:, -1], TERMINAL_TOL)
+        inputs = bool(np.all(U >= self.u_min[:, None] - TERMINAL_TOL)
+                      and np.all(U <= self.u_max[:, None] + TERMINAL_TOL))
+        return term, inputs
+
+    def __call__(self, t: float, x, ref) -> np.ndarray:
+        x = np.asarray(x, float)
+        Xr, Ur, ddp = self._refs(t, ref)
+        e0 = x - Xr[:, 0]
+        inside = self.in_terminal_set(e0)
+        diag = {"solve_time_s": 0.0, "iterations": 0, "status": "not_solved", "success": False,
+                "terminal_constraint_ok": True, "fallback": "none", "in_terminal_set": inside,
+                "cost": float("nan")}
+        self.diagnostics = diag
+        if self.dual_mode and inside:
+            diag.update(fallback="dual_mode", success=True)
+            self._plan = self._lam_x = self._lam_g = None
+            return self._local_sat(e0, ddp[0])
+        X0, U0 = self._rollout(x, self._plan, Xr, ddp)    # warm start: the shifted plan + local
+        w0 = np.concatenate([X0.T.ravel(), U0.T.ravel()])
+        p = np.concatenate([x, Xr.T.ravel(), Ur.T.ravel()])
+        args = dict(x0=w0, p=p, lbx=self.lbw, ubx=self.ubw, lbg=self.lbg, ubg=self.ubg)
+        if self._lam_x is not None:
+            args.update(lam_x0=self._lam_x, lam_g0=self._lam_g)
+        tic = time.perf_counter()
+        sol = self.solver(**args)
+        diag["solve_time_s"] = time.perf_counter() - tic
+        try:
+            st = self.solver.stats()
+        except RuntimeError:                # casadi cannot always report (e.g. a failed QP)
+            st = {"return_status": "stats_unavailable"}
+        diag["iterations"] = int(st.get("iter_count", 0))
+        diag["status"] = str(st.get("return_status", ""))
+        w = np.asarray(sol["x"]).ravel()
+        diag["cost"] = float(sol["f"])
+        # any finite plan whose roll-out meets the input bounds and the terminal set is feasible,
+        # which is all the recursive-feasibility argument needs; status records its optimality
+        if np.all(np.isfinite(w)):
+            U = w[self.n_x:].reshape(self.N, 3).T
+            term_ok, u_ok = self._feasible(self._rollout(x, U, Xr, ddp)[0], U, Xr)
+        else:
+            term_ok = u_ok = False
+        diag["terminal_constraint_ok"] = bool(term_ok)
+        if term_ok and u_ok:
+            diag["success"] = True
+            self._lam_x, self._lam_g = np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel()
+            self._plan = U[:, 1:]
+            return np.clip(U[:, 0], self.u_min, self.u_max)
+        # failure: the shifted last feasible plan while it lasts, else the local controller
+        self._lam_x = self._lam_g = None
+        if inside or self._plan is None or self._plan.shape[1] == 0:
+            diag["fallback"] = "local" if inside else "local_saturated"
+            self._plan = None
+            return self._local_sat(e0, ddp[0])
+        u = self._plan[:, 0].copy()
+        self._plan = self._plan[:, 1:]
+        diag["fallback"] = "shifted"
+        return u
+
+
+def build(artifact: dict, context=None) -> TerminalSetNMPC:
+    """The ready controller from its artifact (solver built now)."""
+    return TerminalSetNMPC(artifact)
+
+
+TERMINAL_REGION = register(ControllerType("terminal_region_nmpc", LEVEL, synthesize_terminal_region, build))
+QUASI_INFINITE = register(ControllerType("quasi_infinite_nmpc", LEVEL, synthesize_quasi_infinite, build))

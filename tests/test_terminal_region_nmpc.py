@@ -1,0 +1,173 @@
+"""Synthesis, refusals and closed loops of the terminal-region and quasi-infinite-horizon NMPCs."""
+
+import copy
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from quadsyn.controllers import terminal_region_nmpc as trn_mod
+from quadsyn.controllers.base import REGISTRY, SynthesisContext
+from quadsyn.errors import RecipeError, SynthesisError
+from quadsyn.models.translational import G, TranslationalPlant
+
+RECIPE = yaml.safe_load((Path(__file__).parents[1] / "recipes" / "terminal_region.yaml").read_text())
+TRN_SPEC, QIH_SPEC = RECIPE["synthesize"]["controllers"]
+KEY = "synthesize.controllers[0]"
+X, V = 0.066, 0.033
+SLIDES_X0 = np.array([X, -X / 2, X / 2, V, -V, V])
+
+
+class Setpoint:
+    """Minimal reference: a constant position/yaw (the simulator's references answer the same)."""
+
+    def __init__(self, p=(0.0, 0.0, 0.0, 0.0)):
+        self.p = np.asarray(p, float)
+
+    def eval(self, t):
+        if np.ndim(t) == 0:
+            return self.p.copy(), np.zeros(4), np.zeros(4)
+        n = len(t)
+        return np.tile(self.p, (n, 1)), np.zeros((n, 4)), np.zeros((n, 4))
+
+
+@pytest.fixture(scope="module")
+def trn_art():
+    return REGISTRY["terminal_region_nmpc"].synthesize(copy.deepcopy(TRN_SPEC), KEY, SynthesisContext())
+
+
+@pytest.fixture(scope="module")
+def qih_art(trn_art):
+    ctx = SynthesisContext(artifacts={"trn": trn_art})
+    return REGISTRY["quasi_infinite_nmpc"].synthesize(copy.deepcopy(QIH_SPEC), "synthesize.controllers[1]", ctx)
+
+
+def _spec(**kw):
+    s = copy.deepcopy(TRN_SPEC)
+    s.update(kw)
+    return s
+
+
+def test_trn_artifact_holds_the_slides_numbers(trn_art):
+    a = trn_art
+    assert a["level"] == "thrust_attitude" and a["type"] == "terminal_region_nmpc"
+    assert a["U"] == pytest.approx([1.0875] * 3, abs=5e-5)
+    assert a["X_tilde"] == pytest.approx([0.0666] * 3, abs=5e-5)
+    assert a["V_tilde"] == pytest.approx([0.033] * 3, abs=1e-12)
+    Qs = np.array(a["Q_star"])
+    assert Qs[np.ix_([0, 3], [0, 3])] == pytest.approx(np.array([[204, 399], [399, 834]]), abs=0.6)
+    assert Qs[np.ix_([2, 5], [2, 5])] == pytest.approx(np.array([[202, 396], [396, 827]]), abs=0.6)
+    assert np.array(a["K"]).shape == (3, 6) and np.array(a["P"]).shape == (6, 6)
+    assert a["terminal_set_volume"] == pytest.approx((4 * X * V) ** 3)
+    gating = {k: c for k, c in a["certificate"].items() if c.get("gating", True)}
+    assert all(c["passed"] for c in gating.values())
+    assert a["certificate"]["C2_returning_zoh"]["passed"] is False        # reported, not claimed
+    yaml.safe_dump(a)                                                     # plain Python types only
+
+
+def test_trn_auto_sizes(trn_art):
+    a = REGISTRY["terminal_region_nmpc"].synthesize(_spec(X="auto", V="auto"), KEY, SynthesisContext())
+    assert a["X"][0] * a["V"][0] > X * V
+    assert a["terminal_set_volume"] > trn_art["terminal_set_volume"]
+
+
+@pytest.mark.parametrize("kw, err, msg", [
+    (dict(poles=[[-1, -0.5]] * 3), SynthesisError,
+     r"synthesize.controllers\[0\].poles: axis x poles \(-1, -0.5\) are outside S_delta for delta_s = 0.1 "
+     r"\(Lemma 2: lambda2/\(1-lambda1\) = 39.01 > \(1-\|lambda4\|\)/\(-lambda3\) = 3.051\)"),
+    (dict(U=[1.2, 1.2, 1.2]), SynthesisError, r"\.U: U = \[1.2, 1.2, 1.2\] is too large for eps_c = 10 deg \(Lemma 1"),
+    (dict(U=[1.0, 1.0, 1.0], T_limit=10.5), SynthesisError, r"too large for T_limit = 10.5 \(Lemma 1"),
+    (dict(V=[0.05, 0.033, 0.033]), SynthesisError,
+     r"axis x X/V = 0.066/0.05 = 1.32 is outside the ratio interval \[1.965, 2.126\] for delta_s = 0.1 \(Lemma 2"),
+    (dict(X=[0.13] * 3, V=[0.065] * 3), SynthesisError, r"axis x K_p X_tilde \+ K_d V_tilde = .* > U = 1.088 \(Lemma 2\)"),
+    (dict(X="auto"), RecipeError, r"X and V should both be 'auto'"),
+    (dict(horizon_s=1.05), RecipeError, r"horizon_s = 1.05 should be a whole multiple of delta_s = 0.1"),
+    (dict(Qx=1), RecipeError, r"unknown key 'Qx'"),
+    (dict(poles=[[-16, -0.5]] * 2), RecipeError, r"poles has shape \(2, 2\) but should be \(3, 2\)"),
+    (dict(T_limit=9.0), RecipeError, r"T_limit = 9 should exceed g"),
+])
+def test_trn_refused_recipes(kw, err, msg):
+    with pytest.raises(err, match=msg):
+        REGISTRY["terminal_region_nmpc"].synthesize(_spec(**kw), KEY, SynthesisContext())
+
+
+def test_qih_artifact(qih_art, trn_art):
+    a = qih_art
+    P = np.array(a["P"])
+    assert P[np.ix_([0, 3], [0, 3])] == pytest.approx(np.array([[65.08, 17.54], [17.54, 7.54]]), abs=6e-3)
+    assert P[np.ix_([2, 5], [2, 5])] == pytest.approx(np.array([[73, 21.5], [21.5, 11.5]]), abs=1e-6)
+    assert a["alpha"] == pytest.approx(a["alpha_input"])                 # input bounds bind
+    assert a["alpha_lipschitz"] < a["alpha"]
+    assert all(c["passed"] for c in a["certificate"].values())
+    r = a["volume_ratios"]["trn"]["R_delta_over_Omega"]
+    assert r == pytest.approx(trn_art["terminal_set_volume"] / a["terminal_set_volume"])
+    yaml.safe_dump(a)
+
+
+def test_qih_refusals_and_lqr():
+    spec = copy.deepcopy(QIH_SPEC)
+    spec["kappa"] = 2.5
+    with pytest.raises(SynthesisError, match=r"kappa = 2.5 is not below -max Re eig\(A_K\) = 2 \(Chen & Allgoewer"):
+        REGISTRY["quasi_infinite_nmpc"].synthesize(spec, KEY, SynthesisContext())
+    spec = copy.deepcopy(QIH_SPEC)
+    spec["K"] = [[0, 0, -4]]
+    with pytest.raises(RecipeError, match=r"\.K has shape \(1, 3\) but should be \(3, 6\)"):
+        REGISTRY["quasi_infinite_nmpc"].synthesize(spec, KEY, SynthesisContext())
+    spec = copy.deepcopy(QIH_SPEC)
+    spec.update(K="lqr", alpha_condition="lipschitz")
+    a = REGISTRY["quasi_infinite_nmpc"].synthesize(spec, KEY, SynthesisContext())
+    assert a["alpha"] == pytest.approx(min(a["alpha_input"], a["alpha_lipschitz"]))
+
+
+def _run(ctrl, x0, duration, dt=0.01):
+    """Small local RK4 loop with zero-order hold at the controller period."""
+    plant, ref = TranslationalPlant(), Setpoint()
+    every = int(round(ctrl.period / dt))
+    x, diags, xs = np.array(x0, float), [], []
+    ctrl.reset()
+    for k in range(int(round(duration / dt))):
+        if k % every == 0:
+            u = ctrl(k * dt, x, ref)
+            assert np.all(u >= plant.u_min - 1e-9) and np.all(u <= plant.u_max + 1e-9)
+            diags.append(dict(ctrl.diagnostics))
+            xs.append(x.copy())
+        k1 = plant.f(x, u)
+        k2 = plant.f(x + dt / 2 * k1, u)
+        k3 = plant.f(x + dt / 2 * k2, u)
+        k4 = plant.f(x + dt * k3, u)
+        x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return x, diags, np.array(xs)
+
+
+@pytest.mark.parametrize("which", ["trn", "qih"])
+@pytest.mark.parametrize("x0", [SLIDES_X0, np.array([0.4, -0.3, 0.3, 0, 0, 0])], ids=["slides", "far"])
+def test_closed_loop_converges_with_terminal_constraint_met(which, x0, trn_art, qih_art):
+    art = trn_art if which == "trn" else qih_art
+    ctrl = REGISTRY[art["type"]].build(art, SynthesisContext())
+    assert ctrl.period == 0.1 and ctrl.level == "thrust_attitude"
+    x, diags, xs = _run(ctrl, x0, 5.0)
+    assert all(d["terminal_constraint_ok"] and d["fallback"] == "none" for d in diags)
+    assert np.abs(x).max() < 0.05 * np.abs(x0).max()
+    assert diags[-1]["in_terminal_set"]
+
+
+def test_fallbacks(trn_art):
+    ctrl = trn_mod.TerminalSetNMPC(trn_art)
+    # 3 m away the terminal box cannot be reached in 1 s with 10 deg of tilt: saturated local law
+    x, diags, _ = _run(ctrl, [3.0, 0, 0, 0, 0, 0], 0.3)
+    assert diags[0]["fallback"] == "local_saturated" and not diags[0]["terminal_constraint_ok"]
+    art = dict(trn_art, dual_mode=True)
+    ctrl = trn_mod.TerminalSetNMPC(art)
+    u = ctrl(0.0, SLIDES_X0 * 0.5, Setpoint())
+    assert ctrl.diagnostics["fallback"] == "dual_mode" and ctrl.diagnostics["solve_time_s"] == 0.0
+    assert u == pytest.approx(ctrl.local(SLIDES_X0 * 0.5, np.zeros(3)))
+
+
+def test_tracks_an_offset_setpoint(qih_art):
+    ctrl = trn_mod.TerminalSetNMPC(qih_art)
+    ref = Setpoint((1.0, -2.0, 1.5, 0.0))
+    x = np.array([1.2, -2.1, 1.4, 0, 0, 0])
+    u = ctrl(0.0, x, ref)
+    assert ctrl.diagnostics["success"]
+    assert u[0] > G and u[2] < 0                                          # climb, pitch back towards x_ref
