@@ -134,7 +134,9 @@ def test_certificate_passes_on_the_slides_region():
     K, Qs, P = _trn_ingredients()
     cert = ce.certify_terminal_region(POLES, 0.1, [0.066] * 3, [0.033] * 3, K, P, 10 * np.eye(6), (1, 1, 1),
                                       Q_star=Qs, n_random=300)
-    assert all(c["passed"] for c in cert.values()), cert
+    assert all(c["passed"] for c in cert.values() if c.get("gating", True)), cert
+    # held constant over delta (ZOH) the local law does not return R_delta: v(delta) = -0.8 X - 0.65 V
+    assert cert["C2_returning_zoh"]["margin"] == pytest.approx(1 - (0.8 * 0.066 + 0.65 * 0.033) / 0.033, abs=1e-6)
     assert cert["C1_input_analytic"]["margin"] == pytest.approx(cert["C1_input_sampled"]["margin"], abs=1e-9)
     # returning margin = 1 - (lambda1 + lambda2 V/X) at delta, the vertex (X, V)
     l1, l2, _, _ = tr.lambdas(S, 0.1)
