@@ -171,3 +171,19 @@ def test_tracks_an_offset_setpoint(qih_art):
     u = ctrl(0.0, x, ref)
     assert ctrl.diagnostics["success"]
     assert u[0] > G and u[2] < 0                                          # climb, pitch back towards x_ref
+
+
+def test_figures(trn_art, qih_art):
+    from quadsyn.report.terminal_region_figures import ellipse_projection, figures
+    P, alpha = np.array(qih_art["P"]), qih_art["alpha"]
+    e = ellipse_projection(P, alpha, 0, 3, n=2000)
+    # the projection's extent along x is the support function sqrt(alpha (P^-1)_xx)
+    assert e[:, 0].max() == pytest.approx(np.sqrt(alpha * np.linalg.inv(P)[0, 0]), rel=1e-5)
+    t = np.linspace(0, 1, 11)
+    df = {"t": t, **{c: np.exp(-t) * 0.05 for c in ("x", "y", "z", "vx", "vy", "vz")},
+          "T": np.full(11, G), "phi": np.zeros(11), "theta": np.zeros(11)}
+    import pandas as pd
+    figs = figures({"trn": trn_art, "qih": qih_art, "other": {"type": "kinematic"}},
+                   {("s", "trn"): pd.DataFrame(df), ("s", "qih"): pd.DataFrame(df)})
+    assert [n for n, _ in figs] == ["terminal_sets_qv", "thrust_attitude_inputs"]
+    assert len(figs[0][1].axes) == 6

@@ -24,21 +24,25 @@ whenever ``e`` is inside the terminal set (where it is certified). The local con
 feedback). Warm start: the previous solution shifted by one interval, completed with the local
 controller, primal and dual.
 
-Solvers (``solver:`` key), all built in the constructor. Median / p95 / max per-step solve time
-on this project's 2-core machine, 250 steps (5 scenarios x 5 s) each, Crazyflie recipe,
-``benchmarks/bench_terminal_region.py``:
+Solvers (``solver:`` key), all built in the constructor. Per-step solve time, median / p95 /
+max [ms], over the 4 scenarios of ``recipes/terminal_region.yaml`` x 5 s (200 steps per
+controller), on this project's shared 2-core machine (``benchmarks/bench_terminal_region.py``;
+ratio of medians against terminal_region_nmpc + sqp in the same run):
 
-=============  =============================  ===============================
-solver         terminal_region_nmpc [ms]      quasi_infinite_nmpc [ms]
-=============  =============================  ===============================
-sqp (qrqp)     2.4 / 5.8 / 26                 2.6 / 6.0 / 24
-rti (1 iter)   0.60 / 0.72 / 2.6              0.68 / 0.81 / 2.1
-ipopt (warm)   12 / 19 / 42                   14 / 20 / 46
-=============  =============================  ===============================
+==============  ===============================  ===============================
+solver          terminal_region_nmpc             quasi_infinite_nmpc
+==============  ===============================  ===============================
+sqp (qrqp)      0.52 / 3.0 / 10.5   (1.00)       0.51 / 1.8 / 7.4    (0.97)
+rti (1 iter)    0.40 / 0.9 / 1.2    (0.77)       0.36 / 0.6 / 7.2    (0.70)
+ipopt (warm)    2.10 / 4.6 / 10.4   (4.04)       2.14 / 3.3 / 7.0    (4.10)
+==============  ===============================  ===============================
 
-``sqp`` is CasADi's ``sqpmethod`` with the active-set ``qrqp`` QP solver, exact Hessian and
-``max_iter`` (default 20) iterations from the shifted warm start; ``rti`` is one such iteration
-per step (real-time iteration); ``ipopt`` is interior point, warm-started. ``sqp`` is the default.
+With sqp and ipopt every solve of every scenario met the terminal constraint (no fallback); rti
+missed it on 47 of 200 steps (trn) and 2 (qih), covered by the fallbacks. ``sqp`` is the default:
+CasADi ``sqpmethod`` with the active-set ``qrqp`` QP solver, exact Hessian convexified by
+eigenvalue clipping (``convexify_strategy: eigen-clip``; ``regularize`` converged only linearly
+here, ``none`` had 0.2-0.5 s outliers), up to ``max_iter`` (default 50) iterations from the
+shifted warm start; ``rti`` is one such iteration per step; ``ipopt`` is interior point, warm-started.
 """
 
 from __future__ import annotations
