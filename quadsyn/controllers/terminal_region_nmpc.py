@@ -24,6 +24,18 @@ whenever ``e`` is inside the terminal set (where it is certified). The local con
 feedback). Warm start: the previous solution shifted by one interval, completed with the local
 controller, primal and dual.
 
+Findings on the slides' Crazyflie example (T_limit = 2g, eps_c = 10 deg, s = (-16, -0.5), delta =
+0.1 s): Lemmas 1-3 reproduce the slides (U = 1.0875, X~ = 0.0666, V~ = 0.033, Q*, P). The returning
+property of R_delta is a property of the *continuous-time* local law; held constant over delta (as
+a controller sampled at delta applies it) it is lost: ``v(delta) = -0.8 X - 0.65 V``, so
+``|v(delta)|/V = 2.25`` at a vertex (certificate entry ``C2_returning_zoh``, informative). With
+ZOH no box can return at all here (that needs X/V <= 0.4375 while Lemma 2 needs X/V >= 1.965), so
+recursive feasibility of the sampled scheme is not implied by the lemmas; in every tested closed
+loop the solver nevertheless met the terminal constraint at every step. For the baseline, the exact
+Chen & Allgoewer condition ``x'P phi(x) <= kappa x'Px`` does not bind below 10 alpha_u, so the
+input bounds set alpha = 0.894; the Lipschitz sufficient condition gives 0.0104; the slides' 0.0035
+is reproduced by neither (``alpha_condition: lipschitz`` selects the conservative one).
+
 Solvers (``solver:`` key), all built in the constructor. Per-step solve time, median / p95 /
 max [ms], over the 4 scenarios of ``recipes/terminal_region.yaml`` x 5 s (200 steps per
 controller), on this project's shared 2-core machine (``benchmarks/bench_terminal_region.py``;
