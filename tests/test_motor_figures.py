@@ -1,0 +1,31 @@
+"""Tests of the motor-level report figures."""
+
+import numpy as np
+import pytest
+
+from quadsyn.controllers import linear_mpc as lm
+from quadsyn.models import rigid_body as rb
+from quadsyn.report.motor_figures import figures
+from quadsyn.sim.closed_loop import simulate
+from quadsyn.sim.references import Steps
+
+
+@pytest.fixture(scope="module")
+def art():
+    return lm.synthesize({"name": "lmpc", "type": "linear_mpc", "samples": 100}, "c")
+
+
+def test_figures_cover_terminal_sets_and_traces(art):
+    plant = rb.RigidBodyPlant(rb.ME425)
+    res = simulate(plant, lm.build(art), Steps([0], [[1, 0, 0, 0]]), np.zeros(12), 2.0, 0.01)
+    df = res.to_dataframe()
+    out = figures({"lmpc": art, "other": {"level": "velocity"}},
+                  {("step", "lmpc"): df, ("step", "other"): df})
+    titles = [t for t, _ in out]
+    assert titles == ["lmpc: terminal sets", "step / lmpc"]
+    ts_fig = out[0][1]
+    assert len(ts_fig.axes) == 6
+    # the x-subsystem (pitch, v_x) projection is a closed polygon inside the 1.8 deg bound
+    patch = ts_fig.axes[0].patches[0].get_xy()
+    assert np.abs(patch[:, 0]).max() <= np.deg2rad(1.8) + 1e-9
+    assert len(out[1][1].axes) == 3
