@@ -21,7 +21,7 @@ TOP_KEYS = ("name", "vehicle", "identify", "model", "synthesize", "validate")
 IDENTIFY_KEYS = ("logs", "validation_logs", "holdout", "format", "columns", "time", "structure",
                  "filter_lambda", "delay", "refine")
 SCENARIO_KEYS = ("name", "duration_s", "reference", "initial", "plant", "controllers",
-                 "steady_after_s", "plant_options")
+                 "steady_after_s")
 PLANTS = ("model", "translational", "rigid_body")
 
 
@@ -48,7 +48,7 @@ class Scenario:
     plant: str
     controllers: tuple[str, ...]
     steady_after_s: float
-    plant_options: dict
+    plant_spec: dict          # the plant's own options when ``plant`` is a mapping with a type
     key: str
 
 
@@ -174,12 +174,16 @@ def _validate(d, names: set[str]) -> ValidateConfig:
                               f"of the scenario ({dur:g} s)")
         if not isinstance(s["reference"], dict) or not isinstance(s["initial"], dict):
             raise RecipeError(f"{key}: reference and initial should be mappings")
-        opts = s.get("plant_options") or {}
-        if not isinstance(opts, dict):
-            raise RecipeError(f"{key}.plant_options should be a mapping")
+        plant = s.get("plant", "model")
+        spec = {}
+        if isinstance(plant, dict):                 # {type: rigid_body, input_bias: [...]}
+            if "type" not in plant:
+                raise RecipeError(f"{key}.plant: a plant mapping needs a 'type' "
+                                  f"({', '.join(PLANTS)})")
+            spec, plant = dict(plant), plant["type"]
         out.append(Scenario(s["name"], dur, dict(s["reference"]), dict(s["initial"]),
-                            check_choice(s.get("plant", "model"), f"{key}.plant", PLANTS),
-                            tuple(ctrls), steady, dict(opts), key))
+                            check_choice(plant, f"{key}.plant", PLANTS),
+                            tuple(ctrls), steady, spec, key))
     return ValidateConfig(dt, tuple(out))
 
 

@@ -22,9 +22,10 @@ class Reference:
     """Base: subclasses implement ``_eval(t_array) -> (p, dp, ddp)`` with arrays (n, 4)."""
 
     def eval(self, t):
+        if isinstance(t, np.ndarray) and t.ndim == 1:
+            return self._eval(t)                  # the controllers' hot path
         scalar = np.ndim(t) == 0
-        tt = np.atleast_1d(np.asarray(t, dtype=float))
-        p, dp, ddp = self._eval(tt)
+        p, dp, ddp = self._eval(np.atleast_1d(np.asarray(t, dtype=float)))
         if scalar:
             return p[0], dp[0], ddp[0]
         return p, dp, ddp
@@ -38,13 +39,12 @@ class Lissajous(Reference):
 
     def __init__(self, amp, freq, offset):
         self.A, self.w, self.c = (np.asarray(v, float) for v in (amp, freq, offset))
+        self._Aw, self._Aww = self.A * self.w, -self.A * self.w ** 2
 
     def _eval(self, t):
-        wt = np.outer(t, self.w)
-        p = self.A * np.sin(wt) + self.c
-        dp = self.A * self.w * np.cos(wt)
-        ddp = -self.A * self.w ** 2 * np.sin(wt)
-        return p, dp, ddp
+        wt = t[:, None] * self.w
+        s = np.sin(wt)
+        return self.A * s + self.c, self._Aw * np.cos(wt), self._Aww * s
 
 
 class FigureEight(Reference):

@@ -1,0 +1,217 @@
+"""Kinematic (eq. 25) and dynamic-compensation (eq. 29-30) controllers, with delay compensation.
+
+Both laws of the paper ignore the vehicle's input delay. With ``delay_compensation: predict``
+(the default) the law for axis j is evaluated on the state predicted at t + tau_j from the
+commands already sent (:mod:`quadsyn.controllers.delay`) and on the reference at t + tau_j, so
+the command acts when it arrives.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+
+from ..checks import check_choice, check_float, check_keys, check_vector
+from ..errors import RecipeError
+from ..models.velocity import VelocityModel
+from .base import ControllerType, SynthesisContext, register
+from .delay import DelayPredictor
+from .laws import dynamic_compensation_law, kinematic_law, kinematic_law_rate
+
+DEFAULT_PERIOD = 1.0 / 30.0   # the M100 SDK loop of the paper's flights
+_DIAG = np.arange(4)
+
+
+class _Baseline:
+    """Shared plumbing: sampling period, command history, delay prediction."""
+
+    level = "velocity"
+
+    def __init__(self, name: str, model: VelocityModel, period: float, predict: bool):
+        self.name, self.model, self.period = name, model, float(period)
+        self.predict = predict and bool(np.any(model.delay_s > 0))
+        self.predictor = DelayPredictor(model, self.period) if self.predict else None
+        self._offsets = (model.dx, model.dy)
+        self.diagnostics: dict = {}
+        self.reset()
+
+    def reset(self) -> None:
+        k = self.predictor.K if self.predictor else 1
+        self.history = np.zeros((k, 4))   # row 0: the last command sent
+        self.diagnostics = {}
+
+    def _targets(self, t: float, x: np.ndarray, ref):
+        """The states the law sees and the reference at the same times, each (n, .)."""
+        if not self.predict:
+            p, dp, ddp = ref.eval(np.array([t]))
+            return x[None, :], p, dp, ddp
+        X = self.predictor.predict(x, self.history)
+        p, dp, ddp = ref.eval(t + self.model.delay_s)
+        return X, p, dp, ddp
+
+    def _sent(self, u: np.ndarray) -> np.ndarray:
+        if self.history.shape[0] > 1:
+            self.history[1:] = self.history[:-1]
+        self.history[0] = u
+        return u
+
+    def _pick(self, U: np.ndarray) -> np.ndarray:
+        # row i was evaluated at axis i's arrival time: keep axis i from it
+        return U[_DIAG, _DIAG].copy() if U.shape[0] == 4 else U[0].copy()
+
+
+class KinematicController(_Baseline):
+    """mu_ref = J^-1(psi) [eta_d_dot + K2 tanh(K2^-1 K1 eta_tilde)] (eq. 25)."""
+
+    def __init__(self, name, model, K1, K2, period=DEFAULT_PERIOD, predict=True):
+        self.K1, self.K2 = np.asarray(K1, float), np.asarray(K2, float)
+        self._k1, self._k2 = self.K1.tolist(), self.K2.tolist()
+        super().__init__(name, model, period, predict)
+
+    def __call__(self, t, x, ref):
+        X, p, dp, _ = self._targets(t, x, ref)
+        if X.shape[0] == 1:
+            return self._sent(kinematic_law(X[0, :4], p[0], dp[0], self.K1, self.K2,
+                                            *self._offsets))
+        return self._sent(np.array(self._diagonal_law(X.tolist(), p.tolist(), dp.tolist())))
+
+    def _diagonal_law(self, X, p, dp):
+        """Eq. 25 for axis i on row i only, in scalar arithmetic (the hot path: 4 numbers)."""
+        k1, k2 = self._k1, self._k2
+        dx, dy = self._offsets
+        u = [0.0] * 4
+        for i in range(4):
+            x, d, dd = X[i], p[i], dp[i]
+            ep = (d[3] - x[3] + math.pi) % (2.0 * math.pi) - math.pi
+            vp = dd[3] + k2[3] * math.tanh(k1[3] * ep / k2[3])
+            if i == 2:
+                u[2] = dd[2] + k2[2] * math.tanh(k1[2] * (d[2] - x[2]) / k2[2])
+            elif i == 3:
+                u[3] = vp
+            else:
+                vx = dd[0] + k2[0] * math.tanh(k1[0] * (d[0] - x[0]) / k2[0])
+                vy = dd[1] + k2[1] * math.tanh(k1[1] * (d[1] - x[1]) / k2[1])
+                c, s = math.cos(x[3]), math.sin(x[3])
+                # rows of J^-1: (c, s, 0, dy) and (-s, c, 0, -dx)
+                u[i] = c * vx + s * vy + dy * vp if i == 0 else -s * vx + c * vy - dx * vp
+        return u
+
+
+class DynamicCompensationController(_Baseline):
+    """mu_ref = M sigma + C mu, sigma = mu_c_dot + K4 tanh(K4^-1 K3 (mu_c - mu)) (eq. 29-30).
+
+    mu_c is the kinematic law of eq. 25 and mu_c_dot its exact derivative: the chain rule through
+    J^-1(psi) (psi_dot = omega) and tanh, with eta_tilde_dot = eta_d_dot - J mu from the measured
+    (or predicted) velocity and eta_d_ddot from the reference — no finite difference.
+    """
+
+    def __init__(self, name, model, K1, K2, K3, K4, period=DEFAULT_PERIOD, predict=True):
+        self.K1, self.K2 = np.asarray(K1, float), np.asarray(K2, float)
+        self.K3, self.K4 = np.asarray(K3, float), np.asarray(K4, float)
+        p = model.params
+        if model.dx == 0 and model.dy == 0:
+            self._M, self._C = p[[0, 2, 4, 7]], p[[8, 10, 12, 17]]
+        else:
+            self._M = np.vectorize(model.M, signature="()->(n,n)")
+            self._C = np.vectorize(model.C, signature="()->(n,n)")
+        super().__init__(name, model, period, predict)
+
+    def __call__(self, t, x, ref):
+        X, p, dp, ddp = self._targets(t, x, ref)
+        mu = X[:, 4:]
+        mu_c, dmu_c = kinematic_law_rate(X[:, :4], mu, p, dp, ddp, self.K1, self.K2,
+                                         *self._offsets)
+        U = dynamic_compensation_law(mu, mu_c, dmu_c, self.K3, self.K4, self._M, self._C)
+        return self._sent(self._pick(U))
+
+
+# -- synthesis --------------------------------------------------------------------------------
+COMMON = ("name", "type", "period_s", "delay_compensation")
+
+
+def _gain(spec, key, name):
+    if name not in spec:
+        raise RecipeError(f"{key}: missing required key '{name}'")
+    g = check_vector(spec[name], f"{key}.{name}", 4)
+    if np.any(g <= 0):
+        raise RecipeError(f"{key}.{name} should be positive definite (a positive diagonal) "
+                          f"but is {g.tolist()}: the Lyapunov argument of the paper needs it")
+    return g
+
+
+def _common(spec, key, context: SynthesisContext):
+    if context.model is None:
+        raise RecipeError(f"{key}: a velocity-level controller needs a model: pass --model, set "
+                          "the recipe's model key, or run identify first")
+    period = check_float(spec.get("period_s", DEFAULT_PERIOD), f"{key}.period_s", positive=True)
+    mode = check_choice(spec.get("delay_compensation", "predict"), f"{key}.delay_compensation",
+                        ("predict", "none"))
+    return period, mode
+
+
+def _certificate(gains: Mapping[str, np.ndarray], statement: str) -> dict:
+    checks = {f"{k}_positive_definite": {"passed": bool(np.all(v > 0)), "margin": float(v.min())}
+              for k, v in gains.items()}
+    return {"passed": all(c["passed"] for c in checks.values()), "checks": checks,
+            "guarantee": statement}
+
+
+def synthesize_kinematic(spec, key, context):
+    spec = check_keys(spec, key, COMMON + ("K1", "K2"), required=("K1", "K2"))
+    period, mode = _common(spec, key, context)
+    K1, K2 = _gain(spec, key, "K1"), _gain(spec, key, "K2")
+    return {"name": spec["name"], "type": "kinematic", "level": "velocity", "period_s": period,
+            "delay_compensation": mode, "K1": K1.tolist(), "K2": K2.tolist(),
+            "model": context.model.to_dict(),
+            "certificate": _certificate({"K1": K1, "K2": K2},
+                "With perfect velocity tracking (mu = mu_c) and no delay, V = 1/2 e'e decreases: "
+                "V_dot = -e' K2 tanh(K2^-1 K1 e) < 0 for e != 0 when K1, K2 are positive diagonal "
+                "(eq. 26-27); tanh bounds the command by |eta_d_dot| + K2.")}
+
+
+def synthesize_dynamic(spec, key, context):
+    spec = check_keys(spec, key, COMMON + ("kinematic", "K3", "K4"),
+                      required=("kinematic", "K3", "K4"))
+    period, mode = _common(spec, key, context)
+    kin = (context.artifacts or {}).get(spec["kinematic"])
+    if kin is None or kin.get("type") != "kinematic":
+        raise RecipeError(f"{key}.kinematic: '{spec['kinematic']}' is not a kinematic controller "
+                          "listed before it in synthesize.controllers")
+    K3, K4 = _gain(spec, key, "K3"), _gain(spec, key, "K4")
+    m = context.model
+    Mbar = m.params[[0, 2, 4, 7]]
+    return {"name": spec["name"], "type": "dynamic_compensation", "level": "velocity",
+            "period_s": period, "delay_compensation": mode, "kinematic": spec["kinematic"],
+            "K1": kin["K1"], "K2": kin["K2"], "K3": K3.tolist(), "K4": K4.tolist(),
+            "M_diagonal": Mbar.tolist(), "model": m.to_dict(),
+            "certificate": _certificate(
+                {"K1": np.asarray(kin["K1"]), "K2": np.asarray(kin["K2"]), "K3": K3, "K4": K4,
+                 "M_bar_diagonal": Mbar},
+                "With the identified model exact and no delay, V = 1/2 mu_tilde' mu_tilde "
+                "decreases: V_dot = -mu_tilde' K4 tanh(K4^-1 K3 mu_tilde) < 0 (eq. 31-33), so "
+                "mu -> mu_c and the kinematic loop's argument applies (cascade).")}
+
+
+def _model_of(artifact):
+    return VelocityModel.from_dict(artifact["model"], f"controller {artifact['name']}")
+
+
+def build_kinematic(artifact, context=None):
+    return KinematicController(artifact["name"], _model_of(artifact), artifact["K1"],
+                               artifact["K2"], artifact["period_s"],
+                               artifact["delay_compensation"] == "predict")
+
+
+def build_dynamic(artifact, context=None):
+    return DynamicCompensationController(artifact["name"], _model_of(artifact), artifact["K1"],
+                                         artifact["K2"], artifact["K3"], artifact["K4"],
+                                         artifact["period_s"],
+                                         artifact["delay_compensation"] == "predict")
+
+
+register(ControllerType("kinematic", "velocity", synthesize_kinematic, build_kinematic,
+                        needs_model=True))
+register(ControllerType("dynamic_compensation", "velocity", synthesize_dynamic, build_dynamic,
+                        needs_model=True))

@@ -1,0 +1,113 @@
+"""Closed-loop metrics of one run (the stable keys of validate/metrics.json)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+AXES = ("x", "y", "z", "psi")
+TOL = 1e-6
+SETTLE_FRACTION = 0.05
+
+
+def settling_time(t: np.ndarray, err_norm: np.ndarray) -> float | None:
+    """First time after which ``err_norm`` stays below 5 % of its initial value; None if never."""
+    e0 = err_norm[0]
+    if not np.isfinite(e0) or e0 <= 1e-9:
+        return None
+    above = np.flatnonzero(~(err_norm < SETTLE_FRACTION * e0))
+    if above.size == 0:
+        return float(t[0])
+    if above[-1] == len(t) - 1:
+        return None
+    return float(t[above[-1] + 1])
+
+
+def _bounds(artifact: dict, plant):
+    """Input bounds of the controller (its artifact) and the plant, combined."""
+    lo = [np.asarray(b, float) for b in (artifact.get("u_min"), getattr(plant, "u_min", None))
+          if b is not None and np.ndim(b) == 1]
+    hi = [np.asarray(b, float) for b in (artifact.get("u_max"), getattr(plant, "u_max", None))
+          if b is not None and np.ndim(b) == 1]
+    n = len(plant.input_names)
+    lo = np.max([b for b in lo if b.shape == (n,)], axis=0) if lo else None
+    hi = np.min([b for b in hi if b.shape == (n,)], axis=0) if hi else None
+    return lo, hi
+
+
+def constraint_violations(result, artifact: dict, plant) -> int:
+    """Control steps at which an input or state bound was exceeded by more than 1e-6."""
+    U = result.control_u
+    idx = np.searchsorted(result.t, result.control_t - 1e-9)
+    X = result.X[np.minimum(idx, len(result.t) - 1)]
+    bad = np.zeros(U.shape[0], bool)
+    lo, hi = _bounds(artifact, plant)
+    if lo is not None:
+        bad |= np.any(U < lo - TOL, axis=1)
+    if hi is not None:
+        bad |= np.any(U > hi + TOL, axis=1)
+    for name in ("x_min", "x_max"):
+        b = getattr(plant, name, None)
+        if b is not None:
+            b = np.asarray(b, float)
+            bad |= np.any(X < b - TOL, axis=1) if name == "x_min" else np.any(X > b + TOL, axis=1)
+    lim = artifact.get("angle_limit_deg")
+    if lim is not None and "alpha" in result.state_names:
+        ia, ib = result.state_names.index("alpha"), result.state_names.index("beta")
+        bad |= np.rad2deg(np.abs(X[:, [ia, ib]])).max(axis=1) > lim + TOL
+    if "du_max" in artifact and artifact["du_max"] is not None and U.shape[0] > 1:
+        du = np.asarray(artifact["du_max"], float)
+        bad[1:] |= np.any(np.abs(np.diff(U, axis=0)) > du + TOL, axis=1)
+    return int(bad.sum())
+
+
+def _stats_ms(seconds: np.ndarray) -> dict:
+    ms = np.asarray(seconds) * 1e3
+    if ms.size == 0:
+        return {"mean": None, "median": None, "p95": None, "max": None}
+    return {"mean": float(ms.mean()), "median": float(np.median(ms)),
+            "p95": float(np.percentile(ms, 95)), "max": float(ms.max())}
+
+
+def diagnostics_summary(diags: list[dict]) -> dict:
+    """Counts of boolean diagnostics (active constraints, fallbacks), means of numeric ones."""
+    out = {}
+    keys = sorted({k for d in diags for k in d})
+    for k in keys:
+        vals = [d[k] for d in diags if k in d]
+        if all(isinstance(v, (bool, np.bool_)) for v in vals):
+            out[f"{k}_steps"] = int(sum(bool(v) for v in vals))
+        elif all(isinstance(v, (int, float, np.integer, np.floating)) for v in vals) and vals:
+            arr = np.asarray(vals, float)
+            if np.all(np.isfinite(arr)):
+                out[f"{k}_mean"] = float(arr.mean())
+                out[f"{k}_max"] = float(arr.max())
+    out["control_steps"] = len(diags)
+    return out
+
+
+def run_metrics(result, artifact: dict, plant, steady_after_s: float) -> dict:
+    """All metrics of one scenario x controller run."""
+    e = result.error
+    finite = np.all(np.isfinite(e), axis=1)
+    pos = np.linalg.norm(e[:, :3], axis=1)
+    steady = result.t >= steady_after_s - 1e-12
+    yaw_only = pos[0] <= 1e-9
+    failures = sum(1 for d in result.diagnostics if d.get("success") is False)
+    with np.errstate(invalid="ignore"):
+        rmse = np.sqrt(np.mean(e ** 2, axis=0))
+        out = {
+            "rmse": {**{a: float(v) for a, v in zip(AXES, rmse)},
+                     "position": float(np.sqrt(np.mean(pos ** 2)))},
+            "max_abs_error": {**{a: float(v) for a, v in zip(AXES, np.abs(e).max(axis=0))},
+                              "position": float(pos.max())},
+            "steady_max_abs_error": {**{a: float(v) for a, v in
+                                        zip(AXES, np.abs(e[steady]).max(axis=0))},
+                                     "position": float(pos[steady].max())},
+            "step_time_ms": _stats_ms(result.step_time_s),
+            "solver_failures": int(failures),
+            "constraint_violations": constraint_violations(result, artifact, plant),
+            "settling_time_s": settling_time(result.t, np.abs(e[:, 3]) if yaw_only else pos),
+            "diverged": bool(not finite.all()),
+            "diagnostics": diagnostics_summary(result.diagnostics),
+        }
+    return out

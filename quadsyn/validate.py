@@ -1,0 +1,109 @@
+"""The validate stage: every scenario x controller flown in closed loop; metrics, traces, report."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .artifacts import read_yaml, staged_dir, write_json
+from .controllers import REGISTRY, SynthesisContext
+from .errors import QuadsynError, RecipeError
+from .pipeline import resolve_model, stage_dir
+from .recipe import Recipe, Scenario
+from .report.metrics import run_metrics
+from .sim.closed_loop import simulate
+from .sim.references import make_reference
+
+# which controller level each plant accepts
+PLANT_LEVEL = {"model": "velocity", "translational": "thrust_attitude", "rigid_body": "motor"}
+
+
+def load_controllers(recipe: Recipe, folder: Path | None, out: Path | None) -> dict[str, dict]:
+    """The synthesized artifacts the scenarios need, read from ``folder``."""
+    if folder is None:
+        folder = stage_dir(recipe, "synthesize", None if out is None else Path(out).parent / "synthesize")
+    names = sorted({c for s in recipe.validate.scenarios for c in s.controllers})
+    arts = {}
+    for name in names:
+        path = Path(folder) / f"{name}.yaml"
+        if not path.is_file():
+            raise RecipeError(f"{path}: controller '{name}' has not been synthesized "
+                              "(run quadsyn synthesize first, or pass --controllers)")
+        arts[name] = read_yaml(path, error=RecipeError)
+        want = recipe.controller(name)["type"]
+        if arts[name].get("type") != want:
+            raise RecipeError(f"{path}: is a {arts[name].get('type')!r} controller but the recipe "
+                              f"says {want!r}; synthesize again")
+    return arts
+
+
+def make_plant(scenario: Scenario, recipe: Recipe, artifacts: dict):
+    """The scenario's plant (strictly checked)."""
+    kind, spec, key = scenario.plant, scenario.plant_spec, f"{scenario.key}.plant"
+    if kind == "translational":
+        from .models.translational import plant_from_spec
+        return plant_from_spec({k: v for k, v in spec.items() if k != "type"}, key)
+    if kind == "rigid_body":
+        from .models.rigid_body import plant_from_spec
+        return plant_from_spec(spec or "rigid_body", key)
+    from .checks import check_keys
+    from .pipeline import load_model
+    spec = check_keys(spec, key, ("type", "path"))
+    if "path" in spec:
+        return load_model(recipe.base_dir / spec["path"])
+    model, _ = resolve_model(recipe, None)
+    if model is None:
+        from .models.velocity import VelocityModel
+        for name in scenario.controllers:
+            if "model" in artifacts[name]:
+                return VelocityModel.from_dict(artifacts[name]["model"], f"controller {name}")
+        raise RecipeError(f"{key}: plant 'model' needs a velocity model (recipe model key, "
+                          "identify output, or a velocity controller's artifact)")
+    return model
+
+
+def simulate_scenario(recipe: Recipe, scenario: Scenario, artifacts: dict, dt: float):
+    """Yield (controller name, SimResult, metrics) for every controller of the scenario."""
+    plant = make_plant(scenario, recipe, artifacts)
+    reference = make_reference(scenario.reference, f"{scenario.key}.reference", recipe.base_dir)
+    x0 = plant.initial_state(scenario.initial, f"{scenario.key}.initial")
+    for name in scenario.controllers:
+        art = artifacts[name]
+        ctype = REGISTRY[art["type"]]
+        if ctype.level != PLANT_LEVEL[scenario.plant]:
+            raise RecipeError(f"{scenario.key}: controller '{name}' commands the {ctype.level} "
+                              f"level but plant '{scenario.plant}' takes "
+                              f"{PLANT_LEVEL[scenario.plant]} inputs")
+        controller = ctype.build(art, SynthesisContext(artifacts=artifacts))
+        result = simulate(plant, controller, reference, x0, scenario.duration_s, dt)
+        yield name, result, run_metrics(result, art, plant, scenario.steady_after_s), plant
+
+
+def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | None = None) -> Path:
+    """Fly every scenario; write metrics.json, traces/*.csv and report.html."""
+    if recipe.validate is None:
+        raise RecipeError(f"{recipe.path}: has no validate section")
+    artifacts = load_controllers(recipe, controllers, out)
+    metrics = {"scenarios": {}}
+    runs = {}
+    for scenario in recipe.validate.scenarios:
+        entry = {"plant": scenario.plant, "duration_s": scenario.duration_s,
+                 "steady_after_s": scenario.steady_after_s, "controllers": {}}
+        try:
+            for name, result, m, plant in simulate_scenario(recipe, scenario, artifacts,
+                                                            recipe.validate.dt):
+                entry["controllers"][name] = m
+                runs[(scenario.name, name)] = result
+        except QuadsynError as exc:
+            raise type(exc)(f"{recipe.path}: {exc}") from None
+        metrics["scenarios"][scenario.name] = entry
+    from .report.validate_report import validate_report
+    page = validate_report(recipe, artifacts, metrics, runs)
+    target = stage_dir(recipe, "validate", out)
+    with staged_dir(target) as tmp:
+        write_json(tmp / "metrics.json", metrics)
+        (tmp / "traces").mkdir()
+        for (scen, name), result in runs.items():
+            result.to_dataframe().to_csv(tmp / "traces" / f"{scen}__{name}.csv", index=False,
+                                         float_format="%.6g")
+        (tmp / "report.html").write_text(page)
+    return target
