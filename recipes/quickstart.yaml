@@ -1,5 +1,7 @@
 # Quickstart: identify the velocity-input model from the project's own synthetic flight log
-# (data/quickstart_flight.csv, made by data/make_quickstart_log.py), hold out the last quarter.
+# (data/quickstart_flight.csv, made by data/make_quickstart_log.py), hold out the last quarter;
+# synthesize the paper's kinematic and dynamic-compensation controllers and fly them on the
+# paper's Table 2 Lissajous.
 name: quickstart
 vehicle: {dx: 0.0, dy: 0.0}
 
@@ -12,3 +14,18 @@ identify:
   filter_lambda: 1.0
   delay: auto
   refine: output_error
+
+synthesize:
+  controllers:
+    - {name: kin, type: kinematic, K1: [1, 1, 1, 1], K2: [2, 2, 2, 10]}
+    - {name: dyn, type: dynamic_compensation, kinematic: kin, K3: [1, 1, 1, 1], K4: [1, 1, 1, 1]}
+
+validate:
+  dt: 0.01
+  scenarios:
+    - name: lissajous
+      duration_s: 30
+      reference: {type: lissajous, x: [3, 0.4, 3], y: [3, 0.8, 0], z: [1.5, 0.2, 8], psi: 0}
+      initial: {eta: [0, 0, 1, 0], mu: [0, 0, 0, 0]}
+      plant: model
+      controllers: [kin, dyn]

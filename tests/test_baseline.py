@@ -1,0 +1,112 @@
+import math
+
+import numpy as np
+import pytest
+
+from quadsyn.controllers.baseline import DynamicCompensationController, KinematicController
+from quadsyn.controllers.delay import DelayPredictor
+from quadsyn.controllers.laws import kinematic_law, kinematic_law_rate
+from quadsyn.models.velocity import VelocityModel
+from quadsyn.sim.closed_loop import simulate
+from quadsyn.sim.references import Lissajous, Steps
+from quadsyn.sim.rk4 import DelayedHold, rk4_step
+from quadsyn.synthetic import TRUE_PARAMS
+
+K1, K2 = np.ones(4), np.array([2.0, 2, 2, 10])
+TABLE2 = Lissajous([3, 3, 1.5, 0], [0.4, 0.8, 0.2, 0], [3, 0, 8, 0])
+
+
+def test_kinematic_law_hand_value():
+    # psi = 90 deg, 1 m error in x only, no feedforward: v_x = K2 tanh(K1 e / K2) = 2 tanh(1/2);
+    # in the body frame (facing +y) that is a sideways command u_m = -v_x
+    eta = np.array([0.0, 0.0, 0.0, math.pi / 2])
+    u = kinematic_law(eta, np.array([1.0, 0, 0, math.pi / 2]), np.zeros(4), K1, K2)
+    np.testing.assert_allclose(u, [0.0, -2 * math.tanh(0.5), 0.0, 0.0], atol=1e-12)
+
+
+def test_kinematic_law_with_offsets_inverts_the_jacobian():
+    from quadsyn.models.velocity import jacobian
+    eta = np.array([0.3, -0.2, 1.0, 0.4])
+    deta = np.array([0.5, 0.1, -0.2, 0.3])
+    u = kinematic_law(eta, eta, deta, K1, K2, dx=0.2, dy=-0.1)   # zero error: pure feedforward
+    np.testing.assert_allclose(jacobian(0.4, 0.2, -0.1) @ u, deta, atol=1e-12)
+
+
+def test_kinematic_rate_matches_finite_difference_along_a_trajectory():
+    model = VelocityModel(TRUE_PARAMS)
+    x = np.array([0.4, -0.3, 1.2, 0.5, 0.3, -0.1, 0.2, 0.4])
+    u_ref = np.array([0.2, 0.1, -0.1, 0.3])
+    t, h = 1.3, 1e-6
+    def mu_c_at(tt, xx):
+        p, dp, _ = TABLE2.eval(tt)
+        return kinematic_law(xx[:4], p, dp, K1, K2)
+    p, dp, ddp = TABLE2.eval(t)
+    _, rate = kinematic_law_rate(x[:4], x[4:], p, dp, ddp, K1, K2)
+    x1 = rk4_step(model.f, x, u_ref, h)
+    x0 = rk4_step(model.f, x, u_ref, -h)
+    fd = (mu_c_at(t + h, x1) - mu_c_at(t - h, x0)) / (2 * h)
+    np.testing.assert_allclose(rate, fd, rtol=1e-6, atol=1e-7)
+
+
+def test_dynamic_compensation_hand_value():
+    # offsets zero, on the reference with mu = mu_c: sigma = mu_c_dot, mu_ref = M mu_c_dot + C mu
+    model = VelocityModel(TRUE_PARAMS)
+    ctrl = DynamicCompensationController("d", model, K1, K2, np.ones(4), np.ones(4), predict=False)
+    ref = Steps([0.0], [[1.0, 2.0, 3.0, 0.0]])
+    x = np.array([1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    np.testing.assert_allclose(ctrl(0.0, x, ref), 0.0, atol=1e-12)
+    # on the set point but moving forward at 1 m/s: mu_c = 0, mu_tilde_l = -1,
+    # mu_c_dot_l = K1 sech^2(0) (0 - u_l) = -1, sigma_l = -1 + tanh(-1), mu_ref_l = p1 sigma + p9 u_l
+    x[4] = 1.0
+    u = ctrl(0.0, x, ref)
+    assert u[0] == pytest.approx(0.24 * (-1.0 + math.tanh(-1.0)) + 0.90 * 1.0)
+
+
+def test_delay_predictor_matches_exact_integration():
+    model = VelocityModel(TRUE_PARAMS, [0.215, 0.225, 0.157, 0.091])
+    T = 1 / 30
+    pred = DelayPredictor(model, T)
+    H = np.random.default_rng(0).uniform(-1, 1, (pred.K, 4))
+    x = np.array([1, 2, 3, 0.5, 0.3, -0.2, 0.1, 0.6])
+    X = pred.predict(x, H)
+    times = -(np.arange(pred.K)[::-1] + 1.0) * T
+    hold = DelayedHold(times, H[::-1], model.delay_s)
+    for i in range(4):
+        xs, n = x.copy(), 2000
+        h = model.delay_s[i] / n
+        for k in range(n):
+            for a, b, u in hold.pieces(k * h, (k + 1) * h):
+                xs = rk4_step(model.f, xs, u, b - a)
+        np.testing.assert_allclose(X[i], xs, atol=1e-8)
+
+
+def _run(ctrl, model, x0=(0, 0, 1, 0, 0, 0, 0, 0), duration=40.0):
+    return simulate(model, ctrl, TABLE2, np.array(x0, float), duration, 0.01)
+
+
+@pytest.mark.parametrize("cls", [KinematicController, DynamicCompensationController])
+def test_tracking_error_converges_on_the_nominal_model(cls):
+    model = VelocityModel(TRUE_PARAMS)             # no delay: the paper's assumptions hold
+    args = (K1, K2) if cls is KinematicController else (K1, K2, np.ones(4), np.ones(4))
+    r = _run(cls("c", model, *args, period=0.01), model)
+    err = np.linalg.norm(r.error, axis=1)
+    assert err[0] > 7.0
+    late = err[r.t > 30]
+    # kinematic: bounded by the velocity lag it ignores; dynamic: converges much further
+    bound = 0.6 if cls is KinematicController else 0.05
+    assert late.max() < bound
+
+
+def test_delay_compensation_restores_the_paper_ordering():
+    model = VelocityModel(TRUE_PARAMS, [0.2, 0.22, 0.15, 0.09])
+    steady = {}
+    for pred in (True, False):
+        for cls, args in ((KinematicController, (K1, K2)),
+                          (DynamicCompensationController, (K1, K2, np.ones(4), np.ones(4)))):
+            r = _run(cls("c", model, *args, predict=pred), model, duration=30)
+            steady[(cls.__name__, pred)] = np.abs(r.error[r.t >= 10, :2]).max(axis=0)
+    dyn, kin = steady[("DynamicCompensationController", True)], steady[("KinematicController", True)]
+    assert np.all(dyn < kin)
+    # without compensation, the dynamic compensation tracks worse than the kinematic law
+    assert np.all(steady[("DynamicCompensationController", False)] >
+                  steady[("KinematicController", False)])

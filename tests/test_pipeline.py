@@ -1,0 +1,107 @@
+import json
+import re
+
+import pytest
+import yaml
+
+from helpers import ROOT, run_cli
+
+MODEL_RECIPE = """name: r
+model: {model}
+synthesize:
+  controllers:
+{controllers}
+"""
+
+
+@pytest.fixture(scope="module")
+def quickstart_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("qs")
+    code, stdout, err = run_cli("run", ROOT / "recipes" / "quickstart.yaml", "--out", out)
+    assert code == 0, err
+    return out
+
+
+def test_run_writes_every_stage(quickstart_run):
+    out = quickstart_run
+    kin = yaml.safe_load((out / "synthesize" / "kin.yaml").read_text())
+    assert kin["level"] == "velocity" and kin["certificate"]["passed"]
+    assert kin["certificate"]["checks"]["K2_positive_definite"]["margin"] == 2.0
+    m = json.loads((out / "validate" / "metrics.json").read_text())
+    run = m["scenarios"]["lissajous"]["controllers"]
+    assert set(run) == {"kin", "dyn"}
+    for c in run.values():
+        assert set(c["rmse"]) == {"x", "y", "z", "psi", "position"}
+        assert set(c["step_time_ms"]) == {"mean", "median", "p95", "max"}
+    # with delay compensation, dynamic compensation beats the kinematic law in steady state
+    for a in ("x", "y"):
+        assert run["dyn"]["steady_max_abs_error"][a] < run["kin"]["steady_max_abs_error"][a]
+    assert (out / "validate" / "traces" / "lissajous__dyn.csv").is_file()
+    assert (out / "validate" / "report.html").read_text().count("data:image/png") >= 5
+
+
+@pytest.fixture
+def model_file(quickstart_run):
+    return quickstart_run / "identify" / "model.yaml"
+
+
+def _recipe(tmp_path, model, controllers):
+    p = tmp_path / "r.yaml"
+    p.write_text(MODEL_RECIPE.format(model=model, controllers=controllers))
+    return p
+
+
+@pytest.mark.parametrize("controllers,message", [
+    ("    - {name: k, type: kinematic, K1: [1, 1, 0, 1], K2: [2, 2, 2, 10]}",
+     r"synthesize.controllers\[0\].K1 should be positive definite .* \[1.0, 1.0, 0.0, 1.0\]"),
+    ("    - {name: k, type: kinematic, K1: [1, 1, 1], K2: [2, 2, 2, 10]}",
+     r"synthesize.controllers\[0\].K1 has shape \(3,\) but should be \(4,\)"),
+    ("    - {name: d, type: dynamic_compensation, kinematic: nope, K3: [1,1,1,1], K4: [1,1,1,1]}",
+     r"synthesize.controllers\[0\].kinematic: 'nope' is not a kinematic controller"),
+    ("    - {name: k, type: kinematic, K1: [1, 1, 1, 1], K2: [2, 2, 2, 10], gain: 3}",
+     r"synthesize.controllers\[0\]: unknown key 'gain'"),
+    ("    - {name: k, type: warp_drive}", r"synthesize.controllers\[0\].type should be one of"),
+])
+def test_bad_controller_recipes_exit_2(tmp_path, model_file, controllers, message):
+    code, _, err = run_cli("synthesize", _recipe(tmp_path, model_file, controllers),
+                           "--out", tmp_path / "s")
+    assert code == 2, err
+    assert re.search(message, err), err
+    assert len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "s").exists()
+
+
+def test_velocity_controller_without_model_refused(tmp_path):
+    p = tmp_path / "r.yaml"
+    p.write_text("name: nomodel\nsynthesize:\n  controllers:\n"
+                 "    - {name: k, type: kinematic, K1: [1, 1, 1, 1], K2: [2, 2, 2, 10]}\n")
+    code, _, err = run_cli("synthesize", p, "--out", tmp_path / "s", cwd=tmp_path)
+    assert code == 2 and "needs a model" in err
+
+
+def test_singular_model_refused(tmp_path, model_file):
+    d = yaml.safe_load(model_file.read_text())
+    d["params"]["p5"] = 0.0
+    bad = tmp_path / "bad_model.yaml"
+    bad.write_text(yaml.safe_dump(d))
+    p = _recipe(tmp_path, bad, "    - {name: k, type: kinematic, K1: [1,1,1,1], K2: [2,2,2,10]}")
+    code, _, err = run_cli("synthesize", p, "--out", tmp_path / "s")
+    assert code == 2 and "bad_model.yaml: the inertia matrix M of eq. 20 is singular" in err
+
+
+def test_validate_without_synthesis_refused(tmp_path):
+    recipe = (ROOT / "recipes" / "quickstart.yaml").read_text()
+    p = tmp_path / "quickstart.yaml"
+    p.write_text(recipe.replace("../data/", str(ROOT / "data") + "/"))
+    code, _, err = run_cli("validate", p, "--controllers", tmp_path / "none")
+    assert code == 2 and "controller 'dyn' has not been synthesized" in err
+
+
+def test_scenario_naming_unknown_controller(tmp_path, model_file):
+    p = tmp_path / "r.yaml"
+    p.write_text(MODEL_RECIPE.format(model=model_file, controllers=(
+        "    - {name: k, type: kinematic, K1: [1,1,1,1], K2: [2,2,2,10]}"))
+        + "validate:\n  scenarios:\n    - {name: s, duration_s: 5, reference: {type: setpoint, "
+          "position: [0, 0, 1]}, initial: {eta: [0, 0, 0, 0]}, controllers: [k, ghost]}\n")
+    code, _, err = run_cli("validate", p)
+    assert code == 2 and "'ghost' is not a controller of synthesize.controllers" in err
