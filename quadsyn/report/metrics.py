@@ -50,6 +50,10 @@ def constraint_violations(result, artifact: dict, plant) -> int:
         if b is not None:
             b = np.asarray(b, float)
             bad |= np.any(X < b - TOL, axis=1) if name == "x_min" else np.any(X > b + TOL, axis=1)
+    for name, (lo_b, hi_b) in (artifact.get("state_bounds") or {}).items():
+        if name in result.state_names:
+            col = X[:, result.state_names.index(name)]
+            bad |= (col < lo_b - TOL) | (col > hi_b + TOL)
     lim = artifact.get("angle_limit_deg")
     if lim is not None and "alpha" in result.state_names:
         ia, ib = result.state_names.index("alpha"), result.state_names.index("beta")

@@ -1,0 +1,409 @@
+"""Lyapunov-constrained NMPC on the identified velocity model (Drones 2023, eq. 34-44).
+
+The OCP (:mod:`quadsyn.controllers.nmpc_ocp`) is multiple shooting with RK4, the reference
+previewed at every node, input bounds (41), rate limits between nodes and from the last applied
+input (40) and the delays handled exactly by augmenting the problem with the commands in flight
+(their arrival splits the shooting intervals). The controller runs at the shooting interval
+h = horizon_s / steps.
+
+The Lyapunov constraint. As printed, h_f = -mu_tilde' Gamma K4 tanh(K4^-1 K3 mu_tilde) <= 0 holds
+for every mu_tilde, so it binds nothing. Here, with V = 1/2 sum_j Gamma_j mu_tilde_j^2 of the
+auxiliary dynamic-compensation loop (mu_tilde = mu_c - mu), the first input must make V decrease
+at least as fast as the auxiliary controller does:
+
+    V_dot(x, u_0) <= (1 - rho) V_dot(x, u_aux) = -(1 - rho) mu_tilde' Gamma K4 tanh(K4^-1 K3 mu_tilde)
+
+V_dot(x, u_0) = sum_j Gamma_j mu_tilde_j (mu_c_dot_j - (u_0j - c_j mu_j) / m_j) is affine in u_0, so
+this is one half-space a' u_0 <= b. With input delays, axis j's term is evaluated on the state
+predicted at t + tau_j (when u_0j arrives). If the auxiliary input u_aux leaves the input bounds
+or rate limits, b is relaxed to what the saturated u_aux achieves, so u_aux (saturated) is always
+feasible; it is also the fallback when a solve fails or exceeds its time budget.
+
+Solvers, measured on this machine (Table 2 Lissajous, 20 intervals over 1 s, delays of the M100
+model, Lyapunov constraint on; median / p95 ms per controller step including prediction):
+see ``SOLVER_TABLE`` below, produced by ``benchmarks/bench_nmpc.py``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import casadi as ca
+import numpy as np
+
+from ..checks import check_choice, check_float, check_int, check_keys, check_vector
+from ..errors import RecipeError
+from ..models.velocity import STATE_NAMES, VelocityModel
+from .base import ControllerType, register
+from .delay import DelayPredictor
+from .nmpc_ocp import OcpSpec, build_ocp, pack_params, unpack
+from .rti import CondensedRti
+
+SOLVER_TABLE = """
+| solver                                   | median ms | p95 ms |
+|------------------------------------------|-----------|--------|
+| fast: RTI, 1 SQP iteration, qrqp, C      | (see benchmarks/bench_nmpc.py) |
+| ipopt, warm-started                      |           |        |
+| paper-style Opti + IPOPT, defaults       |           |        |
+"""
+
+INF = 1e20
+
+
+def feedforward(model: VelocityModel, p, dp, ddp) -> np.ndarray:
+    """u_ff = M mu_ff_dot + C mu_ff with mu_ff = J^-1(psi_d) eta_d_dot (decoupled model).
+
+    mu_ff_dot = (dJ^-1/dt) eta_d_dot + J^-1 eta_d_ddot with psi_d_dot = eta_d_dot[3].
+    """
+    psi, w = p[..., 3], dp[..., 3]
+    c, s = np.cos(psi), np.sin(psi)
+    vx, vy = dp[..., 0], dp[..., 1]
+    ax, ay = ddp[..., 0], ddp[..., 1]
+    mu = np.stack([c * vx + s * vy, -s * vx + c * vy, dp[..., 2], w], axis=-1)
+    dmu = np.stack([w * (-s * vx + c * vy) + c * ax + s * ay,
+                    w * (-c * vx - s * vy) - s * ax + c * ay, ddp[..., 2], ddp[..., 3]], axis=-1)
+    pr = model.params
+    return pr[[0, 2, 4, 7]] * dmu + pr[[8, 10, 12, 17]] * mu
+
+
+class LyapunovNMPC:
+    """Build the solver in the constructor; call as ``u = nmpc(t, x, ref)`` every ``period``."""
+
+    level = "velocity"
+
+    def __init__(self, name: str, model: VelocityModel, *, horizon_s: float, steps: int, Q, R,
+                 Q_terminal=None, u_min, u_max, du_max=None, input_cost: str = "feedforward",
+                 lyapunov: dict | None = None, solver: str = "fast", time_budget_s=None,
+                 state_bounds: dict | None = None, warmup_iterations: int = 20):
+        if model.dx != 0 or model.dy != 0:
+            raise RecipeError(f"{name}: lyapunov_nmpc supports the decoupled model only "
+                              "(point-of-interest offsets zero)")
+        self.name, self.model = name, model
+        self.N, self.h = int(steps), float(horizon_s) / int(steps)
+        self.period = self.h
+        self.u_min, self.u_max = np.asarray(u_min, float), np.asarray(u_max, float)
+        self.du_max = None if du_max is None else np.asarray(du_max, float)
+        self.input_cost = input_cost
+        self.lyap = lyapunov
+        self.solver_kind = solver
+        self.time_budget = self.period if time_budget_s is None else float(time_budget_s)
+        self.warmup = warmup_iterations
+        Qt = Q if Q_terminal is None else Q_terminal
+        self.spec = OcpSpec(self.N, self.h, tuple(map(float, Q)), tuple(map(float, R)),
+                            tuple(map(float, Qt)))
+        nlp, self.layout = build_ocp(model, self.spec, sym=ca.SX if solver == "ipopt" else ca.MX)
+        self.predictor = DelayPredictor(model, self.h) if np.any(model.delay_s > 0) else None
+        self._m, self._c = model.params[[0, 2, 4, 7]], model.params[[8, 10, 12, 17]]
+        self._mc = (self._m.tolist(), self._c.tolist())
+        if lyapunov is not None:
+            self._aux = tuple(np.asarray(lyapunov[k], float).tolist()
+                              for k in ("K1", "K2", "K3", "K4", "gamma"))
+            self._rho = float(lyapunov["rho"])
+        L = self.layout
+        self._lbx = np.full(L["n_w"], -INF)
+        self._ubx = np.full(L["n_w"], INF)
+        nX = L["nx"] * (L["N"] + 1)
+        # state bounds (43) on the nodes 1..N (node 0 is the measured state)
+        self.state_bounds = dict(state_bounds or {})
+        for name, (lo_b, hi_b) in self.state_bounds.items():
+            i = STATE_NAMES.index(name)
+            self._lbx[L["nx"] + i:nX:L["nx"]] = lo_b
+            self._ubx[L["nx"] + i:nX:L["nx"]] = hi_b
+        self._state_rows = np.flatnonzero((self._lbx[:nX] > -INF) | (self._ubx[:nX] < INF))
+        self._solver = self._make_solver(nlp)
+        self._lbx[nX:] = np.tile(self.u_min, self.N)
+        self._ubx[nX:] = np.tile(self.u_max, self.N)
+        du = np.full(4, INF) if self.du_max is None else self.du_max
+        self._lbg = np.concatenate([np.zeros(L["n_gap"]), np.tile(-du, self.N), [-INF]])
+        self._ubg = np.concatenate([np.zeros(L["n_gap"]), np.tile(du, self.N), [INF]])
+        k = np.arange(self.N)
+        self._node_dt = np.arange(self.N + 1) * self.h
+        self._input_dt = (k[:, None] * self.h + model.delay_s[None, :])   # arrival times (N, 4)
+        self.diagnostics: dict = {}
+        self.reset()
+
+    # -- construction ------------------------------------------------------------------------
+    def _make_solver(self, nlp):
+        if self.solver_kind == "ipopt":
+            return ca.nlpsol(f"{self.name}_ipopt", "ipopt", nlp, {
+                "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+                "ipopt.warm_start_init_point": "yes", "ipopt.max_iter": 200,
+                "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6})
+        key = {"model": self.model.to_dict(), "spec": self.spec.__dict__, "kind": "rti-gn"}
+        key["state_rows"] = self._state_rows.tolist()
+        return CondensedRti(nlp, self.layout, key, name="lyapunov_nmpc",
+                            state_rows=self._state_rows)
+
+    def reset(self) -> None:
+        L = self.layout
+        nh = L["n_hist"]
+        self.history = np.zeros((max(nh, self.predictor.K if self.predictor else 1), 4))
+        self._w = None
+        self._lam_x = np.zeros(L["n_w"])
+        self._lam_g = np.zeros(L["n_g"])
+        self._cold = True
+        self.diagnostics = {}
+
+    # -- per step --------------------------------------------------------------------------
+    def _lyapunov(self, t, x, ref):
+        """(a, b, u_aux): the half-space a'u_0 <= b and the auxiliary input (eq. 29-30).
+
+        Only axis j's component of the auxiliary loop is needed from the prediction at t + tau_j,
+        so the laws are evaluated per axis in scalar arithmetic (the hot path).
+        """
+        if self.predictor is not None:
+            X = self.predictor.predict(x, self.history[: self.predictor.K]).tolist()
+            p, dp, ddp = (v.tolist() for v in ref.eval(t + self.model.delay_s))
+        else:
+            p, dp, ddp = (v.tolist() * 4 for v in ref.eval(np.array([t])))
+            X = [x.tolist()] * 4
+        k1, k2, k3, k4, G = self._aux
+        m, c = self._mc
+        a, u_aux = [0.0] * 4, [0.0] * 4
+        const = vdot_aux = 0.0
+        for j in range(4):
+            xj, d, dd, ddd = X[j], p[j], dp[j], ddp[j]
+            psi, w = xj[3], xj[7]
+            cs, sn = math.cos(psi), math.sin(psi)
+            ul, um, un = xj[4], xj[5], xj[6]
+            # eta_tilde and its rate along the kinematics eta_dot = J(psi) mu
+            ex, ey, ez = d[0] - xj[0], d[1] - xj[1], d[2] - xj[2]
+            ep = (d[3] - psi + math.pi) % (2.0 * math.pi) - math.pi
+            rate = (dd[0] - (cs * ul - sn * um), dd[1] - (sn * ul + cs * um), dd[2] - un,
+                    dd[3] - w)
+            err = (ex, ey, ez, ep)
+            th = [math.tanh(k1[i] * err[i] / k2[i]) for i in range(4)]
+            v = [dd[i] + k2[i] * th[i] for i in range(4)]
+            vd = [ddd[i] + k1[i] * (1.0 - th[i] * th[i]) * rate[i] for i in range(4)]
+            # mu_c = J^-1 v and its derivative (eq. 25 and the chain rule), axis j only
+            if j == 0:
+                mc = cs * v[0] + sn * v[1]
+                dmc = w * (-sn * v[0] + cs * v[1]) + cs * vd[0] + sn * vd[1]
+                mu = ul
+            elif j == 1:
+                mc = -sn * v[0] + cs * v[1]
+                dmc = w * (-cs * v[0] - sn * v[1]) - sn * vd[0] + cs * vd[1]
+                mu = um
+            elif j == 2:
+                mc, dmc, mu = v[2], vd[2], un
+            else:
+                mc, dmc, mu = v[3], vd[3], w
+            mt = mc - mu                                          # mu_tilde_j
+            tk = math.tanh(k3[j] * mt / k4[j])
+            u_aux[j] = m[j] * (dmc + k4[j] * tk) + c[j] * mu      # M sigma + C mu
+            # V_dot(u) = sum_j G_j mt_j (dmc_j - (u_j - c_j mu_j)/m_j) = const + a'u
+            a[j] = -G[j] * mt / m[j]
+            const += G[j] * mt * (dmc + c[j] * mu / m[j])
+            vdot_aux -= G[j] * mt * k4[j] * tk
+        b = (1.0 - self._rho) * vdot_aux - const
+        return np.array(a), b, np.array(u_aux)
+
+    def _box(self):
+        lo, hi = self.u_min.copy(), self.u_max.copy()
+        if self.du_max is not None:
+            lo = np.maximum(lo, self.history[0] - self.du_max)
+            hi = np.minimum(hi, self.history[0] + self.du_max)
+        return lo, hi
+
+    def __call__(self, t, x, ref):
+        L = self.layout
+        tic = time.perf_counter()
+        eta_d, _, _ = ref.eval(t + self._node_dt)
+        if self.input_cost == "feedforward":
+            p, dp, ddp = ref.eval((t + self._input_dt).ravel())
+            u_ref = feedforward(self.model, p, dp, ddp).reshape(self.N, 4, 4)[:, np.arange(4),
+                                                                             np.arange(4)]
+        else:
+            u_ref = np.zeros((self.N, 4))
+        lo, hi = self._box()
+        relaxed = False
+        ubg = self._ubg.copy()
+        u_sat = None
+        if self.lyap is not None:
+            a, b, u_aux = self._lyapunov(t, x, ref)
+            u_sat = np.clip(u_aux, lo, hi)
+            if np.any(np.abs(u_sat - u_aux) > 1e-9) and a @ u_sat > b:
+                b = float(a @ u_sat) + 1e-9 * (1.0 + abs(b))   # keep u_aux (saturated) feasible
+                relaxed = True
+            ubg[-1] = b
+        else:
+            a = np.zeros(4)
+        params = pack_params(x, self.history[: L["n_hist"]], eta_d, u_ref, a)
+        if self._w is None:
+            self._w = self._initial_guess(x, u_ref)
+        w, lam_x, lam_g, iters = self._solve(params, ubg, a)
+        u0 = unpack(w, L)[1][0] if w is not None else None
+        elapsed = time.perf_counter() - tic
+        ok = u0 is not None and np.all(np.isfinite(w)) and np.all(u0 >= lo - 1e-6) \
+            and np.all(u0 <= hi + 1e-6)
+        if ok and self.lyap is not None:
+            ok = a @ u0 <= ubg[-1] + 1e-6 * (1.0 + abs(ubg[-1]))
+        fallback = not ok or elapsed > self.time_budget
+        if fallback:
+            u = u_sat if u_sat is not None else np.clip(self.history[0], lo, hi)
+            self._w = None                                    # re-initialize next step
+            self._lam_x[:] = 0.0
+            self._lam_g[:] = 0.0
+            self._cold = True
+        else:
+            u = np.clip(u0, lo, hi)
+            self._w, self._lam_x, self._lam_g = self._shift(w), lam_x, lam_g
+            self._cold = False
+        # active: the applied input sits on the half-space (to solver tolerance)
+        active = bool(self.lyap is not None and not fallback
+                      and a @ u >= ubg[-1] - 1e-6 * (1.0 + abs(ubg[-1])))
+        self.diagnostics = {"solve_time_s": elapsed, "iterations": iters, "success": bool(ok),
+                            "fallback": bool(fallback), "lyapunov_active": active,
+                            "lyapunov_relaxed": relaxed,
+                            "input_saturated": bool(np.any(u <= lo + 1e-9) or
+                                                    np.any(u >= hi - 1e-9))}
+        self.history[1:] = self.history[:-1]
+        self.history[0] = u
+        return u.copy()
+
+    def _initial_guess(self, x, u_ref):
+        L = self.layout
+        X = np.tile(x, (L["N"] + 1, 1))
+        return np.concatenate([X.ravel(), np.clip(u_ref, self.u_min, self.u_max).ravel()])
+
+    def _shift(self, w):
+        X, U = unpack(w, self.layout)
+        X = np.vstack([X[1:], X[-1:]])
+        U = np.vstack([U[1:], U[-1:]])
+        return np.concatenate([X.ravel(), U.ravel()])
+
+    def _solve(self, params, ubg, lyap_a):
+        args = dict(x0=self._w, p=params, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=ubg,
+                    lam_x0=self._lam_x, lam_g0=self._lam_g)
+        try:
+            if self.solver_kind == "ipopt":
+                r = self._solver(**args)
+                iters = int(self._solver.stats().get("iter_count", -1))
+                if not self._solver.stats().get("success", False):
+                    return None, None, None, iters
+                return (np.array(r["x"]).ravel(), np.array(r["lam_x"]).ravel(),
+                        np.array(r["lam_g"]).ravel(), iters)
+            # real-time iteration: one SQP step per control step (several on a cold start)
+            n = self.warmup if self._cold else 1
+            w, lx, lg = self._w, self._lam_x, self._lam_g
+            for _ in range(n):
+                w, lx, lg, ok = self._solver.step(w, params, self._lbx, self._ubx, self._lbg,
+                                                  ubg, lx, lg, lyap_a, self.history[0])
+                if not ok:
+                    return None, None, None, n
+            return w, lx, lg, n
+        except RuntimeError:
+            return None, None, None, 0
+
+
+# -- synthesis ------------------------------------------------------------------------------
+KEYS = ("name", "type", "horizon_s", "steps", "Q", "R", "Q_terminal", "u_min", "u_max",
+        "du_max", "input_cost", "lyapunov", "solver", "time_budget_s", "state_bounds")
+
+
+def synthesize(spec, key, context):
+    spec = check_keys(spec, key, KEYS, required=("horizon_s", "steps", "Q", "R", "u_min", "u_max"))
+    if context.model is None:
+        raise RecipeError(f"{key}: a velocity-level controller needs a model: pass --model, set "
+                          "the recipe's model key, or run identify first")
+    horizon = check_float(spec["horizon_s"], f"{key}.horizon_s", positive=True)
+    steps = check_int(spec["steps"], f"{key}.steps", minimum=1)
+    h = horizon / steps
+    if h < 1e-3:
+        raise RecipeError(f"{key}: horizon_s / steps = {h:g} s is shorter than one control "
+                          "period can be (1 ms)")
+    if horizon < h * 2:
+        raise RecipeError(f"{key}.horizon_s = {horizon:g} is shorter than two control periods")
+    Q = check_vector(spec["Q"], f"{key}.Q", 4, nonnegative=True)
+    R = check_vector(spec["R"], f"{key}.R", 4, positive=True)
+    QN = check_vector(spec.get("Q_terminal", Q.tolist()), f"{key}.Q_terminal", 4,
+                      nonnegative=True)
+    u_min = check_vector(spec["u_min"], f"{key}.u_min", 4)
+    u_max = check_vector(spec["u_max"], f"{key}.u_max", 4)
+    if np.any(u_min >= u_max):
+        j = int(np.argmax(u_min >= u_max))
+        raise RecipeError(f"{key}: u_min[{j}] = {u_min[j]:g} is not below u_max[{j}] = "
+                          f"{u_max[j]:g}")
+    du = None
+    if spec.get("du_max") is not None:
+        du = check_vector(spec["du_max"], f"{key}.du_max", 4)
+        if np.any(du <= 0):
+            raise RecipeError(f"{key}.du_max should be positive (a rate limit per control step) "
+                              f"but is {du.tolist()}")
+    bounds = {}
+    for name, pair in (check_keys(spec.get("state_bounds") or {}, f"{key}.state_bounds",
+                                  STATE_NAMES)).items():
+        lo_b, hi_b = check_vector(pair, f"{key}.state_bounds.{name}", 2)
+        if lo_b >= hi_b:
+            raise RecipeError(f"{key}.state_bounds.{name}: lower bound {lo_b:g} is not below "
+                              f"upper bound {hi_b:g}")
+        bounds[name] = [float(lo_b), float(hi_b)]
+    model = context.model
+    if np.any(model.params[[0, 2, 4, 7]] <= 0):
+        raise RecipeError(f"{key}: the model's M is not positive (p1, p3, p5, p8)")
+    out = {"name": spec["name"], "type": "lyapunov_nmpc", "level": "velocity",
+           "horizon_s": horizon, "steps": steps, "period_s": h, "Q": Q.tolist(), "R": R.tolist(),
+           "Q_terminal": QN.tolist(), "u_min": u_min.tolist(), "u_max": u_max.tolist(),
+           "du_max": None if du is None else du.tolist(),
+           "input_cost": check_choice(spec.get("input_cost", "feedforward"), f"{key}.input_cost",
+                                      ("feedforward", "absolute")),
+           "solver": check_choice(spec.get("solver", "fast"), f"{key}.solver", ("fast", "ipopt")),
+           "time_budget_s": check_float(spec.get("time_budget_s", h), f"{key}.time_budget_s",
+                                        positive=True),
+           "state_bounds": bounds,
+           "delay_handling": "state augmented with the commands in flight; intervals split at "
+                             "their arrival (exact for any delay)",
+           "model": model.to_dict()}
+    checks = {"u_bounds_consistent": {"passed": True, "margin": float(np.min(u_max - u_min))}}
+    lyap = spec.get("lyapunov")
+    if lyap is not None:
+        lyap = check_keys(lyap, f"{key}.lyapunov", ("auxiliary", "gamma", "rho"),
+                          required=("auxiliary",))
+        aux = (context.artifacts or {}).get(lyap["auxiliary"])
+        if aux is None or aux.get("type") != "dynamic_compensation":
+            raise RecipeError(f"{key}.lyapunov.auxiliary: '{lyap['auxiliary']}' is not a "
+                              "dynamic_compensation controller listed before it")
+        gamma = check_vector(lyap.get("gamma", [1, 1, 1, 1]), f"{key}.lyapunov.gamma", 4,
+                             positive=True)
+        rho = check_float(lyap.get("rho", 0.0), f"{key}.lyapunov.rho", nonnegative=True)
+        if rho >= 1:
+            raise RecipeError(f"{key}.lyapunov.rho should be in [0, 1) but is {rho:g}")
+        out["lyapunov"] = {"auxiliary": lyap["auxiliary"], "gamma": gamma.tolist(), "rho": rho,
+                           "K1": aux["K1"], "K2": aux["K2"], "K3": aux["K3"], "K4": aux["K4"]}
+        for g in ("K1", "K2", "K3", "K4"):
+            checks[f"auxiliary_{g}_positive_definite"] = {
+                "passed": bool(min(aux[g]) > 0), "margin": float(min(aux[g]))}
+        checks["gamma_positive_definite"] = {"passed": True, "margin": float(gamma.min())}
+    out["certificate"] = {
+        "passed": all(c["passed"] for c in checks.values()), "checks": checks,
+        "guarantee": ("Every applied input makes V = 1/2 sum Gamma_j mu_tilde_j^2 of the auxiliary "
+                      "dynamic-compensation loop decrease at least (1 - rho) times as fast as the "
+                      "auxiliary controller would (V_dot <= -(1 - rho) mu_tilde' Gamma K4 "
+                      "tanh(K4^-1 K3 mu_tilde) <= 0), so the closed loop inherits the auxiliary "
+                      "loop's Lyapunov decrease. Assumes: auxiliary gains and Gamma positive "
+                      "definite; the identified model exact (delays included); the auxiliary "
+                      "input inside the bounds and rate limits (where it is not, the bound is "
+                      "relaxed to what the saturated auxiliary input achieves and the step is "
+                      "counted as lyapunov_relaxed); a failed or late solve falls back to the "
+                      "saturated auxiliary input.") if lyap is not None else
+                     "No Lyapunov constraint: stability rests on the horizon and terminal cost only."}
+    return out
+
+
+def build(artifact, context=None):
+    model = VelocityModel.from_dict(artifact["model"], f"controller {artifact['name']}")
+    lyap = artifact.get("lyapunov")
+    if lyap is not None:
+        lyap = {k: (np.asarray(v, float) if k != "auxiliary" else v) for k, v in lyap.items()}
+        lyap["rho"] = float(lyap["rho"])
+    return LyapunovNMPC(artifact["name"], model, horizon_s=artifact["horizon_s"],
+                        steps=artifact["steps"], Q=artifact["Q"], R=artifact["R"],
+                        Q_terminal=artifact["Q_terminal"], u_min=artifact["u_min"],
+                        u_max=artifact["u_max"], du_max=artifact["du_max"],
+                        input_cost=artifact["input_cost"], lyapunov=lyap,
+                        solver=artifact["solver"], time_budget_s=artifact["time_budget_s"],
+                        state_bounds=artifact.get("state_bounds"))
+
+
+register(ControllerType("lyapunov_nmpc", "velocity", synthesize, build, needs_model=True))

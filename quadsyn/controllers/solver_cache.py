@@ -1,0 +1,62 @@
+"""Generated-C solvers compiled once and cached by a hash of the problem.
+
+``compiled(fn, key)`` returns a CasADi Function equivalent to ``fn``: its C code is generated,
+compiled with the system C compiler into ``<cache>/<name>_<hash>.so`` and loaded with
+``casadi.external``. The hash covers ``key`` (everything that defines the problem) and the CasADi
+version, so a second run of the same recipe loads the library without compiling. The cache folder
+is ``$QUADSYN_CACHE`` or ``~/.cache/quadsyn``. Without a C compiler the in-process Function is
+returned (same results, slower), with a warning.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+import warnings
+from pathlib import Path
+
+import casadi as ca
+
+
+def cache_dir() -> Path:
+    return Path(os.environ.get("QUADSYN_CACHE", Path.home() / ".cache" / "quadsyn"))
+
+
+def problem_hash(key: dict) -> str:
+    blob = json.dumps({"key": key, "casadi": ca.__version__}, sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def compiled(fn: ca.Function, key: dict, flags: tuple[str, ...] = ("-O2",)) -> ca.Function:
+    """``fn`` as compiled C, from the cache when the same problem was compiled before."""
+    name = fn.name()
+    path = cache_dir() / f"{name}_{problem_hash(key)}.so"
+    if not path.is_file():
+        cc = shutil.which(os.environ.get("CC", "gcc")) or shutil.which("cc")
+        if cc is None:
+            warnings.warn(f"no C compiler found: {name} runs in CasADi's virtual machine "
+                          "(slower)", RuntimeWarning, stacklevel=2)
+            return fn
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=path.parent) as tmp:
+            src = Path(tmp) / f"{name}.c"
+            cwd = os.getcwd()
+            try:
+                os.chdir(tmp)                       # casadi writes the file into the cwd
+                fn.generate(src.name, {"with_header": False})
+            finally:
+                os.chdir(cwd)
+            lib = Path(tmp) / f"{name}.so"
+            proc = subprocess.run([cc, *flags, "-fPIC", "-shared", str(src), "-o", str(lib),
+                                   "-lm"], capture_output=True, text=True)
+            if proc.returncode != 0:
+                warnings.warn(f"compiling {name} failed ({proc.stderr.strip()[:200]}); "
+                              "running it in CasADi's virtual machine", RuntimeWarning,
+                              stacklevel=2)
+                return fn
+            os.replace(lib, path)                   # atomic: a half-written library never shows
+    return ca.external(name, str(path))
