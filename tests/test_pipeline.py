@@ -14,6 +14,10 @@ synthesize:
 """
 
 
+NMPC = ("    - {{name: n, type: lyapunov_nmpc, horizon_s: 1.0, steps: 20, Q: [1, 1, 1, 1], "
+        "R: [0.1, 0.1, 0.1, 0.1], {extra}}}")
+
+
 @pytest.fixture(scope="module")
 def quickstart_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("qs")
@@ -61,6 +65,15 @@ def _recipe(tmp_path, model, controllers):
     ("    - {name: k, type: kinematic, K1: [1, 1, 1, 1], K2: [2, 2, 2, 10], gain: 3}",
      r"synthesize.controllers\[0\]: unknown key 'gain'"),
     ("    - {name: k, type: warp_drive}", r"synthesize.controllers\[0\].type should be one of"),
+    (NMPC.format(extra="u_min: [-1, -1, 2, -1], u_max: [1, 1, 1, 1]"),
+     r"synthesize.controllers\[0\]: u_min\[2\] = 2 is not below u_max\[2\] = 1"),
+    (NMPC.format(extra="u_min: [-1, -1, -1, -1], u_max: [1, 1, 1, 1], du_max: [0.5, 0, 0.5, 1]"),
+     r"synthesize.controllers\[0\].du_max should be positive .* \[0.5, 0.0, 0.5, 1.0\]"),
+    (NMPC.format(extra="u_min: [-1, -1, -1, -1], u_max: [1, 1, 1, 1], period_s: 2.0"),
+     r"synthesize.controllers\[0\].horizon_s = 1 is shorter than one control period "
+     r"\(period_s = 2\)"),
+    (NMPC.format(extra="u_min: [-1, -1, -1, -1], u_max: [1, 1, 1, 1], lyapunov: {auxiliary: k}"),
+     r"lyapunov.auxiliary: 'k' is not a dynamic_compensation controller"),
 ])
 def test_bad_controller_recipes_exit_2(tmp_path, model_file, controllers, message):
     code, _, err = run_cli("synthesize", _recipe(tmp_path, model_file, controllers),

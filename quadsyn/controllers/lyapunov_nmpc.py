@@ -75,13 +75,16 @@ class LyapunovNMPC:
     def __init__(self, name: str, model: VelocityModel, *, horizon_s: float, steps: int, Q, R,
                  Q_terminal=None, u_min, u_max, du_max=None, input_cost: str = "feedforward",
                  lyapunov: dict | None = None, solver: str = "fast", time_budget_s=None,
-                 state_bounds: dict | None = None, warmup_iterations: int = 20):
+                 state_bounds: dict | None = None, period_s: float | None = None,
+                 warmup_iterations: int = 20):
         if model.dx != 0 or model.dy != 0:
             raise RecipeError(f"{name}: lyapunov_nmpc supports the decoupled model only "
                               "(point-of-interest offsets zero)")
         self.name, self.model = name, model
         self.N, self.h = int(steps), float(horizon_s) / int(steps)
-        self.period = self.h
+        # the controller samples every `shift` shooting intervals (default: every interval)
+        self.shift = 1 if period_s is None else max(1, int(round(period_s / self.h)))
+        self.period = self.shift * self.h
         self.u_min, self.u_max = np.asarray(u_min, float), np.asarray(u_max, float)
         self.du_max = None if du_max is None else np.asarray(du_max, float)
         self.input_cost = input_cost
@@ -268,9 +271,11 @@ class LyapunovNMPC:
         return np.concatenate([X.ravel(), np.clip(u_ref, self.u_min, self.u_max).ravel()])
 
     def _shift(self, w):
+        """Warm start for the next sample: the solution moved ``shift`` nodes ahead."""
+        q = self.shift
         X, U = unpack(w, self.layout)
-        X = np.vstack([X[1:], X[-1:]])
-        U = np.vstack([U[1:], U[-1:]])
+        X = np.vstack([X[q:], np.repeat(X[-1:], q, axis=0)])
+        U = np.vstack([U[q:], np.repeat(U[-1:], q, axis=0)])
         return np.concatenate([X.ravel(), U.ravel()])
 
     def _solve(self, params, ubg, lyap_a):
@@ -299,7 +304,7 @@ class LyapunovNMPC:
 
 # -- synthesis ------------------------------------------------------------------------------
 KEYS = ("name", "type", "horizon_s", "steps", "Q", "R", "Q_terminal", "u_min", "u_max",
-        "du_max", "input_cost", "lyapunov", "solver", "time_budget_s", "state_bounds")
+        "du_max", "input_cost", "lyapunov", "solver", "time_budget_s", "state_bounds", "period_s")
 
 
 def synthesize(spec, key, context):
@@ -311,10 +316,16 @@ def synthesize(spec, key, context):
     steps = check_int(spec["steps"], f"{key}.steps", minimum=1)
     h = horizon / steps
     if h < 1e-3:
-        raise RecipeError(f"{key}: horizon_s / steps = {h:g} s is shorter than one control "
-                          "period can be (1 ms)")
-    if horizon < h * 2:
-        raise RecipeError(f"{key}.horizon_s = {horizon:g} is shorter than two control periods")
+        raise RecipeError(f"{key}: horizon_s / steps = {h:g} s is shorter than a shooting "
+                          "interval can be (1 ms)")
+    period = check_float(spec.get("period_s", h), f"{key}.period_s", positive=True)
+    if horizon < period:
+        raise RecipeError(f"{key}.horizon_s = {horizon:g} is shorter than one control period "
+                          f"(period_s = {period:g})")
+    q = period / h
+    if abs(q - round(q)) > 1e-6:
+        raise RecipeError(f"{key}.period_s = {period:g} should be a whole number of shooting "
+                          f"intervals (horizon_s / steps = {h:g})")
     Q = check_vector(spec["Q"], f"{key}.Q", 4, nonnegative=True)
     R = check_vector(spec["R"], f"{key}.R", 4, positive=True)
     QN = check_vector(spec.get("Q_terminal", Q.tolist()), f"{key}.Q_terminal", 4,
@@ -343,14 +354,15 @@ def synthesize(spec, key, context):
     if np.any(model.params[[0, 2, 4, 7]] <= 0):
         raise RecipeError(f"{key}: the model's M is not positive (p1, p3, p5, p8)")
     out = {"name": spec["name"], "type": "lyapunov_nmpc", "level": "velocity",
-           "horizon_s": horizon, "steps": steps, "period_s": h, "Q": Q.tolist(), "R": R.tolist(),
+           "horizon_s": horizon, "steps": steps, "period_s": period, "Q": Q.tolist(),
+           "R": R.tolist(),
            "Q_terminal": QN.tolist(), "u_min": u_min.tolist(), "u_max": u_max.tolist(),
            "du_max": None if du is None else du.tolist(),
            "input_cost": check_choice(spec.get("input_cost", "feedforward"), f"{key}.input_cost",
                                       ("feedforward", "absolute")),
            "solver": check_choice(spec.get("solver", "fast"), f"{key}.solver", ("fast", "ipopt")),
-           "time_budget_s": check_float(spec.get("time_budget_s", h), f"{key}.time_budget_s",
-                                        positive=True),
+           "time_budget_s": check_float(spec.get("time_budget_s", period),
+                                        f"{key}.time_budget_s", positive=True),
            "state_bounds": bounds,
            "delay_handling": "state augmented with the commands in flight; intervals split at "
                              "their arrival (exact for any delay)",
@@ -403,7 +415,8 @@ def build(artifact, context=None):
                         u_max=artifact["u_max"], du_max=artifact["du_max"],
                         input_cost=artifact["input_cost"], lyapunov=lyap,
                         solver=artifact["solver"], time_budget_s=artifact["time_budget_s"],
-                        state_bounds=artifact.get("state_bounds"))
+                        state_bounds=artifact.get("state_bounds"),
+                        period_s=artifact.get("period_s"))
 
 
 register(ControllerType("lyapunov_nmpc", "velocity", synthesize, build, needs_model=True))

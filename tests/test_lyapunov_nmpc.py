@@ -1,0 +1,101 @@
+import numpy as np
+import pytest
+
+from quadsyn.controllers.lyapunov_nmpc import LyapunovNMPC, feedforward
+from quadsyn.controllers.nmpc_ocp import OcpSpec, simulate_ocp_model
+from quadsyn.models.velocity import VelocityModel
+from quadsyn.sim.closed_loop import simulate
+from quadsyn.sim.references import Lissajous, Steps
+from quadsyn.sim.rk4 import DelayedHold, rk4_step
+from quadsyn.synthetic import TRUE_DELAY, TRUE_PARAMS
+
+MODEL = VelocityModel(TRUE_PARAMS, TRUE_DELAY)
+TABLE2 = Lissajous([3, 3, 1.5, 0], [0.4, 0.8, 0.2, 0], [3, 0, 8, 0])
+AUX = dict(auxiliary="dyn", gamma=np.ones(4), rho=0.0, K1=np.ones(4),
+           K2=np.array([2.0, 2, 2, 10]), K3=np.ones(4), K4=np.ones(4))
+BASE = dict(horizon_s=1.0, steps=20, Q=[2, 2, 2, 10], R=[0.1] * 4,
+            u_min=[-3.5, -3.5, -3, -11.5], u_max=[3.5, 3.5, 3, 11.5], du_max=[0.5, 0.5, 0.5, 2])
+
+
+def nmpc(**kw):
+    args = {**BASE, "lyapunov": AUX, **kw}
+    return LyapunovNMPC("nmpc", MODEL, **args)
+
+
+def test_ocp_prediction_matches_the_simulator():
+    spec = OcpSpec(20, 0.05, (1,) * 4, (1,) * 4, (1,) * 4)
+    nh = spec.n_hist(MODEL.delay_s)
+    rng = np.random.default_rng(1)
+    hist, U = rng.uniform(-1, 1, (nh, 4)), rng.uniform(-1, 1, (20, 4))
+    x0 = np.array([0, 0, 1, 0.3, 0.2, 0.1, 0, 0.5])
+    X = simulate_ocp_model(MODEL, spec, x0, hist, U)
+    # the simulator's delayed hold of the same commands, integrated finely
+    times = np.concatenate([-(np.arange(nh)[::-1] + 1) * 0.05, np.arange(20) * 0.05])
+    hold = DelayedHold(times, np.vstack([hist[::-1], U]), MODEL.delay_s)
+    x = x0.copy()
+    for k in range(20):
+        for a, b, u in hold.pieces(k * 0.05, (k + 1) * 0.05):
+            for _ in range(10):
+                x = rk4_step(MODEL.f, x, u, (b - a) / 10)
+        np.testing.assert_allclose(X[k + 1], x, atol=1e-5)   # one RK4 step per piece
+
+
+def test_feedforward_is_the_inverse_model_on_a_straight_line():
+    # x_d = 2 t at psi_d = 0: mu_ff = (2, 0, 0, 0), constant -> u_ff = C mu_ff = p9 * 2
+    p = np.array([[2.0, 0, 0, 0]])
+    u = feedforward(MODEL, p, np.array([[2.0, 0, 0, 0]]), np.zeros((1, 4)))
+    np.testing.assert_allclose(u, [[TRUE_PARAMS[8] * 2, 0, 0, 0]])
+
+
+@pytest.fixture(scope="module")
+def table2_run():
+    ctrl = nmpc()
+    return ctrl, simulate(MODEL, ctrl, TABLE2, np.array([0, 0, 1, 0, 0, 0, 0, 0.0]), 20.0, 0.01)
+
+
+def test_bounds_and_rate_limits_hold_at_every_step(table2_run):
+    ctrl, r = table2_run
+    U = r.control_u
+    assert np.all(U >= np.array(BASE["u_min"]) - 1e-9) and np.all(U <= np.array(BASE["u_max"]) + 1e-9)
+    du = np.abs(np.diff(np.vstack([np.zeros(4), U]), axis=0))
+    assert np.all(du <= np.array(BASE["du_max"]) + 1e-9)
+    assert not any(d["fallback"] for d in r.diagnostics)
+    # and it tracks: steady-state error on x and y below 2 cm
+    e = np.abs(r.error[r.t >= 10])
+    assert e[:, 0].max() < 0.02 and e[:, 1].max() < 0.02
+    # the Lyapunov constraint bound on a share of the steps, not on all
+    active = sum(d["lyapunov_active"] for d in r.diagnostics)
+    assert 0 < active < len(r.diagnostics)
+
+
+def test_lyapunov_constraint_rejects_the_unconstrained_choice():
+    # an auxiliary loop that decreases V fast (K3 = K4 = 5) asks more than the unconstrained
+    # NMPC does in this state: the half-space must move the first input
+    aux = dict(AUX, K3=np.full(4, 5.0), K4=np.full(4, 5.0))
+    t, x = 2.001, np.array([5.406, 3.348, 8.821, 0.051, 0.076, -1.427, -0.135, -0.154])
+    u_free = nmpc(lyapunov=None, du_max=None)(t, x, TABLE2)
+    con = nmpc(lyapunov=aux, du_max=None)
+    a, b, _ = con._lyapunov(t, x, TABLE2)
+    assert a @ u_free > b + 0.05                    # V would decrease slower than under u_aux
+    u = con(t, x, TABLE2)
+    assert a @ u <= b + 1e-6 and con.diagnostics["lyapunov_active"]
+    assert not con.diagnostics["lyapunov_relaxed"]
+    assert np.abs(u - u_free).max() > 1e-2
+
+
+def test_fallback_to_the_saturated_auxiliary_on_solver_failure(monkeypatch):
+    ctrl = nmpc()
+    x = np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    monkeypatch.setattr(ctrl._solver, "step", lambda w, *a, **k: (w, a[5], a[6], False))
+    _, _, u_aux = ctrl._lyapunov(0.0, x, TABLE2)
+    lo, hi = ctrl._box()
+    u = ctrl(0.0, x, TABLE2)
+    assert ctrl.diagnostics["fallback"] and not ctrl.diagnostics["success"]
+    np.testing.assert_allclose(u, np.clip(u_aux, lo, hi))
+
+
+def test_ipopt_and_fast_agree_on_a_cold_start():
+    # the fast solver's cold start iterates to convergence: the first inputs must coincide
+    x = np.array([0.2, 0.1, 1.0, 0.0, 0.1, 0.0, 0.2, 0.0])
+    np.testing.assert_allclose(nmpc()(0.0, x, TABLE2), nmpc(solver="ipopt")(0.0, x, TABLE2),
+                               atol=1e-3)
