@@ -3,8 +3,8 @@
 The OCP (:mod:`quadsyn.controllers.nmpc_ocp`) is multiple shooting with RK4, the reference
 previewed at every node, input bounds (41), rate limits between nodes and from the last applied
 input (40) and the delays handled exactly by augmenting the problem with the commands in flight
-(their arrival splits the shooting intervals). The controller runs at the shooting interval
-h = horizon_s / steps.
+(their arrival splits the shooting intervals). The controller samples every shooting interval
+h = horizon_s / steps by default (``period_s`` may be a whole multiple of h).
 
 The Lyapunov constraint. As printed, h_f = -mu_tilde' Gamma K4 tanh(K4^-1 K3 mu_tilde) <= 0 holds
 for every mu_tilde, so it binds nothing. Here, with V = 1/2 sum_j Gamma_j mu_tilde_j^2 of the
@@ -19,9 +19,20 @@ predicted at t + tau_j (when u_0j arrives). If the auxiliary input u_aux leaves 
 or rate limits, b is relaxed to what the saturated u_aux achieves, so u_aux (saturated) is always
 feasible; it is also the fallback when a solve fails or exceeds its time budget.
 
-Solvers, measured on this machine (Table 2 Lissajous, 20 intervals over 1 s, delays of the M100
-model, Lyapunov constraint on; median / p95 ms per controller step including prediction):
-see ``SOLVER_TABLE`` below, produced by ``benchmarks/bench_nmpc.py``.
+Solvers, measured on this machine (2 cores, Table 2 Lissajous, 20 intervals over 1 s, model
+identified from M100 Test2 with its delays, Lyapunov constraint on; ms per controller step,
+prediction included; ``benchmarks/bench_nmpc.py``, with other jobs running on the machine):
+
+| solver                                                        | median | p95   |
+|---------------------------------------------------------------|--------|-------|
+| ``fast``: condensed Gauss-Newton RTI, compiled C, DAQP         | 0.93   | 1.27  |
+| same, qpOASES as the dense QP                                  | ~0.9   |       |
+| RTI on the sparse QP (no condensing), qrqp                     | 3-9    |       |
+| sqpmethod, exact Hessian + eigen-clip, qrqp, generated C       | QP failures, 58 s compile |
+| ``ipopt``: full solve, warm-started                            | 7.8    | 13.1  |
+| paper style: Opti + IPOPT defaults, cold, delay-free model     | 35.7   | 50.9  |
+
+``fast`` is the default: its closed-loop RMSE is within 0.006 m of ``ipopt`` on every axis.
 """
 
 from __future__ import annotations
@@ -39,14 +50,6 @@ from .base import ControllerType, register
 from .delay import DelayPredictor
 from .nmpc_ocp import OcpSpec, build_ocp, pack_params, unpack
 from .rti import CondensedRti
-
-SOLVER_TABLE = """
-| solver                                   | median ms | p95 ms |
-|------------------------------------------|-----------|--------|
-| fast: RTI, 1 SQP iteration, qrqp, C      | (see benchmarks/bench_nmpc.py) |
-| ipopt, warm-started                      |           |        |
-| paper-style Opti + IPOPT, defaults       |           |        |
-"""
 
 INF = 1e20
 
