@@ -68,6 +68,7 @@ class Recipe:
     model: Path | None
     controllers: tuple[dict, ...]
     validate: ValidateConfig | None
+    raw: dict = field(default_factory=dict, compare=False, repr=False)   # the YAML as loaded
 
     @property
     def base_dir(self) -> Path:
@@ -224,4 +225,4 @@ def _recipe(path: Path, data) -> Recipe:
         if data.get("validate") is not None else None
     return Recipe(path, name, check_float(vehicle.get("dx", 0.0), "vehicle.dx"),
                   check_float(vehicle.get("dy", 0.0), "vehicle.dy"), identify, model,
-                  controllers, validate)
+                  controllers, validate, dict(data))

@@ -1,26 +1,92 @@
-"""``quadsyn run``: identify (if the recipe has it), synthesize and validate, through artifacts."""
+"""``quadsyn run``: identify (if the recipe has it), synthesize and validate, through artifacts.
+
+A manifest (``<out>/manifest.json``) records, per stage, a hash of everything the stage read (its
+recipe section, the vehicle block, the files it used, quadsyn's version) and the sha256 of every
+file it wrote. A stage whose inputs hash the same and whose outputs are still as written is
+skipped; ``--force`` runs every stage.
+"""
 
 from __future__ import annotations
 
+import hashlib
+import json
 from pathlib import Path
 
+from . import __version__
+from .artifacts import plain, sha256
 from .pipeline import run_identify
 from .recipe import Recipe
 from .synthesize import run_synthesize
 from .validate import run_validate
 
 
+def _digest(*parts) -> str:
+    blob = json.dumps(plain(list(parts)), sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()
+
+
+def _outputs(folder: Path) -> dict:
+    return {str(p.relative_to(folder)): sha256(p) for p in sorted(folder.rglob("*"))
+            if p.is_file()}
+
+
+def _files(paths) -> list:
+    return [[str(p), sha256(p) if Path(p).is_file() else None] for p in paths]
+
+
+class Manifest:
+    def __init__(self, path: Path):
+        self.path = path
+        try:
+            self.data = json.loads(path.read_text())
+        except (OSError, ValueError):
+            self.data = {}
+
+    def up_to_date(self, stage: str, inputs: str, folder: Path) -> bool:
+        entry = self.data.get(stage)
+        return bool(entry and entry.get("inputs") == inputs and folder.is_dir()
+                    and entry.get("outputs") == _outputs(folder))
+
+    def record(self, stage: str, inputs: str, folder: Path) -> None:
+        self.data[stage] = {"inputs": inputs, "outputs": _outputs(folder)}
+        tmp = self.path.with_suffix(".tmp")
+        tmp.write_text(json.dumps(self.data, indent=2))
+        tmp.replace(self.path)
+
+
 def run_all(recipe: Recipe, out: Path | None = None, force: bool = False):
     """Run the stages in order; yield one line per stage."""
     root = Path(out) if out is not None else Path("runs") / recipe.name
-    model = None
+    root.mkdir(parents=True, exist_ok=True)
+    manifest = Manifest(root / "manifest.json")
+    raw = recipe.raw
+    common = (__version__, raw.get("vehicle"))
+    model = recipe.model
+    stages = []
     if recipe.identify is not None and recipe.model is None:
-        target = run_identify(recipe, None, root / "identify")
-        model = target / "model.yaml"
-        yield f"identify: wrote {target}"
+        cfg = recipe.identify
+        logs = list(cfg.logs) + list(cfg.validation_logs)
+        stages.append(("identify", root / "identify",
+                       lambda: run_identify(recipe, None, root / "identify"),
+                       lambda: _digest(common, raw.get("identify"), _files(logs))))
+        model = root / "identify" / "model.yaml"
     if recipe.controllers:
-        target = run_synthesize(recipe, model, root / "synthesize")
-        yield f"synthesize: wrote {target}"
+        stages.append(("synthesize", root / "synthesize",
+                       lambda: run_synthesize(recipe, model, root / "synthesize"),
+                       lambda: _digest(common, raw.get("synthesize"),
+                                       _files([model] if model else []))))
     if recipe.validate is not None:
-        target = run_validate(recipe, root / "synthesize", root / "validate")
-        yield f"validate: wrote {target}"
+        stages.append(("validate", root / "validate",
+                       lambda: run_validate(recipe, root / "synthesize", root / "validate"),
+                       lambda: _digest(common, raw.get("validate"), raw.get("model"),
+                                       _files([model] if model else []),
+                                       _outputs(root / "synthesize")
+                                       if (root / "synthesize").is_dir() else {})))
+    for stage, folder, run, inputs in stages:
+        key = inputs()
+        if not force and manifest.up_to_date(stage, key, folder):
+            yield f"{stage}: up to date ({folder})"
+            continue
+        target = run()
+        manifest.record(stage, key, folder)
+        yield f"{stage}: wrote {target}"

@@ -118,3 +118,26 @@ def test_scenario_naming_unknown_controller(tmp_path, model_file):
           "position: [0, 0, 1]}, initial: {eta: [0, 0, 0, 0]}, controllers: [k, ghost]}\n")
     code, _, err = run_cli("validate", p)
     assert code == 2 and "'ghost' is not a controller of synthesize.controllers" in err
+
+
+def test_run_skips_up_to_date_stages_and_reruns_changed_ones(tmp_path):
+    recipe = (ROOT / "recipes" / "quickstart.yaml").read_text()
+    recipe = recipe.replace("../data/", str(ROOT / "data") + "/").replace("duration_s: 30",
+                                                                         "duration_s: 4")
+    p = tmp_path / "q.yaml"
+    p.write_text(recipe)
+    out = tmp_path / "run"
+    code, stdout, err = run_cli("run", p, "--out", out)
+    assert code == 0, err
+    assert stdout.count("wrote") == 3
+    code, stdout, _ = run_cli("run", p, "--out", out)
+    assert stdout.count("up to date") == 3
+    p.write_text(recipe.replace("duration_s: 4", "duration_s: 3"))   # only validate changes
+    code, stdout, _ = run_cli("run", p, "--out", out)
+    assert "identify: up to date" in stdout and "synthesize: up to date" in stdout
+    assert "validate: wrote" in stdout
+    code, stdout, _ = run_cli("run", p, "--out", out, "--force")
+    assert stdout.count("wrote") == 3
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert set(manifest) == {"identify", "synthesize", "validate"}
+    assert "model.yaml" in manifest["identify"]["outputs"]
