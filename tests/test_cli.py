@@ -79,3 +79,38 @@ def test_log_option_overrides_recipe_logs(tmp_path):
     assert code == 0, err
     m = json.loads((tmp_path / "o" / "metrics.json").read_text())
     assert m["validation"]["rmse"]["u_l"] < 0.146
+
+
+def _bad_csv(tmp_path, mutate):
+    from quadsyn.synthetic import synthetic_flight, to_csv_frame
+    df = to_csv_frame(synthetic_flight(20.0, 30.0, seed=3))
+    df = mutate(df)
+    df.to_csv(tmp_path / "bad.csv", index=False)
+    return recipe(tmp_path, "name: a\nidentify: {logs: [bad.csv]}\n")
+
+
+def _set(df, rows, col, value):
+    df.loc[rows, col] = value
+    return df
+
+
+@pytest.mark.parametrize("mutate,message", [
+    (lambda d: _set(d, slice(0, 400), "x", float("nan")), r"bad.csv: \d+ of 600 samples hold NaN"),
+    (lambda d: _set(d, 7, "t", 0.0), r"bad.csv: time is not increasing: t\[7\]"),
+    (lambda d: _set(d, slice(300, None), "t", d["t"] + 5.0), r"bad.csv: gap of 5.03 s at t ="),
+    (lambda d: d.iloc[:20], r"bad.csv: too short to fit: 20 samples"),
+    (lambda d: d.drop(columns=["omega_ref"]), r"bad.csv: missing column 'omega_ref'"),
+])
+def test_bad_logs_exit_2_naming_the_file(tmp_path, mutate, message):
+    import re
+    code, _, err = run_cli("identify", _bad_csv(tmp_path, mutate), "--out", tmp_path / "o")
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert re.search(message, err), err
+    assert not (tmp_path / "o").exists()
+
+
+def test_repaired_log_warns_and_succeeds(tmp_path):
+    p = _bad_csv(tmp_path, lambda d: _set(d, [10, 11], "vx", float("nan")))
+    code, _, err = run_cli("identify", p, "--out", tmp_path / "o")
+    assert code == 0
+    assert "warning: " in err and "dropped 2 sample(s) with NaN or inf values" in err

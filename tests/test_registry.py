@@ -1,0 +1,19 @@
+import pytest
+
+from quadsyn.controllers import REGISTRY, SynthesisContext
+from quadsyn.errors import RecipeError
+
+
+@pytest.mark.parametrize("ctype", sorted(REGISTRY))
+def test_every_controller_type_rejects_unknown_keys(ctype):
+    spec = {"name": "c", "type": ctype, "no_such_key": 1}
+    with pytest.raises(RecipeError, match=r"ctl: unknown key 'no_such_key'"):
+        REGISTRY[ctype].synthesize(spec, "ctl", SynthesisContext(artifacts={}))
+
+
+def test_registry_holds_every_family_of_the_design():
+    assert {"kinematic", "dynamic_compensation", "lyapunov_nmpc", "terminal_region_nmpc",
+            "quasi_infinite_nmpc", "linear_mpc", "offset_free_mpc",
+            "full_state_nmpc"} <= set(REGISTRY)
+    levels = {REGISTRY[t].level for t in REGISTRY}
+    assert levels == {"velocity", "thrust_attitude", "motor"}
