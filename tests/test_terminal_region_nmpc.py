@@ -60,9 +60,11 @@ def test_trn_artifact_holds_the_slides_numbers(trn_art):
     assert Qs[np.ix_([2, 5], [2, 5])] == pytest.approx(np.array([[202, 396], [396, 827]]), abs=0.6)
     assert np.array(a["K"]).shape == (3, 6) and np.array(a["P"]).shape == (6, 6)
     assert a["terminal_set_volume"] == pytest.approx((4 * X * V) ** 3)
-    gating = {k: c for k, c in a["certificate"].items() if c.get("gating", True)}
-    assert all(c["passed"] for c in gating.values())
-    assert a["certificate"]["C2_returning_zoh"]["passed"] is False        # reported, not claimed
+    checks = a["certificate"]["checks"]
+    gating = {k: c for k, c in checks.items() if c.get("gating", True)}
+    assert all(c["passed"] for c in gating.values()) and a["certificate"]["passed"]
+    assert checks["C2_returning_zoh"]["passed"] is False                  # reported, not claimed
+    assert "continuous time" in a["certificate"]["guarantee"]
     yaml.safe_dump(a)                                                     # plain Python types only
 
 
@@ -99,7 +101,8 @@ def test_qih_artifact(qih_art, trn_art):
     assert P[np.ix_([2, 5], [2, 5])] == pytest.approx(np.array([[73, 21.5], [21.5, 11.5]]), abs=1e-6)
     assert a["alpha"] == pytest.approx(a["alpha_input"])                 # input bounds bind
     assert a["alpha_lipschitz"] < a["alpha"]
-    assert all(c["passed"] for c in a["certificate"].values())
+    assert a["certificate"]["passed"] and all(c["passed"] for c in a["certificate"]["checks"].values())
+    assert a["certificate"]["checks"]["C2_invariance_zoh"]["gating"] is False
     r = a["volume_ratios"]["trn"]["R_delta_over_Omega"]
     assert r == pytest.approx(trn_art["terminal_set_volume"] / a["terminal_set_volume"])
     yaml.safe_dump(a)
@@ -148,6 +151,7 @@ def test_closed_loop_converges_with_terminal_constraint_met(which, x0, trn_art, 
     assert ctrl.period == 0.1 and ctrl.level == "thrust_attitude"
     x, diags, xs = _run(ctrl, x0, 5.0)
     assert all(d["terminal_constraint_ok"] and d["fallback"] == "none" for d in diags)
+    assert all(d["solved"] and not d["fallback_used"] and d["terminal_use"] <= 1 + 1e-6 for d in diags)
     assert np.abs(x).max() < 0.05 * np.abs(x0).max()
     assert diags[-1]["in_terminal_set"]
 
@@ -157,6 +161,7 @@ def test_fallbacks(trn_art):
     # 3 m away the terminal box cannot be reached in 1 s with 10 deg of tilt: saturated local law
     x, diags, _ = _run(ctrl, [3.0, 0, 0, 0, 0, 0], 0.3)
     assert diags[0]["fallback"] == "local_saturated" and not diags[0]["terminal_constraint_ok"]
+    assert diags[0]["fallback_used"] and not diags[0]["success"]
     art = dict(trn_art, dual_mode=True)
     ctrl = trn_mod.TerminalSetNMPC(art)
     u = ctrl(0.0, SLIDES_X0 * 0.5, Setpoint())

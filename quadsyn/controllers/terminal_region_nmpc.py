@@ -24,6 +24,14 @@ whenever ``e`` is inside the terminal set (where it is certified). The local con
 feedback). Warm start: the previous solution shifted by one interval, completed with the local
 controller, primal and dual.
 
+Diagnostics per control step (``metrics.json`` sums the booleans as ``<key>_steps``):
+``solved`` (a solve was attempted), ``solver_converged`` (its status was optimal; a plan that
+stopped at ``max_iter`` can still be feasible and applied), ``success`` (a feasible plan was
+applied), ``terminal_constraint_ok`` (its roll-out ends in the terminal set within 1e-6),
+``fallback_used``, ``in_terminal_set`` (the current error); numbers ``solve_time_s``,
+``iterations``, ``cost`` and ``terminal_use`` (``max |e_N,i|/h_i`` for the box, ``e_N'Pe_N/alpha``
+for the ellipsoid, of the applied plan: <= 1 when the terminal constraint holds).
+
 Findings on the slides' Crazyflie example (T_limit = 2g, eps_c = 10 deg, s = (-16, -0.5), delta =
 0.1 s): Lemmas 1-3 reproduce the slides (U = 1.0875, X~ = 0.0666, V~ = 0.033, Q*, P). The returning
 property of R_delta is a property of the *continuous-time* local law; held constant over delta (as
@@ -31,26 +39,34 @@ a controller sampled at delta applies it) it is lost: ``v(delta) = -0.8 X - 0.65
 ``|v(delta)|/V = 2.25`` at a vertex (certificate entry ``C2_returning_zoh``, informative). With
 ZOH no box can return at all here (that needs X/V <= 0.4375 while Lemma 2 needs X/V >= 1.965), so
 recursive feasibility of the sampled scheme is not implied by the lemmas; in every tested closed
-loop the solver nevertheless met the terminal constraint at every step. For the baseline, the exact
-Chen & Allgoewer condition ``x'P phi(x) <= kappa x'Px`` does not bind below 10 alpha_u, so the
-input bounds set alpha = 0.894; the Lipschitz sufficient condition gives 0.0104; the slides' 0.0035
-is reproduced by neither (``alpha_condition: lipschitz`` selects the conservative one).
+loop the solver nevertheless met the terminal constraint at every step. Omega_alpha, by contrast,
+is invariant under the held feedback (``C2_invariance_zoh`` margin 0.23). For the baseline, the
+exact Chen & Allgoewer condition ``x'P phi(x) <= kappa x'Px`` does not bind below 10 alpha_u, so
+the input bounds set alpha = 0.894; the Lipschitz sufficient condition gives 0.0104; the slides'
+0.0035 is reproduced by neither (``alpha_condition: lipschitz`` selects the conservative one).
+Volumes: R_delta 6.61e-7, Omega_alpha 1.04e-3 (R_delta/Omega = 6.4e-4; 403 with the Lipschitz
+alpha, 1.06e4 with the slides' 0.0035). From far starts the terminal box is active
+(``terminal_use`` = 1) for the first ~1 s and the optimal roll/pitch then alternate sign between
+steps (up to +-10 deg, IPOPT finds the same plans): the small box is hit exactly at T_p.
 
 Solvers (``solver:`` key), all built in the constructor. Per-step solve time, median / p95 /
-max [ms], over the 4 scenarios of ``recipes/terminal_region.yaml`` x 5 s (200 steps per
+max [ms], over the 4 scenarios of ``recipes/terminal_region.yaml`` x their durations (300 steps per
 controller), on this project's shared 2-core machine (``benchmarks/bench_terminal_region.py``;
 ratio of medians against terminal_region_nmpc + sqp in the same run):
 
 ==============  ===============================  ===============================
 solver          terminal_region_nmpc             quasi_infinite_nmpc
 ==============  ===============================  ===============================
-sqp (qrqp)      0.52 / 3.0 / 10.5   (1.00)       0.51 / 1.8 / 7.4    (0.97)
-rti (1 iter)    0.40 / 0.9 / 1.2    (0.77)       0.36 / 0.6 / 7.2    (0.70)
-ipopt (warm)    2.10 / 4.6 / 10.4   (4.04)       2.14 / 3.3 / 7.0    (4.10)
+sqp (qrqp)      0.50 / 1.3 / 10.6   (1.00)       0.42 / 1.4 / 7.4    (0.85)
+rti (1 iter)    0.36 / 0.9 / 1.4    (0.73)       0.36 / 0.5 / 0.9    (0.71)
+ipopt (warm)    1.81 / 3.9 / 6.9    (3.62)       1.79 / 2.5 / 4.1    (3.57)
 ==============  ===============================  ===============================
 
-With sqp and ipopt every solve of every scenario met the terminal constraint (no fallback); rti
-missed it on 47 of 200 steps (trn) and 2 (qih), covered by the fallbacks. ``sqp`` is the default:
+The whole controller step (warm-start and feasibility roll-outs are one compiled CasADi call each)
+adds about 0.4 ms: ``quadsyn run recipes/terminal_region.yaml`` reports step-time medians of
+0.8-1.0 ms. With sqp and ipopt every solve of every scenario met the terminal constraint (no
+fallback; sqp stopped at max_iter on 2 of 300 trn steps, both plans feasible); rti missed it on 47
+of 300 steps (trn) and 2 (qih), covered by the fallbacks. ``sqp`` is the default:
 CasADi ``sqpmethod`` with the active-set ``qrqp`` QP solver, exact Hessian convexified by
 eigenvalue clipping (``convexify_strategy: eigen-clip``; ``regularize`` converged only linearly
 here, ``none`` had 0.2-0.5 s outliers), up to ``max_iter`` (default 50) iterations from the
@@ -65,6 +81,7 @@ import time
 import casadi as ca
 import numpy as np
 
+from ..artifacts import plain as _plain
 from ..checks import check_choice, check_float, check_int, check_keys, check_matrix, check_vector, \
     check_weight
 from ..errors import RecipeError, SynthesisError
@@ -76,24 +93,9 @@ from .base import ControllerType, register
 LEVEL = "thrust_attitude"
 SOLVERS = ("sqp", "rti", "ipopt")
 TERMINAL_TOL = 1e-6
+CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")   # casadi's stats()["success"] is
+                                                                # False when the warm start is optimal
 AXES = ("x", "y", "z")
-
-
-def _plain(v):
-    """numpy -> plain Python floats / lists (YAML-ready)."""
-    if isinstance(v, dict):
-        return {k: _plain(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_plain(x) for x in v]
-    if isinstance(v, np.ndarray):
-        return _plain(v.tolist())
-    if isinstance(v, (np.bool_, bool)):
-        return bool(v)
-    if isinstance(v, (np.integer,)):
-        return int(v)
-    if isinstance(v, (np.floating, float)):
-        return float(v)
-    return v
 
 
 def _common(spec: dict, key: str) -> dict:
@@ -131,6 +133,30 @@ def _refuse_failed(checks: dict, key: str, what: str) -> None:
                                  f"{c['margin']:.3g}")
 
 
+def _certificate(checks: dict, guarantee: str) -> dict:
+    """The artifact's certificate block: passed (every gating check), the checks, the claim."""
+    return {"passed": all(c["passed"] for c in checks.values() if c.get("gating", True)),
+            "checks": checks, "guarantee": guarantee}
+
+
+TRN_GUARANTEE = (
+    "Lemmas 1-3 and C1*-C3* (checked on the nonlinear model): on the bounding region B the local "
+    "law u_b(Kx) stays in U; from R_delta the continuous-time closed loop stays in B and is back in "
+    "R_delta after delta; F = x'Px decreases at least as fast as the stage cost on R_delta. With the "
+    "terminal constraint x(T_p) in R_delta and terminal cost F this gives recursive feasibility and "
+    "asymptotic stability of the NMPC, provided the local law acts in continuous time. Held constant "
+    "over delta (zero-order hold) the returning property does not hold (C2_returning_zoh, "
+    "informative), so recursive feasibility of the sampled scheme is not certified here; whether "
+    "each solve met the terminal constraint is measured per step (terminal_constraint_ok).")
+QIH_GUARANTEE = (
+    "Chen & Allgoewer (1998): on Omega_alpha = {x'Px <= alpha} the linear feedback u_e + Kx stays "
+    "in U and x'P phi(x) <= kappa x'Px, so dF/dt <= -x'(Q + K'RK)x along the local closed loop "
+    "(C1-C3, checked on the nonlinear model); with x(T_p) in Omega_alpha and terminal cost F the "
+    "quasi-infinite-horizon NMPC is recursively feasible and asymptotically stable. alpha is the "
+    "largest value these conditions allow (computed); C2_invariance_zoh reports whether Omega_alpha "
+    "is also invariant with the feedback held over delta.")
+
+
 # ---------------------------------------------------------------- terminal_region_nmpc
 def synthesize_terminal_region(spec: dict, key: str, context=None) -> dict:
     """Lemmas 1-3 and the C1*-C3* certificate for ``type: terminal_region_nmpc``."""
@@ -164,6 +190,7 @@ def synthesize_terminal_region(spec: dict, key: str, context=None) -> dict:
     checks = cert.certify_terminal_region(poles, delta, X, V, K, P, Q, r, psi=c["psi"], g=g,
                                           T_limit=c["T_limit"], eps_c=c["eps_c"], Q_star=Q_star)
     _refuse_failed(checks, key, "terminal-region")
+    eps = c["eps_c"]
     vol_R = tr.box_volume(np.concatenate([X, V]))
     vol_B = tr.box_volume(np.concatenate([Xt, Vt]))
     art = {"name": spec["name"], "type": "terminal_region_nmpc", "level": LEVEL,
@@ -174,7 +201,8 @@ def synthesize_terminal_region(spec: dict, key: str, context=None) -> dict:
            "ratio_interval": [list(iv) for iv in intervals], "X": X, "V": V, "X_tilde": Xt,
            "V_tilde": Vt, "XV_auto": X_spec == "auto", "K": K, "Q": Q, "r": r, "Gamma": Gamma,
            "Q_star": Q_star, "P": P, "terminal_set_volume": vol_R, "bounding_set_volume": vol_B,
-           "state_order": list(tm.STATE_NAMES), "certificate": checks}
+           "u_min": [0.0, -eps, -eps], "u_max": [c["T_limit"], eps, eps],
+           "state_order": list(tm.STATE_NAMES), "certificate": _certificate(checks, TRN_GUARANTEE)}
     return _plain(art)
 
 
@@ -204,9 +232,11 @@ def synthesize_quasi_infinite(spec: dict, key: str, context=None) -> dict:
     a_rem = rem["alpha"] if cond == "exact" else rem["alpha_lipschitz"]
     alpha = min(a_u, a_rem)
     checks = cert.certify_ellipsoid(K, P, alpha, kappa, Q, R, psi=c["psi"], g=g, T_limit=c["T_limit"],
-                                    eps_c=c["eps_c"])
+                                    eps_c=c["eps_c"], delta=c["delta_s"])
     _refuse_failed(checks, key, "quasi-infinite")
     vol = tr.ellipsoid_volume(P, alpha)
+    vol_lip = tr.ellipsoid_volume(P, rem["alpha_lipschitz"])
+    eps = c["eps_c"]
     art = {"name": spec["name"], "type": "quasi_infinite_nmpc", "level": LEVEL,
            **{k: c[k] for k in ("g", "T_limit", "eps_c_deg", "psi", "delta_s", "horizon_s", "steps",
                                 "solver", "max_iter", "dual_mode")},
@@ -214,12 +244,15 @@ def synthesize_quasi_infinite(spec: dict, key: str, context=None) -> dict:
            "alpha": alpha, "alpha_condition": cond, "alpha_input": a_u,
            "alpha_remainder": rem["alpha"], "alpha_remainder_capped": rem["alpha"] >= 10 * a_u * (1 - 1e-12),
            "alpha_lipschitz": rem["alpha_lipschitz"], "alpha_method": rem["method"],
-           "terminal_set_volume": vol, "state_order": list(tm.STATE_NAMES), "certificate": checks}
+           "terminal_set_volume": vol, "terminal_set_volume_lipschitz": vol_lip,
+           "u_min": [0.0, -eps, -eps], "u_max": [c["T_limit"], eps, eps],
+           "state_order": list(tm.STATE_NAMES), "certificate": _certificate(checks, QIH_GUARANTEE)}
     ratios = {}
     for other in ((context.artifacts or {}).values() if context is not None else ()):
         if isinstance(other, dict) and other.get("type") == "terminal_region_nmpc":
             ratios[other["name"]] = {"R_delta_over_Omega": other["terminal_set_volume"] / vol,
-                                     "B_over_Omega": other["bounding_set_volume"] / vol}
+                                     "B_over_Omega": other["bounding_set_volume"] / vol,
+                                     "R_delta_over_Omega_lipschitz": other["terminal_set_volume"] / vol_lip}
     if ratios:
         art["volume_ratios"] = ratios
     return _plain(art)
@@ -325,8 +358,27 @@ class TerminalSetNMPC:
         self.lbg = np.concatenate([np.zeros(n_eq), lbt])
         self.ubg = np.concatenate([np.zeros(n_eq), ubt])
         self.n_x = n_eq
+        # the roll-out of a plan (3, N) whose first ``n`` inputs are given (mask 1) and the rest
+        # come from the saturated local controller, as one compiled call (warm start, feasibility)
+        U_in, mask = ca.SX.sym("Uin", nu, N), ca.SX.sym("mask", N)
+        x_r, D = ca.SX.sym("xr", nx, N), ca.SX.sym("ddp", 3, N)
+        xk, Xs, Us = x_init, [x_init], []
+        for k in range(N):
+            loc = ca.fmin(ca.fmax(self._local_sx(xk - x_r[:, k], D[:, k]), self.u_min), self.u_max)
+            uk = ca.if_else(mask[k] > 0.5, U_in[:, k], loc)
+            xk = self.F(xk, uk)
+            Xs.append(xk)
+            Us.append(uk)
+        self._roll = ca.Function("roll", [x_init, U_in, mask, x_r, D],
+                                 [ca.horzcat(*Xs), ca.horzcat(*Us)])
 
     # -- local controller, terminal set ---------------------------------------------------------
+    def _local_sx(self, e, ddp_ref):
+        """CasADi form of :meth:`local`."""
+        if self.kind == "terminal_region_nmpc":
+            return tm.u_b(ddp_ref + ca.mtimes(self.K, e), self.psi, self.g, lib=ca)
+        return tm.u_b(ddp_ref, self.psi, self.g, lib=ca) + ca.mtimes(self.K, e)
+
     def local(self, e, ddp_ref) -> np.ndarray:
         """The local controller at error ``e`` (unsaturated)."""
         if self.kind == "terminal_region_nmpc":
@@ -337,6 +389,12 @@ class TerminalSetNMPC:
         if self.kind == "terminal_region_nmpc":
             return bool(np.all(np.abs(e) <= self.half + tol))
         return bool(e @ self.P @ e <= self.alpha + tol)
+
+    def terminal_use(self, e) -> float:
+        """How much of the terminal set ``e`` uses: ``max |e_i|/h_i`` (box) or ``e'Pe/alpha``; <= 1 inside."""
+        if self.kind == "terminal_region_nmpc":
+            return float(np.max(np.abs(e) / self.half))
+        return float(e @ self.P @ e / self.alpha)
 
     def _local_sat(self, e, ddp):
         return np.clip(self.local(e, ddp), self.u_min, self.u_max)
@@ -356,14 +414,13 @@ class TerminalSetNMPC:
 
     def _rollout(self, x0, U, Xr, ddp):
         """States and inputs of ``U`` (3, n <= N) continued with the saturated local controller."""
-        X = np.empty((6, self.N + 1))
-        X[:, 0] = x0
         n = 0 if U is None else U.shape[1]
-        Uo = np.empty((3, self.N))
-        for k in range(self.N):
-            Uo[:, k] = U[:, k] if k < n else self._local_sat(X[:, k] - Xr[:, 2 * k], ddp[k])
-            X[:, k + 1] = np.asarray(self.F(X[:, k], Uo[:, k])).ravel()
-        return X, Uo
+        Uin = np.zeros((3, self.N))
+        if n:
+            Uin[:, :n] = U
+        mask = (np.arange(self.N) < n).astype(float)
+        Xo, Uo = self._roll(x0, Uin, mask, Xr[:, 0:2 * self.N:2], ddp[:self.N].T)
+        return np.asarray(Xo), np.asarray(Uo)
 
     def _feasible(self, X, U, Xr) -> tuple[bool, bool]:
         """(terminal set reached, input bounds met) by a rolled-out plan, within 1e-6."""
@@ -378,7 +435,8 @@ class TerminalSetNMPC:
         e0 = x - Xr[:, 0]
         inside = self.in_terminal_set(e0)
         diag = {"solve_time_s": 0.0, "iterations": 0, "status": "not_solved", "success": False,
-                "terminal_constraint_ok": True, "fallback": "none", "in_terminal_set": inside,
+                "solved": False, "solver_converged": False, "terminal_constraint_ok": True,
+                "fallback": "none", "fallback_used": False, "in_terminal_set": inside,
                 "cost": float("nan")}
         self.diagnostics = diag
         if self.dual_mode and inside:
@@ -398,15 +456,19 @@ class TerminalSetNMPC:
             st = self.solver.stats()
         except RuntimeError:                # casadi cannot always report (e.g. a failed QP)
             st = {"return_status": "stats_unavailable"}
+        diag["solved"] = True
         diag["iterations"] = int(st.get("iter_count", 0))
         diag["status"] = str(st.get("return_status", ""))
+        diag["solver_converged"] = bool(st.get("success", False)) or diag["status"] in CONVERGED
         w = np.asarray(sol["x"]).ravel()
         diag["cost"] = float(sol["f"])
         # any finite plan whose roll-out meets the input bounds and the terminal set is feasible,
         # which is all the recursive-feasibility argument needs; status records its optimality
         if np.all(np.isfinite(w)):
             U = w[self.n_x:].reshape(self.N, 3).T
-            term_ok, u_ok = self._feasible(self._rollout(x, U, Xr, ddp)[0], U, Xr)
+            Xroll = self._rollout(x, U, Xr, ddp)[0]
+            term_ok, u_ok = self._feasible(Xroll, U, Xr)
+            diag["terminal_use"] = self.terminal_use(Xroll[:, -1] - Xr[:, -1])
         else:
             term_ok = u_ok = False
         diag["terminal_constraint_ok"] = bool(term_ok)
@@ -417,6 +479,7 @@ class TerminalSetNMPC:
             return np.clip(U[:, 0], self.u_min, self.u_max)
         # failure: the shifted last feasible plan while it lasts, else the local controller
         self._lam_x = self._lam_g = None
+        diag["fallback_used"] = True
         if inside or self._plan is None or self._plan.shape[1] == 0:
             diag["fallback"] = "local" if inside else "local_saturated"
             self._plan = None

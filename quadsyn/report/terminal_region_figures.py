@@ -38,13 +38,13 @@ def _sets_on(ax, artifacts: dict, k: int) -> None:
     for name, a in artifacts.items():
         if a.get("type") == "terminal_region_nmpc":
             X, V, Xt, Vt = a["X"][k], a["V"][k], a["X_tilde"][k], a["V_tilde"][k]
-            ax.add_patch(Rectangle((-Xt, -Vt), 2 * Xt, 2 * Vt, fill=False, ls="--", color="tab:orange",
-                                   label=f"B ({name})"))
-            ax.add_patch(Rectangle((-X, -V), 2 * X, 2 * V, fill=False, lw=1.8, color="tab:red",
-                                   label=f"R_delta ({name})"))
+            ax.add_patch(Rectangle((-Xt, -Vt), 2 * Xt, 2 * Vt, fill=False, ls="--", lw=1.2,
+                                   color="0.45", label=f"B ({name})", zorder=3))
+            ax.add_patch(Rectangle((-X, -V), 2 * X, 2 * V, fill=False, lw=2.0, color="k",
+                                   label=f"R_delta ({name})", zorder=3))
         elif a.get("type") == "quasi_infinite_nmpc":
             e = ellipse_projection(a["P"], a["alpha"], k, k + 3)
-            ax.plot(e[:, 0], e[:, 1], color="tab:purple", lw=1.5,
+            ax.plot(e[:, 0], e[:, 1], color="k", ls="-.", lw=1.6, zorder=3,
                     label=f"Omega_alpha ({name}, alpha={a['alpha']:.3g})")
 
 

@@ -125,13 +125,17 @@ def certify_terminal_region(poles, delta: float, X, V, K, P, Q, r, *, psi: float
 
 def certify_ellipsoid(K, P, alpha: float, kappa: float, Q, R, *, psi: float = 0.0, g: float = tm.G,
                       T_limit: float = 2 * tm.G, eps_c: float = math.radians(10),
-                      n_random: int = 4000, seed: int = 0) -> dict:
+                      delta: float | None = None, n_random: int = 4000, n_sub: int = 20,
+                      seed: int = 0) -> dict:
     """Check the quasi-infinite-horizon terminal conditions on Omega_alpha = {x'Px <= alpha}.
 
     ``C1_input_analytic`` (support function), ``C1_input_sampled``; ``C2_remainder``:
     ``x'P phi(x) <= kappa x'Px`` (margin: ``min kappa - x'P phi/x'Px``); ``C3_decrease``:
     ``dF/dt + x'Qx + (u-u_e)'R(u-u_e) <= 0`` with the nonlinear model (relative margin).
     Samples: seeded points uniform in the ellipsoid plus points on its boundary.
+    With ``delta``, ``C2_invariance_zoh`` (informative, ``gating: False``) checks that
+    ``u_e + K x`` held constant over delta keeps ``x(delta)`` in Omega_alpha (margin
+    ``1 - max x(delta)'Px(delta)/alpha``), the sampled counterpart of the continuous-time claim.
     """
     rng = np.random.default_rng(seed)
     K, P, Q, R = (np.asarray(a, float) for a in (K, P, Q, R))
@@ -163,4 +167,11 @@ def certify_ellipsoid(K, P, alpha: float, kappa: float, Q, R, *, psi: float = 0.
     out["C3_decrease"] = {"passed": bool(val.max() <= TOL * np.abs(dF).max()),
                           "margin": float(rel.min()), "max_dFdt_plus_l": float(val.max()),
                           "n_samples": int(len(Xs))}
+    if delta is not None:
+        x, h = Xs.copy(), delta / n_sub
+        for _ in range(n_sub):
+            x = _rk4(lambda z: tm.f(z, u, psi, g), x, h)
+        worst = float(np.max(np.einsum("ni,ij,nj->n", x, P, x)) / alpha)
+        out["C2_invariance_zoh"] = {"passed": bool(worst <= 1 + TOL), "margin": 1.0 - worst,
+                                    "gating": False, "n_samples": int(len(Xs))}
     return out

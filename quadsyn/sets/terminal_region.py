@@ -319,8 +319,9 @@ def alpha_remainder(K, P, kappa: float, psi: float = 0.0, g: float = tm.G, alpha
     Method: ``x = r P^{-1/2} d`` with unit d, so ``x'Px = r^2``. For ``n_dirs`` seeded random
     directions plus the 12 coordinate directions, the excess ``x'P phi/x'Px - kappa`` (which tends
     to -kappa as r -> 0) is scanned on a geometric grid of r up to ``sqrt(alpha_cap)`` and the first
-    crossing is refined with brentq; the five smallest crossings are then polished by Nelder-Mead over
-    the direction. alpha = (smallest crossing radius)^2, or alpha_cap if no direction crosses.
+    crossing is refined by bisection (all directions at once, keeping the side where the condition
+    holds); the five smallest crossings are then polished by Nelder-Mead over the direction (brentq
+    along each trial ray). alpha = (smallest crossing radius)^2, or alpha_cap if none crosses.
     The Lipschitz form (``L_phi = sup ||phi||/||x|| <= kappa lambda_min(P)/lambda_max(P)``,
     the paper's sufficient condition) is evaluated on the same rays and reported too.
     """
@@ -338,16 +339,11 @@ def alpha_remainder(K, P, kappa: float, psi: float = 0.0, g: float = tm.G, alpha
         x = r * (Pmh @ d)
         return float(_remainder_excess(x[None], K, P, kappa, psi, g)[0])
 
-    def crossing(d, lip=False):
+    def crossing(d):
+        """First crossing radius along one direction (grid, then brentq): the polish objective."""
         d = d / np.linalg.norm(d)
-        X = radii[:, None] * (Pmh @ d)[None]
-        if lip:
-            vals = np.linalg.norm(remainder(X, K, psi, g), axis=1) / np.linalg.norm(X, axis=1) - lip_bound
-            fun = lambda r: float(np.linalg.norm(remainder(r * (Pmh @ d), K, psi, g)) /  # noqa: E731
-                                  np.linalg.norm(r * (Pmh @ d)) - lip_bound)
-        else:
-            vals = _remainder_excess(X, K, P, kappa, psi, g)
-            fun = lambda r: excess(d, r)  # noqa: E731
+        vals = _remainder_excess(radii[:, None] * (Pmh @ d)[None], K, P, kappa, psi, g)
+        fun = lambda r: excess(d, r)  # noqa: E731
         idx = np.flatnonzero(vals > 0)
         if idx.size == 0:
             return rmax
@@ -356,7 +352,31 @@ def alpha_remainder(K, P, kappa: float, psi: float = 0.0, g: float = tm.G, alpha
             return float(radii[0])
         return float(brentq(fun, radii[i - 1], radii[i], xtol=1e-12 * rmax))
 
-    r_dirs = np.array([crossing(d) for d in dirs])
+    def lip_excess(X):
+        return np.linalg.norm(remainder(X, K, psi, g), axis=1) / np.linalg.norm(X, axis=1) - lip_bound
+
+    def exact_excess(X):
+        return _remainder_excess(X, K, P, kappa, psi, g)
+
+    def crossings(fun):
+        """First crossing radius of every direction at once: grid scan, then 60 bisections."""
+        D = dirs @ Pmh.T                                        # rows P^{-1/2} d
+        vals = fun((radii[None, :, None] * D[:, None, :]).reshape(-1, 6)).reshape(len(D), -1)
+        pos = vals > 0
+        out = np.full(len(D), rmax)
+        has = pos.any(axis=1)
+        first = np.argmax(pos, axis=1)
+        out[has & (first == 0)] = radii[0]
+        sel = np.flatnonzero(has & (first > 0))
+        lo, hi = radii[first[sel] - 1], radii[first[sel]]
+        for _ in range(60):                                     # excess(lo) <= 0 < excess(hi)
+            mid = 0.5 * (lo + hi)
+            up = fun(mid[:, None] * D[sel]) > 0
+            hi, lo = np.where(up, mid, hi), np.where(up, lo, mid)
+        out[sel] = lo                                           # the side where the condition holds
+        return out
+
+    r_dirs = crossings(exact_excess)
     best = r_dirs.min()
     for i in np.argsort(r_dirs)[:5]:
         if r_dirs[i] >= rmax:
@@ -364,10 +384,10 @@ def alpha_remainder(K, P, kappa: float, psi: float = 0.0, g: float = tm.G, alpha
         res = minimize(lambda d: crossing(d), dirs[i], method="Nelder-Mead",
                        options={"maxiter": 400, "xatol": 1e-6, "fatol": 1e-10})
         best = min(best, float(res.fun))
-    r_lip = min(crossing(d, lip=True) for d in dirs)
+    r_lip = float(crossings(lip_excess).min())
     return {"alpha": float(min(best ** 2, alpha_cap)), "alpha_lipschitz": float(min(r_lip ** 2, alpha_cap)),
             "lipschitz_bound": float(lip_bound), "n_directions": int(len(dirs)),
-            "method": "ray scan over seeded random directions + brentq + Nelder-Mead polish"}
+            "method": "ray scan over seeded random directions + bisection + Nelder-Mead polish"}
 
 
 # ---------------------------------------------------------------- volumes
