@@ -54,3 +54,6 @@ def test_unstable_loop_or_empty_constraints_are_refused():
         th = 0.05
         A = 0.999 * np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
         max_invariant_set(A, Polytope.box([-1, -10], [1, 10]), max_iter=5)
+    # an unobservable mode leaves the invariant set unbounded: refused, not returned
+    with pytest.raises(SynthesisError, match=r"c\.y: the invariant set is unbounded"):
+        max_invariant_set(np.eye(2) * 0.5, Polytope([[1, 0], [-1, 0]], [1, 1]), key="c.y")

@@ -153,13 +153,26 @@ def test_tracking_to_minus_2m_and_45deg_within_8s(artifact):
 
 def test_constraints_that_leave_no_invariant_set_are_refused():
     spec = {"name": "bad", "type": "linear_mpc", "output_limits": {"z": [0.5, 2.0]}}
-    with pytest.raises(SynthesisError, match=r"synthesize\.controllers\[1\]\.terminal_set\.z: "
-                                             r"the constraints exclude the equilibrium"):
+    with pytest.raises(SynthesisError, match=r"synthesize\.controllers\[1\]\.output_limits\.z = "
+                                             r"\[0\.5, 2\] leaves no invariant terminal set.*"
+                                             r"hover at z = 0"):
         lm.synthesize(spec, "synthesize.controllers[1]")
     assert issubclass(SynthesisError, QuadsynError)      # the CLI maps it to exit code 2
-    with pytest.raises(SynthesisError, match=r"c\.terminal_set\.x: .*did not converge in 2 "
-                                             r"iterations"):
+    with pytest.raises(SynthesisError, match=r"c\.max_iterations = 2: for the terminal set of "
+                                             r"subsystem x, .*did not converge in 2 iterations.*"
+                                             r"the closed loop is stable"):
         lm.synthesize({"name": "b", "type": "linear_mpc", "max_iterations": 2}, "c")
+    # hover exactly at the motor limit leaves no input headroom, hence no invariant set
+    us = rb.trim(rb.ME425)[1][0]
+    with pytest.raises(SynthesisError, match=r"c\.airframe: airframe me425\+custom: hover needs "
+                                             r"u = 0\.700714.* at the limit"):
+        lm.synthesize({"name": "b", "type": "linear_mpc",
+                       "airframe": {"base": "me425", "u_max": float(us)}}, "c")
+    # limits that contain hover are fine, and tighten the terminal set
+    art = lm.synthesize({"name": "ok", "type": "linear_mpc", "output_limits": {"z": [-0.5, 2.0]}},
+                        "c")
+    assert art["certificate"]["passed"]
+    assert all(c["passed"] for c in art["certificate"]["checks"].values())
 
 
 def test_recipe_values_are_checked():
@@ -169,3 +182,24 @@ def test_recipe_values_are_checked():
         lm.synthesize({"name": "l", "type": "linear_mpc", "Q": {"x": [1, 1, 1]}}, "c")
     with pytest.raises(RecipeError, match="c.solver should be one of"):
         lm.synthesize({"name": "l", "type": "linear_mpc", "solver": "gurobi"}, "c")
+
+
+def test_start_outside_the_feasible_set_relaxes_the_terminal_constraint_only(artifact):
+    """Too far for N = 3 steps to reach the terminal set: the QP is solved again without the
+    terminal constraint, and the plan still keeps the pitch limit and the input bounds."""
+    sub = artifact["subsystems"]["x"]
+    mpc = lm.SubsystemMPC(sub, 3, artifact["solver"])
+    x0 = np.array([0.0, 0.0, 0.0, 5.0])                  # (w_beta, beta, v_x, x): 5 m away
+    u, info = mpc.solve(x0, 0.0)
+    assert info["terminal_relaxed"] and not info["lqr_fallback"] and not info["success"]
+    lo, hi = sub["input_bounds"]
+    assert lo <= u <= hi
+    U = mpc._U * mpc.scale
+    A, B = np.asarray(sub["A"]), np.asarray(sub["B"])
+    x, lim = x0.copy(), np.deg2rad(artifact["angle_limit_deg"] - artifact["angle_tightening_deg"])
+    for k in range(2):                                   # state constraints at k = 1..N-1
+        x = A @ x + B.ravel() * U[k]
+        assert abs(x[1]) <= lim + 1e-9
+    # from inside the feasible set the full QP solves as before
+    u, info = mpc.solve(np.array([0.0, 0.0, 0.0, 0.05]), 0.0)
+    assert info["success"] and not info["terminal_relaxed"]

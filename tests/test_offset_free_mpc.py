@@ -6,7 +6,7 @@ from scipy.linalg import solve_discrete_are
 
 from quadsyn.controllers import linear_mpc as lm
 from quadsyn.controllers import offset_free_mpc as of
-from quadsyn.errors import SynthesisError
+from quadsyn.errors import RecipeError
 from quadsyn.models import rigid_body as rb
 
 from test_linear_mpc import StepRef, rk4_loop
@@ -66,6 +66,13 @@ def test_offset_free_z_settles_on_the_reference_with_a_thrust_bias(artifacts):
 
 
 def test_observer_spec_is_checked():
-    with pytest.raises(SynthesisError, match=r"c\.observer\.poles should lie inside"):
+    with pytest.raises(RecipeError, match=r"c\.observer\.poles should lie inside"):
         of.synthesize({"name": "o", "type": "offset_free_mpc",
                        "observer": {"poles": [0.5, 0.6, 1.2]}}, "c")
+    with pytest.raises(RecipeError, match=r"c\.observer\.poles should be distinct .* are "
+                                          r"\[0\.5, 0\.5, 0\.7\]"):
+        of.synthesize({"name": "o", "type": "offset_free_mpc",
+                       "observer": {"poles": [0.5, 0.5, 0.7]}}, "c")
+    with pytest.raises(RecipeError, match=r"c\.observer\.enabled should be true or false"):
+        of.synthesize({"name": "o", "type": "offset_free_mpc",
+                       "observer": {"enabled": "yes"}}, "c")

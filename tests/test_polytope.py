@@ -39,3 +39,15 @@ def test_projection_of_a_cube_is_a_square_and_containment():
     assert proj.shape == (4, 2)
     assert P.contains([0.5, 0.5, 0.5]) and not P.contains([1.5, 0, 0])
     assert P.contains(np.array([[0, 0, 0], [2, 0, 0]])).tolist() == [True, False]
+
+
+def test_support_of_an_unbounded_direction_that_highs_calls_infeasible():
+    # a slab in 4-D that holds the origin: HiGHS's presolve answers "infeasible" for the
+    # unbounded LP max x_4; support must confirm feasibility and return +inf, not -inf
+    A = np.array([[0, 1, 0, 0], [0, -1, 0, 0], [-0.1447859, -0.93237585, -0.24746636, -0.22016523],
+                  [0.1447859, 0.93237585, 0.24746636, 0.22016523]])
+    P = Polytope(A, [0.0314, 0.0314, 0.4947, 0.4947])
+    assert P.support([0, 0, 0, 1.0]) == np.inf
+    assert not P.is_bounded()
+    assert Polytope.box([0, 0], [1, 1]).intersect(Polytope([[1, 0]], [-1])).support([1, 0]) \
+        == -np.inf                                  # a really empty set stays -inf

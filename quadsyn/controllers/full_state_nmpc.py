@@ -32,6 +32,7 @@ DEFAULT_Q = [0.1, 0.1, 0.1, 1.0, 1.0, 5.0, 1.0, 1.0, 1.0, 10.0, 10.0, 10.0]
 def parse(spec: dict, key: str) -> dict:
     spec = check_keys(spec, key, KEYS, required=("name", "type"))
     af = rb.airframe_from_spec(spec.get("airframe", "default"), f"{key}.airframe")
+    rb.trim(af, key=f"{key}.airframe")                  # refuse an airframe that cannot hover
     return {"name": str(spec["name"]), "type": spec["type"], "airframe": af,
             "airframe_spec": spec.get("airframe", "default"),
             "Ts": check_float(spec.get("Ts", 0.2), f"{key}.Ts", positive=True),
@@ -76,6 +77,11 @@ def synthesize(spec: dict, key: str, context=None) -> dict:
                 "certificate": {"hover_fixed_point": {"passed": residual < 1e-9,
                                                       "residual": residual},
                                 "terminal_set": "none (terminal cost only)",
+                                "checks": {"hover_fixed_point": {"passed": residual < 1e-9,
+                                                                 "margin": 1e-9 - residual}},
+                                "guarantee": ("The RK4 prediction keeps hover as a fixed point; "
+                                              "no terminal set, so no recursive-feasibility "
+                                              "guarantee (terminal cost only)."),
                                 "passed": residual < 1e-9}})
     return plain(art)
 

@@ -17,6 +17,12 @@ admissible for the shifted constraints; only vectors change from step to step.
 
 The QP matrices are constant: the CasADi conic solver is built once in the constructor with them
 and each step passes only the linear term and the bounds (warm-started with the shifted plan).
+
+When x_0 lies outside the MPC's feasible set (the N-step set from which the terminal set can be
+reached, e.g. a start too far away for N Ts seconds under the angle limit, or a state pushed out
+by the nonlinearity), the same QP is solved again without the terminal constraint, keeping the
+state and input constraints (diagnostic ``<sub>_terminal_relaxed``); only if that fails too is
+the saturated LQR law applied (``<sub>_lqr_fallback``). Either counts as ``success: false``.
 """
 
 from __future__ import annotations
@@ -167,19 +173,30 @@ class SubsystemMPC:
             args["lam_x0"], args["lam_a0"] = self._lam_x, self._lam_a
         tic = time.perf_counter()
         sol = self.qp(**args)
-        elapsed = time.perf_counter() - tic
         stats = self.qp.stats()
         ok = bool(stats.get("success", False))
+        relaxed = False
+        if not ok:
+            # x_0 outside the feasible set (N steps are too few to reach the terminal set):
+            # drop the terminal constraint and keep the state and input constraints, which
+            # loses the recursive-feasibility guarantee for this step but not the limits
+            args["uba"] = np.concatenate([ub_x, np.full(ub_f.shape, _INF)])
+            args.pop("lam_x0", None), args.pop("lam_a0", None)
+            sol = self.qp(**args)
+            stats = self.qp.stats()
+            ok = relaxed = bool(stats.get("success", False))
+        elapsed = time.perf_counter() - tic
         if ok:
             U = np.array(sol["x"]).ravel()
             self._U = U
-            self._lam_x, self._lam_a = sol["lam_x"], sol["lam_a"]
+            self._lam_x, self._lam_a = (None, None) if relaxed else (sol["lam_x"], sol["lam_a"])
             du = U[0] * self.scale
         else:                                    # fall back on the saturated LQR law
             du = float(np.clip(self.K @ dx0, self.lo - us, self.hi - us)[0])
             self.reset()
         u = float(np.clip(us + du, self.lo, self.hi))
-        return u, {"solve_time_s": elapsed, "success": ok,
+        return u, {"solve_time_s": elapsed, "success": ok and not relaxed,
+                   "terminal_relaxed": relaxed, "lqr_fallback": not ok,
                    "status": str(stats.get("return_status", "")), "reachable": reachable,
                    "terminal_scale": lam, "iterations": int(stats.get("iter_count", -1))}
 
@@ -241,7 +258,8 @@ class LinearMPC:
             diag["success"] &= info["success"]
             if not info["success"]:
                 diag["status"] = f"{s}: {info['status']}"
-            for k in ("solve_time_s", "iterations", "terminal_scale", "reachable", "success"):
+            for k in ("solve_time_s", "iterations", "terminal_scale", "reachable", "success",
+                      "terminal_relaxed", "lqr_fallback"):
                 diag[f"{s}_{k}"] = info[k]
         u = np.clip(self.u_hover + self.Tinv @ dv, self.u_min, self.u_max)
         self._last_dv = dv

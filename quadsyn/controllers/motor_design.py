@@ -25,7 +25,8 @@ from scipy.linalg import solve_discrete_are
 from ..checks import check_choice, check_float, check_int, check_keys, check_vector, check_weight
 from ..errors import RecipeError, SynthesisError
 from ..models import rigid_body as rb
-from ..sets.invariant import invariance_by_sampling, invariance_margin_lp, max_invariant_set
+from ..sets.invariant import (NotConvergedError, invariance_by_sampling, invariance_margin_lp,
+                              max_invariant_set)
 from ..sets.polytope import Polytope
 
 SUBS = ("x", "y", "z", "yaw")
@@ -47,6 +48,7 @@ def parse_common(spec: dict, key: str, extra_keys=()) -> dict:
     """Validate the keys every motor-level linear controller shares; return clean values."""
     spec = check_keys(spec, key, COMMON_KEYS + tuple(extra_keys), required=("name", "type"))
     af = rb.airframe_from_spec(spec.get("airframe", "default"), f"{key}.airframe")
+    rb.trim(af, key=f"{key}.airframe")                  # refuse an airframe that cannot hover
     out = {"name": str(spec["name"]), "type": spec["type"], "airframe": af,
            "airframe_spec": spec.get("airframe", "default"),
            "Ts": check_float(spec.get("Ts", 0.2), f"{key}.Ts", positive=True),
@@ -86,6 +88,12 @@ def parse_common(spec: dict, key: str, extra_keys=()) -> dict:
         if not lim[0] < lim[1]:
             raise RecipeError(f"{key}.output_limits.{s} should be [lower, upper] with lower < "
                               f"upper but is {lim.tolist()}")
+        if not lim[0] < 0 < lim[1]:
+            o = rb.STATE_NAMES[rb.SUBSYSTEMS[s][2]]
+            raise SynthesisError(
+                f"{key}.output_limits.{s} = [{lim[0]:g}, {lim[1]:g}] leaves no invariant terminal "
+                f"set: the terminal set is the maximal invariant set of the LQR loop around hover "
+                f"at {o} = 0, which these limits exclude (they need lower < 0 < upper)")
         out["output_limits"][s] = lim
     return out
 
@@ -168,8 +176,13 @@ def design(p: dict, key: str) -> dict:
         rho = float(max(abs(np.linalg.eigvals(Ad + Bd @ K))))
         X, XU = constraint_polytope(s, K, lo[j], hi[j], angle, p["output_limits"].get(s))
         tic = time.perf_counter()
-        omega, iters = max_invariant_set(Ad + Bd @ K, XU, max_iter=p["max_iterations"],
-                                         key=f"{key}.terminal_set.{s}")
+        try:
+            omega, iters = max_invariant_set(Ad + Bd @ K, XU, max_iter=p["max_iterations"],
+                                             key=f"{key}.terminal_set.{s}")
+        except NotConvergedError as exc:                 # name the recipe key that sets the cap
+            rest = str(exc).split(": ", 1)[1]
+            raise NotConvergedError(f"{key}.max_iterations = {p['max_iterations']}: for the "
+                                    f"terminal set of subsystem {s}, {rest}") from None
         elapsed = time.perf_counter() - tic
         verts = omega.vertices()
         AK = Ad + Bd @ K
@@ -193,8 +206,7 @@ def design(p: dict, key: str) -> dict:
                    "admissible": {"passed": adm_inside, "margin": adm_margin}}
     mm = motor_margin(af, lo, hi)
     cert["motor_limits"] = {"passed": mm >= -1e-12, "margin": mm}
-    cert["passed"] = all(c[k]["passed"] for c in (cert[s] for s in SUBS) for k in c) \
-        and cert["motor_limits"]["passed"]
+    finish_certificate(cert)
     return {"trim": {"u_s": us, "v_s": T @ us}, "T": T, "subsystems": subs, "certificate": cert}
 
 
@@ -251,6 +263,29 @@ def synthesize_linear(spec: dict, key: str, extra_keys=()) -> tuple[dict, dict]:
     art = artifact_header(p)
     art.update(d)
     return plain(art), p
+
+
+GUARANTEE = ("Per subsystem, the terminal set is invariant under the LQR loop (one LP per row "
+             "and seeded sampling) and admissible for the state and input constraints, and every "
+             "input box keeps all four motors inside [u_min, u_max]: with the LQR terminal cost, "
+             "each linear MPC is recursively feasible and stabilizing for its linear model.")
+
+
+def finish_certificate(cert: dict) -> dict:
+    """Add the flat ``checks`` table ({'<subsystem>.<check>': {passed, margin}}), ``passed`` and
+    ``guarantee`` to a motor-level certificate holding per-subsystem blocks."""
+    checks = {}
+    for s in SUBS:
+        for k, v in cert[s].items():
+            checks[f"{s}.{k}"] = {"passed": bool(v["passed"]), "margin": v.get("margin")}
+    for k in ("motor_limits", "observer"):
+        if k in cert:
+            checks[k] = {"passed": bool(cert[k]["passed"]),
+                         "margin": cert[k].get("margin", cert[k].get("spectral_radius"))}
+    cert["checks"] = checks
+    cert["passed"] = all(c["passed"] for c in checks.values())
+    cert["guarantee"] = GUARANTEE
+    return cert
 
 
 def _first_failure(cert):

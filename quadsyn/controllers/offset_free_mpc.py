@@ -18,10 +18,10 @@ from filterpy.kalman import KalmanFilter
 from scipy.signal import place_poles
 
 from ..checks import check_choice, check_float, check_keys, check_vector
-from ..errors import SynthesisError
+from ..errors import RecipeError, SynthesisError
 from .base import ControllerType, register
 from .linear_mpc import LinearMPC
-from .motor_design import plain, synthesize_linear
+from .motor_design import finish_certificate, plain, synthesize_linear
 
 
 def augmented(A, B):
@@ -69,14 +69,15 @@ def _observer_spec(spec, key):
                         ("pole_placement", "kalman"))
     out = {"type": kind, "enabled": spec.get("enabled", True)}
     if not isinstance(out["enabled"], bool):
-        raise SynthesisError(f"{key}.enabled should be true or false")
+        raise RecipeError(f"{key}.enabled should be true or false but is {out['enabled']!r}")
     if kind == "pole_placement":
         poles = check_vector(spec.get("poles", [0.5, 0.6, 0.7]), f"{key}.poles", 3)
         if np.any(np.abs(poles) >= 1):
-            raise SynthesisError(f"{key}.poles should lie inside the unit circle but are "
+            raise RecipeError(f"{key}.poles should lie inside the unit circle but are "
                                  f"{poles.tolist()}")
         if len(set(np.round(poles, 12))) < 3:
-            raise SynthesisError(f"{key}.poles should be distinct (two outputs, three states)")
+            raise RecipeError(f"{key}.poles should be distinct (two outputs, three states) but "
+                              f"are {poles.tolist()}")
         out["poles"] = poles
     else:
         out["process_noise"] = check_vector(spec.get("process_noise", [1e-4, 1e-4]),
@@ -107,8 +108,9 @@ def synthesize(spec: dict, key: str, context=None) -> dict:
                              "measured": ["v_z", "z"], "A_bar": Ab, "B_bar": Bb, "C_bar": Cb,
                              "L": L, "error_eigenvalues_abs": np.sort(np.abs(eig)),
                              "disturbance_units": "F (total thrust), as the z input"})
-    art["certificate"]["observer"] = {"passed": True,
-                                      "spectral_radius": float(np.max(np.abs(eig)))}
+    rho = float(np.max(np.abs(eig)))
+    art["certificate"]["observer"] = {"passed": True, "spectral_radius": rho, "margin": 1 - rho}
+    finish_certificate(art["certificate"])
     return art
 
 

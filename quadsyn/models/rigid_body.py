@@ -189,23 +189,34 @@ def hover_state(position=(0.0, 0.0, 0.0), yaw: float = 0.0) -> np.ndarray:
     return x
 
 
-def trim(af: Airframe, position=(0.0, 0.0, 0.0), yaw: float = 0.0, tol: float = 1e-9):
+def trim(af: Airframe, position=(0.0, 0.0, 0.0), yaw: float = 0.0, tol: float = 1e-9,
+         key: str | None = None):
     """Hover trim (x_s, u_s): u_s = T^-1 (m g, 0, 0, 0), checked by f(x_s, u_s) = 0 and limits.
+
+    ``key`` (the recipe key of the airframe) starts the error message when given.
 
     Raises
     ------
     SynthesisError
-        When hover needs a motor input outside [u_min, u_max].
+        When hover needs a motor input outside [u_min, u_max], or exactly at a limit (which
+        leaves no headroom to control the attitude).
     """
     T = input_matrix(af)
     xs = hover_state(position, yaw)
     us = np.linalg.solve(T, [af.mass * af.g, 0.0, 0.0, 0.0])   # T u_s = (m g, 0, 0, 0)
+    where = f"{key}: airframe {af.name}" if key else f"airframe {af.name}"
     res = np.max(np.abs(f(xs, us, af, T)))
     if res > tol * max(1.0, af.g):
-        raise SynthesisError(f"airframe {af.name}: no hover trim (residual {res:g})")
+        raise SynthesisError(f"{where}: no hover trim (residual {res:g})")
+    span = af.u_max - af.u_min
     if np.any(us < af.u_min) or np.any(us > af.u_max):
-        raise SynthesisError(f"airframe {af.name}: hover needs u = {us[0]:g} per motor, outside "
-                             f"[{af.u_min:g}, {af.u_max:g}]")
+        raise SynthesisError(f"{where}: hover needs u = {us[0]:.7g} per motor (mass "
+                             f"{af.mass:g}, k_F {af.k_F:g}), outside "
+                             f"[u_min, u_max] = [{af.u_min:.7g}, {af.u_max:.7g}]")
+    if np.any(us - af.u_min <= 1e-9 * span) or np.any(af.u_max - us <= 1e-9 * span):
+        raise SynthesisError(f"{where}: hover needs u = {us[0]:.7g} per motor, at the limit of "
+                             f"[u_min, u_max] = [{af.u_min:.7g}, {af.u_max:.7g}]: no headroom "
+                             "left to control the attitude")
     return xs, us
 
 
@@ -267,13 +278,15 @@ class RigidBodyPlant:
     airframe : Airframe
     input_bias : array_like (4,), optional
         Added to every motor command inside ``f`` (a thrust bias the controller does not know).
+    key : str, optional
+        The recipe key of the airframe, named when it cannot hover.
     """
 
     name = "rigid_body"
     state_names = STATE_NAMES
     input_names = INPUT_NAMES
 
-    def __init__(self, airframe: Airframe = ME425, input_bias=None):
+    def __init__(self, airframe: Airframe = ME425, input_bias=None, key: str | None = None):
         self.airframe = airframe
         self.T = input_matrix(airframe)
         self.bias = np.zeros(4) if input_bias is None else np.asarray(input_bias, float)
@@ -282,7 +295,7 @@ class RigidBodyPlant:
         self.u_max = np.full(4, airframe.u_max)
         self.x_min = None
         self.x_max = None
-        self.u_hover = trim(airframe)[1]
+        self.u_hover = trim(airframe, key=key)[1]
 
     def f(self, x, u):
         return f(x, np.asarray(u, float) + self.bias, self.airframe, self.T)
@@ -333,5 +346,6 @@ def plant_from_spec(spec, key: str) -> RigidBodyPlant:
     if "input_bias" in spec:
         bias = check_vector(spec["input_bias"], f"{key}.input_bias", 4)
     if "thrust_bias" in spec:
-        bias = check_float(spec["thrust_bias"], f"{key}.thrust_bias") * trim(af)[1]
-    return RigidBodyPlant(af, bias)
+        bias = check_float(spec["thrust_bias"], f"{key}.thrust_bias") * \
+            trim(af, key=f"{key}.airframe")[1]
+    return RigidBodyPlant(af, bias, key=f"{key}.airframe")

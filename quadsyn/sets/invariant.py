@@ -13,6 +13,10 @@ from ..errors import SynthesisError
 from .polytope import Polytope
 
 
+class NotConvergedError(SynthesisError):
+    """The iteration X <- X ∩ pre(X) hit its cap before reaching a fixed point."""
+
+
 def pre(X: Polytope, A: np.ndarray) -> Polytope:
     """pre(X) = {x : A x in X} = {x : H A x <= h}."""
     return Polytope(X.A @ A, X.b)
@@ -36,8 +40,8 @@ def max_invariant_set(A: np.ndarray, X: Polytope, *, max_iter: int = 100, tol: f
     Raises
     ------
     SynthesisError
-        When X (or an iterate) is empty, or the iteration does not reach a fixed point in
-        ``max_iter`` steps.
+        When X (or an iterate) is empty, or (:class:`NotConvergedError`) the iteration does not
+        reach a fixed point in ``max_iter`` steps.
     """
     A = np.asarray(A, float)
     center, r = X.chebyshev()
@@ -53,15 +57,20 @@ def max_invariant_set(A: np.ndarray, X: Polytope, *, max_iter: int = 100, tol: f
         # fixed point: omega ⊆ pre(omega), i.e. max over omega of (H A) x <= h for every row
         inside, margin = omega.subset_of(p, tol=1e-8)
         if inside:
+            if not omega.is_bounded():
+                raise SynthesisError(f"{key}: the invariant set is unbounded (the constraints do "
+                                     "not see every mode of the closed loop; bound more states)")
             return omega, k - 1
         omega = omega.intersect(p).minimal(tol)
         if omega.is_empty(tol):
             raise SynthesisError(f"{key}: the invariant-set iteration emptied the set at "
                                  f"iteration {k} (constraints leave no invariant set)")
-    raise SynthesisError(f"{key}: the invariant-set iteration did not converge in {max_iter} "
-                         f"iterations ({omega.n_rows} rows, last margin {margin:.3g}); the closed "
-                         f"loop may be unstable (spectral radius "
-                         f"{max(abs(np.linalg.eigvals(A))):.4g})")
+    rho = float(max(abs(np.linalg.eigvals(A))))
+    hint = (f"the closed loop is unstable (spectral radius {rho:.4g} >= 1)" if rho >= 1 else
+            f"the closed loop is stable (spectral radius {rho:.4g}), so a larger iteration cap "
+            "should reach the fixed point")
+    raise NotConvergedError(f"{key}: the invariant-set iteration did not converge in {max_iter} "
+                            f"iterations ({omega.n_rows} rows, last margin {margin:.3g}); {hint}")
 
 
 def invariance_margin_lp(A: np.ndarray, P: Polytope) -> float:

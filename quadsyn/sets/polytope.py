@@ -80,12 +80,20 @@ class Polytope:
         return bool(ok) if x.ndim == 1 else ok
 
     def support(self, d) -> float:
-        """h(d) = max d'x over the polytope (inf if unbounded, -inf if empty)."""
+        """h(d) = max d'x over the polytope (inf if unbounded, -inf if empty).
+
+        HiGHS's presolve can report a feasible but unbounded LP as infeasible, so an
+        "infeasible" answer is confirmed by a feasibility LP (zero objective) before -inf is
+        returned; a feasible set then means the direction is unbounded.
+        """
         res = _lp(-np.asarray(d, float), self.A, self.b)
         if res.status == 2:
-            return -np.inf
+            feas = _lp(np.zeros(self.dim), self.A, self.b)
+            return np.inf if feas.status == 0 else -np.inf
         if res.status == 3:
             return np.inf
+        if res.status != 0:
+            raise RuntimeError(f"support LP failed: {res.message}")
         return float(-res.fun)
 
     def chebyshev(self) -> tuple[np.ndarray | None, float]:
