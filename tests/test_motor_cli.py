@@ -155,3 +155,7 @@ def test_constraint_violations_really_count_angles_and_motor_limits(quick_run):
     narrow.u_max = np.full(4, 0.6)                       # below what the regulation commands
     n_motor = run_metrics(res, art, narrow, 1.0)["constraint_violations"]
     assert n_motor == int(np.sum(res.control_u.max(axis=1) > 0.6 + 1e-6)) > 0
+    assert art["u_min"] == [0.0] * 4 and art["u_max"] == [1.5] * 4   # the controller's own
+    mine = copy.deepcopy(art)
+    mine["u_max"] = [0.6] * 4
+    assert run_metrics(res, mine, plant, 1.0)["constraint_violations"] == n_motor

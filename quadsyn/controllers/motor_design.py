@@ -235,6 +235,7 @@ def artifact_header(p: dict) -> dict:
                          "k_M": af.k_M, "u_min": af.u_min, "u_max": af.u_max,
                          "configuration": af.configuration, "spin": list(af.spin), "g": af.g,
                          "source": af.source},
+            "u_min": [af.u_min] * 4, "u_max": [af.u_max] * 4,     # per motor, for the metrics
             "Ts": p["Ts"], "N": p["N"], "angle_limit_deg": p["angle_limit_deg"],
             "angle_tightening_deg": p["angle_tightening_deg"],
             "input_share": p["input_share"], "heading_frame": p["heading_frame"],
