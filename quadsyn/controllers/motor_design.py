@@ -22,6 +22,7 @@ import time
 import numpy as np
 from scipy.linalg import solve_discrete_are
 
+from ..artifacts import plain  # noqa: F401  (re-exported for the motor family)
 from ..checks import check_choice, check_float, check_int, check_keys, check_vector, check_weight
 from ..errors import RecipeError, SynthesisError
 from ..models import rigid_body as rb
@@ -208,23 +209,6 @@ def design(p: dict, key: str) -> dict:
     cert["motor_limits"] = {"passed": mm >= -1e-12, "margin": mm}
     finish_certificate(cert)
     return {"trim": {"u_s": us, "v_s": T @ us}, "T": T, "subsystems": subs, "certificate": cert}
-
-
-def plain(obj):
-    """Recursively convert numpy values to plain Python floats, ints, bools and lists."""
-    if isinstance(obj, dict):
-        return {str(k): plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [plain(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return plain(obj.tolist())
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        return float(obj)
-    return obj
 
 
 def artifact_header(p: dict) -> dict:

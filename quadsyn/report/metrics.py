@@ -112,6 +112,10 @@ def run_metrics(result, artifact: dict, plant, steady_after_s: float) -> dict:
             "constraint_violations": constraint_violations(result, artifact, plant),
             "settling_time_s": settling_time(result.t, np.abs(e[:, 3]) if yaw_only else pos),
             "diverged": bool(not finite.all()),
+            # over every integration step, not only at the control instants
+            "max_tilt_deg": (float(np.rad2deg(np.abs(result.X[:, [
+                result.state_names.index("alpha"), result.state_names.index("beta")]]).max()))
+                if "alpha" in result.state_names else None),
             "diagnostics": diagnostics_summary(result.diagnostics),
         }
     return out
