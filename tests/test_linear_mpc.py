@@ -9,19 +9,12 @@ from quadsyn.controllers.base import REGISTRY
 from quadsyn.controllers.motor_design import input_bounds, motor_margin
 from quadsyn.errors import QuadsynError, RecipeError, SynthesisError
 from quadsyn.models import rigid_body as rb
+from quadsyn.sim.references import Steps
 
 
-class StepRef:
-    """A stand-in reference: a constant pose (x, y, z, yaw)."""
-
-    def __init__(self, p):
-        self.p = np.asarray(p, float)
-
-    def eval(self, t):
-        if np.ndim(t) == 0:
-            return self.p.copy(), np.zeros(4), np.zeros(4)
-        n = len(t)
-        return np.tile(self.p, (n, 1)), np.zeros((n, 4)), np.zeros((n, 4))
+def StepRef(p):
+    """A constant pose (x, y, z, yaw) as the simulator's references give it."""
+    return Steps([0.0], [list(p)])
 
 
 def rk4_loop(plant, ctrl, ref, x0, duration, dt=0.01):

@@ -11,6 +11,7 @@ from quadsyn.controllers import terminal_region_nmpc as trn_mod
 from quadsyn.controllers.base import REGISTRY, SynthesisContext
 from quadsyn.errors import RecipeError, SynthesisError
 from quadsyn.models.translational import G, TranslationalPlant
+from quadsyn.sim.references import Steps
 
 RECIPE = yaml.safe_load((Path(__file__).parents[1] / "recipes" / "terminal_region.yaml").read_text())
 TRN_SPEC, QIH_SPEC = RECIPE["synthesize"]["controllers"]
@@ -19,17 +20,9 @@ X, V = 0.066, 0.033
 SLIDES_X0 = np.array([X, -X / 2, X / 2, V, -V, V])
 
 
-class Setpoint:
-    """Minimal reference: a constant position/yaw (the simulator's references answer the same)."""
-
-    def __init__(self, p=(0.0, 0.0, 0.0, 0.0)):
-        self.p = np.asarray(p, float)
-
-    def eval(self, t):
-        if np.ndim(t) == 0:
-            return self.p.copy(), np.zeros(4), np.zeros(4)
-        n = len(t)
-        return np.tile(self.p, (n, 1)), np.zeros((n, 4)), np.zeros((n, 4))
+def Setpoint(p=(0.0, 0.0, 0.0, 0.0)):
+    """A constant pose (x, y, z, yaw) as the simulator's references give it."""
+    return Steps([0.0], [list(p)])
 
 
 @pytest.fixture(scope="module")
