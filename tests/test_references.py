@@ -1,0 +1,58 @@
+import numpy as np
+import pytest
+
+from quadsyn.errors import RecipeError
+from quadsyn.sim.references import FigureEight, make_reference
+
+
+def _fd_check(ref, t=np.linspace(0.5, 9.5, 7), h=1e-5):
+    p, dp, ddp = ref.eval(t)
+    pp, dpp, _ = ref.eval(t + h)
+    pm, dpm, _ = ref.eval(t - h)
+    np.testing.assert_allclose(dp, (pp - pm) / (2 * h), atol=1e-6)
+    np.testing.assert_allclose(ddp, (dpp - dpm) / (2 * h), atol=1e-5)
+
+
+def test_lissajous_table2_values_and_derivatives():
+    ref = make_reference({"type": "lissajous", "x": [3, 0.4, 3], "y": [3, 0.8, 0],
+                          "z": [1.5, 0.2, 8], "psi": 0}, "r")
+    p, dp, _ = ref.eval(0.0)
+    np.testing.assert_allclose(p, [3, 0, 8, 0])
+    np.testing.assert_allclose(dp, [1.2, 2.4, 0.3, 0])       # A w at t = 0
+    _fd_check(ref)
+
+
+def test_figure_eight_derivatives():
+    _fd_check(FigureEight(2.0, 0.5, [0, 0, 1], 0.0))
+
+
+def test_csv_reference_is_a_c2_spline(tmp_path):
+    t = np.linspace(0, 10, 101)
+    import pandas as pd
+    pd.DataFrame({"t": t, "x": np.sin(t), "y": t ** 2 / 10, "z": 1 + 0 * t,
+                  "psi": 0.1 * t}).to_csv(tmp_path / "r.csv", index=False)
+    ref = make_reference({"type": "csv", "path": "r.csv"}, "r", tmp_path)
+    p, dp, ddp = ref.eval(np.array([5.0]))
+    np.testing.assert_allclose(p[0], [np.sin(5), 2.5, 1, 0.5], atol=1e-4)
+    np.testing.assert_allclose(dp[0, :2], [np.cos(5), 1.0], atol=1e-3)
+    _fd_check(ref)
+
+
+def test_steps_hold_and_zero_derivatives():
+    ref = make_reference({"type": "steps", "times": [0, 5], "positions": [[0, 0, 1], [1, 2, 3]],
+                          "yaws": [0, 0.5]}, "r")
+    p, dp, _ = ref.eval(np.array([4.99, 5.0, 7.0]))
+    np.testing.assert_allclose(p, [[0, 0, 1, 0], [1, 2, 3, 0.5], [1, 2, 3, 0.5]])
+    assert not dp.any()
+
+
+@pytest.mark.parametrize("spec,message", [
+    ({"type": "spiral"}, r"r.type should be one of"),
+    ({"type": "setpoint"}, r"r: missing required key 'position'"),
+    ({"type": "steps", "times": [0, 0], "positions": [[0, 0, 0], [1, 1, 1]]},
+     r"r.times should be a non-empty increasing list"),
+    ({"type": "lissajous", "x": [1, 2], "y": 0, "z": 0}, r"r.x has shape \(2,\) but should be \(3,\)"),
+])
+def test_bad_references(spec, message):
+    with pytest.raises(RecipeError, match=message):
+        make_reference(spec, "r")
