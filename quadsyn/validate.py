@@ -7,7 +7,7 @@ from pathlib import Path
 from .artifacts import read_yaml, staged_dir, write_json
 from .controllers import REGISTRY, SynthesisContext
 from .errors import QuadsynError, RecipeError
-from .pipeline import resolve_model, stage_dir
+from .pipeline import stage_dir
 from .recipe import Recipe, Scenario
 from .report.metrics import run_metrics
 from .sim.closed_loop import simulate
@@ -48,17 +48,18 @@ def make_plant(scenario: Scenario, recipe: Recipe, artifacts: dict):
     from .checks import check_keys
     from .pipeline import load_model
     spec = check_keys(spec, key, ("type", "path"))
+    # the identified model: named by the scenario, by the recipe, or the one the scenario's
+    # controllers were synthesized for (never a stale identify folder found by its default path)
     if "path" in spec:
         return load_model(recipe.base_dir / spec["path"])
-    model, _ = resolve_model(recipe, None)
-    if model is None:
-        from .models.velocity import VelocityModel
-        for name in scenario.controllers:
-            if "model" in artifacts[name]:
-                return VelocityModel.from_dict(artifacts[name]["model"], f"controller {name}")
-        raise RecipeError(f"{key}: plant 'model' needs a velocity model (recipe model key, "
-                          "identify output, or a velocity controller's artifact)")
-    return model
+    if recipe.model is not None:
+        return load_model(recipe.model)
+    from .models.velocity import VelocityModel
+    for name in scenario.controllers:
+        if "model" in artifacts[name]:
+            return VelocityModel.from_dict(artifacts[name]["model"], f"controller {name}")
+    raise RecipeError(f"{key}: plant 'model' needs a velocity model (the scenario's path, the "
+                      "recipe's model key, or a velocity controller built on one)")
 
 
 def simulate_scenario(recipe: Recipe, scenario: Scenario, artifacts: dict, dt: float):
