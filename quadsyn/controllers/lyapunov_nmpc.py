@@ -21,17 +21,22 @@ feasible; it is also the fallback when a solve fails or exceeds its time budget.
 
 Solvers, measured on this machine (2 cores, Table 2 Lissajous, 20 intervals over 1 s, model
 identified from M100 Test2 with its delays, Lyapunov constraint on; ms per controller step,
-prediction included; ``benchmarks/bench_nmpc.py``, with other jobs running on the machine):
+prediction included; ``benchmarks/bench_nmpc.py``; the machine is noisy, so the range of medians
+over three runs of the benchmark is given):
 
-| solver                                                        | median | p95   |
-|---------------------------------------------------------------|--------|-------|
-| ``fast``: condensed Gauss-Newton RTI, compiled C, DAQP         | 0.93   | 1.27  |
-| same, qpOASES as the dense QP                                  | ~0.9   |       |
-| RTI on the sparse QP (no condensing), qrqp                     | 3-9    |       |
+| solver                                                        | median    | p95       |
+|---------------------------------------------------------------|-----------|-----------|
+| ``fast``: condensed Gauss-Newton RTI, compiled C, DAQP         | 0.63-0.86 | 0.86-1.15 |
+| same, with the condensing and step data in numpy (before)      | 0.93-1.2  | 1.3-1.5   |
+| the condensed QP alone, same data: DAQP / qpOASES / proxqp     | 0.23 / 0.38 / 0.66 |  |
+| RTI on the sparse QP (no condensing), qrqp                     | 3-9       |           |
 | sqpmethod, exact Hessian + eigen-clip, qrqp, generated C       | QP failures, 58 s compile |
-| ``ipopt``: full solve, warm-started                            | 7.8    | 13.1  |
-| paper style: Opti + IPOPT defaults, cold, delay-free model     | 35.7   | 50.9  |
+| ``ipopt``: full solve, warm-started                            | 8.5-9.0   | 13-19     |
+| paper style: Opti + IPOPT defaults, cold, delay-free model     | 38-45     | 57-109    |
 
+A ``fast`` step is one compiled call for the step data (prediction over the delays, Lyapunov
+half-space, feedforward, parameters; :mod:`quadsyn.controllers.lyapunov_step`, ~0.01 ms), one for
+linearization and condensing (~0.27 ms), the DAQP solve (~0.28 ms) and ~0.15 ms of numpy.
 ``fast`` is the default: its closed-loop RMSE is within 0.006 m of ``ipopt`` on every axis.
 """
 
@@ -49,7 +54,9 @@ from ..models.velocity import STATE_NAMES, VelocityModel
 from .base import ControllerType, register
 from .delay import DelayPredictor
 from .nmpc_ocp import OcpSpec, build_ocp, pack_params, unpack
-from .rti import CondensedRti
+from .lyapunov_step import build_step_data, sample_times
+from .rti import CondensedRti, _bind
+from .solver_cache import compiled
 
 INF = 1e20
 
@@ -126,8 +133,10 @@ class LyapunovNMPC:
         k = np.arange(self.N)
         self._node_dt = np.arange(self.N + 1) * self.h
         self._input_dt = (k[:, None] * self.h + model.delay_s[None, :])   # arrival times (N, 4)
+        self._sample_dt = sample_times(self._node_dt, self._input_dt, model.delay_s)
         self.diagnostics: dict = {}
         self.reset()
+        self._step_data = self._make_step_data()
 
     # -- construction ------------------------------------------------------------------------
     def _make_solver(self, nlp):
@@ -141,10 +150,34 @@ class LyapunovNMPC:
         return CondensedRti(nlp, self.layout, key, name="lyapunov_nmpc",
                             state_rows=self._state_rows)
 
+    def _make_step_data(self):
+        """The compiled prediction / Lyapunov / feedforward / parameters of a step, bound to
+        buffers (:mod:`quadsyn.controllers.lyapunov_step`)."""
+        L = self.layout
+        fn = build_step_data(self.model, self.predictor, N=self.N, n_hist=L["n_hist"],
+                             n_rows=self.history.shape[0], input_cost=self.input_cost,
+                             lyapunov=self._aux if self.lyap is not None else None,
+                             rho=self._rho if self.lyap is not None else 0.0)
+        key = {"model": self.model.to_dict(), "spec": self.spec.__dict__,
+               "input_cost": self.input_cost, "rows": self.history.shape[0],
+               "lyapunov": [self._aux, self._rho] if self.lyap is not None else None,
+               "function": "step_data"}
+        fn = compiled(fn, key)
+        nt = self._sample_dt.shape[0]
+        self._ref_buf = [np.zeros((nt, 4)) for _ in range(3)]
+        self._params = np.zeros(L["n_p"])
+        self._b, self._u_aux, self._a = np.zeros(1), np.zeros(4), np.zeros(4)
+        return _bind(fn, [self._x_buf, self.history, *self._ref_buf],
+                     [self._params, self._b, self._u_aux, self._a])
+
     def reset(self) -> None:
         L = self.layout
         nh = L["n_hist"]
-        self.history = np.zeros((max(nh, self.predictor.K if self.predictor else 1), 4))
+        rows = max(nh, self.predictor.K if self.predictor else 1)
+        if getattr(self, "history", None) is None or self.history.shape[0] != rows:
+            self.history = np.zeros((rows, 4))
+            self._x_buf = np.zeros(8)
+        self.history[:] = 0.0                 # in place: the compiled step data reads it
         self._w = None
         self._lam_x = np.zeros(L["n_w"])
         self._lam_g = np.zeros(L["n_g"])
@@ -213,33 +246,34 @@ class LyapunovNMPC:
         return lo, hi
 
     def __call__(self, t, x, ref):
-        L = self.layout
         tic = time.perf_counter()
-        eta_d, _, _ = ref.eval(t + self._node_dt)
-        if self.input_cost == "feedforward":
-            p, dp, ddp = ref.eval((t + self._input_dt).ravel())
-            u_ref = feedforward(self.model, p, dp, ddp).reshape(self.N, 4, 4)[:, np.arange(4),
-                                                                             np.arange(4)]
-        else:
-            u_ref = np.zeros((self.N, 4))
+        # one reference evaluation and one compiled call give the prediction over the delays,
+        # the Lyapunov half-space a'u_0 <= b, u_aux, the feedforward and the OCP's parameters
+        P, dP, ddP = ref.eval(t + self._sample_dt)
+        self._ref_buf[0][:] = P
+        self._ref_buf[1][:] = dP
+        self._ref_buf[2][:] = ddP
+        self._x_buf[:] = x
+        if self._step_data():
+            raise RuntimeError(f"{self.name}: the step-data function failed")
+        params, a = self._params, self._a
         lo, hi = self._box()
         relaxed = False
         ubg = self._ubg.copy()
         u_sat = None
         if self.lyap is not None:
-            a, b, u_aux = self._lyapunov(t, x, ref)
+            b, u_aux = float(self._b[0]), self._u_aux
             u_sat = np.clip(u_aux, lo, hi)
             if np.any(np.abs(u_sat - u_aux) > 1e-9) and a @ u_sat > b:
                 b = float(a @ u_sat) + 1e-9 * (1.0 + abs(b))   # keep u_aux (saturated) feasible
                 relaxed = True
             ubg[-1] = b
-        else:
-            a = np.zeros(4)
-        params = pack_params(x, self.history[: L["n_hist"]], eta_d, u_ref, a)
         if self._w is None:
-            self._w = self._initial_guess(x, u_ref)
+            nh, N = self.layout["n_hist"], self.N
+            u_ref = params[8 + 4 * nh + 4 * (N + 1): 8 + 4 * nh + 4 * (N + 1) + 4 * N]
+            self._w = self._initial_guess(x, u_ref.reshape(N, 4))
         w, lam_x, lam_g, iters = self._solve(params, ubg, a)
-        u0 = unpack(w, L)[1][0] if w is not None else None
+        u0 = unpack(w, self.layout)[1][0] if w is not None else None
         elapsed = time.perf_counter() - tic
         ok = u0 is not None and np.all(np.isfinite(w)) and np.all(u0 >= lo - 1e-6) \
             and np.all(u0 <= hi + 1e-6)
@@ -275,11 +309,14 @@ class LyapunovNMPC:
 
     def _shift(self, w):
         """Warm start for the next sample: the solution moved ``shift`` nodes ahead."""
-        q = self.shift
-        X, U = unpack(w, self.layout)
-        X = np.vstack([X[q:], np.repeat(X[-1:], q, axis=0)])
-        U = np.vstack([U[q:], np.repeat(U[-1:], q, axis=0)])
-        return np.concatenate([X.ravel(), U.ravel()])
+        nx, nu, N = 8, 4, self.N
+        nX, q = nx * (N + 1), self.shift
+        out = np.empty_like(w)
+        out[:nX - q * nx] = w[q * nx:nX]                       # X_q .. X_N
+        out[nX - q * nx:nX] = np.tile(w[nX - nx:nX], q)        # the last node repeated
+        out[nX:nX + (N - q) * nu] = w[nX + q * nu:]           # U_q .. U_{N-1}
+        out[nX + (N - q) * nu:] = np.tile(w[-nu:], q)
+        return out
 
     def _solve(self, params, ubg, lyap_a):
         args = dict(x0=self._w, p=params, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=ubg,

@@ -11,9 +11,10 @@ dropped, as in acados' RTI). At the shifted previous solution the multiple-shoot
 
 is condensed: dX_k = E_k dU + e_k with E_{k+1} = A_k E_k + B_k, e_{k+1} = A_k e_k - gap_{k+1}, which
 leaves a dense QP in dU alone (4N variables), solved by DAQP (dual active set) and warm-started.
-The function returning the gaps, A_k, B_k and grad_f is generated as C and compiled once, cached by
-a hash of the problem (:mod:`quadsyn.controllers.solver_cache`); H, the rate-limit matrix and the
-QP solver are built in the constructor.
+Linearization and condensing are one function, generated as C and compiled once, cached by a hash
+of the problem (:mod:`quadsyn.controllers.solver_cache`); it writes the condensed Hessian and
+gradient straight into the QP solver's input buffers. The rate-limit matrix and the QP solver are
+built in the constructor, so a step converts no constant data.
 """
 
 from __future__ import annotations
@@ -24,68 +25,95 @@ import numpy as np
 from .solver_cache import compiled
 
 
+def condense(nlp: dict, layout: dict) -> tuple[ca.Function, np.ndarray]:
+    """The condensing function (w, p) -> (H_c, g_c, E, e) and the constant decision Hessian H.
+
+    H_c = E' H_X E + H_U and g_c = E' (grad_X + H_X e) + grad_U, with E, e stacked over the nodes.
+    """
+    w, p, f, g = nlp["x"], nlp["p"], nlp["f"], nlp["g"]
+    nx, N = layout["nx"], layout["N"]
+    nX = nx * (N + 1)
+    H = ca.hessian(f, w)[0]
+    if ca.depends_on(H, ca.vertcat(w, p)):
+        raise ValueError("RTI needs a cost quadratic in the decision variables")
+    Hd = ca.Function("H", [w, p], [ca.densify(H)])(np.zeros(w.shape[0]),
+                                                     np.zeros(p.shape[0])).full()
+    HX = Hd[:nX, :nX]
+    if np.any(Hd[:nX, nX:]) or np.any(HX - np.diag(np.diag(HX))):
+        raise ValueError("RTI condensing assumes a diagonal state cost and no cross terms")
+    hx, HU = np.diag(HX).copy(), Hd[nX:, nX:]
+    gaps = g[: layout["n_gap"]]
+    Jg = ca.jacobian(gaps, w)
+    grad = ca.gradient(f, w)
+    nU = w.shape[0] - nX
+    E = [ca.MX(nx, nU)]                                   # E_0 = 0
+    e = [-gaps[:nx]]                                      # e_0 = -gap_0
+    for k in range(N):
+        rows = slice(nx * (k + 1), nx * (k + 2))
+        A_k = -Jg[rows, nx * k: nx * (k + 1)]
+        B_k = -Jg[rows, nX:]
+        E.append(ca.mtimes(A_k, E[-1]) + B_k)             # E_{k+1} = A_k E_k + B_k
+        e.append(ca.mtimes(A_k, e[-1]) - gaps[rows])      # e_{k+1} = A_k e_k - gap_{k+1}
+    Ef, ef = ca.vertcat(*E), ca.vertcat(*e)
+    keep = np.flatnonzero(hx > 0).tolist()                # only weighted states enter H_c
+    Ew = Ef[keep, :]
+    Hc = ca.mtimes(Ew.T, ca.diag(ca.DM(hx[keep])) @ Ew) + ca.DM(HU)   # E' H_X E + H_U
+    gc = ca.mtimes(Ef.T, grad[:nX] + ca.DM(hx) * ef) + grad[nX:]     # E'(grad_X + H_X e) + grad_U
+    fn = ca.Function("cond", [w, p], [ca.densify(Hc), ca.densify(gc), ca.densify(Ef),
+                                      ca.densify(ef)])
+    return fn, Hd
+
+
 class CondensedRti:
     """One condensed Gauss-Newton step of the NMPC's NLP per call.
 
     Parameters
     ----------
     nlp : dict
-        {x, p, f, g} of :func:`quadsyn.controllers.nmpc_ocp.build_ocp` (g: gaps, rates, Lyapunov).
+        {x, p, f, g} of :func:`quadsyn.controllers.nmpc_ocp.build_ocp` (g: gaps, rates, Lyapunov),
+        built with MX symbols.
     layout : dict
         Its sizes.
     key : dict
         Identifies the problem for the compiled-code cache.
+    state_rows : sequence of int
+        Indices into w of bounded states; they become rows of the condensed QP.
     """
 
     def __init__(self, nlp: dict, layout: dict, key: dict, name: str = "nmpc",
                  qp_solver: str = "daqp", state_rows=()):
-        w, p, f, g = nlp["x"], nlp["p"], nlp["f"], nlp["g"]
+        w, p, g = nlp["x"], nlp["p"], nlp["g"]
         nx, nu, N = layout["nx"], layout["nu"], layout["N"]
         self.nx, self.nu, self.N = nx, nu, N
-        self.nX = nx * (N + 1)
-        H = ca.hessian(f, w)[0]
-        if ca.depends_on(H, ca.vertcat(w, p)):
-            raise ValueError("RTI needs a cost quadratic in the decision variables")
-        Hd = ca.Function("H", [w, p], [ca.densify(H)])(np.zeros(w.shape[0]),
-                                                         np.zeros(p.shape[0])).full()
-        HX = Hd[: self.nX, : self.nX]
-        if np.any(Hd[: self.nX, self.nX:]) or np.any(HX - np.diag(np.diag(HX))):
-            raise ValueError("RTI condensing assumes a diagonal state cost and no cross terms")
-        self.hx, self.HU = np.diag(HX).copy(), Hd[self.nX:, self.nX:]
-        gaps = g[: layout["n_gap"]]
-        Jg = ca.jacobian(gaps, w)
-        A = ca.vertcat(*[-Jg[nx * (k + 1): nx * (k + 2), nx * k: nx * (k + 1)] for k in range(N)])
-        B = -Jg[nx:, self.nX:]
-        lin = ca.Function(f"{name}_lin", [w, p], [gaps, ca.densify(A), ca.densify(B),
-                                                  ca.gradient(f, w)])
-        lin = compiled(lin, {**key, "function": "condensed_lin"})
+        self.nX = nX = nx * (N + 1)
         nU = nu * N
-        self._w, self._p = np.zeros(w.shape[0]), np.zeros(p.shape[0])
-        self._gaps = np.zeros(layout["n_gap"])
-        self._A = np.zeros(nx * N * nx)                # column-major buffers
-        self._B = np.zeros(nx * N * nU)
-        self._grad = np.zeros(w.shape[0])
-        self._lin = _bind(lin, [self._w, self._p], [self._gaps, self._A, self._B, self._grad])
-        self._Ee = np.zeros((N + 1, nx, nU + 1))       # [E_k | e_k]
-        self._Be = np.zeros((N, nx, nU + 1))
-        self._cost_rows = np.flatnonzero(self.hx > 0)  # only the weighted states enter H
+        fn, _ = condense(nlp, layout)
+        fn = compiled(ca.Function(f"{name}_cond", fn.mx_in(), fn.call(fn.mx_in())),
+                      {**key, "function": "condense"})
         # linear constraints on U only: rate rows (constant) and the Lyapunov row (refilled)
         rest = g[layout["n_gap"]:]
-        Jr = ca.Function("Jr", [w, p], [ca.densify(ca.jacobian(rest, w)[:, self.nX:])])
+        Jr = ca.Function("Jr", [w, p], [ca.densify(ca.jacobian(rest, w)[:, nX:])])
         self._D = Jr(np.zeros(w.shape[0]), np.zeros(p.shape[0])).full()
         self._nrest = rest.shape[0]
         # bounded states become rows of the condensed QP: lb - X - e <= E dU <= ub - X - e
         self._srows = np.asarray(state_rows, int)
         self._nA = self._nrest + self._srows.shape[0]
         self._DA = np.zeros((self._nA, nU))
+        self._DA[: self._nrest] = self._D
         qp = ca.conic("qp", qp_solver, {"h": ca.Sparsity.dense(nU, nU),
                                         "a": ca.Sparsity.dense(self._nA, nU)},
                       {"error_on_fail": False})
         self._q = {n: np.zeros(qp.nnz_in(i)) for i, n in enumerate(qp.name_in())}
         self._r = {n: np.zeros(qp.nnz_out(i)) for i, n in enumerate(qp.name_out())}
-        self._qp_fn = qp
+        self._q["a"][:] = self._DA.ravel(order="F")
         self._qp = _bind(qp, [self._q[n] for n in qp.name_in()],
                          [self._r[n] for n in qp.name_out()])
+        # the condensing writes H_c and g_c into the QP's buffers (dense, column-major)
+        self._w, self._p = np.zeros(w.shape[0]), np.zeros(p.shape[0])
+        self._E = np.zeros(nX * nU)
+        self._e = np.zeros(nX)
+        self._cond = _bind(fn, [self._w, self._p], [self._q["h"], self._q["g"], self._E, self._e])
+        self._Ef = self._E.reshape(nU, nX).T                 # a view: E as (nX, nU)
 
     def step(self, w, p, lbx, ubx, lbg, ubg, lam_x, lam_g, lyap_a=None, u_prev=None):
         """(w + dw, lam_x, lam_g, success) for one Gauss-Newton step.
@@ -94,55 +122,30 @@ class CondensedRti:
         ``lam_x``/``lam_g`` are full-problem multipliers (the U bounds and the rate and Lyapunov
         rows warm-start the QP); the returned ones are in the same layout.
         """
-        nx, N, nX = self.nx, self.N, self.nX
+        nX, nu, nr, sr = self.nX, self.nu, self._nrest, self._srows
         self._w[:] = w
         self._p[:] = p
-        ret = self._lin()
-        if ret:
+        if self._cond():
             return w, lam_x, lam_g, False
-        gaps, grad = self._gaps, self._grad
-        nU = self.nu * N
-        # dense outputs arrive column-major: A is (nx N) x nx, B is (nx N) x nU
-        A = self._A.reshape(nx, N * nx).T.reshape(N, nx, nx)
-        B = self._B.reshape(nU, nx * N).T.reshape(N, nx, nU)
-        # condense: dX_k = E_k dU + e_k,  E_{k+1} = A_k E_k + B_k,  e_{k+1} = A_k e_k - gap_{k+1}
-        Ee, Be = self._Ee, self._Be
-        Ee[0, :, -1] = -gaps[:nx]
-        Be[:, :, :-1] = B
-        Be[:, :, -1] = -gaps[nx:].reshape(N, nx)
-        for k in range(N):
-            np.matmul(A[k], Ee[k], out=Ee[k + 1])          # [E|e]_{k+1} = A_k [E|e]_k + [B_k|-gap]
-            Ee[k + 1] += Be[k]
-        Ef = Ee[:, :, :-1].reshape(nX, nU)
-        ef = Ee[:, :, -1].ravel()
-        rows = self._cost_rows
-        Ew = Ef[rows]
-        Hc = (Ew.T * self.hx[rows]) @ Ew + self.HU     # condensed Hessian E' H_X E + H_U
-        gc = Ef.T @ (grad[:nX] + self.hx * ef) + grad[nX:]
-        D = self._D
+        q, DA = self._q, self._DA
+        Ef, ef = self._Ef, self._e
         if lyap_a is not None:
-            D[-1, :] = 0.0
-            D[-1, :self.nu] = lyap_a
+            DA[nr - 1, :nu] = lyap_a
+            q["a"][(nr - 1)::self._nA][:nu] = lyap_a       # the Lyapunov row, column-major
         U = w[nX:]
-        rest = D @ U
+        rest = DA[:nr] @ U
         if u_prev is not None:
-            rest[:self.nu] -= u_prev
-        q = self._q
-        nr, sr = self._nrest, self._srows
-        DA = self._DA
-        DA[:nr] = D
-        q["h"][:] = Hc.ravel(order="F")
-        q["g"][:] = gc
+            rest[:nu] -= u_prev
         q["lba"][:nr] = lbg[-nr:] - rest
         q["uba"][:nr] = ubg[-nr:] - rest
         if sr.size:
             DA[nr:] = Ef[sr]
+            q["a"][:] = DA.ravel(order="F")
             xs = w[sr] + ef[sr]
             q["lba"][nr:] = lbx[sr] - xs
             q["uba"][nr:] = ubx[sr] - xs
-        q["a"][:] = DA.ravel(order="F")
-        q["lbx"][:] = lbx[nX:] - U
-        q["ubx"][:] = ubx[nX:] - U
+        np.subtract(lbx[nX:], U, out=q["lbx"])
+        np.subtract(ubx[nX:], U, out=q["ubx"])
         q["lam_x0"][:] = lam_x[nX:]
         q["lam_a0"][:nr] = lam_g[-nr:]
         ret = self._qp()
@@ -151,13 +154,15 @@ class CondensedRti:
         Dd = DA @ dU
         viol = max(np.max(q["lba"] - Dd), np.max(Dd - q["uba"]), np.max(q["lbx"] - dU),
                    np.max(dU - q["ubx"]))
-        ok = ret == 0 and np.all(np.isfinite(dU)) and viol <= 1e-6
-        dX = Ef @ dU + ef
+        ok = ret == 0 and viol <= 1e-6 and np.all(np.isfinite(dU))
         lx = np.zeros_like(lam_x)
         lx[nX:] = self._r["lam_x"]
         lg = np.zeros_like(lam_g)
         lg[-nr:] = self._r["lam_a"][:nr]
-        return np.concatenate([w[:nX] + dX, U + dU]), lx, lg, ok
+        out = np.empty_like(w)
+        out[:nX] = w[:nX] + Ef @ dU + ef                   # dX = E dU + e
+        out[nX:] = U + dU
+        return out, lx, lg, ok
 
 
 def _bind(fn: ca.Function, ins: list, outs: list):
