@@ -42,7 +42,6 @@ linearization and condensing (~0.27 ms), the DAQP solve (~0.28 ms) and ~0.15 ms 
 
 from __future__ import annotations
 
-import math
 import time
 
 import casadi as ca
@@ -53,6 +52,7 @@ from ..errors import RecipeError
 from ..models.velocity import STATE_NAMES, VelocityModel
 from .base import ControllerType, register
 from .delay import DelayPredictor
+from .laws import dynamic_compensation_law, kinematic_law_rate
 from .nmpc_ocp import OcpSpec, build_ocp, pack_params, unpack
 from .lyapunov_step import build_step_data, sample_times
 from .rti import CondensedRti, _bind
@@ -108,7 +108,6 @@ class LyapunovNMPC:
         nlp, self.layout = build_ocp(model, self.spec, sym=ca.SX if solver == "ipopt" else ca.MX)
         self.predictor = DelayPredictor(model, self.h) if np.any(model.delay_s > 0) else None
         self._m, self._c = model.params[[0, 2, 4, 7]], model.params[[8, 10, 12, 17]]
-        self._mc = (self._m.tolist(), self._c.tolist())
         if lyapunov is not None:
             self._aux = tuple(np.asarray(lyapunov[k], float).tolist()
                               for k in ("K1", "K2", "K3", "K4", "gamma"))
@@ -186,57 +185,29 @@ class LyapunovNMPC:
 
     # -- per step --------------------------------------------------------------------------
     def _lyapunov(self, t, x, ref):
-        """(a, b, u_aux): the half-space a'u_0 <= b and the auxiliary input (eq. 29-30).
+        """(a, b, u_aux): the half-space a'u_0 <= b and the auxiliary input, in numpy.
 
-        Only axis j's component of the auxiliary loop is needed from the prediction at t + tau_j,
-        so the laws are evaluated per axis in scalar arithmetic (the hot path).
+        Axis j's terms come from the baseline laws (eq. 25, 29-30 of :mod:`.laws`) evaluated on
+        the state predicted at t + tau_j. The controller's hot path computes the same in compiled
+        code (:mod:`.lyapunov_step`); this is the reference the tests hold it to.
         """
         if self.predictor is not None:
-            X = self.predictor.predict(x, self.history[: self.predictor.K]).tolist()
-            p, dp, ddp = (v.tolist() for v in ref.eval(t + self.model.delay_s))
+            X = self.predictor.predict(x, self.history[: self.predictor.K])
         else:
-            p, dp, ddp = (v.tolist() * 4 for v in ref.eval(np.array([t])))
-            X = [x.tolist()] * 4
-        k1, k2, k3, k4, G = self._aux
-        m, c = self._mc
-        a, u_aux = [0.0] * 4, [0.0] * 4
-        const = vdot_aux = 0.0
-        for j in range(4):
-            xj, d, dd, ddd = X[j], p[j], dp[j], ddp[j]
-            psi, w = xj[3], xj[7]
-            cs, sn = math.cos(psi), math.sin(psi)
-            ul, um, un = xj[4], xj[5], xj[6]
-            # eta_tilde and its rate along the kinematics eta_dot = J(psi) mu
-            ex, ey, ez = d[0] - xj[0], d[1] - xj[1], d[2] - xj[2]
-            ep = (d[3] - psi + math.pi) % (2.0 * math.pi) - math.pi
-            rate = (dd[0] - (cs * ul - sn * um), dd[1] - (sn * ul + cs * um), dd[2] - un,
-                    dd[3] - w)
-            err = (ex, ey, ez, ep)
-            th = [math.tanh(k1[i] * err[i] / k2[i]) for i in range(4)]
-            v = [dd[i] + k2[i] * th[i] for i in range(4)]
-            vd = [ddd[i] + k1[i] * (1.0 - th[i] * th[i]) * rate[i] for i in range(4)]
-            # mu_c = J^-1 v and its derivative (eq. 25 and the chain rule), axis j only
-            if j == 0:
-                mc = cs * v[0] + sn * v[1]
-                dmc = w * (-sn * v[0] + cs * v[1]) + cs * vd[0] + sn * vd[1]
-                mu = ul
-            elif j == 1:
-                mc = -sn * v[0] + cs * v[1]
-                dmc = w * (-cs * v[0] - sn * v[1]) - sn * vd[0] + cs * vd[1]
-                mu = um
-            elif j == 2:
-                mc, dmc, mu = v[2], vd[2], un
-            else:
-                mc, dmc, mu = v[3], vd[3], w
-            mt = mc - mu                                          # mu_tilde_j
-            tk = math.tanh(k3[j] * mt / k4[j])
-            u_aux[j] = m[j] * (dmc + k4[j] * tk) + c[j] * mu      # M sigma + C mu
-            # V_dot(u) = sum_j G_j mt_j (dmc_j - (u_j - c_j mu_j)/m_j) = const + a'u
-            a[j] = -G[j] * mt / m[j]
-            const += G[j] * mt * (dmc + c[j] * mu / m[j])
-            vdot_aux -= G[j] * mt * k4[j] * tk
-        b = (1.0 - self._rho) * vdot_aux - const
-        return np.array(a), b, np.array(u_aux)
+            X = np.tile(x, (4, 1))
+        p, dp, ddp = ref.eval(t + self.model.delay_s)            # row j: t + tau_j
+        k1, k2, k3, k4, G = (np.asarray(v) for v in self._aux)
+        mu = X[:, 4:]
+        mu_c, dmu_c = kinematic_law_rate(X[:, :4], mu, p, dp, ddp, k1, k2)
+        u_all = dynamic_compensation_law(mu, mu_c, dmu_c, k3, k4, self._m, self._c)
+        d = np.arange(4)                                         # axis j from row j
+        mt, dmc, mu_j = mu_c[d, d] - mu[d, d], dmu_c[d, d], mu[d, d]
+        m, c = self._m, self._c
+        # V_dot(u) = sum_j G_j mt_j (dmc_j - (u_j - c_j mu_j)/m_j) = const + a'u
+        a = -G * mt / m
+        const = float(np.sum(G * mt * (dmc + c * mu_j / m)))
+        vdot_aux = -float(np.sum(G * mt * k4 * np.tanh(k3 * mt / k4)))
+        return a, (1.0 - self._rho) * vdot_aux - const, u_all[d, d]
 
     def _box(self):
         lo, hi = self.u_min.copy(), self.u_max.copy()
