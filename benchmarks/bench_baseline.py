@@ -3,9 +3,12 @@
     python benchmarks/bench_baseline.py
 
 Times, in one run on the model of quadsyn.synthetic (M100-like, delays 0.09-0.22 s):
-- the controller step of the kinematic and dynamic-compensation laws with delay prediction by
-  the exact linear map, against the same laws with prediction by RK4 (the same-run baseline),
-  and against the paper's reported 0.054 ms and 0.141 ms;
+- the controller step of the kinematic and dynamic-compensation laws with delay prediction:
+  quadsyn's step function (prediction by the exact linear map and the law in one CasADi call),
+  against the same-run baselines of the numpy laws with the same linear-map prediction and with
+  prediction by RK4, and against the paper's reported 0.054 ms and 0.141 ms. "back to back" is
+  a tight loop of calls; "closed loop" is the median the validation report shows (calls
+  interleaved with the plant's integration, so colder caches);
 - a 30 s Table 2 scenario at dt = 0.01 s with the kinematic controller.
 """
 
@@ -37,20 +40,35 @@ def step_ms(ctrl, n=3000):
     return 1e3 * np.median(ts), 1e3 * np.percentile(ts, 95)
 
 
+def variants(make):
+    """The step function (default), the numpy laws, the numpy laws with RK4 prediction."""
+    fast, numpy_laws, rk4 = make(), make(), make()
+    numpy_laws._step = rk4._step = None
+    rk4.predictor.linear = False               # same predictions, integrated by RK4
+    return {"step function": fast, "numpy laws": numpy_laws, "numpy laws + RK4": rk4}
+
+
+def closed_loop_ms(ctrl, model):
+    r = simulate(model, ctrl, REF, X0, 30.0, 0.01)
+    return 1e3 * np.median(r.step_time_s)
+
+
 def main():
     model = VelocityModel(TRUE_PARAMS, TRUE_DELAY)
-    print(f"{'controller step':<44}{'median ms':>10}{'p95 ms':>9}{'vs RK4':>8}{'vs paper':>10}")
+    print(f"{'controller step (ms)':<36}{'back to back':>13}{'p95':>8}{'closed loop':>12}"
+          f"{'vs numpy':>9}{'vs paper':>9}")
     for label, make in (("kinematic", lambda: KinematicController("k", model, K1, K2)),
                         ("dynamic", lambda: DynamicCompensationController("d", model, K1, K2,
                                                                           K3, K4))):
-        fast = make()
-        slow = make()
-        slow.predictor.linear = False          # same predictions, integrated by RK4
-        med, p95 = step_ms(fast)
-        med_slow, _ = step_ms(slow, n=300)
-        print(f"{label + ' + exact delay prediction':<44}{med:>10.4f}{p95:>9.4f}"
-              f"{med / med_slow:>8.3f}{med / PAPER_MS[label]:>10.2f}")
-        print(f"{label + ' + RK4 delay prediction (baseline)':<44}{med_slow:>10.4f}")
+        rows = {}
+        for name, ctrl in variants(make).items():
+            n = 3000 if name != "numpy laws + RK4" else 300
+            med, p95 = step_ms(ctrl, n)
+            rows[name] = (med, p95, closed_loop_ms(ctrl, model))
+        base = rows["numpy laws"][2]
+        for name, (med, p95, cl) in rows.items():
+            print(f"{label + ', ' + name:<36}{med:>13.4f}{p95:>8.4f}{cl:>12.4f}"
+                  f"{cl / base:>9.2f}{cl / PAPER_MS[label]:>9.2f}")
     kin = KinematicController("k", model, K1, K2)
     tic = time.perf_counter()
     simulate(model, kin, REF, X0, 30.0, 0.01)

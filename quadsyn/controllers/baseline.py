@@ -4,11 +4,15 @@ Both laws of the paper ignore the vehicle's input delay. With ``delay_compensati
 (the default) the law for axis j is evaluated on the state predicted at t + tau_j from the
 commands already sent (:mod:`quadsyn.controllers.delay`) and on the reference at t + tau_j, so
 the command acts when it arrives.
+
+For the decoupled model (offsets zero) a step is one call of a CasADi Function that holds the
+prediction and the law (:mod:`quadsyn.controllers.step_functions`, run in CasADi's virtual
+machine on fixed buffers); a model with point-of-interest offsets takes the numpy laws of
+:mod:`quadsyn.controllers.laws` with the RK4 prediction.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 
 import numpy as np
@@ -19,28 +23,48 @@ from ..models.velocity import VelocityModel
 from .base import ControllerType, SynthesisContext, register
 from .delay import DelayPredictor
 from .laws import dynamic_compensation_law, kinematic_law, kinematic_law_rate
+from .rti import _bind
+from .step_functions import build_baseline_step
 
 DEFAULT_PERIOD = 1.0 / 30.0   # the M100 SDK loop of the paper's flights
 _DIAG = np.arange(4)
 
 
 class _Baseline:
-    """Shared plumbing: sampling period, command history, delay prediction."""
+    """Shared plumbing: sampling period, command history, delay prediction, the step function."""
 
     level = "velocity"
 
-    def __init__(self, name: str, model: VelocityModel, period: float, predict: bool):
+    def __init__(self, name: str, model: VelocityModel, period: float, predict: bool,
+                 gains: tuple):
         self.name, self.model, self.period = name, model, float(period)
         self.predict = predict and bool(np.any(model.delay_s > 0))
         self.predictor = DelayPredictor(model, self.period) if self.predict else None
         self._offsets = (model.dx, model.dy)
+        self._tau = model.delay_s.copy() if self.predict else np.zeros(4)
         self.diagnostics: dict = {}
+        self.history = np.zeros((self.predictor.K if self.predictor else 1, 4))
+        self._step = None
+        if model.dx == 0 and model.dy == 0:
+            fn = build_baseline_step(model, self.predictor, self.history.shape[0], *gains)
+            self._x, self._u = np.zeros(8), np.zeros(4)
+            self._ref = [np.zeros((4, 4)) for _ in range(3)]
+            self._step = _bind(fn, [self._x, self.history, *self._ref], [self._u])
         self.reset()
 
     def reset(self) -> None:
-        k = self.predictor.K if self.predictor else 1
-        self.history = np.zeros((k, 4))   # row 0: the last command sent
+        self.history[:] = 0.0             # row 0: the last command sent (in place: bound)
         self.diagnostics = {}
+
+    def __call__(self, t, x, ref):
+        if self._step is None:
+            return self._sent(self._numpy_law(t, x, ref))
+        for buf, v in zip(self._ref, ref.eval(t + self._tau)):   # row j: t + tau_j
+            buf[:] = v
+        self._x[:] = x
+        if self._step():
+            raise RuntimeError(f"{self.name}: the step function failed")
+        return self._sent(self._u.copy())
 
     def _targets(self, t: float, x: np.ndarray, ref):
         """The states the law sees and the reference at the same times, each (n, .)."""
@@ -67,36 +91,11 @@ class KinematicController(_Baseline):
 
     def __init__(self, name, model, K1, K2, period=DEFAULT_PERIOD, predict=True):
         self.K1, self.K2 = np.asarray(K1, float), np.asarray(K2, float)
-        self._k1, self._k2 = self.K1.tolist(), self.K2.tolist()
-        super().__init__(name, model, period, predict)
+        super().__init__(name, model, period, predict, (self.K1, self.K2))
 
-    def __call__(self, t, x, ref):
+    def _numpy_law(self, t, x, ref):
         X, p, dp, _ = self._targets(t, x, ref)
-        if X.shape[0] == 1:
-            return self._sent(kinematic_law(X[0, :4], p[0], dp[0], self.K1, self.K2,
-                                            *self._offsets))
-        return self._sent(np.array(self._diagonal_law(X.tolist(), p.tolist(), dp.tolist())))
-
-    def _diagonal_law(self, X, p, dp):
-        """Eq. 25 for axis i on row i only, in scalar arithmetic (the hot path: 4 numbers)."""
-        k1, k2 = self._k1, self._k2
-        dx, dy = self._offsets
-        u = [0.0] * 4
-        for i in range(4):
-            x, d, dd = X[i], p[i], dp[i]
-            ep = (d[3] - x[3] + math.pi) % (2.0 * math.pi) - math.pi
-            vp = dd[3] + k2[3] * math.tanh(k1[3] * ep / k2[3])
-            if i == 2:
-                u[2] = dd[2] + k2[2] * math.tanh(k1[2] * (d[2] - x[2]) / k2[2])
-            elif i == 3:
-                u[3] = vp
-            else:
-                vx = dd[0] + k2[0] * math.tanh(k1[0] * (d[0] - x[0]) / k2[0])
-                vy = dd[1] + k2[1] * math.tanh(k1[1] * (d[1] - x[1]) / k2[1])
-                c, s = math.cos(x[3]), math.sin(x[3])
-                # rows of J^-1: (c, s, 0, dy) and (-s, c, 0, -dx)
-                u[i] = c * vx + s * vy + dy * vp if i == 0 else -s * vx + c * vy - dx * vp
-        return u
+        return self._pick(kinematic_law(X[:, :4], p, dp, self.K1, self.K2, *self._offsets))
 
 
 class DynamicCompensationController(_Baseline):
@@ -116,15 +115,15 @@ class DynamicCompensationController(_Baseline):
         else:
             self._M = np.vectorize(model.M, signature="()->(n,n)")
             self._C = np.vectorize(model.C, signature="()->(n,n)")
-        super().__init__(name, model, period, predict)
+        super().__init__(name, model, period, predict, (self.K1, self.K2, self.K3, self.K4))
 
-    def __call__(self, t, x, ref):
+    def _numpy_law(self, t, x, ref):
         X, p, dp, ddp = self._targets(t, x, ref)
         mu = X[:, 4:]
         mu_c, dmu_c = kinematic_law_rate(X[:, :4], mu, p, dp, ddp, self.K1, self.K2,
                                          *self._offsets)
         U = dynamic_compensation_law(mu, mu_c, dmu_c, self.K3, self.K4, self._M, self._C)
-        return self._sent(self._pick(U))
+        return self._pick(U)
 
 
 # -- synthesis --------------------------------------------------------------------------------

@@ -35,8 +35,8 @@ over three runs of the benchmark is given):
 | paper style: Opti + IPOPT defaults, cold, delay-free model     | 38-45     | 57-109    |
 
 A ``fast`` step is one compiled call for the step data (prediction over the delays, Lyapunov
-half-space, feedforward, parameters; :mod:`quadsyn.controllers.lyapunov_step`, ~0.01 ms), one for
-linearization and condensing (~0.27 ms), the DAQP solve (~0.28 ms) and ~0.15 ms of numpy.
+half-space, feedforward, parameters; :mod:`quadsyn.controllers.step_functions`, ~0.01 ms), one
+for linearization and condensing (~0.27 ms), the DAQP solve (~0.28 ms) and ~0.15 ms of numpy.
 ``fast`` is the default: its closed-loop RMSE is within 0.006 m of ``ipopt`` on every axis.
 """
 
@@ -54,7 +54,7 @@ from .base import ControllerType, register
 from .delay import DelayPredictor
 from .laws import dynamic_compensation_law, kinematic_law_rate
 from .nmpc_ocp import OcpSpec, build_ocp, pack_params, unpack
-from .lyapunov_step import build_step_data, sample_times
+from .step_functions import build_step_data, sample_times
 from .rti import CondensedRti, _bind
 from .solver_cache import compiled
 
@@ -151,7 +151,7 @@ class LyapunovNMPC:
 
     def _make_step_data(self):
         """The compiled prediction / Lyapunov / feedforward / parameters of a step, bound to
-        buffers (:mod:`quadsyn.controllers.lyapunov_step`)."""
+        buffers (:mod:`quadsyn.controllers.step_functions`)."""
         L = self.layout
         fn = build_step_data(self.model, self.predictor, N=self.N, n_hist=L["n_hist"],
                              n_rows=self.history.shape[0], input_cost=self.input_cost,
@@ -189,7 +189,7 @@ class LyapunovNMPC:
 
         Axis j's terms come from the baseline laws (eq. 25, 29-30 of :mod:`.laws`) evaluated on
         the state predicted at t + tau_j. The controller's hot path computes the same in compiled
-        code (:mod:`.lyapunov_step`); this is the reference the tests hold it to.
+        code (:mod:`.step_functions`); this is the reference the tests hold it to.
         """
         if self.predictor is not None:
             X = self.predictor.predict(x, self.history[: self.predictor.K])

@@ -2,8 +2,10 @@
 
 ``compiled(fn, key)`` returns a CasADi Function equivalent to ``fn``: its C code is generated,
 compiled with the system C compiler into ``<cache>/<name>_<hash>.so`` and loaded with
-``casadi.external``. The hash covers ``key`` (everything that defines the problem) and the CasADi
-version, so a second run of the same recipe loads the library without compiling. The cache folder
+``casadi.external``. The hash covers ``key`` (what defines the problem), the CasADi version and
+the function's own serialized expression graph, so a second run of the same recipe loads the
+library without compiling, and a change to the code that builds the function never loads a
+stale one. The cache folder
 is ``$QUADSYN_CACHE`` or ``~/.cache/quadsyn``. Without a C compiler the in-process Function is
 returned (same results, slower), with a warning.
 """
@@ -26,15 +28,18 @@ def cache_dir() -> Path:
     return Path(os.environ.get("QUADSYN_CACHE", Path.home() / ".cache" / "quadsyn"))
 
 
-def problem_hash(key: dict) -> str:
+def problem_hash(key: dict, fn: ca.Function | None = None) -> str:
     blob = json.dumps({"key": key, "casadi": ca.__version__}, sort_keys=True, default=str)
-    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+    h = hashlib.sha256(blob.encode())
+    if fn is not None:
+        h.update(fn.serialize().encode())
+    return h.hexdigest()[:16]
 
 
 def compiled(fn: ca.Function, key: dict, flags: tuple[str, ...] = ("-O2",)) -> ca.Function:
     """``fn`` as compiled C, from the cache when the same problem was compiled before."""
     name = fn.name()
-    path = cache_dir() / f"{name}_{problem_hash(key)}.so"
+    path = cache_dir() / f"{name}_{problem_hash(key, fn)}.so"
     if not path.is_file():
         cc = shutil.which(os.environ.get("CC", "gcc")) or shutil.which("cc")
         if cc is None:

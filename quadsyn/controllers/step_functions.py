@@ -1,18 +1,21 @@
-"""The per-step data of the Lyapunov NMPC as one compiled function.
+"""Per-step functions of the velocity-level controllers, in CasADi symbols.
 
-Every control step needs, before the QP: the state predicted over each axis' delay, the
-Lyapunov half-space a' u_0 <= b with the auxiliary input u_aux (eq. 29-30 on the predicted state),
-the feedforward commands at the inputs' arrival times, and the OCP's parameter vector. In Python
-these are some sixty small numpy operations; here they are one CasADi function of the state, the
-commands sent and the reference samples, generated as C and compiled once
-(:mod:`quadsyn.controllers.solver_cache`). :meth:`LyapunovNMPC._lyapunov` and
-:func:`~quadsyn.controllers.lyapunov_nmpc.feedforward` stay as the readable reference the tests
-compare this function with.
+A controller step of the paper's laws is a few hundred scalar operations: the state predicted
+over each axis' delay, the kinematic law (eq. 25) and its exact rate, the dynamic compensation
+(eq. 29-30), and for the NMPC the Lyapunov half-space, the feedforward commands and the OCP's
+parameter vector. In numpy these are dozens of small array operations per step; here each
+controller builds them once as one CasADi Function on fixed buffers, so a step is one call
+(``x, hist, P, dP, ddP`` in, its outputs in preallocated arrays). The baseline controllers run
+it in CasADi's virtual machine (a few microseconds, nothing to compile); the NMPC compiles its
+step data with the rest of its solver (:mod:`quadsyn.controllers.solver_cache`). The numpy laws
+of :mod:`quadsyn.controllers.laws` and :func:`~quadsyn.controllers.lyapunov_nmpc.feedforward`
+stay as the readable reference the tests hold these functions to.
 
-Inputs: x (8), hist (Kh x 4, row 0 the last command; as a row-major buffer), and the reference
-p, dp, ddp at ``times(...)``: the N + 1 nodes, the 4 N input arrival times (node k, axis j:
-t + k h + tau_j) and the 4 delays (t + tau_j), each a (n_t x 4) row-major buffer.
-Outputs: the OCP parameters (:func:`~quadsyn.controllers.nmpc_ocp.pack_params` order), b, u_aux, a.
+The reference samples ``P, dP, ddP`` are (n_t x 4) row-major buffers, one row per time: for the
+baselines the 4 times t + tau_j; for the NMPC (:func:`sample_times`) the N + 1 nodes, the 4 N
+input arrival times (node k, axis j: t + k h + tau_j) and the 4 times t + tau_j. ``hist`` is the
+(rows x 4) row-major buffer of the commands sent, row 0 the latest. Decoupled models only
+(point-of-interest offsets zero); controllers of coupled models keep their numpy path.
 """
 
 from __future__ import annotations
@@ -67,40 +70,70 @@ def _feedforward_axis(m, c, j, p, dp, ddp):
     return m[j] * dmu + c[j] * mu                         # M mu_ff_dot + C mu_ff
 
 
+def kinematic_axis(j, xj, d, dd, ddd, k1, k2):
+    """(mu_c_j, mu_c_dot_j, mu_j): axis j of eq. 25 and its exact rate on the state xj.
+
+    v = eta_d_dot + K2 tanh(K2^-1 K1 eta_tilde), mu_c = J^-1(psi) v, and mu_c_dot by the chain
+    rule with eta_tilde_dot = eta_d_dot - J(psi) mu (``ddd`` = eta_d_ddot).
+    """
+    psi, w = xj[3], xj[7]
+    cs, sn = ca.cos(psi), ca.sin(psi)
+    ul, um, un = xj[4], xj[5], xj[6]
+    e = d[3] - psi
+    err = (d[0] - xj[0], d[1] - xj[1], d[2] - xj[2], ca.atan2(ca.sin(e), ca.cos(e)))
+    rate = (dd[0] - (cs * ul - sn * um), dd[1] - (sn * ul + cs * um), dd[2] - un, dd[3] - w)
+    th = [ca.tanh(k1[i] * err[i] / k2[i]) for i in range(4)]
+    v = [dd[i] + k2[i] * th[i] for i in range(4)]                           # eq. 25
+    vd = [ddd[i] + k1[i] * (1 - th[i] ** 2) * rate[i] for i in range(4)]
+    if j == 0:
+        return cs * v[0] + sn * v[1], w * (-sn * v[0] + cs * v[1]) + cs * vd[0] + sn * vd[1], ul
+    if j == 1:
+        return -sn * v[0] + cs * v[1], w * (-cs * v[0] - sn * v[1]) - sn * vd[0] + cs * vd[1], um
+    return v[j], vd[j], (un if j == 2 else w)
+
+
+def dynamic_axis(j, mc, dmc, mu, k3, k4, m, c):
+    """Axis j of eq. 29-30: M sigma + C mu with sigma = mu_c_dot + K4 tanh(K4^-1 K3 mu_tilde)."""
+    return m[j] * (dmc + k4[j] * ca.tanh(k3[j] * (mc - mu) / k4[j])) + c[j] * mu
+
+
 def _lyapunov(X, P, dP, ddP, m, c, gains, rho):
     """(a, b, u_aux) of :meth:`LyapunovNMPC._lyapunov`, axis j on the prediction X[j]."""
     k1, k2, k3, k4, G = gains
     a, u_aux = [], []
     const = vdot_aux = 0
     for j in range(4):
-        xj, d, dd, ddd = X[j], P[j], dP[j], ddP[j]
-        psi, w = xj[3], xj[7]
-        cs, sn = ca.cos(psi), ca.sin(psi)
-        ul, um, un = xj[4], xj[5], xj[6]
-        e = d[3] - psi
-        err = (d[0] - xj[0], d[1] - xj[1], d[2] - xj[2], ca.atan2(ca.sin(e), ca.cos(e)))
-        rate = (dd[0] - (cs * ul - sn * um), dd[1] - (sn * ul + cs * um), dd[2] - un, dd[3] - w)
-        th = [ca.tanh(k1[i] * err[i] / k2[i]) for i in range(4)]
-        v = [dd[i] + k2[i] * th[i] for i in range(4)]                       # eq. 25
-        vd = [ddd[i] + k1[i] * (1 - th[i] ** 2) * rate[i] for i in range(4)]
-        if j == 0:
-            mc, dmc, mu = cs * v[0] + sn * v[1], w * (-sn * v[0] + cs * v[1]) + cs * vd[0] \
-                + sn * vd[1], ul
-        elif j == 1:
-            mc, dmc, mu = -sn * v[0] + cs * v[1], w * (-cs * v[0] - sn * v[1]) - sn * vd[0] \
-                + cs * vd[1], um
-        elif j == 2:
-            mc, dmc, mu = v[2], vd[2], un
-        else:
-            mc, dmc, mu = v[3], vd[3], w
+        mc, dmc, mu = kinematic_axis(j, X[j], P[j], dP[j], ddP[j], k1, k2)
         mt = mc - mu                                                       # mu_tilde_j
-        tk = ca.tanh(k3[j] * mt / k4[j])
-        u_aux.append(m[j] * (dmc + k4[j] * tk) + c[j] * mu)                # eq. 29-30
+        u_aux.append(dynamic_axis(j, mc, dmc, mu, k3, k4, m, c))
         a.append(-G[j] * mt / m[j])                    # V_dot(u) = const + a'u
         const += G[j] * mt * (dmc + c[j] * mu / m[j])
-        vdot_aux -= G[j] * mt * k4[j] * tk
+        vdot_aux -= G[j] * mt * k4[j] * ca.tanh(k3[j] * mt / k4[j])
     b = (1 - rho) * vdot_aux - const
     return ca.vertcat(*a), b, ca.vertcat(*u_aux)
+
+
+def build_baseline_step(model: VelocityModel, predictor: DelayPredictor | None, n_rows: int,
+                        K1, K2, K3=None, K4=None) -> ca.Function:
+    """(x, hist, P, dP, ddP) -> u: the kinematic law (K3 = K4 = None) or the dynamic
+    compensation, axis j evaluated on the state predicted at t + tau_j (row j of P, dP, ddP)."""
+    x = ca.SX.sym("x", 8)
+    hist_t = ca.SX.sym("hist", 4, n_rows)
+    Ps = [ca.SX.sym(s, 4, 4) for s in ("P", "dP", "ddP")]
+    X = _predict(predictor, x, hist_t.T)
+    m = model.params[[0, 2, 4, 7]].tolist()
+    c = model.params[[8, 10, 12, 17]].tolist()
+    k1, k2 = np.asarray(K1, float).tolist(), np.asarray(K2, float).tolist()
+    u = []
+    for j in range(4):
+        mc, dmc, mu = kinematic_axis(j, X[j], *(M[:, j] for M in Ps), k1, k2)
+        if K3 is None:
+            u.append(mc)
+        else:
+            u.append(dynamic_axis(j, mc, dmc, mu, np.asarray(K3, float).tolist(),
+                                  np.asarray(K4, float).tolist(), m, c))
+    return ca.Function("baseline_step", [x, hist_t, *Ps], [ca.vertcat(*u)],
+                       ["x", "hist", "P", "dP", "ddP"], ["u"])
 
 
 def build_step_data(model: VelocityModel, predictor: DelayPredictor | None, *, N: int,
