@@ -23,7 +23,7 @@ from ..models.velocity import VelocityModel
 from .base import ControllerType, SynthesisContext, register
 from .delay import DelayPredictor
 from .laws import dynamic_compensation_law, kinematic_law, kinematic_law_rate
-from .rti import _bind
+from .solver_cache import bind
 from .step_functions import build_baseline_step
 
 DEFAULT_PERIOD = 1.0 / 30.0   # the M100 SDK loop of the paper's flights
@@ -49,7 +49,7 @@ class _Baseline:
             fn = build_baseline_step(model, self.predictor, self.history.shape[0], *gains)
             self._x, self._u = np.zeros(8), np.zeros(4)
             self._ref = [np.zeros((4, 4)) for _ in range(3)]
-            self._step = _bind(fn, [self._x, self.history, *self._ref], [self._u])
+            self._step = bind(fn, [self._x, self.history, *self._ref], [self._u])
         self.reset()
 
     def reset(self) -> None:

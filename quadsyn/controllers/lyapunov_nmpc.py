@@ -55,8 +55,8 @@ from .delay import DelayPredictor
 from .laws import dynamic_compensation_law, kinematic_law_rate
 from .nmpc_ocp import OcpSpec, build_ocp, pack_params, unpack
 from .step_functions import build_step_data, sample_times
-from .rti import CondensedRti, _bind
-from .solver_cache import compiled
+from .rti import CondensedRti
+from .solver_cache import bind, compiled
 
 INF = 1e20
 
@@ -134,8 +134,11 @@ class LyapunovNMPC:
         self._input_dt = (k[:, None] * self.h + model.delay_s[None, :])   # arrival times (N, 4)
         self._sample_dt = sample_times(self._node_dt, self._input_dt, model.delay_s)
         self.diagnostics: dict = {}
-        self.reset()
+        # commands sent (row 0 the latest) and the state: buffers the step data reads in place
+        rows = max(self.layout["n_hist"], self.predictor.K if self.predictor else 1)
+        self.history, self._x_buf = np.zeros((rows, 4)), np.zeros(8)
         self._step_data = self._make_step_data()
+        self.reset()
 
     # -- construction ------------------------------------------------------------------------
     def _make_solver(self, nlp):
@@ -166,16 +169,11 @@ class LyapunovNMPC:
         self._ref_buf = [np.zeros((nt, 4)) for _ in range(3)]
         self._params = np.zeros(L["n_p"])
         self._b, self._u_aux, self._a = np.zeros(1), np.zeros(4), np.zeros(4)
-        return _bind(fn, [self._x_buf, self.history, *self._ref_buf],
+        return bind(fn, [self._x_buf, self.history, *self._ref_buf],
                      [self._params, self._b, self._u_aux, self._a])
 
     def reset(self) -> None:
         L = self.layout
-        nh = L["n_hist"]
-        rows = max(nh, self.predictor.K if self.predictor else 1)
-        if getattr(self, "history", None) is None or self.history.shape[0] != rows:
-            self.history = np.zeros((rows, 4))
-            self._x_buf = np.zeros(8)
         self.history[:] = 0.0                 # in place: the compiled step data reads it
         self._w = None
         self._lam_x = np.zeros(L["n_w"])

@@ -22,7 +22,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .solver_cache import compiled
+from .solver_cache import bind, compiled
 
 
 def condense(nlp: dict, layout: dict) -> tuple[ca.Function, np.ndarray]:
@@ -106,13 +106,13 @@ class CondensedRti:
         self._q = {n: np.zeros(qp.nnz_in(i)) for i, n in enumerate(qp.name_in())}
         self._r = {n: np.zeros(qp.nnz_out(i)) for i, n in enumerate(qp.name_out())}
         self._q["a"][:] = self._DA.ravel(order="F")
-        self._qp = _bind(qp, [self._q[n] for n in qp.name_in()],
+        self._qp = bind(qp, [self._q[n] for n in qp.name_in()],
                          [self._r[n] for n in qp.name_out()])
         # the condensing writes H_c and g_c into the QP's buffers (dense, column-major)
         self._w, self._p = np.zeros(w.shape[0]), np.zeros(p.shape[0])
         self._E = np.zeros(nX * nU)
         self._e = np.zeros(nX)
-        self._cond = _bind(fn, [self._w, self._p], [self._q["h"], self._q["g"], self._E, self._e])
+        self._cond = bind(fn, [self._w, self._p], [self._q["h"], self._q["g"], self._E, self._e])
         self._Ef = self._E.reshape(nU, nX).T                 # a view: E as (nX, nU)
 
     def step(self, w, p, lbx, ubx, lbg, ubg, lam_x, lam_g, lyap_a=None, u_prev=None):
@@ -163,18 +163,3 @@ class CondensedRti:
         out[:nX] = w[:nX] + Ef @ dU + ef                   # dX = E dU + e
         out[nX:] = U + dU
         return out, lx, lg, ok
-
-
-def _bind(fn: ca.Function, ins: list, outs: list):
-    """A zero-copy evaluator of ``fn`` on fixed numpy buffers; returns its call (0 = success)."""
-    buf, trigger = fn.buffer()
-    for i, a in enumerate(ins):
-        buf.set_arg(i, memoryview(a))
-    for i, a in enumerate(outs):
-        buf.set_res(i, memoryview(a))
-
-    def call():
-        trigger()
-        return buf.ret()
-    call.buffer = buf                 # keep the buffer alive with the closure
-    return call

@@ -5,9 +5,9 @@ compiled with the system C compiler into ``<cache>/<name>_<hash>.so`` and loaded
 ``casadi.external``. The hash covers ``key`` (what defines the problem), the CasADi version and
 the function's own serialized expression graph, so a second run of the same recipe loads the
 library without compiling, and a change to the code that builds the function never loads a
-stale one. The cache folder
-is ``$QUADSYN_CACHE`` or ``~/.cache/quadsyn``. Without a C compiler the in-process Function is
-returned (same results, slower), with a warning.
+stale one. The cache folder is ``$QUADSYN_CACHE`` or ``~/.cache/quadsyn``. Without a C compiler
+the in-process Function is returned (same results, slower), with a warning. ``bind(fn, ins, outs)`` evaluates a Function on
+fixed numpy buffers, without a conversion per call: how every controller's hot path calls CasADi.
 """
 
 from __future__ import annotations
@@ -65,3 +65,22 @@ def compiled(fn: ca.Function, key: dict, flags: tuple[str, ...] = ("-O2",)) -> c
                 return fn
             os.replace(lib, path)                   # atomic: a half-written library never shows
     return ca.external(name, str(path))
+
+
+def bind(fn: ca.Function, ins: list, outs: list):
+    """A zero-copy evaluator of ``fn`` on fixed numpy buffers; returns its call (0 = success).
+
+    ``ins`` and ``outs`` are float64 arrays holding each input and output densely, column-major
+    (a C-ordered (n, m) array is the (m, n) CasADi matrix); they must stay alive and in place.
+    """
+    buf, trigger = fn.buffer()
+    for i, a in enumerate(ins):
+        buf.set_arg(i, memoryview(a))
+    for i, a in enumerate(outs):
+        buf.set_res(i, memoryview(a))
+
+    def call():
+        trigger()
+        return buf.ret()
+    call.buffer = buf                 # keep the buffer alive with the closure
+    return call
