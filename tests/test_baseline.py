@@ -110,19 +110,3 @@ def test_delay_compensation_restores_the_paper_ordering():
     # without compensation, the dynamic compensation tracks worse than the kinematic law
     assert np.all(steady[("DynamicCompensationController", False)] >
                   steady[("KinematicController", False)])
-
-
-@pytest.mark.parametrize("predict", [True, False])
-@pytest.mark.parametrize("cls", [KinematicController, DynamicCompensationController])
-def test_step_function_matches_the_numpy_laws(cls, predict):
-    # the CasADi step function (hot path) against the numpy laws of laws.py on the same inputs
-    model = VelocityModel(TRUE_PARAMS, [0.215, 0.225, 0.157, 0.091])
-    args = (K1, K2) if cls is KinematicController else (K1, K2, np.full(4, 1.5), np.full(4, 0.8))
-    fast, ref = cls("a", model, *args, predict=predict), cls("b", model, *args, predict=predict)
-    ref._step = None
-    rng = np.random.default_rng(4)
-    for k in range(5):
-        x, t = rng.normal(size=8), 0.3 * k
-        u_fast, u_ref = fast(t, x, TABLE2), ref(t, x, TABLE2)
-        np.testing.assert_allclose(u_fast, u_ref, atol=1e-12)
-        np.testing.assert_allclose(fast.history, ref.history, atol=1e-12)

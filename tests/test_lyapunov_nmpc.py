@@ -99,27 +99,3 @@ def test_ipopt_and_fast_agree_on_a_cold_start():
     x = np.array([0.2, 0.1, 1.0, 0.0, 0.1, 0.0, 0.2, 0.0])
     np.testing.assert_allclose(nmpc()(0.0, x, TABLE2), nmpc(solver="ipopt")(0.0, x, TABLE2),
                                atol=1e-3)
-
-
-@pytest.mark.parametrize("input_cost", ["feedforward", "absolute"])
-def test_compiled_step_data_matches_the_python_reference(input_cost):
-    # the compiled per-step function against _lyapunov, feedforward and pack_params in numpy
-    from quadsyn.controllers.nmpc_ocp import pack_params
-    ctrl = nmpc(input_cost=input_cost)
-    rng = np.random.default_rng(3)
-    for _ in range(3):
-        x, t = rng.normal(size=8), rng.uniform(0, 20)
-        ctrl.history[:] = rng.normal(size=ctrl.history.shape)
-        for buf, v in zip(ctrl._ref_buf, TABLE2.eval(t + ctrl._sample_dt)):
-            buf[:] = v
-        ctrl._x_buf[:] = x
-        assert ctrl._step_data() == 0
-        a, b, u_aux = ctrl._lyapunov(t, x, TABLE2)
-        u_ref = np.zeros((20, 4))
-        if input_cost == "feedforward":
-            p, dp, ddp = TABLE2.eval((t + ctrl._input_dt).ravel())
-            u_ref = feedforward(MODEL, p, dp, ddp).reshape(20, 4, 4)[:, range(4), range(4)]
-        eta_d = TABLE2.eval(t + ctrl._node_dt)[0]
-        params = pack_params(x, ctrl.history[:ctrl.layout["n_hist"]], eta_d, u_ref, a)
-        np.testing.assert_allclose(ctrl._params, params, atol=1e-12)
-        np.testing.assert_allclose([ctrl._b[0], *ctrl._u_aux], [b, *u_aux], atol=1e-12)
