@@ -118,6 +118,12 @@ class DelayPredictor:
                              z_rows.reshape(4, -1)])
         self._n = n
 
+    def linear_map(self) -> tuple[np.ndarray, np.ndarray, int]:
+        """(A, weights, n) of :meth:`predict`: v = A z with z the axis-major (mu_j(t), commands of
+        axis j); v holds mu at every (target, node, axis), psi(r) - psi(0) at every (target, node)
+        and z(tau) - z(0); the quadrature weights are (4, n)."""
+        return self._A, self._weights, self._n
+
     # -- runtime ---------------------------------------------------------------------------
     def predict(self, x: np.ndarray, history: np.ndarray) -> np.ndarray:
         """States at t + tau_i, shape (4, 8), row i for axis i.

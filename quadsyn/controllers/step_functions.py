@@ -36,14 +36,15 @@ def _predict(pred: DelayPredictor | None, x, hist):
     """Symbolic :meth:`DelayPredictor.predict`: rows j = the state at t + tau_j."""
     if pred is None:
         return [x] * 4
-    K, n = pred.K, pred._n
-    z = ca.vertcat(*[ca.vertcat(x[4 + j], *[hist[k, j] for k in range(K)]) for j in range(4)])
-    v = ca.mtimes(ca.DM(pred._A), z)                     # one linear map (delay.py)
+    A, weights, n = pred.linear_map()
+    z = ca.vertcat(*[ca.vertcat(x[4 + j], *[hist[k, j] for k in range(pred.K)])
+                     for j in range(4)])
+    v = ca.mtimes(ca.DM(A), z)                           # one linear map (delay.py)
     out = []
     for i in range(4):
         re = im = 0
         for node in range(n):
-            wgt = float(pred._weights[i, node])
+            wgt = float(weights[i, node])
             psi = v[16 * n + i * n + node] + x[3]
             mu = v[i * n * 4 + node * 4: i * n * 4 + node * 4 + 2]
             if wgt:
