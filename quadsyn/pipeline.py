@@ -5,8 +5,6 @@ from __future__ import annotations
 import warnings
 from pathlib import Path
 
-import numpy as np
-
 from .artifacts import read_yaml, sha256, staged_dir, write_json, write_yaml
 from .errors import LogError, ModelError, RecipeError
 from .identify.fit import IdentifyOptions, hold_out, identify

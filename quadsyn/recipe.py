@@ -12,7 +12,7 @@ from pathlib import Path
 
 import yaml
 
-from .checks import check_choice, check_float, check_keys, check_vector
+from .checks import check_choice, check_float, check_keys
 from .errors import RecipeError
 from .logs.readers import FORMATS
 from .models.velocity import AXES

@@ -5,7 +5,7 @@ from quadsyn.controllers.lyapunov_nmpc import LyapunovNMPC, feedforward
 from quadsyn.controllers.nmpc_ocp import OcpSpec, simulate_ocp_model
 from quadsyn.models.velocity import VelocityModel
 from quadsyn.sim.closed_loop import simulate
-from quadsyn.sim.references import Lissajous, Steps
+from quadsyn.sim.references import Lissajous
 from quadsyn.sim.rk4 import DelayedHold, rk4_step
 from quadsyn.synthetic import TRUE_DELAY, TRUE_PARAMS
 

@@ -53,7 +53,7 @@ from ..models.velocity import STATE_NAMES, VelocityModel
 from .base import ControllerType, register
 from .delay import DelayPredictor
 from .laws import dynamic_compensation_law, kinematic_law_rate
-from .nmpc_ocp import OcpSpec, build_ocp, pack_params, unpack
+from .nmpc_ocp import OcpSpec, build_ocp, unpack
 from .step_functions import build_step_data, sample_times
 from .rti import CondensedRti
 from .solver_cache import bind, compiled

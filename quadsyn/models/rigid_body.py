@@ -19,7 +19,7 @@ position rotated by Rz(-g)), which is how the motor-level controllers use it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import casadi as ca
 import numpy as np

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
-import numpy as np
 
 from ..models.velocity import AXES, PARAM_NAMES
 from .html import figure_html, page, table_html, text
