@@ -99,3 +99,12 @@ def test_ipopt_and_fast_agree_on_a_cold_start():
     x = np.array([0.2, 0.1, 1.0, 0.0, 0.1, 0.0, 0.2, 0.0])
     np.testing.assert_allclose(nmpc()(0.0, x, TABLE2), nmpc(solver="ipopt")(0.0, x, TABLE2),
                                atol=1e-3)
+
+
+def test_u_ref_slice_finds_u_ref_in_the_packed_parameters():
+    from quadsyn.controllers.nmpc_ocp import pack_params, u_ref_slice
+    layout = {"nx": 8, "nu": 4, "N": 20, "n_hist": 6}
+    u_ref = np.arange(80.0).reshape(20, 4) + 1000
+    p = pack_params(np.zeros(8), np.zeros((6, 4)), np.zeros((21, 4)), u_ref, np.zeros(4))
+    assert p.shape == (8 + 24 + 84 + 80 + 4,)
+    np.testing.assert_array_equal(p[u_ref_slice(layout)].reshape(20, 4), u_ref)

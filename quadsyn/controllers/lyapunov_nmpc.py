@@ -22,11 +22,11 @@ feasible; it is also the fallback when a solve fails or exceeds its time budget.
 Solvers, measured on this machine (2 cores, Table 2 Lissajous, 20 intervals over 1 s, model
 identified from M100 Test2 with its delays, Lyapunov constraint on; ms per controller step,
 prediction included; ``benchmarks/bench_nmpc.py``; the machine is noisy, so the range of medians
-over five runs of the benchmark is given):
+over seven runs of the benchmark is given):
 
 | solver                                                        | median    | p95       |
 |---------------------------------------------------------------|-----------|-----------|
-| ``fast``: condensed Gauss-Newton RTI, compiled C, DAQP         | 0.62-0.86 | 0.83-1.15 |
+| ``fast``: condensed Gauss-Newton RTI, compiled C, DAQP         | 0.62-0.86 | 0.83-1.25 |
 | same, with the condensing and step data in numpy (before)      | 0.93-1.2  | 1.3-1.5   |
 | the condensed QP alone, same data: DAQP / qpOASES / proxqp     | 0.23 / 0.38 / 0.66 |  |
 | RTI on the sparse QP (no condensing), qrqp                     | 3-9       |           |
@@ -53,7 +53,7 @@ from ..models.velocity import STATE_NAMES, VelocityModel
 from .base import ControllerType, register
 from .delay import DelayPredictor
 from .laws import dynamic_compensation_law, kinematic_law_rate
-from .nmpc_ocp import OcpSpec, build_ocp, unpack
+from .nmpc_ocp import OcpSpec, build_ocp, u_ref_slice, unpack
 from .step_functions import build_step_data, sample_times
 from .rti import CondensedRti
 from .solver_cache import bind, compiled
@@ -238,9 +238,8 @@ class LyapunovNMPC:
                 relaxed = True
             ubg[-1] = b
         if self._w is None:
-            nh, N = self.layout["n_hist"], self.N
-            u_ref = params[8 + 4 * nh + 4 * (N + 1): 8 + 4 * nh + 4 * (N + 1) + 4 * N]
-            self._w = self._initial_guess(x, u_ref.reshape(N, 4))
+            u_ref = params[u_ref_slice(self.layout)].reshape(self.N, 4)
+            self._w = self._initial_guess(x, u_ref)
         w, lam_x, lam_g, iters = self._solve(params, ubg, a)
         u0 = unpack(w, self.layout)[1][0] if w is not None else None
         elapsed = time.perf_counter() - tic

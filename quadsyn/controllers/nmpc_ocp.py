@@ -120,6 +120,12 @@ def pack_params(x0, hist, eta_d, u_ref, lyap_a) -> np.ndarray:
                            np.asarray(u_ref).ravel(), lyap_a])
 
 
+def u_ref_slice(layout: dict) -> slice:
+    """Where u_ref (N x 4, row-major) sits in the parameter vector of :func:`pack_params`."""
+    start = layout["nx"] + layout["nu"] * (layout["n_hist"] + layout["N"] + 1)
+    return slice(start, start + layout["nu"] * layout["N"])
+
+
 def unpack(w: np.ndarray, layout: dict):
     """(X (N+1, 8), U (N, 4)) from the decision vector."""
     nx, nu, N = layout["nx"], layout["nu"], layout["N"]

@@ -25,8 +25,8 @@ import numpy as np
 from .solver_cache import bind, compiled
 
 
-def condense(nlp: dict, layout: dict) -> tuple[ca.Function, np.ndarray]:
-    """The condensing function (w, p) -> (H_c, g_c, E, e) and the constant decision Hessian H.
+def condense(nlp: dict, layout: dict, name: str = "cond") -> ca.Function:
+    """The condensing function (w, p) -> (H_c, g_c, E, e) of the NLP's Gauss-Newton QP.
 
     H_c = E' H_X E + H_U and g_c = E' (grad_X + H_X e) + grad_U, with E, e stacked over the nodes.
     """
@@ -59,9 +59,8 @@ def condense(nlp: dict, layout: dict) -> tuple[ca.Function, np.ndarray]:
     Ew = Ef[keep, :]
     Hc = ca.mtimes(Ew.T, ca.diag(ca.DM(hx[keep])) @ Ew) + ca.DM(HU)   # E' H_X E + H_U
     gc = ca.mtimes(Ef.T, grad[:nX] + ca.DM(hx) * ef) + grad[nX:]     # E'(grad_X + H_X e) + grad_U
-    fn = ca.Function("cond", [w, p], [ca.densify(Hc), ca.densify(gc), ca.densify(Ef),
-                                      ca.densify(ef)])
-    return fn, Hd
+    return ca.Function(name, [w, p], [ca.densify(Hc), ca.densify(gc), ca.densify(Ef),
+                                       ca.densify(ef)])
 
 
 class CondensedRti:
@@ -87,19 +86,16 @@ class CondensedRti:
         self.nx, self.nu, self.N = nx, nu, N
         self.nX = nX = nx * (N + 1)
         nU = nu * N
-        fn, _ = condense(nlp, layout)
-        fn = compiled(ca.Function(f"{name}_cond", fn.mx_in(), fn.call(fn.mx_in())),
-                      {**key, "function": "condense"})
+        fn = compiled(condense(nlp, layout, f"{name}_cond"), {**key, "function": "condense"})
         # linear constraints on U only: rate rows (constant) and the Lyapunov row (refilled)
         rest = g[layout["n_gap"]:]
         Jr = ca.Function("Jr", [w, p], [ca.densify(ca.jacobian(rest, w)[:, nX:])])
-        self._D = Jr(np.zeros(w.shape[0]), np.zeros(p.shape[0])).full()
         self._nrest = rest.shape[0]
         # bounded states become rows of the condensed QP: lb - X - e <= E dU <= ub - X - e
         self._srows = np.asarray(state_rows, int)
         self._nA = self._nrest + self._srows.shape[0]
         self._DA = np.zeros((self._nA, nU))
-        self._DA[: self._nrest] = self._D
+        self._DA[: self._nrest] = Jr(np.zeros(w.shape[0]), np.zeros(p.shape[0])).full()
         qp = ca.conic("qp", qp_solver, {"h": ca.Sparsity.dense(nU, nU),
                                         "a": ca.Sparsity.dense(self._nA, nU)},
                       {"error_on_fail": False})

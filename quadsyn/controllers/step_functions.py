@@ -94,8 +94,15 @@ def kinematic_axis(j, xj, d, dd, ddd, k1, k2):
 
 
 def dynamic_axis(j, mc, dmc, mu, k3, k4, m, c):
-    """Axis j of eq. 29-30: M sigma + C mu with sigma = mu_c_dot + K4 tanh(K4^-1 K3 mu_tilde)."""
-    return m[j] * (dmc + k4[j] * ca.tanh(k3[j] * (mc - mu) / k4[j])) + c[j] * mu
+    """(u_j, tanh_j): axis j of eq. 29-30, M sigma + C mu with
+    sigma = mu_c_dot + K4 tanh(K4^-1 K3 mu_tilde), and that tanh."""
+    tk = ca.tanh(k3[j] * (mc - mu) / k4[j])
+    return m[j] * (dmc + k4[j] * tk) + c[j] * mu, tk
+
+
+def _diagonals(model: VelocityModel):
+    """The decoupled model's M and C diagonals (p1, p3, p5, p8 and p9, p11, p13, p18)."""
+    return model.params[[0, 2, 4, 7]].tolist(), model.params[[8, 10, 12, 17]].tolist()
 
 
 def _lyapunov(X, P, dP, ddP, m, c, gains, rho):
@@ -106,10 +113,11 @@ def _lyapunov(X, P, dP, ddP, m, c, gains, rho):
     for j in range(4):
         mc, dmc, mu = kinematic_axis(j, X[j], P[j], dP[j], ddP[j], k1, k2)
         mt = mc - mu                                                       # mu_tilde_j
-        u_aux.append(dynamic_axis(j, mc, dmc, mu, k3, k4, m, c))
+        u_j, tk = dynamic_axis(j, mc, dmc, mu, k3, k4, m, c)
+        u_aux.append(u_j)
         a.append(-G[j] * mt / m[j])                    # V_dot(u) = const + a'u
         const += G[j] * mt * (dmc + c[j] * mu / m[j])
-        vdot_aux -= G[j] * mt * k4[j] * ca.tanh(k3[j] * mt / k4[j])
+        vdot_aux -= G[j] * mt * k4[j] * tk
     b = (1 - rho) * vdot_aux - const
     return ca.vertcat(*a), b, ca.vertcat(*u_aux)
 
@@ -122,17 +130,14 @@ def build_baseline_step(model: VelocityModel, predictor: DelayPredictor | None, 
     hist_t = ca.SX.sym("hist", 4, n_rows)
     Ps = [ca.SX.sym(s, 4, 4) for s in ("P", "dP", "ddP")]
     X = _predict(predictor, x, hist_t.T)
-    m = model.params[[0, 2, 4, 7]].tolist()
-    c = model.params[[8, 10, 12, 17]].tolist()
+    m, c = _diagonals(model)
     k1, k2 = np.asarray(K1, float).tolist(), np.asarray(K2, float).tolist()
+    if K3 is not None:
+        k3, k4 = np.asarray(K3, float).tolist(), np.asarray(K4, float).tolist()
     u = []
     for j in range(4):
         mc, dmc, mu = kinematic_axis(j, X[j], *(M[:, j] for M in Ps), k1, k2)
-        if K3 is None:
-            u.append(mc)
-        else:
-            u.append(dynamic_axis(j, mc, dmc, mu, np.asarray(K3, float).tolist(),
-                                  np.asarray(K4, float).tolist(), m, c))
+        u.append(mc if K3 is None else dynamic_axis(j, mc, dmc, mu, k3, k4, m, c)[0])
     return ca.Function("baseline_step", [x, hist_t, *Ps], [ca.vertcat(*u)],
                        ["x", "hist", "P", "dP", "ddP"], ["u"])
 
@@ -147,8 +152,7 @@ def build_step_data(model: VelocityModel, predictor: DelayPredictor | None, *, N
     hist = hist_t.T
     Ps = [ca.SX.sym(s, 4, nt) for s in ("P", "dP", "ddP")]
     col = lambda M, i: M[:, i]                       # noqa: E731  sample i as a 4-vector
-    m = model.params[[0, 2, 4, 7]].tolist()
-    c = model.params[[8, 10, 12, 17]].tolist()
+    m, c = _diagonals(model)
     if input_cost == "feedforward":
         u_ref = [_feedforward_axis(m, c, j, *(col(M, N + 1 + 4 * k + j) for M in Ps))
                  for k in range(N) for j in range(4)]
@@ -156,8 +160,7 @@ def build_step_data(model: VelocityModel, predictor: DelayPredictor | None, *, N
         u_ref = [0] * (4 * N)
     if lyapunov is not None:
         X = _predict(predictor, x, hist)
-        tau = [col(M, 5 * N + 1 + j) if predictor is not None else col(M, 0)
-               for M in Ps for j in range(4)]
+        tau = [col(M, 5 * N + 1 + j) for M in Ps for j in range(4)]     # t + tau_j
         a, b, u_aux = _lyapunov(X, tau[0:4], tau[4:8], tau[8:12], m, c, lyapunov, rho)
     else:
         a, b, u_aux = ca.SX.zeros(4), ca.SX(0), ca.SX.zeros(4)
