@@ -15,10 +15,10 @@ from dataclasses import replace
 from pathlib import Path
 
 from quadsyn.logs.flightlog import DataWarning
-from quadsyn.pipeline import run_identify
 from quadsyn.recipe import load_recipe
-from quadsyn.synthesize import run_synthesize
-from quadsyn.validate import run_validate
+from quadsyn.stages.identify import run_identify
+from quadsyn.stages.synthesize import run_synthesize
+from quadsyn.stages.validate import run_validate
 
 ROOT = Path(__file__).resolve().parents[1]
 TEST2 = ROOT.parent / "shared" / "data" / "m100" / "Test2.mat"

@@ -5,7 +5,6 @@ from __future__ import annotations
 import sys
 import warnings
 from pathlib import Path
-from typing import Optional
 
 import typer
 
@@ -42,14 +41,14 @@ def _guard(fn, *args):
 
 @app.command("identify")
 def identify_cmd(recipe: Path = RECIPE,
-                 log: Optional[list[Path]] = typer.Option(
+                 log: list[Path] | None = typer.Option(
                      None, "--log", help="A training log to use instead of the recipe's "
                      "identify.logs (repeat for several)."),
-                 out: Optional[Path] = OUT):
+                 out: Path | None = OUT):
     """Fit the velocity-input model (eq. 20, with input delays) to flight logs."""
     def stage():
-        from .pipeline import run_identify
         from .recipe import load_recipe
+        from .stages.identify import run_identify
         target = run_identify(load_recipe(recipe), log, out)
         print(f"identify: wrote {target}/model.yaml, metrics.json, report.html")
     _guard(stage)
@@ -57,14 +56,14 @@ def identify_cmd(recipe: Path = RECIPE,
 
 @app.command("synthesize")
 def synthesize_cmd(recipe: Path = RECIPE,
-                   model: Optional[Path] = typer.Option(
+                   model: Path | None = typer.Option(
                        None, "--model", help="model.yaml to build velocity-level controllers on "
                        "(default: the recipe's model key, else identify's output)."),
-                   out: Optional[Path] = OUT):
+                   out: Path | None = OUT):
     """Build every controller of the recipe and certify it; one YAML per controller."""
     def stage():
         from .recipe import load_recipe
-        from .synthesize import run_synthesize
+        from .stages.synthesize import run_synthesize
         target = run_synthesize(load_recipe(recipe), model, out)
         print(f"synthesize: wrote {target}")
     _guard(stage)
@@ -72,14 +71,14 @@ def synthesize_cmd(recipe: Path = RECIPE,
 
 @app.command("validate")
 def validate_cmd(recipe: Path = RECIPE,
-                 controllers: Optional[Path] = typer.Option(
+                 controllers: Path | None = typer.Option(
                      None, "--controllers", help="Folder of synthesized controllers "
                      "(default runs/<recipe name>/synthesize/)."),
-                 out: Optional[Path] = OUT):
+                 out: Path | None = OUT):
     """Fly every scenario x controller in closed-loop RK4 simulation; write metrics and report."""
     def stage():
         from .recipe import load_recipe
-        from .validate import run_validate
+        from .stages.validate import run_validate
         target = run_validate(load_recipe(recipe), controllers, out)
         print(f"validate: wrote {target}/metrics.json, report.html, traces/")
     _guard(stage)
@@ -87,14 +86,14 @@ def validate_cmd(recipe: Path = RECIPE,
 
 @app.command("run")
 def run_cmd(recipe: Path = RECIPE,
-            out: Optional[Path] = typer.Option(None, "--out", help="Folder holding the stage "
+            out: Path | None = typer.Option(None, "--out", help="Folder holding the stage "
                                                "folders (default runs/<recipe name>/)."),
             force: bool = typer.Option(False, "--force", help="Run every stage even if its "
                                        "artifacts are up to date.")):
     """Run identify (if the recipe has it), synthesize and validate in order."""
     def stage():
         from .recipe import load_recipe
-        from .run import run_all
+        from .stages.run import run_all
         for line in run_all(load_recipe(recipe), out, force):
             print(line)
     _guard(stage)

@@ -2,7 +2,6 @@ import json
 
 import pytest
 import yaml
-
 from helpers import M100, ROOT, needs_m100, run_cli
 
 

@@ -46,8 +46,8 @@ class ControllerType:
 
     type: str
     level: str
-    synthesize: Callable[[dict, str, "SynthesisContext"], dict]
-    build: Callable[[dict, "SynthesisContext"], Controller]
+    synthesize: Callable[[dict, str, SynthesisContext], dict]
+    build: Callable[[dict, SynthesisContext], Controller]
     needs_model: bool = False
 
 

@@ -54,9 +54,9 @@ from .base import ControllerType, register
 from .delay import DelayPredictor
 from .laws import dynamic_compensation_law, kinematic_law_rate
 from .nmpc_ocp import OcpSpec, build_ocp, u_ref_slice, unpack
-from .step_functions import build_step_data, sample_times
 from .rti import CondensedRti
 from .solver_cache import bind, compiled
+from .step_functions import build_step_data, sample_times
 
 INF = 1e20
 

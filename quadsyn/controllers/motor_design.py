@@ -26,8 +26,12 @@ from ..artifacts import plain  # noqa: F401  (re-exported for the motor family)
 from ..checks import check_choice, check_float, check_int, check_keys, check_vector, check_weight
 from ..errors import RecipeError, SynthesisError
 from ..models import rigid_body as rb
-from ..sets.invariant import (NotConvergedError, invariance_by_sampling, invariance_margin_lp,
-                              max_invariant_set)
+from ..sets.invariant import (
+    NotConvergedError,
+    invariance_by_sampling,
+    invariance_margin_lp,
+    max_invariant_set,
+)
 from ..sets.polytope import Polytope
 
 SUBS = ("x", "y", "z", "yaw")

@@ -82,8 +82,15 @@ import casadi as ca
 import numpy as np
 
 from ..artifacts import plain as _plain
-from ..checks import check_choice, check_float, check_int, check_keys, check_matrix, check_vector, \
-    check_weight
+from ..checks import (
+    check_choice,
+    check_float,
+    check_int,
+    check_keys,
+    check_matrix,
+    check_vector,
+    check_weight,
+)
 from ..errors import RecipeError, SynthesisError
 from ..models import translational as tm
 from ..sets import certificate as cert

@@ -72,7 +72,7 @@ class FlightLog:
     def duration(self) -> float:
         return float(self.t[-1] - self.t[0])
 
-    def slice(self, start: int, stop: int | None = None, suffix: str = "") -> "FlightLog":
+    def slice(self, start: int, stop: int | None = None, suffix: str = "") -> FlightLog:
         """The samples ``start:stop`` as a log of its own, time restarting at 0."""
         sl = np.s_[start:stop]
         t = self.t[sl]

@@ -88,8 +88,9 @@ def read_csv(path: Path, columns: dict) -> FlightLog:
 
 def read_mat(path: Path, time: str) -> FlightLog:
     """MATLAB files laid out like the M100 flights: t, dt, h, hp, ul_ref, um_ref, un_ref, w_ref."""
-    import scipy.io as sio
     import warnings
+
+    import scipy.io as sio
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")   # duplicated 'None' variables in the M100 files

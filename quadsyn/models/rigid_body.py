@@ -255,7 +255,7 @@ def coupling(A: np.ndarray, B: np.ndarray, T: np.ndarray) -> float:
 
 def discretize(A, B, C, Ts: float):
     """Zero-order-hold discretization (scipy.signal.cont2discrete) with sampling time Ts."""
-    from scipy.signal import cont2discrete   # imported here: scipy.signal is slow to import
+    from scipy.signal import cont2discrete  # imported here: scipy.signal is slow to import
     Ad, Bd, Cd, _, _ = cont2discrete((A, B, C, np.zeros((C.shape[0], B.shape[1]))), Ts, "zoh")
     return Ad, Bd, Cd
 

@@ -170,7 +170,7 @@ class VelocityModel:
                 "point_of_interest": {"dx": float(self.dx), "dy": float(self.dy)}}
 
     @classmethod
-    def from_dict(cls, data: dict, source: str = "model") -> "VelocityModel":
+    def from_dict(cls, data: dict, source: str = "model") -> VelocityModel:
         """Build from a ``model.yaml`` mapping; errors name ``source`` and the key."""
         if not isinstance(data, dict):
             raise ModelError(f"{source}: should be a mapping with kind, params, delay_s")

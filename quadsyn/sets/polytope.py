@@ -50,7 +50,7 @@ class Polytope:
         self.dim = A.shape[1] if A.size else np.atleast_2d(np.asarray(A)).shape[1]
 
     @classmethod
-    def box(cls, lower, upper) -> "Polytope":
+    def box(cls, lower, upper) -> Polytope:
         """The box lower <= x <= upper (infinite entries leave that side open)."""
         lower, upper = np.asarray(lower, float), np.asarray(upper, float)
         n = lower.shape[0]
@@ -66,10 +66,10 @@ class Polytope:
     def n_rows(self) -> int:
         return self.A.shape[0]
 
-    def intersect(self, other: "Polytope") -> "Polytope":
+    def intersect(self, other: Polytope) -> Polytope:
         return Polytope(np.vstack([self.A, other.A]), np.concatenate([self.b, other.b]))
 
-    def scaled(self, lam: float) -> "Polytope":
+    def scaled(self, lam: float) -> Polytope:
         """lam * P = {x : A x <= lam b}."""
         return Polytope(self.A, lam * self.b)
 
@@ -123,7 +123,7 @@ class Polytope:
         return all(np.isfinite(self.support(d)) for d in np.vstack([np.eye(self.dim),
                                                                     -np.eye(self.dim)]))
 
-    def minimal(self, tol: float = 1e-9) -> "Polytope":
+    def minimal(self, tol: float = 1e-9) -> Polytope:
         """The same set without redundant rows (row i is redundant when max a_i'x over the other
         rows, with row i relaxed by 1, stays <= b_i + tol)."""
         A, b = self.A.copy(), self.b.copy()
@@ -138,7 +138,7 @@ class Polytope:
             keep[i] = not (res.status == 0 and -res.fun <= b[i] + tol)
         return Polytope(A[keep], b[keep])
 
-    def subset_of(self, other: "Polytope", tol: float = 1e-9) -> tuple[bool, float]:
+    def subset_of(self, other: Polytope, tol: float = 1e-9) -> tuple[bool, float]:
         """Whether self is inside other: max over self of a_j'x - b_j <= tol for every row j.
 
         Returns (inside, margin) with margin = min_j (b_j - max a_j'x) (>= 0 when inside).

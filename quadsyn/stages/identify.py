@@ -1,27 +1,20 @@
-"""The stages: identify, synthesize, validate, and run (all three through their artifacts)."""
+"""The identify stage: fit the velocity model to the recipe's logs; model, metrics, report."""
 
 from __future__ import annotations
 
 import warnings
 from pathlib import Path
 
-from .artifacts import read_yaml, sha256, staged_dir, write_json, write_yaml
-from .errors import LogError, ModelError, RecipeError
-from .identify.fit import IdentifyOptions, hold_out, identify
-from .identify.freerun import pooled_metrics
-from .logs.flightlog import DataWarning
-from .logs.readers import read_log
-from .models.velocity import VelocityModel
-from .recipe import Recipe
-
-STAGES = ("identify", "synthesize", "validate")
+from ..artifacts import sha256, staged_dir, write_json, write_yaml
+from ..errors import LogError, ModelError, RecipeError
+from ..identify.fit import IdentifyOptions, hold_out, identify
+from ..identify.freerun import pooled_metrics
+from ..logs.flightlog import DataWarning
+from ..logs.readers import read_log
+from ..recipe import Recipe
+from .common import stage_dir
 
 
-def stage_dir(recipe: Recipe, stage: str, out: Path | None) -> Path:
-    return Path(out) if out is not None else Path("runs") / recipe.name / stage
-
-
-# -- identify -------------------------------------------------------------------------------
 def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | None = None) -> Path:
     """Fit the velocity model to the recipe's logs (or ``logs``); write model, metrics, report."""
     cfg = recipe.identify
@@ -60,7 +53,7 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
                             for p in paths + list(cfg.validation_logs)]
     metrics = {"train": train_m, "validation": val_m,
                "identifiability": result.identifiability, "warnings": notes}
-    from .report.identify_report import identify_report
+    from ..report.identify_report import identify_report
     page = identify_report(result, metrics, train, train_sims, val, val_sims, notes)
     target = stage_dir(recipe, "identify", out)
     with staged_dir(target) as tmp:
@@ -68,22 +61,3 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
         write_json(tmp / "metrics.json", metrics)
         (tmp / "report.html").write_text(page)
     return target
-
-
-def load_model(path: Path) -> VelocityModel:
-    """A velocity model from a ``model.yaml``, checked."""
-    model = VelocityModel.from_dict(read_yaml(path), str(path))
-    model.check_invertible(str(path))
-    return model
-
-
-def resolve_model(recipe: Recipe, model: Path | None, out: Path | None = None):
-    """The model a stage should use: --model, the recipe's model key, or identify's output."""
-    for candidate in (model, recipe.model):
-        if candidate is not None:
-            return load_model(Path(candidate)), Path(candidate)
-    default = stage_dir(recipe, "identify", None if out is None else Path(out).parent / "identify")
-    if (default / "model.yaml").is_file():
-        return load_model(default / "model.yaml"), default / "model.yaml"
-    return None, None
-

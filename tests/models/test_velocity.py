@@ -3,8 +3,7 @@ import numpy as np
 import pytest
 
 from quadsyn.errors import ModelError
-from quadsyn.models.velocity import (VelocityModel, inertia_matrix, jacobian,
-                                     jacobian_inverse)
+from quadsyn.models.velocity import VelocityModel, inertia_matrix, jacobian, jacobian_inverse
 
 P = np.arange(1, 19) / 10.0
 

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .artifacts import read_yaml, staged_dir, write_json
-from .controllers import REGISTRY, SynthesisContext
-from .errors import QuadsynError, RecipeError
-from .pipeline import stage_dir
-from .recipe import Recipe, Scenario
-from .report.metrics import run_metrics
-from .sim.closed_loop import simulate
-from .sim.references import make_reference
+from ..artifacts import read_yaml, staged_dir, write_json
+from ..controllers import REGISTRY, SynthesisContext
+from ..errors import QuadsynError, RecipeError
+from ..recipe import Recipe, Scenario
+from ..report.metrics import run_metrics
+from ..sim.closed_loop import simulate
+from ..sim.references import make_reference
+from .common import load_model, stage_dir
 
 # which controller level each plant accepts
 PLANT_LEVEL = {"model": "velocity", "translational": "thrust_attitude", "rigid_body": "motor"}
@@ -40,13 +40,12 @@ def make_plant(scenario: Scenario, recipe: Recipe, artifacts: dict):
     """The scenario's plant (strictly checked)."""
     kind, spec, key = scenario.plant, scenario.plant_spec, f"{scenario.key}.plant"
     if kind == "translational":
-        from .models.translational import plant_from_spec
+        from ..models.translational import plant_from_spec
         return plant_from_spec({k: v for k, v in spec.items() if k != "type"}, key)
     if kind == "rigid_body":
-        from .models.rigid_body import plant_from_spec
+        from ..models.rigid_body import plant_from_spec
         return plant_from_spec(spec or "rigid_body", key)
-    from .checks import check_keys
-    from .pipeline import load_model
+    from ..checks import check_keys
     spec = check_keys(spec, key, ("type", "path"))
     # the identified model: named by the scenario, by the recipe, or the one the scenario's
     # controllers were synthesized for (never a stale identify folder found by its default path)
@@ -54,7 +53,7 @@ def make_plant(scenario: Scenario, recipe: Recipe, artifacts: dict):
         return load_model(recipe.base_dir / spec["path"])
     if recipe.model is not None:
         return load_model(recipe.model)
-    from .models.velocity import VelocityModel
+    from ..models.velocity import VelocityModel
     for name in scenario.controllers:
         if "model" in artifacts[name]:
             return VelocityModel.from_dict(artifacts[name]["model"], f"controller {name}")
@@ -97,7 +96,7 @@ def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | No
         except QuadsynError as exc:
             raise type(exc)(f"{recipe.path}: {exc}") from None
         metrics["scenarios"][scenario.name] = entry
-    from .report.validate_report import validate_report
+    from ..report.validate_report import validate_report
     page = validate_report(recipe, artifacts, metrics, runs)
     target = stage_dir(recipe, "validate", out)
     with staged_dir(target) as tmp:

@@ -12,10 +12,10 @@ import hashlib
 import json
 from pathlib import Path
 
-from . import __version__
-from .artifacts import plain, sha256
-from .pipeline import run_identify
-from .recipe import Recipe
+from .. import __version__
+from ..artifacts import plain, sha256
+from ..recipe import Recipe
+from .identify import run_identify
 from .synthesize import run_synthesize
 from .validate import run_validate
 

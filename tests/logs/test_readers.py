@@ -1,12 +1,11 @@
 import numpy as np
 import pytest
+from helpers import M100, PX4, needs_m100
 
 from quadsyn.errors import LogError
 from quadsyn.logs.flightlog import DataWarning, make_flight_log, world_to_body
 from quadsyn.logs.readers import flight_log_from_ulog, read_log
 from quadsyn.synthetic import synthetic_flight, to_csv_frame
-
-from helpers import M100, PX4, needs_m100
 
 
 @pytest.fixture
@@ -128,8 +127,9 @@ def test_m100_mat_measured_and_nominal_time():
     # measured time is cumsum(dt), about 5 % longer than the nominal grid
     assert 1.03 < log.duration / nominal.duration < 1.08
     # body velocities recomputed with the same sample's yaw reproduce the log's hp
-    import scipy.io as sio
     import warnings
+
+    import scipy.io as sio
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         d = sio.loadmat(M100 / "Test2.mat")

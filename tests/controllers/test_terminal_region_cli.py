@@ -9,7 +9,6 @@ from pathlib import Path
 
 import pytest
 import yaml
-
 from helpers import ROOT, run_cli
 
 BASE = yaml.safe_load((ROOT / "recipes" / "terminal_region.yaml").read_text())

@@ -3,13 +3,12 @@
 import numpy as np
 import pytest
 from scipy.linalg import solve_discrete_are
+from test_linear_mpc import StepRef, rk4_loop
 
 from quadsyn.controllers import linear_mpc as lm
 from quadsyn.controllers import offset_free_mpc as of
 from quadsyn.errors import RecipeError
 from quadsyn.models import rigid_body as rb
-
-from test_linear_mpc import StepRef, rk4_loop
 
 A = np.array([[1.0, 0.0], [0.2, 1.0]])          # z subsystem shape: (v_z, z) with v_z' = F/m
 B = np.array([[0.025], [0.0025]])

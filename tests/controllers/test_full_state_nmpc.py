@@ -2,13 +2,12 @@
 
 import numpy as np
 import pytest
+from test_linear_mpc import StepRef, rk4_loop
 
 from quadsyn.controllers import full_state_nmpc as fn
 from quadsyn.controllers import linear_mpc as lm
 from quadsyn.errors import RecipeError
 from quadsyn.models import rigid_body as rb
-
-from test_linear_mpc import StepRef, rk4_loop
 
 
 def test_rk4_map_keeps_hover_and_matches_a_fine_integration():

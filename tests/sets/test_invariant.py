@@ -4,8 +4,7 @@ import numpy as np
 import pytest
 
 from quadsyn.errors import SynthesisError
-from quadsyn.sets.invariant import (invariance_by_sampling, invariance_margin_lp,
-                                    max_invariant_set)
+from quadsyn.sets.invariant import invariance_by_sampling, invariance_margin_lp, max_invariant_set
 from quadsyn.sets.polytope import Polytope
 
 

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .artifacts import sha256, staged_dir, write_yaml
-from .controllers import REGISTRY, SynthesisContext
-from .errors import QuadsynError, RecipeError
-from .pipeline import resolve_model, stage_dir
-from .recipe import Recipe
+from ..artifacts import sha256, staged_dir, write_yaml
+from ..controllers import REGISTRY, SynthesisContext
+from ..errors import QuadsynError, RecipeError
+from ..recipe import Recipe
+from .common import resolve_model, stage_dir
 
 
 def synthesize_all(recipe: Recipe, model_path: Path | None = None,

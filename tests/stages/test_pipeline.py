@@ -3,7 +3,6 @@ import re
 
 import pytest
 import yaml
-
 from helpers import ROOT, run_cli
 
 MODEL_RECIPE = """name: r

@@ -9,8 +9,8 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-
 from helpers import run_cli
+
 from quadsyn.controllers import linear_mpc as lm
 from quadsyn.models import rigid_body as rb
 from quadsyn.report.metrics import run_metrics

@@ -2,6 +2,7 @@ import warnings
 
 import numpy as np
 import pytest
+from helpers import M100, needs_m100
 
 from quadsyn.identify.fit import IdentifyOptions, identify
 from quadsyn.identify.freerun import fit_metrics, pooled_metrics
@@ -10,8 +11,6 @@ from quadsyn.logs.flightlog import DataWarning
 from quadsyn.logs.readers import read_log
 from quadsyn.models.velocity import VelocityModel
 from quadsyn.synthetic import TRUE_DELAY, TRUE_PARAMS, synthetic_log
-
-from helpers import M100, needs_m100
 
 DIAG = [0, 2, 4, 7, 8, 10, 12, 17]
 

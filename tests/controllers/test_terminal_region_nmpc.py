@@ -13,7 +13,7 @@ from quadsyn.errors import RecipeError, SynthesisError
 from quadsyn.models.translational import G, TranslationalPlant
 from quadsyn.sim.references import Steps
 
-RECIPE = yaml.safe_load((Path(__file__).parents[1] / "recipes" / "terminal_region.yaml").read_text())
+RECIPE = yaml.safe_load((Path(__file__).parents[2] / "recipes" / "terminal_region.yaml").read_text())
 TRN_SPEC, QIH_SPEC = RECIPE["synthesize"]["controllers"]
 KEY = "synthesize.controllers[0]"
 X, V = 0.066, 0.033
