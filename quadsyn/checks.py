@@ -14,6 +14,53 @@ import numpy as np
 
 from .errors import RecipeError
 
+NAME_CHARS = "letters, digits, '_', '-' and '.' (not leading)"
+
+
+def _is_number(v: Any) -> bool:
+    return not isinstance(v, bool) and isinstance(v, (int, float, np.integer, np.floating))
+
+
+def _shape_of(value: Any, key: str, error: type[Exception]) -> tuple[int, ...]:
+    """The shape of a number or a rectangular nested list of numbers; refuse anything else.
+
+    Runs before ``np.asarray`` so that no user value reaches numpy unguarded: ragged lists,
+    strings, mappings and deep nesting are refused with the key path.
+    """
+    if _is_number(value):
+        return ()
+    if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
+        return value.shape
+    if not isinstance(value, (list, tuple)):
+        raise error(f"{key} should be a number or a list of numbers but is {_short(value)}")
+    if not value:
+        return (0,)
+    shapes = []
+    for i, v in enumerate(value):
+        if isinstance(v, (list, tuple)) and len(key) > 200:
+            raise error(f"{key[:60]}...: nested too deep")
+        shapes.append(_shape_of(v, f"{key}[{i}]", error))
+    if any(s != shapes[0] for s in shapes):
+        lens = [s[0] if s else "a number" for s in shapes]
+        raise error(f"{key} should be a list of equal-length rows but its rows have lengths "
+                    f"{_short(lens)}")
+    if len(shapes[0]) >= 2:
+        raise error(f"{key} has more than two levels of lists")
+    return (len(value), *shapes[0])
+
+
+def _short(value: Any, limit: int = 60) -> str:
+    text = repr(value).replace("\n", " ")
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+def check_name(value: Any, key: str, error: type[Exception] = RecipeError) -> str:
+    """A user-chosen name that will appear in file names and solver names."""
+    import re
+    if not isinstance(value, str) or not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.\-]{0,63}", value):
+        raise error(f"{key} should be a name of 1-64 {NAME_CHARS} but is {_short(value)}")
+    return value
+
 
 def check_keys(mapping: Any, key: str, allowed: Iterable[str], required: Iterable[str] = (),
                error: type[Exception] = RecipeError) -> dict:
@@ -34,7 +81,7 @@ def check_float(value: Any, key: str, *, positive: bool = False, nonnegative: bo
                 error: type[Exception] = RecipeError) -> float:
     """Return ``value`` as a finite float, optionally > 0 or >= 0."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise error(f"{key} should be a number but is {value!r}")
+        raise error(f"{key} should be a number but is {_short(value)}")
     value = float(value)
     if not np.isfinite(value):
         raise error(f"{key} should be finite but is {value}")
@@ -49,7 +96,7 @@ def check_int(value: Any, key: str, *, minimum: int | None = None,
               error: type[Exception] = RecipeError) -> int:
     """Return ``value`` as an int, optionally >= ``minimum``."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise error(f"{key} should be an integer but is {value!r}")
+        raise error(f"{key} should be an integer but is {_short(value)}")
     if minimum is not None and value < minimum:
         raise error(f"{key} should be at least {minimum} but is {value}")
     return int(value)
@@ -58,31 +105,29 @@ def check_int(value: Any, key: str, *, minimum: int | None = None,
 def check_vector(value: Any, key: str, n: int | None = None, *, positive: bool = False,
                  nonnegative: bool = False, error: type[Exception] = RecipeError) -> np.ndarray:
     """Return ``value`` as a finite float vector of length ``n`` (a scalar is broadcast)."""
-    if isinstance(value, (int, float)) and not isinstance(value, bool) and n is not None:
+    if _is_number(value) and n is not None:
         value = [value] * n
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise error(f"{key} should be a list of numbers but is {value!r}") from None
+    _shape_of(value, key, error)
+    arr = np.asarray(value, dtype=float)
     if arr.ndim != 1 or (n is not None and arr.shape[0] != n):
         want = f"({n},)" if n is not None else "(n,)"
         raise error(f"{key} has shape {arr.shape} but should be {want}")
     if not np.all(np.isfinite(arr)):
-        raise error(f"{key} should be finite but is {arr.tolist()}")
+        raise error(f"{key} should be finite but is {_short(arr.tolist())}")
     if positive and np.any(arr <= 0):
-        raise error(f"{key} should be positive but is {arr.tolist()}")
+        raise error(f"{key} should be positive but is {_short(arr.tolist())}")
     if nonnegative and np.any(arr < 0):
-        raise error(f"{key} should be non-negative but is {arr.tolist()}")
+        raise error(f"{key} should be non-negative but is {_short(arr.tolist())}")
     return arr
 
 
 def check_matrix(value: Any, key: str, shape: tuple[int, int], *,
                  error: type[Exception] = RecipeError) -> np.ndarray:
     """Return ``value`` as a finite float matrix of the given shape."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise error(f"{key} should be a matrix (list of rows) but is {value!r}") from None
+    got = _shape_of(value, key, error)
+    if got != tuple(shape):
+        raise error(f"{key} has shape {got} but should be {tuple(shape)}")
+    arr = np.asarray(value, dtype=float)
     if arr.shape != tuple(shape):
         raise error(f"{key} has shape {arr.shape} but should be {tuple(shape)}")
     if not np.all(np.isfinite(arr)):
@@ -93,8 +138,7 @@ def check_matrix(value: Any, key: str, shape: tuple[int, int], *,
 def check_weight(value: Any, key: str, n: int, *, positive: bool = False,
                  error: type[Exception] = RecipeError) -> np.ndarray:
     """Return a weight given as a diagonal (list of n) or an n x n symmetric PSD matrix."""
-    arr = np.asarray(value, dtype=float) if not isinstance(value, (int, float)) else value
-    if isinstance(arr, np.ndarray) and arr.ndim == 2:
+    if len(_shape_of(value, key, error)) == 2:
         mat = check_matrix(value, key, (n, n), error=error)
         if not np.allclose(mat, mat.T):
             raise error(f"{key} should be symmetric")
@@ -112,5 +156,5 @@ def check_choice(value: Any, key: str, choices: Iterable[str],
     """Return ``value`` if it is one of ``choices``."""
     choices = list(choices)
     if value not in choices:
-        raise error(f"{key} should be one of {', '.join(map(str, choices))} but is {value!r}")
+        raise error(f"{key} should be one of {', '.join(map(str, choices))} but is {_short(value)}")
     return value

@@ -9,10 +9,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import yaml
 
-from .checks import check_choice, check_float, check_keys
+from .checks import check_choice, check_float, check_keys, check_name
 from .errors import RecipeError
 from .logs.readers import FORMATS
 from .models.velocity import AXES
@@ -59,6 +60,16 @@ class ValidateConfig:
 
 
 @dataclass(frozen=True)
+class ControllerEntry:
+    """One ``synthesize.controllers`` entry: its family's spec, parsed at load time."""
+
+    name: str
+    type: str
+    key: str                  # the recipe path, e.g. synthesize.controllers[2]
+    spec: Any                 # the family's Spec instance (the raw mapping for legacy families)
+
+
+@dataclass(frozen=True)
 class Recipe:
     path: Path
     name: str
@@ -66,7 +77,7 @@ class Recipe:
     dy: float
     identify: IdentifyConfig | None
     model: Path | None
-    controllers: tuple[dict, ...]
+    controllers: tuple[ControllerEntry, ...]
     validate: ValidateConfig | None
     raw: dict = field(default_factory=dict, compare=False, repr=False)   # the YAML as loaded
 
@@ -74,9 +85,9 @@ class Recipe:
     def base_dir(self) -> Path:
         return self.path.parent
 
-    def controller(self, name: str) -> dict:
+    def controller(self, name: str) -> ControllerEntry:
         for c in self.controllers:
-            if c["name"] == name:
+            if c.name == name:
                 return c
         raise RecipeError(f"{self.path}: no controller named '{name}'")
 
@@ -119,13 +130,13 @@ def _identify(d, base: Path) -> IdentifyConfig:
                             ("output_error", "none")))
 
 
-def _controllers(d) -> tuple[dict, ...]:
-    from .controllers import REGISTRY  # registers every family
+def _controllers(d, dx: float, dy: float) -> tuple[ControllerEntry, ...]:
+    from .controllers import REGISTRY, LoadContext  # registers every family
     d = check_keys(d, "synthesize", ("controllers",), required=("controllers",))
     entries = d["controllers"]
     if not isinstance(entries, list) or not entries:
         raise RecipeError("synthesize.controllers should be a non-empty list")
-    seen = set()
+    earlier: dict[str, str] = {}
     out = []
     for i, c in enumerate(entries):
         key = f"synthesize.controllers[{i}]"
@@ -134,13 +145,14 @@ def _controllers(d) -> tuple[dict, ...]:
         for k in ("name", "type"):
             if k not in c:
                 raise RecipeError(f"{key}: missing required key '{k}'")
-        if not isinstance(c["name"], str) or not c["name"] or "/" in c["name"]:
-            raise RecipeError(f"{key}.name should be a non-empty string without '/'")
-        if c["name"] in seen:
-            raise RecipeError(f"{key}.name: controller name '{c['name']}' is used twice")
-        seen.add(c["name"])
-        check_choice(c["type"], f"{key}.type", sorted(REGISTRY))
-        out.append(dict(c))
+        name = check_name(c["name"], f"{key}.name")
+        if name in earlier:
+            raise RecipeError(f"{key}.name: controller name '{name}' is used twice")
+        family = REGISTRY[check_choice(c["type"], f"{key}.type", sorted(REGISTRY))]
+        spec = family.spec.parse(c, key, LoadContext(dx, dy, dict(earlier))) \
+            if family.spec is not None else dict(c)
+        earlier[name] = family.type
+        out.append(ControllerEntry(name, family.type, key, spec))
     return tuple(out)
 
 
@@ -220,9 +232,10 @@ def _recipe(path: Path, data) -> Recipe:
         if not isinstance(data["model"], str):
             raise RecipeError("model should be a path to a model.yaml")
         model = base / data["model"]
-    controllers = _controllers(data["synthesize"]) if data.get("synthesize") is not None else ()
-    validate = _validate(data["validate"], {c["name"] for c in controllers}) \
+    dx = check_float(vehicle.get("dx", 0.0), "vehicle.dx")
+    dy = check_float(vehicle.get("dy", 0.0), "vehicle.dy")
+    controllers = _controllers(data["synthesize"], dx, dy) \
+        if data.get("synthesize") is not None else ()
+    validate = _validate(data["validate"], {c.name for c in controllers}) \
         if data.get("validate") is not None else None
-    return Recipe(path, name, check_float(vehicle.get("dx", 0.0), "vehicle.dx"),
-                  check_float(vehicle.get("dy", 0.0), "vehicle.dy"), identify, model,
-                  controllers, validate, dict(data))
+    return Recipe(path, name, dx, dy, identify, model, controllers, validate, dict(data))

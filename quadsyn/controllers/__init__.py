@@ -1,11 +1,7 @@
 """Controller families; importing this registers every recipe ``type``."""
 
-from . import (  # noqa: F401  motor level
-    baseline,  # noqa: F401  kinematic, dynamic_compensation
-    full_state_nmpc,
-    linear_mpc,
-    lyapunov_nmpc,  # noqa: F401
-    offset_free_mpc,
-    terminal_region_nmpc,  # noqa: F401  thrust/attitude level
-)
-from .base import REGISTRY, ControllerType, SynthesisContext, register  # noqa: F401
+from . import baseline  # kinematic, dynamic_compensation
+from . import full_state_nmpc, linear_mpc, offset_free_mpc  # motor level
+from . import lyapunov_nmpc  # velocity level
+from . import terminal_region_nmpc  # thrust/attitude level
+from .base import REGISTRY, Family, LoadContext, SynthesisContext, register

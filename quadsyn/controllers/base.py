@@ -13,8 +13,8 @@ preview the reference over their horizon.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
@@ -34,37 +34,71 @@ class Controller(Protocol):
 
 
 @dataclass(frozen=True)
-class ControllerType:
-    """One recipe ``type``: how to synthesize its artifact and how to build it from one.
+class LoadContext:
+    """What a controller spec's ``check`` sees of the rest of the recipe at load time."""
 
-    ``synthesize(spec, key, context) -> dict`` validates the recipe entry ``spec`` (its recipe
-    path is ``key``, used in every error message), computes every synthesized quantity and
-    returns the YAML-ready artifact including a ``certificate`` block. ``build(artifact,
-    context) -> Controller`` makes the ready controller. ``context`` is a
-    :class:`SynthesisContext`.
+    dx: float = 0.0                                  # the vehicle's point-of-interest offsets
+    dy: float = 0.0
+    earlier: Mapping[str, str] = field(default_factory=dict)   # controllers before: name -> type
+
+
+@dataclass(frozen=True)
+class SynthesisContext:
+    """What a family's ``synthesize`` may use besides its own spec."""
+
+    key: str = "controller"           # the entry's recipe path, for error messages
+    model: Any = None                 # VelocityModel or None
+    artifacts: Mapping[str, dict] = field(default_factory=dict)   # earlier artifacts by name
+
+
+@dataclass(frozen=True)
+class Constraints:
+    """The bounds a controller's artifact states; metrics count every step that exceeds one.
+
+    ``u_min``/``u_max`` are on the command the controller sends, ``du_max`` on its change per
+    control step, ``state_bounds`` maps a plant state name to ``(lower, upper)`` in the state's
+    own unit.
+    """
+
+    u_min: np.ndarray | None = None
+    u_max: np.ndarray | None = None
+    du_max: np.ndarray | None = None
+    state_bounds: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+
+
+def input_constraints(artifact: dict) -> Constraints:
+    """The default: the artifact's ``u_min``/``u_max`` (and ``du_max``) where it states them."""
+    get = (lambda k: None if artifact.get(k) is None else np.asarray(artifact[k], float))
+    return Constraints(get("u_min"), get("u_max"), get("du_max"))
+
+
+@dataclass(frozen=True)
+class Family:
+    """One recipe ``type``: its spec, synthesis, controller, stated constraints and figures.
+
+    ``spec`` is a :class:`quadsyn.spec.Spec` subclass; the recipe loader parses the entry with
+    ``spec.parse(entry, key, LoadContext)`` so every recipe error surfaces before a stage runs.
+    ``synthesize(spec, SynthesisContext) -> dict`` computes the YAML-ready artifact including
+    its ``certificate`` block; ``build(artifact) -> Controller`` makes the ready controller;
+    ``constraints(artifact) -> Constraints`` states what metrics count as violations;
+    ``figures(artifacts, traces) -> [(title, Figure)]`` adds the family's report figures.
     """
 
     type: str
     level: str
-    synthesize: Callable[[dict, str, SynthesisContext], dict]
-    build: Callable[[dict, SynthesisContext], Controller]
+    spec: type
+    synthesize: Callable[[Any, SynthesisContext], dict]
+    build: Callable[[dict], Controller]
+    constraints: Callable[[dict], Constraints] = input_constraints
+    figures: Callable[[dict, dict], list] | None = None
     needs_model: bool = False
 
 
-@dataclass
-class SynthesisContext:
-    """What a controller type may use besides its own recipe entry."""
-
-    model: Any = None                 # VelocityModel or None
-    artifacts: dict | None = None     # other controllers' artifacts by name (synthesized so far)
-    vehicle: dict | None = None       # the recipe's vehicle block
+REGISTRY: dict[str, Family] = {}
 
 
-REGISTRY: dict[str, ControllerType] = {}
-
-
-def register(ctype: ControllerType) -> ControllerType:
-    if ctype.level not in LEVELS:
-        raise ValueError(f"unknown level {ctype.level!r}")
-    REGISTRY[ctype.type] = ctype
-    return ctype
+def register(family: Family) -> Family:
+    if family.level not in LEVELS:
+        raise ValueError(f"unknown level {family.level!r}")
+    REGISTRY[family.type] = family
+    return family

@@ -14,13 +14,16 @@ machine on fixed buffers); a model with point-of-interest offsets takes the nump
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from ..checks import check_choice, check_float, check_keys, check_vector
+from ..checks import check_vector
 from ..errors import RecipeError
 from ..models.velocity import VelocityModel
-from .base import ControllerType, SynthesisContext, register
+from ..spec import Spec, choice, identifier, number, option, required
+from .base import Family, LoadContext, SynthesisContext, register
 from .delay import DelayPredictor
 from .laws import dynamic_compensation_law, kinematic_law, kinematic_law_rate
 from .solver_cache import bind
@@ -126,28 +129,52 @@ class DynamicCompensationController(_Baseline):
         return self._pick(U)
 
 
-# -- synthesis --------------------------------------------------------------------------------
-COMMON = ("name", "type", "period_s", "delay_compensation")
-
-
-def _gain(spec, key, name):
-    if name not in spec:
-        raise RecipeError(f"{key}: missing required key '{name}'")
-    g = check_vector(spec[name], f"{key}.{name}", 4)
+# -- specs and synthesis ----------------------------------------------------------------------
+def _gain(value, key):
+    g = check_vector(value, key, 4)
     if np.any(g <= 0):
-        raise RecipeError(f"{key}.{name} should be positive definite (a positive diagonal) "
+        raise RecipeError(f"{key} should be positive definite (a positive diagonal) "
                           f"but is {g.tolist()}: the Lyapunov argument of the paper needs it")
     return g
 
 
-def _common(spec, key, context: SynthesisContext):
+
+
+@dataclass(frozen=True)
+class KinematicSpec(Spec):
+    """``type: kinematic``: the gains of eq. 25, the control period and delay handling."""
+
+    extra_keys: ClassVar = ("type",)
+    name: str = required(identifier())
+    K1: np.ndarray = required(_gain)
+    K2: np.ndarray = required(_gain)
+    period_s: float = option(number(positive=True), DEFAULT_PERIOD)
+    delay_compensation: str = option(choice("predict", "none"), "predict")
+
+
+@dataclass(frozen=True)
+class DynamicSpec(Spec):
+    """``type: dynamic_compensation``: eq. 29-30 around a kinematic controller listed before."""
+
+    extra_keys: ClassVar = ("type",)
+    name: str = required(identifier())
+    kinematic: str = required(identifier())
+    K3: np.ndarray = required(_gain)
+    K4: np.ndarray = required(_gain)
+    period_s: float = option(number(positive=True), DEFAULT_PERIOD)
+    delay_compensation: str = option(choice("predict", "none"), "predict")
+
+    def check(self, key, ctx: LoadContext):
+        if ctx is not None and ctx.earlier.get(self.kinematic) != "kinematic":
+            raise RecipeError(f"{key}.kinematic: '{self.kinematic}' is not a kinematic "
+                              "controller listed before it in synthesize.controllers")
+
+
+def _model(context: SynthesisContext):
     if context.model is None:
-        raise RecipeError(f"{key}: a velocity-level controller needs a model: pass --model, set "
-                          "the recipe's model key, or run identify first")
-    period = check_float(spec.get("period_s", DEFAULT_PERIOD), f"{key}.period_s", positive=True)
-    mode = check_choice(spec.get("delay_compensation", "predict"), f"{key}.delay_compensation",
-                        ("predict", "none"))
-    return period, mode
+        raise RecipeError(f"{context.key}: a velocity-level controller needs a model: pass "
+                          "--model, set the recipe's model key, or run identify first")
+    return context.model
 
 
 def _certificate(gains: Mapping[str, np.ndarray], statement: str) -> dict:
@@ -157,37 +184,32 @@ def _certificate(gains: Mapping[str, np.ndarray], statement: str) -> dict:
             "guarantee": statement}
 
 
-def synthesize_kinematic(spec, key, context):
-    spec = check_keys(spec, key, COMMON + ("K1", "K2"), required=("K1", "K2"))
-    period, mode = _common(spec, key, context)
-    K1, K2 = _gain(spec, key, "K1"), _gain(spec, key, "K2")
-    return {"name": spec["name"], "type": "kinematic", "level": "velocity", "period_s": period,
-            "delay_compensation": mode, "K1": K1.tolist(), "K2": K2.tolist(),
-            "model": context.model.to_dict(),
-            "certificate": _certificate({"K1": K1, "K2": K2},
+def synthesize_kinematic(spec: KinematicSpec, context: SynthesisContext) -> dict:
+    model = _model(context)
+    return {"name": spec.name, "type": "kinematic", "level": "velocity",
+            "period_s": spec.period_s, "delay_compensation": spec.delay_compensation,
+            "K1": spec.K1.tolist(), "K2": spec.K2.tolist(), "model": model.to_dict(),
+            "certificate": _certificate({"K1": spec.K1, "K2": spec.K2},
                 "With perfect velocity tracking (mu = mu_c) and no delay, V = 1/2 e'e decreases: "
                 "V_dot = -e' K2 tanh(K2^-1 K1 e) < 0 for e != 0 when K1, K2 are positive diagonal "
                 "(eq. 26-27); tanh bounds the command by |eta_d_dot| + K2.")}
 
 
-def synthesize_dynamic(spec, key, context):
-    spec = check_keys(spec, key, COMMON + ("kinematic", "K3", "K4"),
-                      required=("kinematic", "K3", "K4"))
-    period, mode = _common(spec, key, context)
-    kin = (context.artifacts or {}).get(spec["kinematic"])
+def synthesize_dynamic(spec: DynamicSpec, context: SynthesisContext) -> dict:
+    m = _model(context)
+    kin = context.artifacts.get(spec.kinematic)
     if kin is None or kin.get("type") != "kinematic":
-        raise RecipeError(f"{key}.kinematic: '{spec['kinematic']}' is not a kinematic controller "
-                          "listed before it in synthesize.controllers")
-    K3, K4 = _gain(spec, key, "K3"), _gain(spec, key, "K4")
-    m = context.model
+        raise RecipeError(f"{context.key}.kinematic: '{spec.kinematic}' is not a kinematic "
+                          "controller listed before it in synthesize.controllers")
     Mbar = m.params[[0, 2, 4, 7]]
-    return {"name": spec["name"], "type": "dynamic_compensation", "level": "velocity",
-            "period_s": period, "delay_compensation": mode, "kinematic": spec["kinematic"],
-            "K1": kin["K1"], "K2": kin["K2"], "K3": K3.tolist(), "K4": K4.tolist(),
+    return {"name": spec.name, "type": "dynamic_compensation", "level": "velocity",
+            "period_s": spec.period_s, "delay_compensation": spec.delay_compensation,
+            "kinematic": spec.kinematic, "K1": kin["K1"], "K2": kin["K2"],
+            "K3": spec.K3.tolist(), "K4": spec.K4.tolist(),
             "M_diagonal": Mbar.tolist(), "model": m.to_dict(),
             "certificate": _certificate(
-                {"K1": np.asarray(kin["K1"]), "K2": np.asarray(kin["K2"]), "K3": K3, "K4": K4,
-                 "M_bar_diagonal": Mbar},
+                {"K1": np.asarray(kin["K1"]), "K2": np.asarray(kin["K2"]), "K3": spec.K3,
+                 "K4": spec.K4, "M_bar_diagonal": Mbar},
                 "With the identified model exact and no delay, V = 1/2 mu_tilde' mu_tilde "
                 "decreases: V_dot = -mu_tilde' K4 tanh(K4^-1 K3 mu_tilde) < 0 (eq. 31-33), so "
                 "mu -> mu_c and the kinematic loop's argument applies (cascade).")}
@@ -197,20 +219,20 @@ def _model_of(artifact):
     return VelocityModel.from_dict(artifact["model"], f"controller {artifact['name']}")
 
 
-def build_kinematic(artifact, context=None):
+def build_kinematic(artifact):
     return KinematicController(artifact["name"], _model_of(artifact), artifact["K1"],
                                artifact["K2"], artifact["period_s"],
                                artifact["delay_compensation"] == "predict")
 
 
-def build_dynamic(artifact, context=None):
+def build_dynamic(artifact):
     return DynamicCompensationController(artifact["name"], _model_of(artifact), artifact["K1"],
                                          artifact["K2"], artifact["K3"], artifact["K4"],
                                          artifact["period_s"],
                                          artifact["delay_compensation"] == "predict")
 
 
-register(ControllerType("kinematic", "velocity", synthesize_kinematic, build_kinematic,
-                        needs_model=True))
-register(ControllerType("dynamic_compensation", "velocity", synthesize_dynamic, build_dynamic,
-                        needs_model=True))
+register(Family("kinematic", "velocity", KinematicSpec, synthesize_kinematic, build_kinematic,
+                needs_model=True))
+register(Family("dynamic_compensation", "velocity", DynamicSpec, synthesize_dynamic,
+                build_dynamic, needs_model=True))

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..checks import check_choice, check_float, check_int, check_keys, check_vector
 from ..models import rigid_body as rb
-from .base import ControllerType, register
+from .base import Family, register
 from .motor_design import airframe_of, artifact_header, plain
 
 KEYS = ("name", "type", "airframe", "Ts", "N", "substeps", "Q", "R", "terminal_weight",
@@ -171,5 +171,5 @@ def build(artifact: dict, context=None) -> FullStateNMPC:
     return FullStateNMPC(artifact)
 
 
-FULL_STATE_NMPC = register(ControllerType(type="full_state_nmpc", level="motor",
+FULL_STATE_NMPC = register(Family(spec=None, type="full_state_nmpc", level="motor",
                                           synthesize=synthesize, build=build))

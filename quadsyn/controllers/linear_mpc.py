@@ -33,7 +33,7 @@ import casadi as ca
 import numpy as np
 
 from ..models import rigid_body as rb
-from .base import ControllerType, register
+from .base import Family, register
 from .motor_design import SUBS, airframe_of, synthesize_linear
 
 _INF = 1e20
@@ -279,5 +279,5 @@ def build(artifact: dict, context=None) -> LinearMPC:
     return LinearMPC(artifact)
 
 
-LINEAR_MPC = register(ControllerType(type="linear_mpc", level="motor", synthesize=synthesize,
+LINEAR_MPC = register(Family(spec=None, type="linear_mpc", level="motor", synthesize=synthesize,
                                      build=build))

@@ -50,7 +50,7 @@ import numpy as np
 from ..checks import check_choice, check_float, check_int, check_keys, check_vector
 from ..errors import RecipeError
 from ..models.velocity import STATE_NAMES, VelocityModel
-from .base import ControllerType, register
+from .base import Family, register
 from .delay import DelayPredictor
 from .laws import dynamic_compensation_law, kinematic_law_rate
 from .nmpc_ocp import OcpSpec, build_ocp, u_ref_slice, unpack
@@ -427,4 +427,4 @@ def build(artifact, context=None):
                         period_s=artifact.get("period_s"))
 
 
-register(ControllerType("lyapunov_nmpc", "velocity", synthesize, build, needs_model=True))
+register(Family("lyapunov_nmpc", "velocity", None, synthesize, build, needs_model=True))

@@ -19,7 +19,7 @@ from scipy.signal import place_poles
 
 from ..checks import check_choice, check_float, check_keys, check_vector
 from ..errors import RecipeError, SynthesisError
-from .base import ControllerType, register
+from .base import Family, register
 from .linear_mpc import LinearMPC
 from .motor_design import finish_certificate, plain, synthesize_linear
 
@@ -150,5 +150,5 @@ def build(artifact: dict, context=None) -> OffsetFreeMPC:
     return OffsetFreeMPC(artifact)
 
 
-OFFSET_FREE_MPC = register(ControllerType(type="offset_free_mpc", level="motor",
+OFFSET_FREE_MPC = register(Family(spec=None, type="offset_free_mpc", level="motor",
                                           synthesize=synthesize, build=build))

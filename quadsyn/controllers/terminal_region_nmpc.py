@@ -95,7 +95,7 @@ from ..errors import RecipeError, SynthesisError
 from ..models import translational as tm
 from ..sets import certificate as cert
 from ..sets import terminal_region as tr
-from .base import ControllerType, register
+from .base import Family, register
 
 LEVEL = "thrust_attitude"
 SOLVERS = ("sqp", "rti", "ipopt")
@@ -502,5 +502,5 @@ def build(artifact: dict, context=None) -> TerminalSetNMPC:
     return TerminalSetNMPC(artifact)
 
 
-TERMINAL_REGION = register(ControllerType("terminal_region_nmpc", LEVEL, synthesize_terminal_region, build))
-QUASI_INFINITE = register(ControllerType("quasi_infinite_nmpc", LEVEL, synthesize_quasi_infinite, build))
+TERMINAL_REGION = register(Family("terminal_region_nmpc", LEVEL, None, synthesize_terminal_region, build))
+QUASI_INFINITE = register(Family("quasi_infinite_nmpc", LEVEL, None, synthesize_quasi_infinite, build))

@@ -16,21 +16,23 @@ def synthesize_all(recipe: Recipe, model_path: Path | None = None,
     """Artifacts of every controller, in recipe order (later ones may use earlier ones)."""
     if not recipe.controllers:
         raise RecipeError(f"{recipe.path}: has no synthesize.controllers")
-    needs_model = any(REGISTRY[c["type"]].needs_model for c in recipe.controllers)
+    needs_model = any(REGISTRY[c.type].needs_model for c in recipe.controllers)
     model, source = resolve_model(recipe, model_path, out) if needs_model else (None, None)
-    context = SynthesisContext(model=model, artifacts={},
-                               vehicle={"dx": recipe.dx, "dy": recipe.dy})
-    for i, spec in enumerate(recipe.controllers):
-        key = f"synthesize.controllers[{i}]"
-        ctype = REGISTRY[spec["type"]]
+    artifacts: dict[str, dict] = {}
+    for entry in recipe.controllers:
+        family = REGISTRY[entry.type]
+        context = SynthesisContext(entry.key, model, artifacts)
         try:
-            artifact = ctype.synthesize(spec, key, context)
+            if family.spec is None:                         # not yet converted to a Spec
+                artifact = family.synthesize(entry.spec, entry.key, context)
+            else:
+                artifact = family.synthesize(entry.spec, context)
         except QuadsynError as exc:
             raise type(exc)(f"{recipe.path}: {exc}") from None
-        if ctype.needs_model and source is not None:
+        if family.needs_model and source is not None:
             artifact["model_source"] = {"path": str(source), "sha256": sha256(source)}
-        context.artifacts[spec["name"]] = artifact
-    return context.artifacts
+        artifacts[entry.name] = artifact
+    return artifacts
 
 
 def run_synthesize(recipe: Recipe, model_path: Path | None = None,

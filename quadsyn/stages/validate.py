@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..artifacts import read_yaml, staged_dir, write_json
-from ..controllers import REGISTRY, SynthesisContext
+from ..controllers import REGISTRY
 from ..errors import QuadsynError, RecipeError
 from ..recipe import Recipe, Scenario
 from ..report.metrics import run_metrics
@@ -29,7 +29,7 @@ def load_controllers(recipe: Recipe, folder: Path | None, out: Path | None) -> d
             raise RecipeError(f"{path}: controller '{name}' has not been synthesized "
                               "(run quadsyn synthesize first, or pass --controllers)")
         arts[name] = read_yaml(path, error=RecipeError)
-        want = recipe.controller(name)["type"]
+        want = recipe.controller(name).type
         if arts[name].get("type") != want:
             raise RecipeError(f"{path}: is a {arts[name].get('type')!r} controller but the recipe "
                               f"says {want!r}; synthesize again")
@@ -73,7 +73,7 @@ def simulate_scenario(recipe: Recipe, scenario: Scenario, artifacts: dict, dt: f
             raise RecipeError(f"{scenario.key}: controller '{name}' commands the {ctype.level} "
                               f"level but plant '{scenario.plant}' takes "
                               f"{PLANT_LEVEL[scenario.plant]} inputs")
-        controller = ctype.build(art, SynthesisContext(artifacts=artifacts))
+        controller = ctype.build(art)
         result = simulate(plant, controller, reference, x0, scenario.duration_s, dt)
         yield name, result, run_metrics(result, art, plant, scenario.steady_after_s), plant
 

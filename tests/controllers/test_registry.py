@@ -1,14 +1,24 @@
 import pytest
 
-from quadsyn.controllers import REGISTRY, SynthesisContext
+from quadsyn.controllers import REGISTRY, LoadContext, SynthesisContext
 from quadsyn.errors import RecipeError
 
 
 @pytest.mark.parametrize("ctype", sorted(REGISTRY))
 def test_every_controller_type_rejects_unknown_keys(ctype):
+    family = REGISTRY[ctype]
     spec = {"name": "c", "type": ctype, "no_such_key": 1}
     with pytest.raises(RecipeError, match=r"ctl: unknown key 'no_such_key'"):
-        REGISTRY[ctype].synthesize(spec, "ctl", SynthesisContext(artifacts={}))
+        if family.spec is not None:
+            family.spec.parse(spec, "ctl", LoadContext())
+        else:
+            family.synthesize(spec, "ctl", SynthesisContext(artifacts={}))
+
+
+def test_unknown_key_names_the_closest_valid_one():
+    entry = {"name": "k", "type": "kinematic", "K1": [1] * 4, "K2": [1] * 4, "perod_s": 0.1}
+    with pytest.raises(RecipeError, match=r"c: unknown key 'perod_s' \(did you mean 'period_s'\?"):
+        REGISTRY["kinematic"].spec.parse(entry, "c", LoadContext())
 
 
 def test_registry_holds_every_family_of_the_design():

@@ -1,0 +1,155 @@
+"""Typed recipe specs: frozen dataclasses parsed from YAML mappings when the recipe is loaded.
+
+Every recipe element that has options (a controller family, a plant, a reference, an initial
+state, ...) declares a spec class::
+
+    @dataclass(frozen=True)
+    class KinematicSpec(Spec):
+        name: str = required(name_check)
+        K1: np.ndarray = required(lambda v, k: check_vector(v, k, 4, positive=True))
+        period_s: float = option(lambda v, k: check_float(v, k, positive=True), 1 / 30)
+
+``KinematicSpec.parse(mapping, key, ctx)`` checks that ``mapping`` is a mapping, refuses unknown
+keys (naming the closest valid one), reports missing required keys, runs each field's check on
+its value with the key path ``<key>.<field>``, and finally calls the spec's ``check(key, ctx)``
+hook for rules that join several fields or other recipe elements (cross-references). Errors are
+:class:`~quadsyn.errors.RecipeError` with one line naming the key path.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any, ClassVar
+
+from .errors import RecipeError
+
+Check = Callable[[Any, str], Any]
+_REQUIRED = dataclasses.MISSING
+
+
+def required(check: Check, doc: str = "") -> Any:
+    """A field that the recipe must give; ``check(value, key)`` returns the clean value."""
+    return dataclasses.field(metadata={"check": check, "doc": doc})
+
+
+def option(check: Check, default: Any, doc: str = "") -> Any:
+    """A field with a default (used as given, not passed through ``check``)."""
+    if isinstance(default, (list, dict, set)):
+        return dataclasses.field(default_factory=lambda: type(default)(default),
+                                 metadata={"check": check, "doc": doc})
+    return dataclasses.field(default=default, metadata={"check": check, "doc": doc})
+
+
+def unknown_key(key: str, name: Any, allowed: Iterable[str]) -> RecipeError:
+    """The error for an unknown key, naming the closest allowed one."""
+    allowed = list(allowed)
+    close = difflib.get_close_matches(str(name), allowed, n=1, cutoff=0.6)
+    hint = f"did you mean '{close[0]}'? " if close else ""
+    return RecipeError(f"{key}: unknown key '{short(name)}' ({hint}expected one of: "
+                       f"{', '.join(allowed)})")
+
+
+def short(value: Any, limit: int = 60) -> str:
+    """``repr`` of a value cut to one short line (error messages never quote long values)."""
+    text = repr(value) if not isinstance(value, str) else value
+    text = text.replace("\n", " ")
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+def check_mapping_keys(mapping: Any, key: str, allowed: Iterable[str],
+                       required_keys: Iterable[str] = ()) -> dict:
+    """``mapping`` as a dict after refusing unknown keys (with a suggestion) and missing ones."""
+    if not isinstance(mapping, Mapping):
+        raise RecipeError(f"{key} should be a mapping but is {type(mapping).__name__}")
+    allowed = list(allowed)
+    for k in mapping:
+        if k not in allowed:
+            raise unknown_key(key, k, allowed)
+    for k in required_keys:
+        if k not in mapping:
+            raise RecipeError(f"{key}: missing required key '{k}'")
+    return dict(mapping)
+
+
+@dataclasses.dataclass(frozen=True)
+class Spec:
+    """Base of every recipe spec: ``parse`` builds one from a mapping, checked field by field."""
+
+    extra_keys: ClassVar[tuple[str, ...]] = ()   # keys accepted but not stored (e.g. ``type``)
+
+    @classmethod
+    def keys(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in dataclasses.fields(cls)) + tuple(cls.extra_keys)
+
+    @classmethod
+    def parse(cls, value: Any, key: str, ctx: Any = None):
+        fields = dataclasses.fields(cls)
+        need = [f.name for f in fields
+                if f.default is _REQUIRED and f.default_factory is _REQUIRED]
+        mapping = check_mapping_keys(value, key, cls.keys(), need)
+        kwargs = {f.name: f.metadata["check"](mapping[f.name], f"{key}.{f.name}")
+                  for f in fields if f.name in mapping}
+        spec = cls(**kwargs)
+        checked = spec.check(key, ctx)
+        return spec if checked is None else checked
+
+    def check(self, key: str, ctx: Any) -> Spec | None:
+        """Rules across fields or recipe elements; may return a spec with resolved defaults."""
+        return None
+
+    def replace(self, **changes) -> Spec:
+        return dataclasses.replace(self, **changes)
+
+    def given(self) -> dict:
+        """The spec as a plain mapping of field name -> value."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+
+# -- field checks, named for what they accept (each wraps a validator of quadsyn.checks) -------
+def number(**kw) -> Check:
+    """A finite float; ``positive=True`` / ``nonnegative=True`` as in ``check_float``."""
+    from .checks import check_float
+    return lambda v, k: check_float(v, k, **kw)
+
+
+def integer(**kw) -> Check:
+    from .checks import check_int
+    return lambda v, k: check_int(v, k, **kw)
+
+
+def vector(n: int | None = None, **kw) -> Check:
+    """A finite float vector of length ``n`` (a scalar is broadcast)."""
+    from .checks import check_vector
+    return lambda v, k: check_vector(v, k, n, **kw)
+
+
+def matrix(shape: tuple[int, int]) -> Check:
+    from .checks import check_matrix
+    return lambda v, k: check_matrix(v, k, shape)
+
+
+def weight(n: int, **kw) -> Check:
+    """A weight: a diagonal (list of n) or a symmetric n x n matrix."""
+    from .checks import check_weight
+    return lambda v, k: check_weight(v, k, n, **kw)
+
+
+def choice(*choices: str) -> Check:
+    from .checks import check_choice
+    return lambda v, k: check_choice(v, k, choices)
+
+
+def flag() -> Check:
+    def check(v, k):
+        if not isinstance(v, bool):
+            raise RecipeError(f"{k} should be true or false but is {short(v)}")
+        return v
+    return check
+
+
+def identifier() -> Check:
+    """A user-chosen name (it reaches file and solver names): see ``check_name``."""
+    from .checks import check_name
+    return check_name
