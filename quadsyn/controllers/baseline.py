@@ -19,6 +19,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..certificates import certificate, check
 from ..checks import check_vector
 from ..errors import RecipeError
 from ..models.velocity import VelocityModel
@@ -178,10 +179,8 @@ def _model(context: SynthesisContext):
 
 
 def _certificate(gains: Mapping[str, np.ndarray], statement: str) -> dict:
-    checks = {f"{k}_positive_definite": {"passed": bool(np.all(v > 0)), "margin": float(v.min())}
-              for k, v in gains.items()}
-    return {"passed": all(c["passed"] for c in checks.values()), "checks": checks,
-            "guarantee": statement}
+    return certificate({f"{k}_positive_definite": check(np.min(v)) for k, v in gains.items()},
+                       statement)
 
 
 def synthesize_kinematic(spec: KinematicSpec, context: SynthesisContext) -> dict:
