@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
+import os
 import shutil
 import tempfile
 from pathlib import Path
@@ -12,7 +13,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .errors import ModelError
+from .errors import ModelError, OutputError
+from .safe_yaml import load_yaml
 
 
 def sha256(path) -> str:
@@ -42,14 +44,116 @@ def plain(obj):
     return obj
 
 
+STAMP = ".quadsyn-stage"          # in every folder quadsyn wrote: the files it wrote there
+STAGING = ".quadsyn-staging"       # in a staging folder while it is being written: the pid
+
+
+def _stamped_files(folder: Path) -> set[str] | None:
+    """The files quadsyn recorded writing in ``folder``, or None if it carries no stamp."""
+    try:
+        doc = json.loads((folder / STAMP).read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(doc, dict) or doc.get("tool") != "quadsyn":
+        return None
+    return set(doc.get("files", []))
+
+
+def _entries(folder: Path) -> list[str]:
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if not p.is_dir())
+
+
+def check_output(out: Path, *, root: bool = False) -> Path:
+    """Refuse an output folder that is not quadsyn's own to write or replace.
+
+    ``out`` may be missing, empty, or a folder quadsyn stamped that holds nothing but what it
+    wrote. ``root=True`` is a run folder (``quadsyn run --out``), recognised by its
+    ``manifest.json``; only its stage folders and manifest are replaced, never the folder.
+    """
+    out = Path(out)
+    try:
+        if out.is_symlink() or (out.exists() and not out.is_dir()):
+            raise OutputError(f"{out}: exists and is not a folder; quadsyn writes its artifacts "
+                              "into a folder of its own (choose another --out)")
+        for parent in out.parents:
+            if parent.exists() and not parent.is_dir():
+                raise OutputError(f"{out}: {parent} is not a folder")
+        if not out.is_dir():
+            return out
+        entries = _entries(out)
+        if not entries:
+            return out
+        if root:
+            if (out / "manifest.json").is_file():
+                return out
+            raise OutputError(f"{out}: holds files quadsyn did not write (e.g. '{entries[0]}') "
+                              "and no manifest.json; choose another --out")
+        mine = _stamped_files(out)
+        foreign = [e for e in entries if e != STAMP and (mine is None or e not in mine)]
+        if foreign:
+            raise OutputError(f"{out}: holds files quadsyn did not write (e.g. '{foreign[0]}'); "
+                              "quadsyn never replaces them: move them or choose another --out")
+    except OSError as exc:
+        raise OutputError(f"{out}: cannot use as output folder ({exc.strerror})") from None
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_stale(parent: Path, name: str) -> list[Path]:
+    """Remove staging and replaced folders of ``name`` left by an interrupted quadsyn."""
+    removed = []
+    for p in parent.glob(f".{name}.*"):
+        if not p.is_dir() or p.is_symlink():
+            continue
+        try:
+            pid = int((p / STAGING).read_text().strip())
+        except (OSError, ValueError):
+            pid = None
+        stale = (pid is not None and not _alive(pid)) or \
+            (p.name == f".{name}.old" and _stamped_files(p) is not None)
+        if stale:
+            shutil.rmtree(p, ignore_errors=True)
+            removed.append(p)
+    return removed
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 @contextlib.contextmanager
 def staged_dir(out: Path):
-    """Yield a temporary folder beside ``out``; on success it replaces ``out`` whole."""
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    """Yield a temporary folder beside ``out``; on success it replaces ``out`` whole.
+
+    ``out`` must pass :func:`check_output`. The staging folder carries the writer's pid so that
+    one left by a killed run is removed at the next start; the finished folder gets the user's
+    umask and a stamp listing the files written, which is what lets a later run replace it.
+    """
+    out = check_output(Path(out))
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        remove_stale(out.parent, out.name)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+        os.chmod(tmp, 0o777 & ~_umask())
+        (tmp / STAGING).write_text(str(os.getpid()))
+    except OSError as exc:
+        raise OutputError(f"{out}: cannot write here ({exc.strerror})") from None
     try:
         yield tmp
+        (tmp / STAGING).unlink()
+        (tmp / STAMP).write_text(json.dumps({"tool": "quadsyn", "files": _entries(tmp)}))
+        check_output(out)                 # nothing foreign appeared while we worked
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
@@ -73,12 +177,7 @@ def write_json(path: Path, data) -> None:
 
 def read_yaml(path, error=ModelError) -> dict:
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise error(f"{path}: cannot read ({exc.strerror})") from None
-    except yaml.YAMLError as exc:
-        raise error(f"{path}: not valid YAML ({getattr(exc, 'problem', exc)})") from None
+    data = load_yaml(path, error)
     if not isinstance(data, dict):
         raise error(f"{path}: should hold a mapping")
     return data

@@ -33,6 +33,8 @@ def _guard(fn, *args):
     except typer.Exit:
         raise
     except KeyboardInterrupt:
+        print("interrupted: the stage under way wrote nothing; finished stages are kept",
+              file=sys.stderr)
         raise typer.Exit(130) from None
     except Exception as exc:  # an internal error: still one line, but exit code 1
         print(f"internal error: {type(exc).__name__}: {exc}", file=sys.stderr)

@@ -24,3 +24,7 @@ class ModelError(QuadsynError):
 
 class SynthesisError(QuadsynError):
     """A controller cannot be synthesized from its recipe (a lemma or condition fails)."""
+
+
+class OutputError(QuadsynError):
+    """An output folder that quadsyn may not write: a file, or a folder holding others' files."""

@@ -11,12 +11,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from .checks import check_choice, check_float, check_keys, check_name
 from .errors import RecipeError
 from .logs.readers import FORMATS
 from .models.velocity import AXES
+from .safe_yaml import load_yaml
 
 TOP_KEYS = ("name", "vehicle", "identify", "model", "synthesize", "validate")
 IDENTIFY_KEYS = ("logs", "validation_logs", "holdout", "format", "columns", "time", "structure",
@@ -203,16 +202,7 @@ def _validate(d, names: set[str]) -> ValidateConfig:
 def load_recipe(path) -> Recipe:
     """Read and check a recipe file; every error names the file and the key."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise RecipeError(f"{path}: cannot read recipe ({exc.strerror})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark else ""
-        raise RecipeError(f"{path}: not valid YAML{where} ({getattr(exc, 'problem', exc)})") from None
+    data = load_yaml(path, RecipeError)
     try:
         return _recipe(path, data)
     except RecipeError as exc:

@@ -12,6 +12,7 @@ STAGES = ("identify", "synthesize", "validate")
 
 
 def stage_dir(recipe: Recipe, stage: str, out: Path | None) -> Path:
+    """The stage's folder: ``out`` or runs/<recipe>/<stage>."""
     return Path(out) if out is not None else Path("runs") / recipe.name / stage
 
 

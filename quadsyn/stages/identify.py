@@ -5,7 +5,7 @@ from __future__ import annotations
 import warnings
 from pathlib import Path
 
-from ..artifacts import sha256, staged_dir, write_json, write_yaml
+from ..artifacts import check_output, sha256, staged_dir, write_json, write_yaml
 from ..errors import LogError, ModelError, RecipeError
 from ..identify.fit import IdentifyOptions, hold_out, identify
 from ..identify.freerun import pooled_metrics
@@ -17,6 +17,7 @@ from .common import stage_dir
 
 def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | None = None) -> Path:
     """Fit the velocity model to the recipe's logs (or ``logs``); write model, metrics, report."""
+    target = check_output(stage_dir(recipe, "identify", out))   # refused before any work
     cfg = recipe.identify
     if cfg is None:
         raise RecipeError(f"{recipe.path}: has no identify section")
@@ -55,7 +56,6 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
                "identifiability": result.identifiability, "warnings": notes}
     from ..report.identify_report import identify_report
     page = identify_report(result, metrics, train, train_sims, val, val_sims, notes)
-    target = stage_dir(recipe, "identify", out)
     with staged_dir(target) as tmp:
         write_yaml(tmp / "model.yaml", model_doc)
         write_json(tmp / "metrics.json", metrics)

@@ -13,7 +13,8 @@ import json
 from pathlib import Path
 
 from .. import __version__
-from ..artifacts import plain, sha256
+from ..artifacts import check_output, plain, sha256
+from ..errors import OutputError
 from ..recipe import Recipe
 from .identify import run_identify
 from .synthesize import run_synthesize
@@ -56,8 +57,11 @@ class Manifest:
 
 def run_all(recipe: Recipe, out: Path | None = None, force: bool = False):
     """Run the stages in order; yield one line per stage."""
-    root = Path(out) if out is not None else Path("runs") / recipe.name
-    root.mkdir(parents=True, exist_ok=True)
+    root = check_output(Path(out) if out is not None else Path("runs") / recipe.name, root=True)
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"{root}: cannot create the run folder ({exc.strerror})") from None
     manifest = Manifest(root / "manifest.json")
     raw = recipe.raw
     common = (__version__, raw.get("vehicle"))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..artifacts import sha256, staged_dir, write_yaml
+from ..artifacts import check_output, sha256, staged_dir, write_yaml
 from ..controllers import REGISTRY, SynthesisContext
 from ..errors import QuadsynError, RecipeError
 from ..recipe import Recipe
@@ -38,8 +38,8 @@ def synthesize_all(recipe: Recipe, model_path: Path | None = None,
 def run_synthesize(recipe: Recipe, model_path: Path | None = None,
                    out: Path | None = None) -> Path:
     """Write ``<out>/<controller>.yaml`` for every controller."""
+    target = check_output(stage_dir(recipe, "synthesize", out))   # refused before any work
     artifacts = synthesize_all(recipe, model_path, out)
-    target = stage_dir(recipe, "synthesize", out)
     with staged_dir(target) as tmp:
         for name, art in artifacts.items():
             write_yaml(tmp / f"{name}.yaml", art)

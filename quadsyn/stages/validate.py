@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..artifacts import read_yaml, staged_dir, write_json
+from ..artifacts import check_output, read_yaml, staged_dir, write_json
 from ..controllers import REGISTRY
 from ..errors import QuadsynError, RecipeError
 from ..recipe import Recipe, Scenario
@@ -80,6 +80,7 @@ def simulate_scenario(recipe: Recipe, scenario: Scenario, artifacts: dict, dt: f
 
 def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | None = None) -> Path:
     """Fly every scenario; write metrics.json, traces/*.csv and report.html."""
+    target = check_output(stage_dir(recipe, "validate", out))   # refused before any work
     if recipe.validate is None:
         raise RecipeError(f"{recipe.path}: has no validate section")
     artifacts = load_controllers(recipe, controllers, out)
@@ -98,7 +99,6 @@ def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | No
         metrics["scenarios"][scenario.name] = entry
     from ..report.validate_report import validate_report
     page = validate_report(recipe, artifacts, metrics, runs)
-    target = stage_dir(recipe, "validate", out)
     with staged_dir(target) as tmp:
         write_json(tmp / "metrics.json", metrics)
         (tmp / "traces").mkdir()

@@ -1,0 +1,96 @@
+import json
+import os
+import stat
+import subprocess
+import sys
+
+import pytest
+from helpers import ROOT, run_cli
+
+from quadsyn.artifacts import STAGING, STAMP, check_output, staged_dir
+from quadsyn.errors import OutputError
+
+QUICKSTART = ROOT / "recipes" / "quickstart.yaml"
+
+
+@pytest.mark.parametrize("command", ["identify", "synthesize", "validate", "run"])
+def test_a_user_file_in_out_survives_every_command(tmp_path, command):
+    keep = tmp_path / "keep"
+    keep.mkdir()
+    (keep / "notes.txt").write_text("mine")
+    code, _, err = run_cli(command, QUICKSTART, "--out", keep)
+    assert code == 2
+    assert "holds files quadsyn did not write (e.g. 'notes.txt')" in err
+    assert len(err.strip().splitlines()) == 1
+    assert (keep / "notes.txt").read_text() == "mine"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep"]     # no staging left
+
+
+@pytest.mark.parametrize("command", ["identify", "synthesize", "validate", "run"])
+def test_out_that_is_a_file_or_under_a_file_is_refused(tmp_path, command):
+    f = tmp_path / "f"
+    f.write_text("mine")
+    for out in (f, f / "sub"):
+        code, _, err = run_cli(command, QUICKSTART, "--out", out)
+        assert code == 2, err
+        assert "is not a folder" in err
+        assert f.read_text() == "mine"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f"]
+
+
+def test_out_dot_is_refused_when_the_folder_holds_anything(tmp_path):
+    (tmp_path / "x.txt").write_text("mine")
+    code, _, err = run_cli("synthesize", QUICKSTART, "--out", ".", cwd=tmp_path)
+    assert code == 2 and "x.txt" in err
+
+
+def test_a_quadsyn_folder_is_replaced_and_stamped(tmp_path):
+    out = tmp_path / "stage"
+    for text in ("one", "two"):
+        with staged_dir(out) as tmp:
+            (tmp / "a.txt").write_text(text)
+            (tmp / "sub").mkdir()
+            (tmp / "sub" / "b.txt").write_text(text)
+    assert (out / "a.txt").read_text() == "two"
+    assert json.loads((out / STAMP).read_text())["files"] == ["a.txt", "sub/b.txt"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["stage"]
+    (out / "user.txt").write_text("mine")            # a user adds a file: no longer replaced
+    with pytest.raises(OutputError, match="user.txt"):
+        check_output(out)
+
+
+def test_a_failing_stage_leaves_nothing(tmp_path):
+    out = tmp_path / "stage"
+    with pytest.raises(RuntimeError):
+        with staged_dir(out) as tmp:
+            (tmp / "a.txt").write_text("half")
+            raise RuntimeError("boom")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_staging_left_by_a_killed_run_is_removed_at_the_next_start(tmp_path):
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True).stdout.strip()
+    stale = tmp_path / ".validate.abc123"
+    stale.mkdir()
+    (stale / STAGING).write_text(dead)
+    (stale / "trace.csv").write_text("")
+    live = tmp_path / ".validate.live00"                 # a concurrent writer: kept
+    live.mkdir()
+    (live / STAGING).write_text(str(os.getpid()))
+    foreign = tmp_path / ".validate.user"                # not quadsyn's: kept
+    foreign.mkdir()
+    with staged_dir(tmp_path / "validate") as tmp:
+        (tmp / "m.json").write_text("{}")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".validate.live00", ".validate.user",
+                                                         "validate"]
+
+
+def test_folders_get_the_users_umask(tmp_path):
+    old = os.umask(0o022)
+    try:
+        with staged_dir(tmp_path / "stage") as tmp:
+            (tmp / "a.txt").write_text("x")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE((tmp_path / "stage").stat().st_mode) == 0o755
