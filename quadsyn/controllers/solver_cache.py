@@ -5,13 +5,17 @@ compiled with the system C compiler into ``<cache>/<name>_<hash>.so`` and loaded
 ``casadi.external``. The hash covers ``key`` (what defines the problem), the CasADi version and
 the function's own serialized expression graph, so a second run of the same recipe loads the
 library without compiling, and a change to the code that builds the function never loads a
-stale one. The cache folder is ``$QUADSYN_CACHE`` or ``~/.cache/quadsyn``. Without a C compiler
-the in-process Function is returned (same results, slower), with a warning. ``bind(fn, ins, outs)`` evaluates a Function on
-fixed numpy buffers, without a conversion per call: how every controller's hot path calls CasADi.
+stale one. The cache folder is ``$QUADSYN_CACHE`` or ``~/.cache/quadsyn``. Concurrent compiles
+of one library take a file lock (one compiles, the others load its result); the library appears
+by an atomic rename, and the build folder of a killed compile is removed at the next compile.
+Without a C compiler the in-process Function is returned (same results, slower), with a warning.
+``bind(fn, ins, outs)`` evaluates a Function on fixed numpy buffers, without a conversion per
+call: how every controller's hot path calls CasADi.
 """
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import json
 import os
@@ -22,6 +26,8 @@ import warnings
 from pathlib import Path
 
 import casadi as ca
+
+BUILD_PREFIX = ".build-"
 
 
 def cache_dir() -> Path:
@@ -47,24 +53,49 @@ def compiled(fn: ca.Function, key: dict, flags: tuple[str, ...] = ("-O2",)) -> c
                           "(slower)", RuntimeWarning, stacklevel=2)
             return fn
         path.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryDirectory(dir=path.parent) as tmp:
-            src = Path(tmp) / f"{name}.c"
-            cwd = os.getcwd()
-            try:
-                os.chdir(tmp)                       # casadi writes the file into the cwd
-                fn.generate(src.name, {"with_header": False})
-            finally:
-                os.chdir(cwd)
-            lib = Path(tmp) / f"{name}.so"
-            proc = subprocess.run([cc, *flags, "-fPIC", "-shared", str(src), "-o", str(lib),
-                                   "-lm"], capture_output=True, text=True)
-            if proc.returncode != 0:
-                warnings.warn(f"compiling {name} failed ({proc.stderr.strip()[:200]}); "
-                              "running it in CasADi's virtual machine", RuntimeWarning,
-                              stacklevel=2)
+        _remove_stale_builds(path.parent)
+        with open(path.with_suffix(".lock"), "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)        # one compile per library; others wait
+            if not path.is_file() and not _build(fn, name, cc, flags, path):
                 return fn
-            os.replace(lib, path)                   # atomic: a half-written library never shows
     return ca.external(name, str(path))
+
+
+def _build(fn: ca.Function, name: str, cc: str, flags: tuple[str, ...], path: Path) -> bool:
+    """Generate and compile ``fn`` into ``path`` through a build folder marked with our pid."""
+    with tempfile.TemporaryDirectory(prefix=f"{BUILD_PREFIX}{os.getpid()}-",
+                                     dir=path.parent) as tmp:
+        src = Path(tmp) / f"{name}.c"
+        cwd = os.getcwd()
+        try:
+            os.chdir(tmp)                           # casadi writes the file into the cwd
+            fn.generate(src.name, {"with_header": False})
+        finally:
+            os.chdir(cwd)
+        lib = Path(tmp) / f"{name}.so"
+        proc = subprocess.run([cc, *flags, "-fPIC", "-shared", str(src), "-o", str(lib),
+                               "-lm"], capture_output=True, text=True)
+        if proc.returncode != 0:
+            warnings.warn(f"compiling {name} failed ({proc.stderr.strip()[:200]}); "
+                          "running it in CasADi's virtual machine", RuntimeWarning,
+                          stacklevel=3)
+            return False
+        os.replace(lib, path)                       # atomic: a half-written library never shows
+    return True
+
+
+def _remove_stale_builds(folder: Path) -> None:
+    """Build folders of compiles that were killed (their pid is gone) are removed."""
+    for p in folder.glob(f"{BUILD_PREFIX}*"):
+        try:
+            pid = int(p.name[len(BUILD_PREFIX):].split("-", 1)[0])
+            os.kill(pid, 0)
+        except ValueError:
+            continue
+        except ProcessLookupError:
+            shutil.rmtree(p, ignore_errors=True)
+        except PermissionError:
+            pass
 
 
 def bind(fn: ca.Function, ins: list, outs: list):

@@ -1,4 +1,5 @@
 import subprocess
+import sys
 
 import casadi as ca
 import numpy as np
@@ -24,3 +25,29 @@ def test_compiled_once_then_loaded_from_the_cache(tmp_path, monkeypatch):
     np.testing.assert_allclose(np.array(second([1.0, 1.0])).ravel(), np.sin([1.0, 1.0]))
     with pytest.raises(AssertionError, match="compiled again"):
         solver_cache.compiled(fn, {"case": 2})               # another problem hashes elsewhere
+
+
+def test_a_killed_compile_leaves_nothing_after_the_next_one(tmp_path, monkeypatch):
+    monkeypatch.setenv("QUADSYN_CACHE", str(tmp_path))
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True).stdout.strip()
+    stale = tmp_path / f"{solver_cache.BUILD_PREFIX}{dead}-abc"
+    stale.mkdir()
+    (stale / "half.c").write_text("int x")
+    x = ca.SX.sym("x")
+    solver_cache.compiled(ca.Function("tiny3", [x], [2 * x]), {"case": 3})
+    assert not stale.exists()
+    assert [p.suffix for p in sorted(tmp_path.iterdir())] == [".lock", ".so"]
+
+
+def test_concurrent_compiles_of_one_library_give_one_library(tmp_path):
+    code = ("import casadi as ca, sys; from quadsyn.controllers import solver_cache as s; "
+            "x = ca.SX.sym('x'); f = s.compiled(ca.Function('tiny4', [x], [x * x]), {'c': 4}); "
+            "print(float(f(3.0)))")
+    env = {**__import__("os").environ, "QUADSYN_CACHE": str(tmp_path)}
+    procs = [subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True, env=env)
+             for _ in range(3)]
+    outs = [p.communicate()[0].strip() for p in procs]
+    assert outs == ["9.0"] * 3
+    assert len(list(tmp_path.glob("tiny4_*.so"))) == 1
+    assert not list(tmp_path.glob(f"{solver_cache.BUILD_PREFIX}*"))
