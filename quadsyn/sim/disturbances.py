@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.linalg import expm, solve_continuous_lyapunov
+from scipy.signal import lfilter
 
 
 def discretize_noise(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -39,12 +40,12 @@ def simulate_filter(A, B, C, n: int, dt: float, rng: np.random.Generator) -> np.
     P = solve_continuous_lyapunov(A, -B @ B.T)        # A P + P A' + B B' = 0 (stationary)
     Lq = np.linalg.cholesky(Qd + 1e-300 * np.eye(len(Qd)))
     Lp = np.linalg.cholesky(0.5 * (P + P.T))
-    x = Lp @ rng.standard_normal(A.shape[0])
-    Y = np.empty((n, C.shape[0]))
-    for k in range(n):
-        Y[k] = C @ x
-        x = Ad @ x + Lq @ rng.standard_normal(A.shape[0])   # x+ = Ad x + w
-    return Y
+    X = np.empty((n, A.shape[0]))
+    X[0] = Lp @ rng.standard_normal(A.shape[0])
+    W = rng.standard_normal((n - 1, A.shape[0])) @ Lq.T
+    for k in range(n - 1):
+        X[k + 1] = Ad @ X[k] + W[k]                   # x+ = Ad x + w, w ~ N(0, Qd)
+    return X @ C.T
 
 
 def gauss_markov(n: int, dt: float, sigma, tau, rng: np.random.Generator) -> np.ndarray:
@@ -53,12 +54,13 @@ def gauss_markov(n: int, dt: float, sigma, tau, rng: np.random.Generator) -> np.
     d = σ √(2/τ) / (s + 1/τ) white noise: x+ = a x + σ √(1 - a²) w, a = e^{-dt/τ} (exact).
     """
     sigma, tau = np.atleast_1d(np.asarray(sigma, float)), np.atleast_1d(np.asarray(tau, float))
+    sigma, tau = np.broadcast_arrays(sigma, tau)
     a = np.exp(-dt / tau)
-    out = np.empty((n, sigma.shape[0]))
-    x = sigma * rng.standard_normal(sigma.shape[0])
-    for k in range(n):
-        out[k] = x
-        x = a * x + sigma * np.sqrt(1.0 - a * a) * rng.standard_normal(sigma.shape[0])
+    w = rng.standard_normal((n, sigma.shape[0])) * (sigma * np.sqrt(1.0 - a * a))
+    w[0] = sigma * rng.standard_normal(sigma.shape[0])        # the stationary first sample
+    out = np.empty_like(w)
+    for j in range(sigma.shape[0]):                            # x+ = a x + sigma sqrt(1-a^2) w
+        out[:, j] = lfilter([1.0], [1.0, -a[j]], w[:, j])
     return out
 
 

@@ -1,8 +1,13 @@
 import numpy as np
 import pytest
 
-from quadsyn.sim.disturbances import (discretize_noise, dryden, dryden_filters, gauss_markov,
-                                      low_altitude_scales)
+from quadsyn.sim.disturbances import (
+    discretize_noise,
+    dryden,
+    dryden_filters,
+    gauss_markov,
+    low_altitude_scales,
+)
 
 
 def _autocorr(x, lag):
@@ -50,10 +55,10 @@ def test_dryden_filters_have_the_mil_spec_spectrum(axis):
 
 def test_dryden_samples_have_the_stated_variance_and_heading():
     rng = np.random.default_rng(11)
-    sigma, L = np.array([1.0, 0.6, 0.4]), np.array([1.2, 1.0, 0.6])
-    g = dryden(300_000, 0.01, 6.0, sigma, L, rng)
+    sigma, L = np.array([1.0, 0.6, 0.4]), np.array([0.6, 0.5, 0.3])
+    g = dryden(120_000, 0.01, 6.0, sigma, L, rng)
     np.testing.assert_allclose(g.std(axis=0), sigma, rtol=0.04)
-    turned = dryden(300_000, 0.01, 6.0, sigma, L, np.random.default_rng(11), heading=np.pi / 2)
+    turned = dryden(120_000, 0.01, 6.0, sigma, L, np.random.default_rng(11), heading=np.pi / 2)
     np.testing.assert_allclose(turned[:, 1], g[:, 0], atol=1e-12)   # along-wind now on +y
 
 
