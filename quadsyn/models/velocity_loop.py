@@ -1,0 +1,167 @@
+"""The 12-state rigid body behind an inner velocity loop: the high-fidelity velocity-level plant.
+
+A DJI SDK or PX4 offboard velocity mode takes body-frame velocity and yaw-rate commands
+μ_ref = (u_l, u_m, u_n, ω)_ref and closes its own loops around the rigid body of
+:mod:`quadsyn.models.rigid_body`; quadsyn's velocity-level controllers are validated against it
+so that the plant can disagree with the identified first-order model they were designed on.
+
+The inner loops run in continuous time (a flight controller at several hundred hertz):
+
+    e = μ_ref[:3] - v_h,      v_h = Rz(-ψ) v           (heading-frame velocity error)
+    a_h = K_v e + K_i ξ,      ξ' = e  (clamped)         (velocity PI -> acceleration)
+    f_h = a_h + g e3 + D v_rel / m                      (thrust vector, drag feed-forward 0)
+    φ_d = asin(-f_y / |f|),   θ_d = atan2(f_x, f_z)     (attitude that points the thrust)
+    F   = m |f_h|                                       (collective thrust)
+    M_φ = J_x (ω_n² (φ_d - φ) - 2 ζ ω_n p), same for θ  (attitude PD, second order)
+    M_ψ = J_z K_r (ω_ref - ψ')                          (yaw-rate P)
+    u   = clip(T^-1 (F, M_φ, M_θ, M_ψ), u_min, u_max)   (motor mixing and saturation)
+    u_a' = (u - u_a) / τ_m                              (optional first-order motor lag)
+
+Wind enters through linear drag on the rigid body, m v' = R e3 F - m g e3 - D (v - w); the wind
+``w`` is the disturbance input ``d`` of :meth:`VelocityLoopPlant.f` (world frame, [m/s]).
+The controller sees :meth:`observe`: (x, y, z, ψ, u_l, u_m, u_n, ω) with ω = ψ'.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import rigid_body as rb
+from .velocity import INPUT_NAMES
+from .velocity import STATE_NAMES as OBS_NAMES
+
+# DJI Matrice 100 class: DJI's published figures (take-off mass 2.355 kg with the TB47D battery,
+# 650 mm diagonal wheelbase, X layout, 3.6 kg maximum take-off weight); per-motor maximum thrust
+# 17.6 N (the 3.6 kg take-off weight at a thrust-to-weight ratio of 2); inertia estimated as a
+# centre body (1.4 kg, 0.2 m cube) plus four 0.24 kg motor-arm masses at 0.325 m; yaw moment
+# ratio 0.016 m (13-inch propellers). Estimates, stated as such; override them in the recipe.
+M100 = rb.Airframe(name="m100", mass=2.355, inertia=(0.0290, 0.0290, 0.0600),
+                   arm_length=0.325, k_F=1.0, k_M=0.016, u_min=0.0, u_max=17.6,
+                   configuration="x",
+                   source="DJI Matrice 100 specifications; inertia and motor figures estimated")
+
+
+@dataclass(frozen=True)
+class InnerLoop:
+    """Gains of the inner loops (defaults tuned so the velocity response resembles an M100's)."""
+
+    k_v: tuple = (4.0, 4.0, 3.0)          # velocity P [1/s] (l, m, n)
+    k_i: tuple = (1.0, 1.0, 1.0)          # velocity I [1/s^2]
+    xi_max: float = 2.0                   # integrator clamp [m/s * s]
+    att_wn: float = 14.0                  # attitude natural frequency [rad/s]
+    att_zeta: float = 0.8
+    k_r: float = 6.0                      # yaw-rate P [1/s]
+    tilt_max: float = np.deg2rad(35.0)    # [rad]
+    motor_tau: float = 0.0                # motor lag [s]; 0: none
+    drag: tuple = (0.25, 0.25, 0.35)      # linear drag D [N / (m/s)] (x, y, z body-level)
+
+
+def _wrap(a):
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+@dataclass
+class VelocityLoopPlant:
+    """The rigid body, its inner velocity loop and motor limits, as a simulation plant.
+
+    State (15, or 19 with motor lag): the 12 rigid-body states of :mod:`rigid_body`, the three
+    velocity-loop integrators, then the four applied motor thrusts when ``motor_tau > 0``.
+    Input: μ_ref. ``delay_s`` is the command link's transport delay per input.
+    """
+
+    airframe: rb.Airframe = M100
+    loop: InnerLoop = field(default_factory=InnerLoop)
+    delay_s: np.ndarray = field(default_factory=lambda: np.array([0.12, 0.12, 0.08, 0.05]))
+    name: str = "rigid_body_velocity"
+
+    def __post_init__(self):
+        self.T = rb.input_matrix(self.airframe)
+        self.T_inv = np.linalg.inv(self.T)
+        self.delay_s = np.asarray(self.delay_s, float)
+        self.input_names = INPUT_NAMES
+        lag = self.loop.motor_tau > 0
+        self.state_names = rb.STATE_NAMES + ("xi_l", "xi_m", "xi_n") + \
+            (("u1_applied", "u2_applied", "u3_applied", "u4_applied") if lag else ())
+        self.observed_names = OBS_NAMES
+        self.u_hover = np.zeros(4)                       # hover: zero velocity command
+        self._hover_thrust = rb.trim(self.airframe)[1]
+        self._kv, self._ki = np.asarray(self.loop.k_v, float), np.asarray(self.loop.k_i, float)
+        self._drag = np.asarray(self.loop.drag, float)
+
+    # -- the inner loops ---------------------------------------------------------------------
+    def motor_command(self, x: np.ndarray, mu_ref: np.ndarray) -> np.ndarray:
+        """The motor thrusts the inner loops command in state ``x`` for ``mu_ref`` (4,)."""
+        af, lp = self.airframe, self.loop
+        a, b, g = x[3], x[4], x[5]
+        cg, sg = np.cos(g), np.sin(g)
+        v = x[6:9]
+        v_h = np.array([cg * v[0] + sg * v[1], -sg * v[0] + cg * v[1], v[2]])
+        e = mu_ref[:3] - v_h
+        f = self._kv * e + self._ki * x[12:15]            # a_h = K_v e + K_i xi
+        f[2] += af.g                                      # f_h = a_h + g e3
+        norm = np.linalg.norm(f)
+        a_d = np.arcsin(np.clip(-f[1] / norm, -1.0, 1.0))  # phi_d
+        b_d = np.arctan2(f[0], f[2])                      # theta_d
+        tilt = np.hypot(a_d, b_d)
+        if tilt > lp.tilt_max:
+            a_d, b_d = a_d * lp.tilt_max / tilt, b_d * lp.tilt_max / tilt
+        F = af.mass * norm
+        wn, z = lp.att_wn, lp.att_zeta
+        Jx, Jy, Jz = af.inertia
+        psi_rate = (np.sin(a) * x[1] + np.cos(a) * x[2]) / np.cos(b)
+        M = np.array([F,
+                      Jx * (wn * wn * _wrap(a_d - a) - 2 * z * wn * x[0]),
+                      Jy * (wn * wn * _wrap(b_d - b) - 2 * z * wn * x[1]),
+                      Jz * lp.k_r * (mu_ref[3] - psi_rate)])
+        return np.clip(self.T_inv @ M, af.u_min, af.u_max)   # u = clip(T^-1 v)
+
+    def f(self, x: np.ndarray, u: np.ndarray, d: np.ndarray | None = None) -> np.ndarray:
+        """State derivative for the command ``u`` = μ_ref and wind ``d`` (3, world) [m/s]."""
+        x = np.asarray(x, float)
+        cmd = self.motor_command(x, np.asarray(u, float))
+        lag = self.loop.motor_tau > 0
+        applied = x[15:19] if lag else cmd
+        dx = np.empty_like(x)
+        dx[:12] = rb.f(x[:12], applied, self.airframe, self.T)
+        wind = np.zeros(3) if d is None else np.asarray(d, float)
+        g = x[5]
+        cg, sg = np.cos(g), np.sin(g)
+        rel = x[6:9] - wind                               # drag on the air-relative velocity,
+        rel_h = np.array([cg * rel[0] + sg * rel[1], -sg * rel[0] + cg * rel[1], rel[2]])
+        drag_h = -self._drag * rel_h / self.airframe.mass  # in the heading frame
+        dx[6:9] += np.array([cg * drag_h[0] - sg * drag_h[1], sg * drag_h[0] + cg * drag_h[1],
+                             drag_h[2]])
+        v_h = np.array([cg * x[6] + sg * x[7], -sg * x[6] + cg * x[7], x[8]])
+        e = np.asarray(u, float)[:3] - v_h
+        xi = x[12:15]
+        lim = self.loop.xi_max                            # clamped integrator (anti-windup)
+        dx[12:15] = np.where((np.abs(xi) >= lim) & (np.sign(e) == np.sign(xi)), 0.0, e)
+        if lag:
+            dx[15:19] = (cmd - applied) / self.loop.motor_tau   # u_a' = (u - u_a) / tau_m
+        return dx
+
+    # -- what the controller and the metrics see ---------------------------------------------
+    def observe(self, x: np.ndarray) -> np.ndarray:
+        """(x, y, z, ψ, u_l, u_m, u_n, ω) of the state: the velocity-level controller's view."""
+        a, b, g = x[3], x[4], x[5]
+        cg, sg = np.cos(g), np.sin(g)
+        psi_rate = (np.sin(a) * x[1] + np.cos(a) * x[2]) / np.cos(b)
+        return np.array([x[9], x[10], x[11], g, cg * x[6] + sg * x[7], -sg * x[6] + cg * x[7],
+                         x[8], psi_rate])
+
+    def pose(self, X) -> np.ndarray:
+        X = np.atleast_2d(X)
+        return X[:, [9, 10, 11, 5]]
+
+    def state_from(self, eta, mu) -> np.ndarray:
+        """The hover-trimmed state at pose ``eta`` with body velocity ``mu`` (level attitude)."""
+        x = np.zeros(len(self.state_names))
+        x[9:12], x[5] = eta[:3], eta[3]
+        cg, sg = np.cos(eta[3]), np.sin(eta[3])
+        x[6:9] = [cg * mu[0] - sg * mu[1], sg * mu[0] + cg * mu[1], mu[2]]
+        x[2] = mu[3]
+        if self.loop.motor_tau > 0:
+            x[15:19] = self._hover_thrust
+        return x
