@@ -1,0 +1,56 @@
+import numpy as np
+import pytest
+
+from quadsyn.sim.sweep import draw_seed, percentiles, run_draws, summarize
+
+
+def noisy_metric(task):
+    """A draw: the RMS of 200 seeded normals (sigma = task's), failing on request."""
+    name, index, sigma = task
+    if sigma < 0:
+        raise ValueError("negative sigma")
+    rng = np.random.default_rng(draw_seed("r", name, index, 7))
+    e = sigma * rng.standard_normal(200)
+    return {"rmse": {"x": float(np.sqrt(np.mean(e ** 2)))}, "max_abs_error": {"x": float(
+        np.abs(e).max())}}
+
+
+TASKS = [("s", i, 1.0) for i in range(12)] + [("s", 12, -1.0)] + \
+    [("s", i, 1.0) for i in range(13, 16)]
+
+
+def test_draw_seeds_are_stable_and_distinct():
+    a = draw_seed("recipe", "scen", 3, 11).generate_state(4)
+    assert np.array_equal(a, draw_seed("recipe", "scen", 3, 11).generate_state(4))
+    assert not np.array_equal(a, draw_seed("recipe", "scen", 4, 11).generate_state(4))
+    assert not np.array_equal(a, draw_seed("recipe", "other", 3, 11).generate_state(4))
+    # fixed by sha256, not by Python's per-process string hashing: the value of this commit
+    # (a change here changes every sweep's draws, which must be a deliberate decision)
+    assert int(draw_seed("recipe", "scen", 3, 11).generate_state(1)[0]) == 1522632390
+
+
+def test_a_failing_draw_is_recorded_and_the_others_finish():
+    out = run_draws(noisy_metric, TASKS, backend="serial")
+    assert [d["ok"] for d in out].count(False) == 1
+    assert out[12]["error"] == "ValueError: negative sigma"
+    s = summarize(out, ["rmse", "max_abs_error"])
+    assert s["runs"] == 16 and s["failed"] == 1
+    vals = [d["value"]["rmse"]["x"] for d in out if d["ok"]]
+    assert s["rmse"]["x"]["p50"] == pytest.approx(np.median(vals))
+    assert s["rmse"]["x"]["mean"] == pytest.approx(np.mean(vals))
+
+
+@pytest.mark.parametrize("backend", ["local", "dask"])
+def test_backends_give_identical_results(backend):
+    serial = run_draws(noisy_metric, TASKS, backend="serial")
+    seen = []
+    other = run_draws(noisy_metric, TASKS, backend=backend, workers=2,
+                      progress=lambda done, total: seen.append((done, total)))
+    assert other == serial
+    assert seen[-1] == (16, 16)
+
+
+def test_percentiles_ignore_missing_values():
+    assert percentiles([1.0, None, float("nan"), 3.0]) == {"p5": 1.1, "p50": 2.0, "p95": 2.9,
+                                                          "mean": 2.0}
+    assert percentiles([]) == {"p5": None, "p50": None, "p95": None, "mean": None}
