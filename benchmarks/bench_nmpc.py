@@ -29,7 +29,7 @@ from quadsyn.logs.flightlog import DataWarning
 from quadsyn.models.velocity import VelocityModel
 from quadsyn.sim.closed_loop import simulate
 from quadsyn.sim.references import Lissajous
-from quadsyn.sim.rk4 import rk4_casadi
+from quadsyn.sim.rk4 import rk4_step
 
 TEST2 = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "m100" / "Test2.mat"
 REF = Lissajous([3, 3, 1.5, 0], [0.4, 0.8, 0.2, 0], [3, 0, 8, 0])
@@ -65,7 +65,7 @@ class PaperStyle:
         opti.subject_to(X[:, 0] == self.x0)
         cost = 0
         for k in range(N):
-            opti.subject_to(X[:, k + 1] == rk4_casadi(f, X[:, k], U[:, k], h))
+            opti.subject_to(X[:, k + 1] == rk4_step(f, X[:, k], U[:, k], h))
             e = self.ref[:, k] - X[:4, k]
             cost += ca.sumsqr(ca.sqrt(ca.DM(CFG["Q"])) * e) + 0.1 * ca.sumsqr(U[:, k])
         cost += ca.sumsqr(ca.sqrt(ca.DM(CFG["Q"])) * (self.ref[:, N] - X[:4, N]))

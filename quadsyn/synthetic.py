@@ -11,12 +11,11 @@ import numpy as np
 import pandas as pd
 
 from .logs.flightlog import FlightLog, make_flight_log
-from .models.velocity import VelocityModel
+from .models.velocity import VelocityModel, diagonal_params
 from .sim.rk4 import simulate_open_loop
 
 # a plausible M100-like parameter set (close to what the real Test2 flight identifies)
-TRUE_PARAMS = np.zeros(18)
-TRUE_PARAMS[[0, 2, 4, 7, 8, 10, 12, 17]] = [0.24, 0.23, 0.34, 0.19, 0.90, 0.94, 0.94, 1.05]
+TRUE_PARAMS = diagonal_params([0.24, 0.23, 0.34, 0.19], [0.90, 0.94, 0.94, 1.05])
 TRUE_DELAY = np.array([0.20, 0.22, 0.15, 0.09])
 
 

@@ -113,9 +113,8 @@ class DynamicCompensationController(_Baseline):
     def __init__(self, name, model, K1, K2, K3, K4, period=DEFAULT_PERIOD, predict=True):
         self.K1, self.K2 = np.asarray(K1, float), np.asarray(K2, float)
         self.K3, self.K4 = np.asarray(K3, float), np.asarray(K4, float)
-        p = model.params
         if model.dx == 0 and model.dy == 0:
-            self._M, self._C = p[[0, 2, 4, 7]], p[[8, 10, 12, 17]]
+            self._M, self._C = model.M_diagonal, model.C_diagonal
         else:
             self._M = np.vectorize(model.M, signature="()->(n,n)")
             self._C = np.vectorize(model.C, signature="()->(n,n)")
@@ -200,7 +199,7 @@ def synthesize_dynamic(spec: DynamicSpec, context: SynthesisContext) -> dict:
     if kin is None or kin.get("type") != "kinematic":
         raise RecipeError(f"{context.key}.kinematic: '{spec.kinematic}' is not a kinematic "
                           "controller listed before it in synthesize.controllers")
-    Mbar = m.params[[0, 2, 4, 7]]
+    Mbar = m.M_diagonal
     return {"name": spec.name, "type": "dynamic_compensation", "level": "velocity",
             "period_s": spec.period_s, "delay_compensation": spec.delay_compensation,
             "kinematic": spec.kinematic, "K1": kin["K1"], "K2": kin["K2"],

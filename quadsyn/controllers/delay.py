@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 from ..models.velocity import VelocityModel
-from ..sim.rk4 import DelayedHold, rk4_step
+from ..sim.rk4 import DelayedHold, hold_pieces, rk4_step
 
 
 class DelayPredictor:
@@ -38,30 +38,28 @@ class DelayPredictor:
         self.model, self.period = model, float(period)
         self.delay = np.asarray(model.delay_s, float)
         self.K = max(1, int(math.ceil(self.delay.max() / self.period)) + 1)
+        # send times of the history rows, oldest first: row k was sent at -(k + 1) T
+        self._times = -(np.arange(self.K)[::-1] + 1.0) * self.period
         self.linear = model.dx == 0 and model.dy == 0
         if self.linear:
             self._build_maps()
 
     # -- constructor math ------------------------------------------------------------------
     def _coef(self, j: int, r: np.ndarray) -> np.ndarray:
-        """mu_j(r) = coef[:, 0] mu_j(0) + coef[:, 1 + k] H[k, j], r relative to now."""
-        p = self.model.params
-        m, c = p[[0, 2, 4, 7][j]], p[[8, 10, 12, 17][j]]
+        """mu_j(r) = coef[:, 0] mu_j(0) + coef[:, 1 + k] H[k, j], r >= 0 relative to now."""
+        m, c = self.model.M_diagonal[j], self.model.C_diagonal[j]
         a, g = c / m, 1.0 / c                      # mu_dot = a (u / c - mu)
-        T, tau = self.period, self.delay[j]
         out = np.zeros((r.shape[0], self.K + 1))
         out[:, 0] = np.exp(-a * r)
-        for k in range(self.K):
-            start = -(k + 1) * T + tau            # command sent at -(k+1)T arrives then
-            end = -k * T + tau if k > 0 else np.inf
-            if k == self.K - 1:
-                start = -np.inf                   # the oldest covers everything before
-            lo = np.maximum(start, 0.0)
-            hi = np.minimum(end, r)
+        # the pieces of [0, r_max] on which axis j sees one command (row k = K - 1 - index)
+        for lo, hi_piece, idx in hold_pieces(self._times, self.delay[j:j + 1], 0.0,
+                                             float(r.max()) + self.period):
+            hi = np.minimum(hi_piece, r)
             on = hi > lo
             # g * integral_lo^hi a e^{-a (r - q)} dq = g (e^{-a (r - hi)} - e^{-a (r - lo)})
-            out[:, 1 + k] = np.where(on, g * (np.exp(-a * (r - np.where(on, hi, r)))
-                                              - np.exp(-a * (r - np.where(on, lo, r)))), 0.0)
+            out[:, self.K - idx[0]] = np.where(
+                on, g * (np.exp(-a * (r - np.where(on, hi, r)))
+                         - np.exp(-a * (r - np.where(on, lo, r)))), 0.0)
         return out
 
     def _nodes(self, i: int):
@@ -69,10 +67,9 @@ class DelayPredictor:
 
         Inside a piece mu and psi are smooth exponentials, so the rule is accurate to ~1e-9 m
         where a rule across the input switches would not be."""
-        tau_i = self.delay[i]
-        arrivals = (self.delay[:, None] - (np.arange(self.K)[None, :] + 1) * self.period).ravel()
-        cuts = np.unique(np.concatenate([[0.0, tau_i], arrivals[(arrivals > 0) & (arrivals < tau_i)]]))
-        lo, hi = cuts[:-1], cuts[1:]
+        pieces = hold_pieces(self._times, self.delay, 0.0, self.delay[i])
+        lo = np.array([p[0] for p in pieces])
+        hi = np.array([p[1] for p in pieces])
         mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
         off = half / np.sqrt(3.0)
         return np.concatenate([mid - off, mid + off]), np.concatenate([half, half])
@@ -150,17 +147,13 @@ class DelayPredictor:
         return out
 
     def _predict_rk4(self, x, history):
-        T = self.period
-        times = -(np.arange(self.K)[::-1] + 1.0) * T
-        hold = DelayedHold(times, history[::-1], self.delay)
+        hold = DelayedHold(self._times, history[::-1], self.delay)
         out = np.empty((4, 8))
         order = np.argsort(self.delay)
         xs, t0 = x.copy(), 0.0
         for i in order:
             for a, b, u in hold.pieces(t0, self.delay[i]):
-                n = max(1, int(math.ceil((b - a) / 0.01)))
-                for _ in range(n):
-                    xs = rk4_step(self.model.f, xs, u, (b - a) / n)
+                xs = rk4_step(self.model.f, xs, u, b - a, max(1, int(math.ceil((b - a) / 0.01))))
             t0 = self.delay[i]
             out[i] = xs
         return out

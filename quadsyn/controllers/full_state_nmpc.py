@@ -20,6 +20,7 @@ import numpy as np
 
 from ..checks import check_choice, check_float, check_int, check_keys, check_vector
 from ..models import rigid_body as rb
+from ..sim.rk4 import rk4_step
 from .base import Family, register
 from .motor_design import airframe_of, artifact_header, plain
 
@@ -51,16 +52,8 @@ def parse(spec: dict, key: str) -> dict:
 def rk4_map(af: rb.Airframe, h: float, substeps: int) -> ca.Function:
     """x_{k+1} = F(x_k, u_k): ``substeps`` RK4 steps of length h / substeps."""
     x, u = ca.SX.sym("x", 12), ca.SX.sym("u", 4)
-    dt = h / substeps
     f = ca.Function("rigid_body_f", [x, u], [rb.f_casadi(x, u, af)])
-    xk = x
-    for _ in range(substeps):
-        k1 = f(xk, u)
-        k2 = f(xk + dt / 2 * k1, u)
-        k3 = f(xk + dt / 2 * k2, u)
-        k4 = f(xk + dt * k3, u)
-        xk = xk + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)     # RK4
-    return ca.Function("rigid_body_rk4", [x, u], [xk])
+    return ca.Function("rigid_body_rk4", [x, u], [rk4_step(f, x, u, h, substeps)])
 
 
 def synthesize(spec: dict, key: str, context=None) -> dict:

@@ -50,9 +50,9 @@ import numpy as np
 from ..checks import check_choice, check_float, check_int, check_keys, check_vector
 from ..errors import RecipeError
 from ..models.velocity import STATE_NAMES, VelocityModel
+from . import laws
 from .base import Family, register
 from .delay import DelayPredictor
-from .laws import dynamic_compensation_law, kinematic_law_rate
 from .nmpc_ocp import OcpSpec, build_ocp, u_ref_slice, unpack
 from .rti import CondensedRti
 from .solver_cache import bind, compiled
@@ -62,19 +62,9 @@ INF = 1e20
 
 
 def feedforward(model: VelocityModel, p, dp, ddp) -> np.ndarray:
-    """u_ff = M mu_ff_dot + C mu_ff with mu_ff = J^-1(psi_d) eta_d_dot (decoupled model).
-
-    mu_ff_dot = (dJ^-1/dt) eta_d_dot + J^-1 eta_d_ddot with psi_d_dot = eta_d_dot[3].
-    """
-    psi, w = p[..., 3], dp[..., 3]
-    c, s = np.cos(psi), np.sin(psi)
-    vx, vy = dp[..., 0], dp[..., 1]
-    ax, ay = ddp[..., 0], ddp[..., 1]
-    mu = np.stack([c * vx + s * vy, -s * vx + c * vy, dp[..., 2], w], axis=-1)
-    dmu = np.stack([w * (-s * vx + c * vy) + c * ax + s * ay,
-                    w * (-c * vx - s * vy) - s * ax + c * ay, ddp[..., 2], ddp[..., 3]], axis=-1)
-    pr = model.params
-    return pr[[0, 2, 4, 7]] * dmu + pr[[8, 10, 12, 17]] * mu
+    """u_ff = M mu_ff_dot + C mu_ff with mu_ff = J^-1(psi_d) eta_d_dot (decoupled model);
+    :func:`quadsyn.controllers.laws.feedforward` on the model's diagonals."""
+    return laws.feedforward(model.M_diagonal, model.C_diagonal, p, dp, ddp)
 
 
 class LyapunovNMPC:
@@ -107,7 +97,7 @@ class LyapunovNMPC:
                             tuple(map(float, Qt)))
         nlp, self.layout = build_ocp(model, self.spec, sym=ca.SX if solver == "ipopt" else ca.MX)
         self.predictor = DelayPredictor(model, self.h) if np.any(model.delay_s > 0) else None
-        self._m, self._c = model.params[[0, 2, 4, 7]], model.params[[8, 10, 12, 17]]
+        self._m, self._c = model.M_diagonal, model.C_diagonal
         if lyapunov is not None:
             self._aux = tuple(np.asarray(lyapunov[k], float).tolist()
                               for k in ("K1", "K2", "K3", "K4", "gamma"))
@@ -194,18 +184,12 @@ class LyapunovNMPC:
         else:
             X = np.tile(x, (4, 1))
         p, dp, ddp = ref.eval(t + self.model.delay_s)            # row j: t + tau_j
-        k1, k2, k3, k4, G = (np.asarray(v) for v in self._aux)
-        mu = X[:, 4:]
-        mu_c, dmu_c = kinematic_law_rate(X[:, :4], mu, p, dp, ddp, k1, k2)
-        u_all = dynamic_compensation_law(mu, mu_c, dmu_c, k3, k4, self._m, self._c)
+        k1, k2, k3, k4, G = self._aux
+        mu_c, dmu_c = laws.kinematic_law_rate(X[:, :4], X[:, 4:], p, dp, ddp, k1, k2)
         d = np.arange(4)                                         # axis j from row j
-        mt, dmc, mu_j = mu_c[d, d] - mu[d, d], dmu_c[d, d], mu[d, d]
-        m, c = self._m, self._c
-        # V_dot(u) = sum_j G_j mt_j (dmc_j - (u_j - c_j mu_j)/m_j) = const + a'u
-        a = -G * mt / m
-        const = float(np.sum(G * mt * (dmc + c * mu_j / m)))
-        vdot_aux = -float(np.sum(G * mt * k4 * np.tanh(k3 * mt / k4)))
-        return a, (1.0 - self._rho) * vdot_aux - const, u_all[d, d]
+        a, b, u_aux = laws.lyapunov_halfspace(X[d, 4 + d], mu_c[d, d], dmu_c[d, d], k3, k4, G,
+                                              self._rho, self._m, self._c)
+        return a, float(b), u_aux
 
     def _box(self):
         lo, hi = self.u_min.copy(), self.u_max.copy()
@@ -318,11 +302,22 @@ KEYS = ("name", "type", "horizon_s", "steps", "Q", "R", "Q_terminal", "u_min", "
         "du_max", "input_cost", "lyapunov", "solver", "time_budget_s", "state_bounds", "period_s")
 
 
+def _require_decoupled(model: VelocityModel, key: str) -> None:
+    """Refuse a model with point-of-interest offsets: the OCP, the Lyapunov half-space and the
+    compiled step data are built on the decoupled model (M and C diagonal)."""
+    found = ", ".join(f"{k} = {getattr(model, k):g}" for k in ("dx", "dy") if getattr(model, k))
+    if found:
+        raise RecipeError(f"{key}: lyapunov_nmpc needs point-of-interest offsets 0 (it is built "
+                          f"on the decoupled model) but the model has {found} (from vehicle.dx, "
+                          "vehicle.dy or the model file's point_of_interest)")
+
+
 def synthesize(spec, key, context):
     spec = check_keys(spec, key, KEYS, required=("horizon_s", "steps", "Q", "R", "u_min", "u_max"))
     if context.model is None:
         raise RecipeError(f"{key}: a velocity-level controller needs a model: pass --model, set "
                           "the recipe's model key, or run identify first")
+    _require_decoupled(context.model, key)
     horizon = check_float(spec["horizon_s"], f"{key}.horizon_s", positive=True)
     steps = check_int(spec["steps"], f"{key}.steps", minimum=1)
     h = horizon / steps
@@ -362,7 +357,7 @@ def synthesize(spec, key, context):
                               f"upper bound {hi_b:g}")
         bounds[name] = [float(lo_b), float(hi_b)]
     model = context.model
-    if np.any(model.params[[0, 2, 4, 7]] <= 0):
+    if np.any(model.M_diagonal <= 0):
         raise RecipeError(f"{key}: the model's M is not positive (p1, p3, p5, p8)")
     out = {"name": spec["name"], "type": "lyapunov_nmpc", "level": "velocity",
            "horizon_s": horizon, "steps": steps, "period_s": period, "Q": Q.tolist(),

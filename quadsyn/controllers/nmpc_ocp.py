@@ -25,6 +25,7 @@ import casadi as ca
 import numpy as np
 
 from ..models.velocity import VelocityModel
+from ..sim.rk4 import hold_pieces, rk4_step
 
 
 @dataclass(frozen=True)
@@ -41,16 +42,22 @@ class OcpSpec:
         return max(1, int(math.ceil(max(delay_s) / self.h)) + 1)
 
 
-def _pieces(h: float, delay_s: np.ndarray):
-    """For one interval: [(start, end, lag per axis)], lag 1 = the previous command."""
-    frac = (np.asarray(delay_s) / h) % 1.0
-    frac = np.where(np.isclose(frac, 1.0) | np.isclose(frac, 0.0), 0.0, frac)
-    cuts = np.unique(np.concatenate([[0.0, 1.0], frac[frac > 0]]))
-    out = []
-    for a, b in zip(cuts[:-1], cuts[1:]):
-        mid = 0.5 * (a + b)
-        out.append((a * h, b * h, (mid < frac).astype(int)))
-    return out
+def interval_pieces(h: float, delay_s) -> tuple[list, np.ndarray]:
+    """The delayed hold of one shooting interval [0, h] with commands sent every h.
+
+    Returns (pieces, lead): ``lead[j]`` is the command axis j sees at the end of the interval
+    (-n_j: sent n_j intervals earlier, n_j the whole intervals of its delay); each piece
+    (start, end, lag) holds per axis the lag behind it (1: the command before, 0: that one). It
+    is the same in every interval k (commands k + lead_j - lag_j). The split is
+    :func:`~quadsyn.sim.rk4.hold_pieces` in units of h (commands at the integers), so a cut is
+    exactly the fractional part of tau_j / h.
+    """
+    delay = np.asarray(delay_s, float) / h
+    n = int(math.ceil(delay.max())) + 1
+    times = np.arange(-n, 1.0)                            # commands sent at m h, m = -n .. 0
+    pieces = [(a, b, idx - n) for a, b, idx in hold_pieces(times, delay, 0.0, 1.0)]
+    lead = pieces[-1][2]
+    return [(a * h, b * h, lead - m) for a, b, m in pieces], lead
 
 
 def build_ocp(model: VelocityModel, spec: OcpSpec, sym=ca.SX):
@@ -62,7 +69,6 @@ def build_ocp(model: VelocityModel, spec: OcpSpec, sym=ca.SX):
     N, h = spec.N, spec.h
     nx, nu = 8, 4
     delay = np.asarray(model.delay_s, float)
-    whole = np.floor(delay / h + 1e-9).astype(int)        # n_j: whole intervals of delay
     nh = spec.n_hist(delay)
     X = sym.sym("X", nx, N + 1)
     U = sym.sym("U", nu, N)
@@ -73,16 +79,12 @@ def build_ocp(model: VelocityModel, spec: OcpSpec, sym=ca.SX):
     lyap_a = sym.sym("lyap_a", nu)
     xs, us, ds = ca.SX.sym("xs", nx), ca.SX.sym("us", nu), ca.SX.sym("dt")
     f = ca.Function("f", [xs, us], [model.f_casadi(xs, us)])
-    k1 = f(xs, us)
-    k2 = f(xs + 0.5 * ds * k1, us)
-    k3 = f(xs + 0.5 * ds * k2, us)
-    k4 = f(xs + ds * k3, us)
-    rk4 = ca.Function("rk4", [xs, us, ds],
-                      [xs + ds / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)])   # one RK4 step
-    # one shooting interval: axis j holds its previous command until f_j h, then the current one
+    rk4 = ca.Function("rk4", [xs, us, ds], [rk4_step(f, xs, us, ds)])   # one RK4 step
+    # one shooting interval: axis j holds its previous command until it is replaced
     cur, prev = ca.SX.sym("cur", nu), ca.SX.sym("prev", nu)
     xi = xs
-    for a, b, lag in _pieces(h, delay):
+    pieces, lead = interval_pieces(h, delay)
+    for a, b, lag in pieces:
         xi = rk4(xi, ca.vertcat(*[prev[j] if lag[j] else cur[j] for j in range(nu)]), b - a)
     interval = ca.Function("interval", [xs, cur, prev], [xi])
 
@@ -94,8 +96,8 @@ def build_ocp(model: VelocityModel, spec: OcpSpec, sym=ca.SX):
 
     gaps = [X[:, 0] - x0]
     for k in range(N):
-        cur_k = ca.vertcat(*[command(k - int(whole[j]), j) for j in range(nu)])
-        prev_k = ca.vertcat(*[command(k - int(whole[j]) - 1, j) for j in range(nu)])
+        cur_k = ca.vertcat(*[command(k + int(lead[j]), j) for j in range(nu)])
+        prev_k = ca.vertcat(*[command(k + int(lead[j]) - 1, j) for j in range(nu)])
         gaps.append(X[:, k + 1] - interval(X[:, k], cur_k, prev_k))
     Q, R, QN = (ca.DM(np.diag(v)) for v in (spec.Q, spec.R, spec.Q_terminal))
     cost = 0

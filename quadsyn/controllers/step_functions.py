@@ -1,21 +1,20 @@
-"""Per-step functions of the velocity-level controllers, in CasADi symbols.
+"""The compiled per-step functions of the velocity-level controllers: prediction + law on buffers.
 
-A controller step of the paper's laws is a few hundred scalar operations: the state predicted
-over each axis' delay, the kinematic law (eq. 25) and its exact rate, the dynamic compensation
-(eq. 29-30), and for the NMPC the Lyapunov half-space, the feedforward commands and the OCP's
-parameter vector. In numpy these are dozens of small array operations per step; here each
-controller builds them once as one CasADi Function on fixed buffers, so a step is one call
-(``x, hist, P, dP, ddP`` in, its outputs in preallocated arrays). The baseline controllers run
+A controller step is a few hundred scalar operations: the state predicted over each axis' delay
+(:class:`~quadsyn.controllers.delay.DelayPredictor`'s linear map), the kinematic law (eq. 25) and
+its exact rate, the dynamic compensation (eq. 29-30), and for the NMPC the Lyapunov half-space,
+the feedforward commands and the OCP's parameter vector. The laws are those of
+:mod:`quadsyn.controllers.laws` evaluated with ``lib=ca``; this module only assembles them, axis
+j on the state predicted at t + tau_j, into one CasADi Function on fixed buffers, so a step is one
+call (``x, hist, P, dP, ddP`` in, its outputs in preallocated arrays). The baseline controllers run
 it in CasADi's virtual machine (a few microseconds, nothing to compile); the NMPC compiles its
-step data with the rest of its solver (:mod:`quadsyn.controllers.solver_cache`). The numpy laws
-of :mod:`quadsyn.controllers.laws` and :func:`~quadsyn.controllers.lyapunov_nmpc.feedforward`
-stay as the readable reference the tests hold these functions to.
+step data with the rest of its solver (:mod:`quadsyn.controllers.solver_cache`).
 
 The reference samples ``P, dP, ddP`` are (n_t x 4) row-major buffers, one row per time: for the
 baselines the 4 times t + tau_j; for the NMPC (:func:`sample_times`) the N + 1 nodes, the 4 N
 input arrival times (node k, axis j: t + k h + tau_j) and the 4 times t + tau_j. ``hist`` is the
 (rows x 4) row-major buffer of the commands sent, row 0 the latest. Decoupled models only
-(point-of-interest offsets zero); controllers of coupled models keep their numpy path.
+(point-of-interest offsets zero); controllers of coupled models run the numpy laws.
 """
 
 from __future__ import annotations
@@ -25,6 +24,7 @@ import numpy as np
 
 from ..models.velocity import VelocityModel
 from .delay import DelayPredictor
+from .laws import dynamic_compensation_law, feedforward, kinematic_law_rate, lyapunov_halfspace
 
 
 def sample_times(node_dt: np.ndarray, input_dt: np.ndarray, delay: np.ndarray) -> np.ndarray:
@@ -57,69 +57,17 @@ def _predict(pred: DelayPredictor | None, x, hist):
     return out
 
 
-def _feedforward_axis(m, c, j, p, dp, ddp):
-    """Axis j of :func:`~quadsyn.controllers.lyapunov_nmpc.feedforward` at one sample."""
-    psi, w = p[3], dp[3]
-    cs, sn = ca.cos(psi), ca.sin(psi)
-    vx, vy, ax, ay = dp[0], dp[1], ddp[0], ddp[1]
-    if j == 0:
-        mu, dmu = cs * vx + sn * vy, w * (-sn * vx + cs * vy) + cs * ax + sn * ay
-    elif j == 1:
-        mu, dmu = -sn * vx + cs * vy, w * (-cs * vx - sn * vy) - sn * ax + cs * ay
-    else:
-        mu, dmu = dp[j], ddp[j]
-    return m[j] * dmu + c[j] * mu                         # M mu_ff_dot + C mu_ff
+def _diagonal(rows, i0: int):
+    """Component j of row j: axis j's value from its own prediction."""
+    return [rows[j][i0 + j] for j in range(4)]
 
 
-def kinematic_axis(j, xj, d, dd, ddd, k1, k2):
-    """(mu_c_j, mu_c_dot_j, mu_j): axis j of eq. 25 and its exact rate on the state xj.
-
-    v = eta_d_dot + K2 tanh(K2^-1 K1 eta_tilde), mu_c = J^-1(psi) v, and mu_c_dot by the chain
-    rule with eta_tilde_dot = eta_d_dot - J(psi) mu (``ddd`` = eta_d_ddot).
-    """
-    psi, w = xj[3], xj[7]
-    cs, sn = ca.cos(psi), ca.sin(psi)
-    ul, um, un = xj[4], xj[5], xj[6]
-    e = d[3] - psi
-    err = (d[0] - xj[0], d[1] - xj[1], d[2] - xj[2], ca.atan2(ca.sin(e), ca.cos(e)))
-    rate = (dd[0] - (cs * ul - sn * um), dd[1] - (sn * ul + cs * um), dd[2] - un, dd[3] - w)
-    th = [ca.tanh(k1[i] * err[i] / k2[i]) for i in range(4)]
-    v = [dd[i] + k2[i] * th[i] for i in range(4)]                           # eq. 25
-    vd = [ddd[i] + k1[i] * (1 - th[i] ** 2) * rate[i] for i in range(4)]
-    if j == 0:
-        return cs * v[0] + sn * v[1], w * (-sn * v[0] + cs * v[1]) + cs * vd[0] + sn * vd[1], ul
-    if j == 1:
-        return -sn * v[0] + cs * v[1], w * (-cs * v[0] - sn * v[1]) - sn * vd[0] + cs * vd[1], um
-    return v[j], vd[j], (un if j == 2 else w)
-
-
-def dynamic_axis(j, mc, dmc, mu, k3, k4, m, c):
-    """(u_j, tanh_j): axis j of eq. 29-30, M sigma + C mu with
-    sigma = mu_c_dot + K4 tanh(K4^-1 K3 mu_tilde), and that tanh."""
-    tk = ca.tanh(k3[j] * (mc - mu) / k4[j])
-    return m[j] * (dmc + k4[j] * tk) + c[j] * mu, tk
-
-
-def _diagonals(model: VelocityModel):
-    """The decoupled model's M and C diagonals (p1, p3, p5, p8 and p9, p11, p13, p18)."""
-    return model.params[[0, 2, 4, 7]].tolist(), model.params[[8, 10, 12, 17]].tolist()
-
-
-def _lyapunov(X, P, dP, ddP, m, c, gains, rho):
-    """(a, b, u_aux) of :meth:`LyapunovNMPC._lyapunov`, axis j on the prediction X[j]."""
-    k1, k2, k3, k4, G = gains
-    a, u_aux = [], []
-    const = vdot_aux = 0
-    for j in range(4):
-        mc, dmc, mu = kinematic_axis(j, X[j], P[j], dP[j], ddP[j], k1, k2)
-        mt = mc - mu                                                       # mu_tilde_j
-        u_j, tk = dynamic_axis(j, mc, dmc, mu, k3, k4, m, c)
-        u_aux.append(u_j)
-        a.append(-G[j] * mt / m[j])                    # V_dot(u) = const + a'u
-        const += G[j] * mt * (dmc + c[j] * mu / m[j])
-        vdot_aux -= G[j] * mt * k4[j] * tk
-    b = (1 - rho) * vdot_aux - const
-    return ca.vertcat(*a), b, ca.vertcat(*u_aux)
+def _laws_on_predictions(X, Ps, K1, K2):
+    """mu, mu_c, mu_c_dot per axis j: eq. 25 on the state X[j] predicted at t + tau_j and the
+    reference samples at that time (column j of P, dP, ddP), component j kept."""
+    mc, dmc = zip(*[kinematic_law_rate(X[j][:4], X[j][4:], *(M[:, j] for M in Ps), K1, K2,
+                                       lib=ca) for j in range(4)])
+    return _diagonal(X, 4), _diagonal(mc, 0), _diagonal(dmc, 0)
 
 
 def build_baseline_step(model: VelocityModel, predictor: DelayPredictor | None, n_rows: int,
@@ -129,16 +77,10 @@ def build_baseline_step(model: VelocityModel, predictor: DelayPredictor | None, 
     x = ca.SX.sym("x", 8)
     hist_t = ca.SX.sym("hist", 4, n_rows)
     Ps = [ca.SX.sym(s, 4, 4) for s in ("P", "dP", "ddP")]
-    X = _predict(predictor, x, hist_t.T)
-    m, c = _diagonals(model)
-    k1, k2 = np.asarray(K1, float).tolist(), np.asarray(K2, float).tolist()
-    if K3 is not None:
-        k3, k4 = np.asarray(K3, float).tolist(), np.asarray(K4, float).tolist()
-    u = []
-    for j in range(4):
-        mc, dmc, mu = kinematic_axis(j, X[j], *(M[:, j] for M in Ps), k1, k2)
-        u.append(mc if K3 is None else dynamic_axis(j, mc, dmc, mu, k3, k4, m, c)[0])
-    return ca.Function("baseline_step", [x, hist_t, *Ps], [ca.vertcat(*u)],
+    mu, mc, dmc = _laws_on_predictions(_predict(predictor, x, hist_t.T), Ps, K1, K2)
+    u = (ca.vertcat(*mc) if K3 is None else
+         dynamic_compensation_law(mu, mc, dmc, K3, K4, model.M_diagonal, model.C_diagonal, ca))
+    return ca.Function("baseline_step", [x, hist_t, *Ps], [u],
                        ["x", "hist", "P", "dP", "ddP"], ["u"])
 
 
@@ -152,16 +94,18 @@ def build_step_data(model: VelocityModel, predictor: DelayPredictor | None, *, N
     hist = hist_t.T
     Ps = [ca.SX.sym(s, 4, nt) for s in ("P", "dP", "ddP")]
     col = lambda M, i: M[:, i]                       # noqa: E731  sample i as a 4-vector
-    m, c = _diagonals(model)
+    m, c = model.M_diagonal, model.C_diagonal
     if input_cost == "feedforward":
-        u_ref = [_feedforward_axis(m, c, j, *(col(M, N + 1 + 4 * k + j) for M in Ps))
+        # input k, axis j: the feedforward at its arrival t + k h + tau_j
+        u_ref = [feedforward(m, c, *(col(M, N + 1 + 4 * k + j) for M in Ps), lib=ca)[j]
                  for k in range(N) for j in range(4)]
     else:
         u_ref = [0] * (4 * N)
     if lyapunov is not None:
-        X = _predict(predictor, x, hist)
-        tau = [col(M, 5 * N + 1 + j) for M in Ps for j in range(4)]     # t + tau_j
-        a, b, u_aux = _lyapunov(X, tau[0:4], tau[4:8], tau[8:12], m, c, lyapunov, rho)
+        k1, k2, k3, k4, G = lyapunov
+        tau = [M[:, 5 * N + 1:5 * N + 5] for M in Ps]                    # t + tau_j
+        mu, mc, dmc = _laws_on_predictions(_predict(predictor, x, hist), tau, k1, k2)
+        a, b, u_aux = lyapunov_halfspace(mu, mc, dmc, k3, k4, G, rho, m, c, lib=ca)
     else:
         a, b, u_aux = ca.SX.zeros(4), ca.SX(0), ca.SX.zeros(4)
     params = ca.vertcat(x, ca.vec(hist[:n_hist, :]), ca.vec(Ps[0][:, :N + 1]),

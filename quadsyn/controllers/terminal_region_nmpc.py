@@ -95,6 +95,7 @@ from ..errors import RecipeError, SynthesisError
 from ..models import translational as tm
 from ..sets import certificate as cert
 from ..sets import terminal_region as tr
+from ..sim.rk4 import rk4_step
 from .base import Family, register
 
 LEVEL = "thrust_attitude"
@@ -314,12 +315,9 @@ class TerminalSetNMPC:
     def _build(self, max_iter: int, extra: dict) -> None:
         N, d, nx, nu = self.N, self.delta, 6, 3
         xs, us = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
-        k1 = tm.f_casadi(xs, us, self.psi, self.g)
-        k2 = tm.f_casadi(xs + d / 2 * k1, us, self.psi, self.g)
-        k3 = tm.f_casadi(xs + d / 2 * k2, us, self.psi, self.g)
-        k4 = tm.f_casadi(xs + d * k3, us, self.psi, self.g)
-        self.F = ca.Function("F", [xs, us], [xs + d / 6 * (k1 + 2 * k2 + 2 * k3 + k4)]).expand()
-        acc = k1[3:]
+        f = lambda x, u: tm.f_casadi(x, u, self.psi, self.g)   # noqa: E731
+        self.F = ca.Function("F", [xs, us], [rk4_step(f, xs, us, d)]).expand()
+        acc = f(xs, us)[3:]
         x_mid = ca.vertcat(xs[:3] + d / 2 * xs[3:] + d ** 2 / 8 * acc, xs[3:] + d / 2 * acc)
         Xv, Uv = ca.SX.sym("X", nx, N + 1), ca.SX.sym("U", nu, N)
         x_init, Xr = ca.SX.sym("x0", nx), ca.SX.sym("Xr", nx, 2 * N + 1)   # refs at t_k and mid-points

@@ -24,11 +24,11 @@ from scipy.optimize import least_squares
 
 from ..errors import LogError
 from ..logs.flightlog import DataWarning, FlightLog
-from ..models.velocity import AXES, PARAM_NAMES, VelocityModel
+from ..models.velocity import AXES, DIAGONAL_PAIRS, PARAM_NAMES, VelocityModel, param_index
 from .filters import filter_zoh
 from .freerun import free_run, simulate_axis
 from .lsq import fit_row, newey_west_covariance
-from .regressor import DIAGONAL_ROW_PARAMS, ROW_PARAMS, filtered_commands, regressors
+from .regressor import ROW_PARAMS, filtered_commands, regressors
 
 DELAY_GRID = np.round(np.arange(0.0, 0.6001, 0.02), 6)   # candidate delays [s]
 EXCITATION_MIN = 1e-3                                    # std of a command that moved at all
@@ -56,8 +56,9 @@ class IdentifyResult:
 
 
 def _row_names(structure: str, row: int) -> list[str]:
-    nums = (DIAGONAL_ROW_PARAMS if structure == "diagonal" else ROW_PARAMS)[row]
-    return [f"p{n}" for n in nums]
+    if structure == "diagonal":
+        return list(DIAGONAL_PAIRS[row])
+    return [f"p{n}" for n in ROW_PARAMS[row]]
 
 
 def least_squares_fit(logs: list[FlightLog], opts: IdentifyOptions, delay: np.ndarray,
@@ -138,7 +139,7 @@ def identify(logs: list[FlightLog], opts: IdentifyOptions) -> IdentifyResult:
 
     coupled = opts.structure == "full" and (opts.dx != 0 or opts.dy != 0)
     if opts.refine == "output_error" and not coupled:
-        for i, (a, b) in enumerate(((0, 8), (2, 10), (4, 12), (7, 17))):
+        for i, (a, b) in enumerate((param_index(m), param_index(c)) for m, c in DIAGONAL_PAIRS):
             if not (params[a] > 0 and params[b] > 0):
                 continue
             free_delay = opts.delay == "auto"

@@ -21,7 +21,6 @@ from .filters import filter_foh, filter_zoh
 
 # row of eq. 20 -> parameters in it (1-based numbers)
 ROW_PARAMS = ((1, 2, 9, 10), (3, 4, 11, 12), (5, 13), (6, 7, 8, 14, 15, 16, 17, 18))
-DIAGONAL_ROW_PARAMS = ((1, 9), (3, 11), (5, 13), (8, 18))
 
 
 def filtered_derivative(t, x, lam):
@@ -42,7 +41,7 @@ def regressors(log: FlightLog, lam: float, dx: float, dy: float, structure: str)
     -------
     list of ndarray
         ``Phi[i]`` has shape (N, len(params of row i)), columns in the order of
-        ``ROW_PARAMS[i]`` (``DIAGONAL_ROW_PARAMS[i]`` for ``structure='diagonal'``).
+        ``ROW_PARAMS[i]`` (``velocity.DIAGONAL_PAIRS[i]`` for ``structure='diagonal'``).
     """
     t, mu = log.t, log.mu
     ul, um, un, w = mu.T

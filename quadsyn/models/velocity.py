@@ -22,9 +22,26 @@ PARAM_NAMES = tuple(f"p{i}" for i in range(1, 19))
 AXES = ("u_l", "u_m", "u_n", "omega")
 STATE_NAMES = ("x", "y", "z", "psi", "u_l", "u_m", "u_n", "omega")
 INPUT_NAMES = ("u_l_ref", "u_m_ref", "u_n_ref", "omega_ref")
-DIAGONAL = ("p1", "p3", "p5", "p8", "p9", "p11", "p13", "p18")
-# per axis: (inertia-like parameter in M, damping-like parameter in C)
+# per axis: (inertia-like parameter on the diagonal of M, damping-like one on that of C)
 DIAGONAL_PAIRS = (("p1", "p9"), ("p3", "p11"), ("p5", "p13"), ("p8", "p18"))
+DIAGONAL = tuple(n for pair in zip(*DIAGONAL_PAIRS) for n in pair)   # p1 p3 p5 p8 p9 p11 p13 p18
+# the parameter layout: index into params (p1 = params[0]); used only in this module
+_M_DIAG = np.array([PARAM_NAMES.index(m) for m, _ in DIAGONAL_PAIRS])   # 0, 2, 4, 7
+_C_DIAG = np.array([PARAM_NAMES.index(c) for _, c in DIAGONAL_PAIRS])   # 8, 10, 12, 17
+_DIAG = np.concatenate([_M_DIAG, _C_DIAG])
+
+
+def param_index(name: str) -> int:
+    """Position of parameter ``name`` ('p1' ... 'p18') in ``params``."""
+    return PARAM_NAMES.index(name)
+
+
+def diagonal_params(m_diagonal, c_diagonal) -> np.ndarray:
+    """The 18 parameters of a decoupled model with diagonals M = diag(m), C = diag(c)."""
+    p = np.zeros(len(PARAM_NAMES))
+    p[_M_DIAG] = m_diagonal
+    p[_C_DIAG] = c_diagonal
+    return p
 
 
 def inertia_matrix(p, omega, dx: float, dy: float, lib=np):
@@ -124,7 +141,7 @@ class VelocityModel:
         p, mu = self.params, x[4:]
         if self._diagonal_only:
             # offsets zero: M and C are diagonal, eq. 20 decouples per axis
-            acc = (u - p[[8, 10, 12, 17]] * mu) / p[[0, 2, 4, 7]]
+            acc = (u - p[_C_DIAG] * mu) / p[_M_DIAG]
             c, s = np.cos(x[3]), np.sin(x[3])
             return np.array([c * mu[0] - s * mu[1], s * mu[0] + c * mu[1], mu[2], mu[3],
                              acc[0], acc[1], acc[2], acc[3]])
@@ -143,6 +160,16 @@ class VelocityModel:
     def mu_f(self, mu: np.ndarray, u: np.ndarray) -> np.ndarray:
         """The velocity dynamics alone, mu_dot(mu, mu_ref)."""
         return mu_dot(self.params, mu, u, self.dx, self.dy)
+
+    @property
+    def M_diagonal(self) -> np.ndarray:
+        """(p1, p3, p5, p8): the diagonal of M, the whole of it with offsets zero (eq. 20)."""
+        return self.params[_M_DIAG]
+
+    @property
+    def C_diagonal(self) -> np.ndarray:
+        """(p9, p11, p13, p18): the diagonal of C, the whole of it with offsets zero (eq. 20)."""
+        return self.params[_C_DIAG]
 
     def M(self, omega: float) -> np.ndarray:
         return inertia_matrix(self.params, omega, self.dx, self.dy)
@@ -202,7 +229,7 @@ class VelocityModel:
                 raise ModelError(f"{source}: the inertia matrix M of eq. 20 is singular at "
                                  f"omega = {w:.2f} rad/s (condition number {cond:.3g}); "
                                  "p1, p3, p5, p8 must be non-zero")
-        pd = self.params[[0, 2, 4, 7, 8, 10, 12, 17]]
+        pd = self.params[_DIAG]
         if np.any(pd <= 0):
-            raise ModelError(f"{source}: the diagonal parameters p1, p3, p5, p8, p9, p11, p13, p18 "
+            raise ModelError(f"{source}: the diagonal parameters {', '.join(DIAGONAL)} "
                              f"should be positive for a stable model but are {pd.round(4).tolist()}")

@@ -30,6 +30,7 @@ import math
 import numpy as np
 
 from ..models import translational as tm
+from ..sim.rk4 import rk4_step
 from . import terminal_region as tr
 
 TOL = 1e-9
@@ -48,14 +49,6 @@ def _input_margin(u, T_limit, eps_c) -> np.ndarray:
     """Per row, the smallest distance of (T, phi, theta) to the bounds of U (negative: outside)."""
     return np.min(np.column_stack([u[:, 0], T_limit - u[:, 0],
                                    eps_c - np.abs(u[:, 1]), eps_c - np.abs(u[:, 2])]), axis=1)
-
-
-def _rk4(fun, x, dt):
-    k1 = fun(x)
-    k2 = fun(x + dt / 2 * k1)
-    k3 = fun(x + dt / 2 * k2)
-    k4 = fun(x + dt * k3)
-    return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
 def certify_terminal_region(poles, delta: float, X, V, K, P, Q, r, *, psi: float = 0.0,
@@ -88,11 +81,11 @@ def certify_terminal_region(poles, delta: float, X, V, K, P, Q, r, *, psi: float
 
     # C2*: returning to R_delta after delta, staying in B meanwhile ----------------------------
     X0 = _box_points(R_half, n_random, rng)
-    fun = lambda x: tm.f(x, tm.u_b(x @ K.T, psi, g), psi, g)  # noqa: E731  closed loop with u_loc
+    fun = lambda x, _: tm.f(x, tm.u_b(x @ K.T, psi, g), psi, g)  # noqa: E731  closed loop, u_loc
     x, worst_B = X0.copy(), float(np.max(np.abs(X0) / B_half))
     h = delta / n_sub
     for _ in range(n_sub):
-        x = _rk4(fun, x, h)
+        x = rk4_step(fun, x, None, h)
         worst_B = max(worst_B, float(np.max(np.abs(x) / B_half)))
     worst_R = float(np.max(np.abs(x) / R_half))
     out["C2_returning"] = {"passed": bool(worst_R <= 1 + TOL), "margin": 1.0 - worst_R,
@@ -104,7 +97,7 @@ def certify_terminal_region(poles, delta: float, X, V, K, P, Q, r, *, psi: float
     u0 = tm.u_b(X0 @ K.T, psi, g)
     x = X0.copy()
     for _ in range(n_sub):
-        x = _rk4(lambda z: tm.f(z, u0, psi, g), x, h)
+        x = rk4_step(lambda z, u: tm.f(z, u, psi, g), x, u0, h)
     worst_Z = float(np.max(np.abs(x) / R_half))
     out["C2_returning_zoh"] = {"passed": bool(worst_Z <= 1 + TOL), "margin": 1.0 - worst_Z,
                                "gating": False, "n_starts": int(len(X0))}
@@ -170,7 +163,7 @@ def certify_ellipsoid(K, P, alpha: float, kappa: float, Q, R, *, psi: float = 0.
     if delta is not None:
         x, h = Xs.copy(), delta / n_sub
         for _ in range(n_sub):
-            x = _rk4(lambda z: tm.f(z, u, psi, g), x, h)
+            x = rk4_step(lambda z, v: tm.f(z, v, psi, g), x, u, h)
         worst = float(np.max(np.einsum("ni,ij,nj->n", x, P, x)) / alpha)
         out["C2_invariance_zoh"] = {"passed": bool(worst <= 1 + TOL), "margin": 1.0 - worst,
                                     "gating": False, "n_samples": int(len(Xs))}

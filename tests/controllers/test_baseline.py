@@ -5,7 +5,7 @@ import pytest
 
 from quadsyn.controllers.baseline import DynamicCompensationController, KinematicController
 from quadsyn.controllers.delay import DelayPredictor
-from quadsyn.controllers.laws import kinematic_law, kinematic_law_rate
+from quadsyn.controllers.laws import kinematic_law, kinematic_law_rate, lyapunov_halfspace
 from quadsyn.models.velocity import VelocityModel
 from quadsyn.sim.closed_loop import simulate
 from quadsyn.sim.references import Lissajous, Steps
@@ -22,6 +22,33 @@ def test_kinematic_law_hand_value():
     eta = np.array([0.0, 0.0, 0.0, math.pi / 2])
     u = kinematic_law(eta, np.array([1.0, 0, 0, math.pi / 2]), np.zeros(4), K1, K2)
     np.testing.assert_allclose(u, [0.0, -2 * math.tanh(0.5), 0.0, 0.0], atol=1e-12)
+
+
+def test_kinematic_rate_hand_value():
+    # psi = 0, 1 m error in x, turning at omega = 0.5 on a still reference: v = (2 tanh(1/2), 0, 0,
+    # 0), v_dot = K1 sech^2(0) (0 - omega) on yaw only = (0, 0, 0, -0.5); the rotating frame adds
+    # omega (-cos psi v_x) = -tanh(1/2) to u_m
+    mu_c, rate = kinematic_law_rate(np.zeros(4), np.array([0, 0, 0, 0.5]),
+                                    np.array([1.0, 0, 0, 0]), np.zeros(4), np.zeros(4), K1, K2)
+    np.testing.assert_allclose(mu_c, [2 * math.tanh(0.5), 0, 0, 0], atol=1e-15)
+    np.testing.assert_allclose(rate, [0, -math.tanh(0.5), 0, -0.5], atol=1e-15)
+
+
+def test_lyapunov_halfspace_hand_value():
+    # axis u_l only: mu = 1, mu_c = 0 (mu_tilde = -1), mu_c_dot = 0, m = 0.24, c = 0.9, gains 1:
+    # V_dot(u) = -(0 - (u - 0.9) / 0.24) = -3.75 + u / 0.24, V_dot(u_aux) = tanh(-1)
+    m, c = np.array([0.24, 0.23, 0.34, 0.19]), np.array([0.9, 0.94, 0.94, 1.05])
+    mu = np.array([1.0, 0, 0, 0])
+    a, b, u_aux = lyapunov_halfspace(mu, np.zeros(4), np.zeros(4), np.ones(4), np.ones(4),
+                                     np.ones(4), 0.0, m, c)
+    np.testing.assert_allclose(a, [1 / 0.24, 0, 0, 0], rtol=1e-15)
+    assert b == pytest.approx(3.75 + math.tanh(-1.0), rel=1e-15)
+    np.testing.assert_allclose(u_aux, [0.24 * math.tanh(-1.0) + 0.9, 0, 0, 0], rtol=1e-15)
+    assert a @ u_aux == pytest.approx(b, rel=1e-14)      # rho = 0: u_aux on the boundary
+    # rho = 0.5 asks only half the auxiliary decrease: b grows by |V_dot(u_aux)| / 2
+    b_half = lyapunov_halfspace(mu, np.zeros(4), np.zeros(4), np.ones(4), np.ones(4),
+                                np.ones(4), 0.5, m, c)[1]
+    assert b_half - b == pytest.approx(-0.5 * math.tanh(-1.0), rel=1e-14)
 
 
 def test_kinematic_law_with_offsets_inverts_the_jacobian():
@@ -116,7 +143,7 @@ def test_delay_compensation_restores_the_paper_ordering():
 @pytest.mark.parametrize("cls", [KinematicController, DynamicCompensationController])
 def test_prediction_of_the_delayed_state_in_closed_loop(cls, period):
     # the state the law sees at t + tau_j against fine integration of the commands it sent
-    from tests.helpers import PredictionRecorder, fine_delayed_states
+    from helpers import PredictionRecorder, fine_delayed_states
     model = VelocityModel(TRUE_PARAMS, [0.21, 0.21, 0.15, 0.08])
     args = (K1, K2) if cls is KinematicController else (K1, K2, np.ones(4), np.ones(4))
     rec = PredictionRecorder(cls("c", model, *args, period=period))

@@ -117,7 +117,7 @@ PAPER_DELAY = VelocityModel(TRUE_PARAMS, [0.21, 0.21, 0.15, 0.08])
 def test_prediction_of_the_delayed_state_at_any_period(per_period):
     # the controller's state at t + tau_j (what its Lyapunov constraint and auxiliary input see)
     # and its OCP's prediction of the nodes, against fine integration of the commands it sent
-    from tests.helpers import PredictionRecorder, fine_delayed_states
+    from helpers import PredictionRecorder, fine_delayed_states
     h = 0.05
     rec = PredictionRecorder(LyapunovNMPC("nmpc", PAPER_DELAY, **{**BASE, "lyapunov": AUX},
                                           period_s=per_period * h, time_budget_s=60.0))
@@ -142,3 +142,42 @@ def test_prediction_of_the_delayed_state_at_any_period(per_period):
     msg = f"{per_period} OCP steps per period: state off by {worst:.3g} (mu {mu:.3g}), OCP {ocp:.3g}"
     assert worst < 1e-6, msg
     assert ocp < 1e-5, msg                                       # one RK4 step per piece
+
+
+def _spec():
+    return {"name": "nmpc", "type": "lyapunov_nmpc", **BASE}
+
+
+@pytest.mark.parametrize("dx, dy, found", [(0.1, 0.0, "dx = 0.1"), (0.0, -0.05, "dy = -0.05"),
+                                          (0.1, 0.2, "dx = 0.1, dy = 0.2")])
+def test_synthesis_refuses_point_of_interest_offsets(dx, dy, found):
+    from quadsyn.controllers.base import SynthesisContext
+    from quadsyn.controllers.lyapunov_nmpc import synthesize
+    from quadsyn.errors import RecipeError
+    key = "synthesize.controllers[2]"
+    ctx = SynthesisContext(key, VelocityModel(TRUE_PARAMS, TRUE_DELAY, dx=dx, dy=dy), {})
+    with pytest.raises(RecipeError) as exc:
+        synthesize(_spec(), key, ctx)
+    assert str(exc.value) == (f"{key}: lyapunov_nmpc needs point-of-interest offsets 0 (it is "
+                              f"built on the decoupled model) but the model has {found} (from "
+                              "vehicle.dx, vehicle.dy or the model file's point_of_interest)")
+    # the same entry on the decoupled model synthesizes
+    assert synthesize(_spec(), key, SynthesisContext(key, MODEL, {}))["type"] == "lyapunov_nmpc"
+
+
+def test_synthesize_cli_refuses_offsets_before_writing(tmp_path):
+    import yaml
+    from helpers import run_cli
+    model = tmp_path / "model.yaml"
+    model.write_text(yaml.safe_dump(VelocityModel(TRUE_PARAMS, TRUE_DELAY, dx=0.1).to_dict()))
+    recipe = tmp_path / "r.yaml"
+    recipe.write_text(yaml.safe_dump({"name": "poi", "vehicle": {"dx": 0.1, "dy": 0.0},
+                                      "model": "model.yaml", "synthesize": {"controllers": [
+                                          {"name": "kin", "type": "kinematic", "K1": [1] * 4,
+                                           "K2": [2] * 4}, _spec()]}}))
+    code, _, err = run_cli("synthesize", recipe, "--out", tmp_path / "syn")
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "synthesize.controllers[1]: lyapunov_nmpc needs " \
+        "point-of-interest offsets 0" in lines[0] and "the model has dx = 0.1" in lines[0]
+    assert not (tmp_path / "syn").exists()

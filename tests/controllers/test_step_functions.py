@@ -1,8 +1,11 @@
-"""The per-step CasADi functions against the numpy laws they replace on the hot path."""
+"""One definition, two paths: the laws of laws.py evaluated in CasADi (lib=ca, what the compiled
+steps run) against their numpy path (lib=np), alone and assembled into the controllers' steps."""
 
+import casadi as ca
 import numpy as np
 import pytest
 
+from quadsyn.controllers import laws
 from quadsyn.controllers.baseline import DynamicCompensationController, KinematicController
 from quadsyn.controllers.lyapunov_nmpc import LyapunovNMPC, feedforward
 from quadsyn.controllers.nmpc_ocp import pack_params
@@ -17,6 +20,41 @@ AUX = dict(auxiliary="dyn", gamma=np.array([1.0, 2, 1, 0.5]), rho=0.1, K1=K1, K2
            K3=np.full(4, 1.5), K4=np.full(4, 0.8))
 NMPC = dict(horizon_s=1.0, steps=20, Q=[2, 2, 2, 10], R=[0.1] * 4, u_min=[-3.5, -3.5, -3, -11.5],
             u_max=[3.5, 3.5, 3, 11.5], du_max=[0.5, 0.5, 0.5, 2], lyapunov=AUX)
+
+
+def _casadi(fn, *arrays, n_out=1):
+    """Evaluate ``fn(*symbols, lib=ca)`` on numpy (4,) arrays through a CasADi Function."""
+    syms = [ca.SX.sym(f"a{i}", 4) for i in range(len(arrays))]
+    out = fn(*syms)
+    out = out if isinstance(out, tuple) else (out,)
+    vals = [np.array(v).ravel() for v in ca.Function("f", syms, list(out)).call(list(arrays))]
+    return vals if n_out > 1 else vals[0]
+
+
+@pytest.mark.parametrize("offsets", [(0.0, 0.0), (0.2, -0.1)])
+def test_each_law_in_casadi_matches_its_numpy_path(offsets):
+    rng = np.random.default_rng(7)
+    eta, mu, p, dp, ddp, mc, dmc = (rng.normal(size=4) for _ in range(7))
+    g3, g4, gam = rng.uniform(0.5, 2, (3, 4))
+    m, c = MODEL.M_diagonal, MODEL.C_diagonal
+    cases = [
+        (lambda *a, lib=np: laws.kinematic_law(*a, K1, K2, *offsets, lib=lib), (eta, p, dp), 1),
+        (lambda *a, lib=np: laws.kinematic_law_rate(*a, K1, K2, *offsets, lib=lib),
+         (eta, mu, p, dp, ddp), 2),
+        (lambda *a, lib=np: laws.dynamic_compensation_law(*a, g3, g4, m, c, lib=lib),
+         (mu, mc, dmc), 1),
+        (lambda *a, lib=np: laws.feedforward(m, c, *a, lib=lib), (p, dp, ddp), 1),
+        (lambda *a, lib=np: laws.lyapunov_halfspace(*a, g3, g4, gam, 0.2, m, c, lib=lib),
+         (mu, mc, dmc), 3),
+    ]
+    for fn, args, n_out in cases:
+        ref = fn(*args)
+        got = _casadi(lambda *s, fn=fn: fn(*s, lib=ca), *args, n_out=n_out)
+        if n_out == 1:
+            np.testing.assert_allclose(got, ref, rtol=1e-14, atol=1e-14)
+        else:
+            for g, r in zip(got, ref):
+                np.testing.assert_allclose(g, np.ravel(r), rtol=1e-14, atol=1e-14)
 
 
 @pytest.mark.parametrize("predict", [True, False])

@@ -9,10 +9,11 @@ from quadsyn.identify.freerun import fit_metrics, pooled_metrics
 from quadsyn.identify.lsq import fit_row, newey_west_covariance
 from quadsyn.logs.flightlog import DataWarning
 from quadsyn.logs.readers import read_log
-from quadsyn.models.velocity import VelocityModel
+from quadsyn.models.velocity import DIAGONAL, PARAM_NAMES, VelocityModel, param_index
 from quadsyn.synthetic import TRUE_DELAY, TRUE_PARAMS, synthetic_log
 
-DIAG = [0, 2, 4, 7, 8, 10, 12, 17]
+DIAG = [param_index(n) for n in DIAGONAL]
+OFF_DIAG = [i for i, n in enumerate(PARAM_NAMES) if n not in DIAGONAL]
 
 
 def rel_err(p):
@@ -52,12 +53,12 @@ def test_full_structure_reports_what_offsets_cannot_identify():
     # offsets zero: only the 8 diagonal parameters enter, the rest are reported, and zero
     assert len(r.estimated) == 8
     assert any("p16" in n and "zero in the data" in n for n in r.identifiability["notes"])
-    assert np.all(r.model.params[[1, 3, 5, 6, 9, 11, 13, 14, 15, 16]] == 0)
+    assert np.all(r.model.params[OFF_DIAG] == 0)
 
 
 def test_full_structure_with_offsets_merges_p16_p17():
     p = TRUE_PARAMS.copy()
-    p[[1, 3, 5, 6, 9, 11, 13, 14, 15, 16]] = 0.02
+    p[OFF_DIAG] = 0.02
     model = VelocityModel(p, np.zeros(4), dx=0.1, dy=0.05)
     log = synthetic_log(duration_s=40, rate_hz=50, seed=7, model=model)
     r = identify([log], IdentifyOptions(structure="full", refine="none", delay="none",
