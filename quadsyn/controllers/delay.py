@@ -10,8 +10,9 @@ m_j mu_j_dot + c_j mu_j = u_j(t - tau_j), so mu, psi and z at any time in the pr
 *linear* in (mu(t), commands in flight) with coefficients fixed by the period and the delays: they
 are computed once, exactly, in the constructor, and a prediction is one matrix product. x and y
 follow from integrating R(psi) (u_l, u_m) by two-point Gauss-Legendre on every constant-input
-piece of the window. A model with
-point-of-interest offsets is coupled through omega; it is predicted by RK4 instead (slower).
+piece of the window. The pieces, and which command each axis sees on them, are those of the
+delayed hold (:func:`quadsyn.sim.rk4.hold_pieces`). A model with point-of-interest offsets is
+coupled through omega; it is predicted by RK4 through the same hold instead (slower).
 """
 
 from __future__ import annotations

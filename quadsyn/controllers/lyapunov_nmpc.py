@@ -4,7 +4,9 @@ The OCP (:mod:`quadsyn.controllers.nmpc_ocp`) is multiple shooting with RK4, the
 previewed at every node, input bounds (41), rate limits between nodes and from the last applied
 input (40) and the delays handled exactly by augmenting the problem with the commands in flight
 (their arrival splits the shooting intervals). The controller samples every shooting interval
-h = horizon_s / steps by default (``period_s`` may be a whole multiple of h).
+h = horizon_s / steps by default (``period_s`` may be a whole multiple q of h); its history of
+commands sent is kept on the grid h (a command held for q intervals is recorded q times), the
+grid the OCP's ``hist`` and the delay prediction read.
 
 The Lyapunov constraint. As printed, h_f = -mu_tilde' Gamma K4 tanh(K4^-1 K3 mu_tilde) <= 0 holds
 for every mu_tilde, so it binds nothing. Here, with V = 1/2 sum_j Gamma_j mu_tilde_j^2 of the
@@ -175,9 +177,9 @@ class LyapunovNMPC:
     def _lyapunov(self, t, x, ref):
         """(a, b, u_aux): the half-space a'u_0 <= b and the auxiliary input, in numpy.
 
-        Axis j's terms come from the baseline laws (eq. 25, 29-30 of :mod:`.laws`) evaluated on
-        the state predicted at t + tau_j. The controller's hot path computes the same in compiled
-        code (:mod:`.step_functions`); this is the reference the tests hold it to.
+        Axis j's terms come from the laws of :mod:`.laws` (eq. 25, 29-30 and the half-space)
+        evaluated on the state predicted at t + tau_j: the numpy path of the functions whose
+        CasADi path the controller's compiled step data runs (:mod:`.step_functions`).
         """
         if self.predictor is not None:
             X = self.predictor.predict(x, self.history[: self.predictor.K])

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..sim.rk4 import applied_index
+
 _BLOCK = 300.0   # largest decay exponent a*(t_k - t_s) inside one block: e^300 is representable
 
 
@@ -93,7 +95,7 @@ def filter_zoh(t: np.ndarray, u: np.ndarray, rate, y0=0.0, delay: float = 0.0,
     arrive = tc + delay
     arrive = arrive[(arrive > t[0]) & (arrive < t[-1])]
     g = np.union1d(t, arrive)
-    idx = np.searchsorted(tc, g - delay + 1e-12, side="right") - 1
+    idx = applied_index(tc, g, delay)
     ug = np.where((idx >= 0).reshape((-1,) + (1,) * (u.ndim - 1)), uc[np.maximum(idx, 0)],
                   u_before)
     x = rate * np.diff(g)
@@ -103,5 +105,5 @@ def filter_zoh(t: np.ndarray, u: np.ndarray, rate, y0=0.0, delay: float = 0.0,
 
 def delayed_hold(t: np.ndarray, u: np.ndarray, delay: float) -> np.ndarray:
     """The delayed command as seen at the samples t[k]: u(t[k] - delay) under zero-order hold."""
-    idx = np.searchsorted(t, t - delay + 1e-12, side="right") - 1
+    idx = applied_index(t, t, delay)
     return u[np.maximum(idx, 0)]
