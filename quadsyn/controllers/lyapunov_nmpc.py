@@ -13,7 +13,8 @@ for every mu_tilde, so it binds nothing. Here, with V = 1/2 sum_j Gamma_j mu_til
 auxiliary dynamic-compensation loop (mu_tilde = mu_c - mu), the first input must make V decrease
 at least as fast as the auxiliary controller does:
 
-    V_dot(x, u_0) <= (1 - rho) V_dot(x, u_aux) = -(1 - rho) mu_tilde' Gamma K4 tanh(K4^-1 K3 mu_tilde)
+    V_dot(x, u_0) <= (1 - rho) V_dot(x, u_aux)
+                   = -(1 - rho) mu_tilde' Gamma K4 tanh(K4^-1 K3 mu_tilde)
 
 V_dot(x, u_0) = sum_j Gamma_j mu_tilde_j (mu_c_dot_j - (u_0j - c_j mu_j) / m_j) is affine in u_0, so
 this is one half-space a' u_0 <= b. With input delays, axis j's term is evaluated on the state
@@ -407,7 +408,8 @@ def synthesize(spec, key, context):
                       "relaxed to what the saturated auxiliary input achieves and the step is "
                       "counted as lyapunov_relaxed); a failed or late solve falls back to the "
                       "saturated auxiliary input.") if lyap is not None else
-                     "No Lyapunov constraint: stability rests on the horizon and terminal cost only."}
+                     "No Lyapunov constraint: stability rests on the horizon and terminal cost "
+                     "only."}
     return out
 
 

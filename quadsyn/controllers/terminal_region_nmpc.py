@@ -1,4 +1,5 @@
-"""Terminal-region NMPC (Nguyen, Prodan, Lefevre) and quasi-infinite-horizon NMPC (Chen & Allgoewer).
+"""Terminal-region NMPC (Nguyen, Prodan, Lefevre) and quasi-infinite-horizon NMPC (Chen &
+Allgoewer).
 
 Both control the translational model of :mod:`quadsyn.models.translational` at the thrust/attitude
 level, ``u = (T, phi, theta)``, sampled every ``delta_s`` with a horizon ``T_p = horizon_s``
@@ -70,7 +71,8 @@ of 300 steps (trn) and 2 (qih), covered by the fallbacks. ``sqp`` is the default
 CasADi ``sqpmethod`` with the active-set ``qrqp`` QP solver, exact Hessian convexified by
 eigenvalue clipping (``convexify_strategy: eigen-clip``; ``regularize`` converged only linearly
 here, ``none`` had 0.2-0.5 s outliers), up to ``max_iter`` (default 50) iterations from the
-shifted warm start; ``rti`` is one such iteration per step; ``ipopt`` is interior point, warm-started.
+shifted warm start; ``rti`` is one such iteration per step; ``ipopt`` is interior point,
+warm-started.
 """
 
 from __future__ import annotations
@@ -101,8 +103,8 @@ from .base import Family, register
 LEVEL = "thrust_attitude"
 SOLVERS = ("sqp", "rti", "ipopt")
 TERMINAL_TOL = 1e-6
-CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")   # casadi's stats()["success"] is
-                                                                # False when the warm start is optimal
+# casadi's stats()["success"] is False when the warm start is optimal
+CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 AXES = ("x", "y", "z")
 
 
@@ -114,12 +116,14 @@ def _common(spec: dict, key: str) -> dict:
         raise RecipeError(f"{key}.eps_c_deg should be below 90 but is {eps_deg:g}")
     T_limit = check_float(spec.get("T_limit", 2 * g), f"{key}.T_limit", positive=True)
     if T_limit <= g:
-        raise RecipeError(f"{key}.T_limit = {T_limit:g} should exceed g = {g:g} (hover needs T = g)")
+        raise RecipeError(f"{key}.T_limit = {T_limit:g} should exceed g = {g:g} "
+                          "(hover needs T = g)")
     delta = check_float(spec["delta_s"], f"{key}.delta_s", positive=True)
     horizon = check_float(spec.get("horizon_s", 1.0), f"{key}.horizon_s", positive=True)
     steps = int(round(horizon / delta))
     if steps < 1 or abs(steps * delta - horizon) > 1e-9 * horizon:
-        raise RecipeError(f"{key}.horizon_s = {horizon:g} should be a whole multiple of delta_s = {delta:g}")
+        raise RecipeError(f"{key}.horizon_s = {horizon:g} should be a whole multiple of "
+                          f"delta_s = {delta:g}")
     dual = spec.get("dual_mode", False)
     if not isinstance(dual, bool):
         raise RecipeError(f"{key}.dual_mode should be true or false but is {dual!r}")
@@ -149,20 +153,21 @@ def _certificate(checks: dict, guarantee: str) -> dict:
 
 TRN_GUARANTEE = (
     "Lemmas 1-3 and C1*-C3* (checked on the nonlinear model): on the bounding region B the local "
-    "law u_b(Kx) stays in U; from R_delta the continuous-time closed loop stays in B and is back in "
-    "R_delta after delta; F = x'Px decreases at least as fast as the stage cost on R_delta. With the "
-    "terminal constraint x(T_p) in R_delta and terminal cost F this gives recursive feasibility and "
-    "asymptotic stability of the NMPC, provided the local law acts in continuous time. Held constant "
-    "over delta (zero-order hold) the returning property does not hold (C2_returning_zoh, "
-    "informative), so recursive feasibility of the sampled scheme is not certified here; whether "
-    "each solve met the terminal constraint is measured per step (terminal_constraint_ok).")
+    "law u_b(Kx) stays in U; from R_delta the continuous-time closed loop stays in B and is back "
+    "in R_delta after delta; F = x'Px decreases at least as fast as the stage cost on R_delta. "
+    "With the terminal constraint x(T_p) in R_delta and terminal cost F this gives recursive "
+    "feasibility and asymptotic stability of the NMPC, provided the local law acts in continuous "
+    "time. Held constant over delta (zero-order hold) the returning property does not hold "
+    "(C2_returning_zoh, informative), so recursive feasibility of the sampled scheme is not "
+    "certified here; whether each solve met the terminal constraint is measured per step "
+    "(terminal_constraint_ok).")
 QIH_GUARANTEE = (
     "Chen & Allgoewer (1998): on Omega_alpha = {x'Px <= alpha} the linear feedback u_e + Kx stays "
     "in U and x'P phi(x) <= kappa x'Px, so dF/dt <= -x'(Q + K'RK)x along the local closed loop "
     "(C1-C3, checked on the nonlinear model); with x(T_p) in Omega_alpha and terminal cost F the "
     "quasi-infinite-horizon NMPC is recursively feasible and asymptotically stable. alpha is the "
-    "largest value these conditions allow (computed); C2_invariance_zoh reports whether Omega_alpha "
-    "is also invariant with the feedback held over delta.")
+    "largest value these conditions allow (computed); C2_invariance_zoh reports whether "
+    "Omega_alpha is also invariant with the feedback held over delta.")
 
 
 # ---------------------------------------------------------------- terminal_region_nmpc
@@ -204,7 +209,8 @@ def synthesize_terminal_region(spec: dict, key: str, context=None) -> dict:
     art = {"name": spec["name"], "type": "terminal_region_nmpc", "level": LEVEL,
            **{k: c[k] for k in ("g", "T_limit", "eps_c_deg", "psi", "delta_s", "horizon_s", "steps",
                                 "solver", "max_iter", "dual_mode")},
-           "poles": poles, "K_p": [tr.gains(s)[0] for s in poles], "K_d": [tr.gains(s)[1] for s in poles],
+           "poles": poles, "K_p": [tr.gains(s)[0] for s in poles],
+           "K_d": [tr.gains(s)[1] for s in poles],
            "U": U, "U_auto": U_spec == "auto", "lemma1_margins": lemma1,
            "ratio_interval": [list(iv) for iv in intervals], "X": X, "V": V, "X_tilde": Xt,
            "V_tilde": Vt, "XV_auto": X_spec == "auto", "K": K, "Q": Q, "r": r, "Gamma": Gamma,
@@ -226,7 +232,8 @@ def synthesize_quasi_infinite(spec: dict, key: str, context=None) -> dict:
     kappa = check_float(spec.get("kappa", 1.0), f"{key}.kappa", positive=True)
     cond = check_choice(spec.get("alpha_condition", "exact"), f"{key}.alpha_condition",
                         ("exact", "lipschitz"))
-    K = tr.lqr_gain(Q, R, c["psi"], g) if spec["K"] == "lqr" else check_matrix(spec["K"], f"{key}.K", (3, 6))
+    K = tr.lqr_gain(Q, R, c["psi"], g) if spec["K"] == "lqr" else \
+        check_matrix(spec["K"], f"{key}.K", (3, 6))
     A, B = tm.linearisation(c["psi"], g)
     eig = np.linalg.eigvals(A + B @ K)
     if eig.real.max() >= -kappa:
@@ -239,8 +246,8 @@ def synthesize_quasi_infinite(spec: dict, key: str, context=None) -> dict:
     rem = tr.alpha_remainder(K, P, kappa, c["psi"], g, alpha_cap=10 * a_u)
     a_rem = rem["alpha"] if cond == "exact" else rem["alpha_lipschitz"]
     alpha = min(a_u, a_rem)
-    checks = cert.certify_ellipsoid(K, P, alpha, kappa, Q, R, psi=c["psi"], g=g, T_limit=c["T_limit"],
-                                    eps_c=c["eps_c"], delta=c["delta_s"])
+    checks = cert.certify_ellipsoid(K, P, alpha, kappa, Q, R, psi=c["psi"], g=g,
+                                    T_limit=c["T_limit"], eps_c=c["eps_c"], delta=c["delta_s"])
     _refuse_failed(checks, key, "quasi-infinite")
     vol = tr.ellipsoid_volume(P, alpha)
     vol_lip = tr.ellipsoid_volume(P, rem["alpha_lipschitz"])
@@ -250,7 +257,8 @@ def synthesize_quasi_infinite(spec: dict, key: str, context=None) -> dict:
                                 "solver", "max_iter", "dual_mode")},
            "K": K, "K_lqr": spec["K"] == "lqr", "Q": Q, "R": R, "kappa": kappa, "P": P,
            "alpha": alpha, "alpha_condition": cond, "alpha_input": a_u,
-           "alpha_remainder": rem["alpha"], "alpha_remainder_capped": rem["alpha"] >= 10 * a_u * (1 - 1e-12),
+           "alpha_remainder": rem["alpha"],
+           "alpha_remainder_capped": rem["alpha"] >= 10 * a_u * (1 - 1e-12),
            "alpha_lipschitz": rem["alpha_lipschitz"], "alpha_method": rem["method"],
            "terminal_set_volume": vol, "terminal_set_volume_lipschitz": vol_lip,
            "u_min": [0.0, -eps, -eps], "u_max": [c["T_limit"], eps, eps],
@@ -260,7 +268,8 @@ def synthesize_quasi_infinite(spec: dict, key: str, context=None) -> dict:
         if isinstance(other, dict) and other.get("type") == "terminal_region_nmpc":
             ratios[other["name"]] = {"R_delta_over_Omega": other["terminal_set_volume"] / vol,
                                      "B_over_Omega": other["bounding_set_volume"] / vol,
-                                     "R_delta_over_Omega_lipschitz": other["terminal_set_volume"] / vol_lip}
+                                     "R_delta_over_Omega_lipschitz":
+                                         other["terminal_set_volume"] / vol_lip}
     if ratios:
         art["volume_ratios"] = ratios
     return _plain(art)
@@ -320,7 +329,8 @@ class TerminalSetNMPC:
         acc = f(xs, us)[3:]
         x_mid = ca.vertcat(xs[:3] + d / 2 * xs[3:] + d ** 2 / 8 * acc, xs[3:] + d / 2 * acc)
         Xv, Uv = ca.SX.sym("X", nx, N + 1), ca.SX.sym("U", nu, N)
-        x_init, Xr = ca.SX.sym("x0", nx), ca.SX.sym("Xr", nx, 2 * N + 1)   # refs at t_k and mid-points
+        # references at t_k and at the mid-points
+        x_init, Xr = ca.SX.sym("x0", nx), ca.SX.sym("Xr", nx, 2 * N + 1)
         Ur = ca.SX.sym("Ur", nu, N)
         Fmid = ca.Function("Fmid", [xs, us], [x_mid])
         J, g = 0, [Xv[:, 0] - x_init]
@@ -329,7 +339,7 @@ class TerminalSetNMPC:
             l0 = self._stage(xk - Xr[:, 2 * k], uk, Ur[:, k])
             lm = self._stage(Fmid(xk, uk) - Xr[:, 2 * k + 1], uk, Ur[:, k])
             l1 = self._stage(Xv[:, k + 1] - Xr[:, 2 * k + 2], uk, Ur[:, k])
-            J += d / 6 * (l0 + 4 * lm + l1)                       # Simpson: int l dt over [t_k, t_k + delta]
+            J += d / 6 * (l0 + 4 * lm + l1)      # Simpson: int l dt over [t_k, t_k + delta]
             g.append(Xv[:, k + 1] - self.F(xk, uk))
         eN = Xv[:, N] - Xr[:, 2 * N]
         J += ca.mtimes([eN.T, self.P, eN])                         # F(e_N) = e_N' P e_N
@@ -345,16 +355,18 @@ class TerminalSetNMPC:
         nlp = {"x": w, "p": p, "f": J, "g": ca.vertcat(*g)}
         common = {"print_time": False, "error_on_fail": False}
         if self.solver_name == "ipopt":
-            opts = {**common, "ipopt": {"print_level": 0, "sb": "yes", "warm_start_init_point": "yes",
+            opts = {**common, "ipopt": {"print_level": 0, "sb": "yes",
+                                        "warm_start_init_point": "yes",
                                         "tol": 1e-8, "max_iter": 200, "mu_init": 1e-3,
-                                        "warm_start_bound_push": 1e-6, "warm_start_mult_bound_push": 1e-6}}
+                                        "warm_start_bound_push": 1e-6,
+                                        "warm_start_mult_bound_push": 1e-6}}
             self.solver = ca.nlpsol("nmpc", "ipopt", nlp, {**opts, **extra})
         else:
             opts = {**common, "qpsol": "qrqp", "print_header": False, "print_iteration": False,
                     "print_status": False, "max_iter": 1 if self.solver_name == "rti" else max_iter,
                     "convexify_strategy": "eigen-clip", "tol_pr": 1e-9, "tol_du": 1e-7,
-                    "qpsol_options": {"print_iter": False, "print_header": False, "print_info": False,
-                                      "error_on_fail": False}}
+                    "qpsol_options": {"print_iter": False, "print_header": False,
+                                      "print_info": False, "error_on_fail": False}}
             self.solver = ca.nlpsol("nmpc", "sqpmethod", nlp, {**opts, **extra})
         lo_u = np.tile(self.u_min, N)
         hi_u = np.tile(self.u_max, N)
@@ -396,7 +408,8 @@ class TerminalSetNMPC:
         return bool(e @ self.P @ e <= self.alpha + tol)
 
     def terminal_use(self, e) -> float:
-        """How much of the terminal set ``e`` uses: ``max |e_i|/h_i`` (box) or ``e'Pe/alpha``; <= 1 inside."""
+        """How much of the terminal set ``e`` uses: ``max |e_i|/h_i`` (box) or ``e'Pe/alpha``;
+        <= 1 inside."""
         if self.kind == "terminal_region_nmpc":
             return float(np.max(np.abs(e) / self.half))
         return float(e @ self.P @ e / self.alpha)
@@ -479,7 +492,8 @@ class TerminalSetNMPC:
         diag["terminal_constraint_ok"] = bool(term_ok)
         if term_ok and u_ok:
             diag["success"] = True
-            self._lam_x, self._lam_g = np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel()
+            self._lam_x = np.asarray(sol["lam_x"]).ravel()
+            self._lam_g = np.asarray(sol["lam_g"]).ravel()
             self._plan = U[:, 1:]
             return np.clip(U[:, 0], self.u_min, self.u_max)
         # failure: the shifted last feasible plan while it lasts, else the local controller
@@ -500,5 +514,7 @@ def build(artifact: dict, context=None) -> TerminalSetNMPC:
     return TerminalSetNMPC(artifact)
 
 
-TERMINAL_REGION = register(Family("terminal_region_nmpc", LEVEL, None, synthesize_terminal_region, build))
-QUASI_INFINITE = register(Family("quasi_infinite_nmpc", LEVEL, None, synthesize_quasi_infinite, build))
+TERMINAL_REGION = register(Family("terminal_region_nmpc", LEVEL, None, synthesize_terminal_region,
+                                  build))
+QUASI_INFINITE = register(Family("quasi_infinite_nmpc", LEVEL, None, synthesize_quasi_infinite,
+                                 build))

@@ -163,8 +163,8 @@ def identify(logs: list[FlightLog], opts: IdentifyOptions) -> IdentifyResult:
     ident = {"structure": opts.structure, "estimated": estimated,
              "not_estimated": [n for n in PARAM_NAMES if n not in estimated],
              "scaled_condition_number": conds, "notes": notes,
-             "max_identifiable": 8 if (opts.structure == "diagonal" or (opts.dx == 0 and opts.dy == 0))
-             else 17}
+             "max_identifiable": 8 if (opts.structure == "diagonal"
+                                       or (opts.dx == 0 and opts.dy == 0)) else 17}
     return IdentifyResult(model, {n: float(stderr[i]) for i, n in enumerate(PARAM_NAMES)
                                   if n in estimated},
                           stderr_delay, estimated, ident, ls_params, warn)

@@ -24,7 +24,8 @@ ROW_PARAMS = ((1, 2, 9, 10), (3, 4, 11, 12), (5, 13), (6, 7, 8, 14, 15, 16, 17, 
 
 
 def filtered_derivative(t, x, lam):
-    """F[x_dot] = lambda (x - F[x]) - lambda x(0) e^{-lambda t}, exact for x linear between samples."""
+    """F[x_dot] = lambda (x - F[x]) - lambda x(0) e^{-lambda t}, exact for x linear between
+    samples."""
     return lam * (x - filter_foh(t, x, lam)) - lam * np.exp(-lam * t) * x[0]
 
 

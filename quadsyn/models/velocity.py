@@ -232,4 +232,5 @@ class VelocityModel:
         pd = self.params[_DIAG]
         if np.any(pd <= 0):
             raise ModelError(f"{source}: the diagonal parameters {', '.join(DIAGONAL)} "
-                             f"should be positive for a stable model but are {pd.round(4).tolist()}")
+                             "should be positive for a stable model but are "
+                             f"{pd.round(4).tolist()}")

@@ -52,8 +52,9 @@ def _input_margin(u, T_limit, eps_c) -> np.ndarray:
 
 
 def certify_terminal_region(poles, delta: float, X, V, K, P, Q, r, *, psi: float = 0.0,
-                            g: float = tm.G, T_limit: float = 2 * tm.G, eps_c: float = math.radians(10),
-                            Q_star=None, n_random: int = 2000, n_sub: int = 100, seed: int = 0) -> dict:
+                            g: float = tm.G, T_limit: float = 2 * tm.G,
+                            eps_c: float = math.radians(10), Q_star=None, n_random: int = 2000,
+                            n_sub: int = 100, seed: int = 0) -> dict:
     """Check C1*-C3* for R_delta = {|q| <= X, |v_q| <= V} (see the module docstring)."""
     rng = np.random.default_rng(seed)
     X, V = np.asarray(X, float), np.asarray(V, float)
@@ -77,7 +78,8 @@ def certify_terminal_region(poles, delta: float, X, V, K, P, Q, r, *, psi: float
     for ps in np.linspace(psi, psi + 2 * math.pi, 8, endpoint=False):
         u = tm.u_b(XB @ K.T, ps, g)
         m_s = min(m_s, float(_input_margin(u, T_limit, eps_c).min()))
-    out["C1_input_sampled"] = {"passed": bool(m_s >= -TOL), "margin": m_s, "n_samples": int(8 * len(XB))}
+    out["C1_input_sampled"] = {"passed": bool(m_s >= -TOL), "margin": m_s,
+                               "n_samples": int(8 * len(XB))}
 
     # C2*: returning to R_delta after delta, staying in B meanwhile ----------------------------
     X0 = _box_points(R_half, n_random, rng)
@@ -111,7 +113,8 @@ def certify_terminal_region(poles, delta: float, X, V, K, P, Q, r, *, psi: float
         dF = 2 * np.einsum("ni,ij,nj->n", Xs, P, tm.f(Xs, u, psi, g))    # dF/dt = 2 x'P f(x, u_loc)
         val = dF + tr.stage_cost(Xs, u, Q, r, g)
         rel = -val / np.einsum("ni,ij,nj->n", Xs, Q_star, Xs)
-        out[name] = {"passed": bool(val.max() <= TOL * np.abs(dF).max()), "margin": float(rel.min()),
+        out[name] = {"passed": bool(val.max() <= TOL * np.abs(dF).max()),
+                     "margin": float(rel.min()),
                      "max_dFdt_plus_l": float(val.max()), "n_samples": int(len(Xs))}
     return out
 
@@ -134,7 +137,8 @@ def certify_ellipsoid(K, P, alpha: float, kappa: float, Q, R, *, psi: float = 0.
     K, P, Q, R = (np.asarray(a, float) for a in (K, P, Q, R))
     lo, hi = tr.input_deviation_bounds(g, T_limit, eps_c)
     Pinv = np.linalg.inv(P)
-    sup = np.sqrt(alpha * np.einsum("ij,jk,ik->i", K, Pinv, K))   # max_{Omega} k_i x = sqrt(alpha k_i P^-1 k_i')
+    # max over Omega of k_i x = sqrt(alpha k_i P^-1 k_i')
+    sup = np.sqrt(alpha * np.einsum("ij,jk,ik->i", K, Pinv, K))
     m_an = float(np.min(np.minimum(-lo, hi) - sup))
     out = {"C1_input_analytic": {"passed": bool(m_an >= -TOL), "margin": m_an}}
     w, Vv = np.linalg.eigh(P)
@@ -146,7 +150,8 @@ def certify_ellipsoid(K, P, alpha: float, kappa: float, Q, R, *, psi: float = 0.
     ue = np.array([g, 0.0, 0.0])
     u = ue + Xs @ K.T
     m_s = float(_input_margin(u, T_limit, eps_c).min())
-    out["C1_input_sampled"] = {"passed": bool(m_s >= -TOL), "margin": m_s, "n_samples": int(len(Xs))}
+    out["C1_input_sampled"] = {"passed": bool(m_s >= -TOL), "margin": m_s,
+                               "n_samples": int(len(Xs))}
     xPx = np.einsum("ni,ij,nj->n", Xs, P, Xs)
     ph = tr.remainder(Xs, K, psi, g)
     ex = kappa - np.einsum("ni,ij,nj->n", Xs, P, ph) / xPx

@@ -83,7 +83,8 @@ def test_dynamic_compensation_hand_value():
     x = np.array([1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.0])
     np.testing.assert_allclose(ctrl(0.0, x, ref), 0.0, atol=1e-12)
     # on the set point but moving forward at 1 m/s: mu_c = 0, mu_tilde_l = -1,
-    # mu_c_dot_l = K1 sech^2(0) (0 - u_l) = -1, sigma_l = -1 + tanh(-1), mu_ref_l = p1 sigma + p9 u_l
+    # mu_c_dot_l = K1 sech^2(0) (0 - u_l) = -1, sigma_l = -1 + tanh(-1),
+    # mu_ref_l = p1 sigma + p9 u_l
     x[4] = 1.0
     u = ctrl(0.0, x, ref)
     assert u[0] == pytest.approx(0.24 * (-1.0 + math.tanh(-1.0)) + 0.90 * 1.0)
@@ -132,7 +133,8 @@ def test_delay_compensation_restores_the_paper_ordering():
                           (DynamicCompensationController, (K1, K2, np.ones(4), np.ones(4)))):
             r = _run(cls("c", model, *args, predict=pred), model, duration=30)
             steady[(cls.__name__, pred)] = np.abs(r.error[r.t >= 10, :2]).max(axis=0)
-    dyn, kin = steady[("DynamicCompensationController", True)], steady[("KinematicController", True)]
+    dyn = steady[("DynamicCompensationController", True)]
+    kin = steady[("KinematicController", True)]
     assert np.all(dyn < kin)
     # without compensation, the dynamic compensation tracks worse than the kinematic law
     assert np.all(steady[("DynamicCompensationController", False)] >

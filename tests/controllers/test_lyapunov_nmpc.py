@@ -56,7 +56,8 @@ def table2_run():
 def test_bounds_and_rate_limits_hold_at_every_step(table2_run):
     ctrl, r = table2_run
     U = r.control_u
-    assert np.all(U >= np.array(BASE["u_min"]) - 1e-9) and np.all(U <= np.array(BASE["u_max"]) + 1e-9)
+    assert np.all(U >= np.array(BASE["u_min"]) - 1e-9)
+    assert np.all(U <= np.array(BASE["u_max"]) + 1e-9)
     du = np.abs(np.diff(np.vstack([np.zeros(4), U]), axis=0))
     assert np.all(du <= np.array(BASE["du_max"]) + 1e-9)
     assert not any(d["fallback"] for d in r.diagnostics)
@@ -139,7 +140,8 @@ def test_prediction_of_the_delayed_state_at_any_period(per_period):
             ocp = np.abs(X[1:] - nodes).max()
     # before the fix (history shifted once per period, read per OCP step): 0.324 m/s at 2 and
     # 0.419 m/s at 3 OCP steps per period, in both the prediction and the OCP's nodes
-    msg = f"{per_period} OCP steps per period: state off by {worst:.3g} (mu {mu:.3g}), OCP {ocp:.3g}"
+    msg = (f"{per_period} OCP steps per period: state off by {worst:.3g} (mu {mu:.3g}), "
+           f"OCP {ocp:.3g}")
     assert worst < 1e-6, msg
     assert ocp < 1e-5, msg                                       # one RK4 step per piece
 
