@@ -18,11 +18,28 @@ from .models.velocity import AXES
 from .safe_yaml import load_yaml
 
 TOP_KEYS = ("name", "vehicle", "identify", "model", "synthesize", "validate")
-IDENTIFY_KEYS = ("logs", "validation_logs", "holdout", "format", "columns", "time", "structure",
-                 "filter_lambda", "delay", "refine")
+IDENTIFY_KEYS = ("logs", "validation_logs", "holdout", "format", "columns", "variables", "topics",
+                 "time", "structure", "filter_lambda", "delay", "delay_max_s", "refine", "estimator",
+                 "disturbance")
+LOG_ENTRY_KEYS = ("path", "format", "columns", "variables", "topics", "time")
+STRUCTURES = ("diagonal", "full", "second_order")
 SCENARIO_KEYS = ("name", "duration_s", "reference", "initial", "plant", "controllers",
                  "steady_after_s")
 PLANTS = ("model", "translational", "rigid_body")
+
+
+@dataclass(frozen=True)
+class LogEntry:
+    """One log of identify.logs / validation_logs with its own layout (recipe keys as defaults)."""
+
+    path: Path
+    format: str = "auto"
+    columns: dict = field(default_factory=dict)      # csv: canonical name -> column
+    variables: dict = field(default_factory=dict)    # mat: canonical name -> "var" or "var[row]"
+    topics: dict = field(default_factory=dict)       # rosbag: role -> topic name
+    time: str = "measured"
+    key: str = "identify.logs"
+    explicit: tuple[str, ...] = ()                   # which mappings the entry itself gave
 
 
 @dataclass(frozen=True)
@@ -37,6 +54,13 @@ class IdentifyConfig:
     filter_lambda: float = 1.0
     delay: str | dict = "auto"
     refine: str = "output_error"
+    log_entries: tuple[LogEntry, ...] = ()
+    validation_entries: tuple[LogEntry, ...] = ()
+    variables: dict = field(default_factory=dict)
+    topics: dict = field(default_factory=dict)
+    delay_max_s: float | None = None           # None: adaptive (see identify.delays)
+    estimator: str = "least_squares"           # least_squares | instrumental
+    disturbance: str = "gauss_markov"          # gauss_markov | ar2 | none
 
 
 @dataclass(frozen=True)
@@ -91,16 +115,56 @@ class Recipe:
         raise RecipeError(f"{self.path}: no controller named '{name}'")
 
 
-def _paths(value, key: str, base: Path) -> tuple[Path, ...]:
-    if isinstance(value, str):
+def _name_map(value, key: str) -> dict:
+    value = value or {}
+    if not isinstance(value, dict) or not all(isinstance(k, str) and isinstance(v, str)
+                                              for k, v in value.items()):
+        raise RecipeError(f"{key} should map canonical names to names in the file")
+    return dict(value)
+
+
+def _log_entries(value, key: str, base: Path, defaults: dict) -> tuple[LogEntry, ...]:
+    """Each entry a path or a mapping {path, format, columns | variables | topics, time}."""
+    if isinstance(value, (str, dict)):
         value = [value]
-    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-        raise RecipeError(f"{key} should be a list of file paths but is {value!r}")
-    return tuple((base / v) if not Path(v).is_absolute() else Path(v) for v in value)
+    if not isinstance(value, list):
+        raise RecipeError(f"{key} should be a list of file paths or log mappings but is {value!r}")
+    out = []
+    for i, v in enumerate(value):
+        k = f"{key}[{i}]"
+        if isinstance(v, str):
+            v = {"path": v}
+        v = check_keys(v, k, LOG_ENTRY_KEYS, required=("path",))
+        if not isinstance(v["path"], str):
+            raise RecipeError(f"{k}.path should be a file path but is {v['path']!r}")
+        e = {**defaults, **v}
+        explicit = tuple(m for m in ("columns", "variables", "topics") if m in v)
+        if len(explicit) > 1:
+            raise RecipeError(f"{k}: give one of columns (csv), variables (mat) or topics "
+                              f"(rosbag), not {' and '.join(explicit)}")
+        path = Path(v["path"])
+        out.append(LogEntry(
+            path=path if path.is_absolute() else base / path,
+            format=check_choice(e.get("format", "auto"), f"{k}.format", FORMATS),
+            columns=_name_map(e.get("columns"), f"{k}.columns"),
+            variables=_name_map(e.get("variables"), f"{k}.variables"),
+            topics=_name_map(e.get("topics"), f"{k}.topics"),
+            time=check_choice(e.get("time", "measured"), f"{k}.time", ("measured", "nominal")),
+            key=k, explicit=explicit))
+    return tuple(out)
 
 
 def _identify(d, base: Path) -> IdentifyConfig:
     d = check_keys(d, "identify", IDENTIFY_KEYS, required=("logs",))
+    defaults = {k: d[k] for k in ("format", "columns", "variables", "topics", "time") if k in d}
+    for k in ("columns", "variables", "topics"):
+        _name_map(d.get(k), f"identify.{k}")
+    entries = _log_entries(d["logs"], "identify.logs", base, defaults)
+    ventries = _log_entries(d.get("validation_logs", []), "identify.validation_logs", base,
+                            defaults)
+    delay_max = d.get("delay_max_s")
+    if delay_max is not None:
+        delay_max = check_float(delay_max, "identify.delay_max_s", positive=True)
     delay = d.get("delay", "auto")
     if isinstance(delay, dict):
         delay = check_keys(delay, "identify.delay", AXES, required=AXES)
@@ -114,19 +178,26 @@ def _identify(d, base: Path) -> IdentifyConfig:
     if holdout >= 0.9:
         raise RecipeError(f"identify.holdout should be a fraction below 0.9 but is {holdout:g}")
     return IdentifyConfig(
-        logs=_paths(d["logs"], "identify.logs", base),
-        validation_logs=_paths(d.get("validation_logs", []), "identify.validation_logs", base),
+        logs=tuple(e.path for e in entries),
+        validation_logs=tuple(e.path for e in ventries),
         holdout=holdout,
         format=check_choice(d.get("format", "auto"), "identify.format", FORMATS),
         columns=dict(columns),
         time=check_choice(d.get("time", "measured"), "identify.time", ("measured", "nominal")),
-        structure=check_choice(d.get("structure", "diagonal"), "identify.structure",
-                               ("diagonal", "full")),
+        structure=check_choice(d.get("structure", "diagonal"), "identify.structure", STRUCTURES),
         filter_lambda=check_float(d.get("filter_lambda", 1.0), "identify.filter_lambda",
                                   positive=True),
         delay=delay,
         refine=check_choice(d.get("refine", "output_error"), "identify.refine",
-                            ("output_error", "none")))
+                            ("output_error", "none")),
+        log_entries=entries, validation_entries=ventries,
+        variables=_name_map(d.get("variables"), "identify.variables"),
+        topics=_name_map(d.get("topics"), "identify.topics"),
+        delay_max_s=delay_max,
+        estimator=check_choice(d.get("estimator", "least_squares"), "identify.estimator",
+                               ("least_squares", "instrumental")),
+        disturbance=check_choice(d.get("disturbance", "gauss_markov"), "identify.disturbance",
+                                 ("gauss_markov", "ar2", "none")))
 
 
 def _controllers(d, dx: float, dy: float) -> tuple[ControllerEntry, ...]:

@@ -30,7 +30,9 @@ from .freerun import free_run, simulate_axis
 from .lsq import fit_row, newey_west_covariance
 from .regressor import DIAGONAL_ROW_PARAMS, ROW_PARAMS, filtered_commands, regressors
 
-DELAY_GRID = np.round(np.arange(0.0, 0.6001, 0.02), 6)   # candidate delays [s]
+DELAY_STEP_S = 0.02                                      # grid of candidate delays [s]
+DELAY_MAX_S = 2.0                                        # default upper search bound [s]
+DELAY_AT_BOUND_S = 1e-3                                  # an estimate this close is "at" it
 EXCITATION_MIN = 1e-3                                    # std of a command that moved at all
 
 
@@ -42,6 +44,10 @@ class IdentifyOptions:
     refine: str = "output_error"
     dx: float = 0.0
     dy: float = 0.0
+    delay_max_s: float = DELAY_MAX_S
+
+    def delay_grid(self) -> np.ndarray:
+        return np.round(np.arange(0.0, self.delay_max_s + 1e-9, DELAY_STEP_S), 6)
 
 
 @dataclass
@@ -86,16 +92,35 @@ def search_delays(logs: list[FlightLog], opts: IdentifyOptions) -> np.ndarray:
     diag = IdentifyOptions(structure="diagonal", filter_lambda=opts.filter_lambda)
     phis = [regressors(log, opts.filter_lambda, 0.0, 0.0, "diagonal") for log in logs]
     best = np.zeros(4)
+    grid = opts.delay_grid()
     for i in range(4):
         Phi = np.vstack([p[i] for p in phis])
         errs = []
-        for tau in DELAY_GRID:
+        for tau in grid:
             y = np.concatenate([filter_zoh(log.t, log.mu_ref[:, i], diag.filter_lambda, delay=tau)
                                 for log in logs])
             m, c = np.linalg.lstsq(Phi, y, rcond=None)[0]
             errs.append(np.sum(_axis_residuals(logs, i, m, c, tau) ** 2))
-        best[i] = DELAY_GRID[int(np.argmin(errs))]
+        best[i] = grid[int(np.argmin(errs))]
     return best
+
+
+def delay_bound_warnings(delay, delay_max_s: float) -> list[str]:
+    """One DataWarning per axis whose delay estimate ends at a bound of the search."""
+    out = []
+    for a, d in zip(AXES, delay):
+        if d >= delay_max_s - DELAY_AT_BOUND_S:
+            msg = (f"axis {a}: the delay estimate {d:.3f} s ends at the upper search bound "
+                   f"delay_max_s = {delay_max_s:g} s; the true delay may be longer (raise "
+                   "identify.delay_max_s)")
+        elif d <= DELAY_AT_BOUND_S:
+            msg = (f"axis {a}: the delay estimate {d:.3f} s ends at the lower search bound 0 s "
+                   "(no dead time found; the lag may absorb it)")
+        else:
+            continue
+        warnings.warn(msg, DataWarning, stacklevel=3)
+        out.append(msg)
+    return out
 
 
 def _check_excitation(logs: list[FlightLog]) -> list[str]:
@@ -144,7 +169,7 @@ def identify(logs: list[FlightLog], opts: IdentifyOptions) -> IdentifyResult:
             free_delay = opts.delay == "auto"
             x0 = [params[a], params[b]] + ([delay[i]] if free_delay else [])
             lo = [1e-6, 1e-6] + ([0.0] if free_delay else [])
-            hi = [np.inf, np.inf] + ([DELAY_GRID[-1] + 0.2] if free_delay else [])
+            hi = [np.inf, np.inf] + ([opts.delay_max_s] if free_delay else [])
             fun = (lambda th, i=i: _axis_residuals(logs, i, th[0], th[1], th[2])) if free_delay \
                 else (lambda th, i=i: _axis_residuals(logs, i, th[0], th[1], delay[i]))
             res = least_squares(fun, np.clip(x0, lo, np.minimum(hi, 1e6)), bounds=(lo, hi),
@@ -159,6 +184,8 @@ def identify(logs: list[FlightLog], opts: IdentifyOptions) -> IdentifyResult:
         params, stderr = _refine_coupled(logs, params, stderr, delay, opts, estimated)
 
     model = VelocityModel(params, delay, opts.dx, opts.dy, structure=opts.structure)
+    if opts.delay == "auto":
+        warn += delay_bound_warnings(delay, opts.delay_max_s)
     ident = {"structure": opts.structure, "estimated": estimated,
              "not_estimated": [n for n in PARAM_NAMES if n not in estimated],
              "scaled_condition_number": conds, "notes": notes,

@@ -19,6 +19,7 @@ ETA = ("x", "y", "z", "psi")
 MU = ("u_l", "u_m", "u_n", "omega")
 MU_WORLD = ("vx", "vy", "vz", "psi_rate")
 MU_REF = ("u_l_ref", "u_m_ref", "u_n_ref", "omega_ref")
+DESIRED = ("x_d", "y_d", "z_d", "psi_d")   # optional: the desired trajectory of a tracking flight
 
 MIN_SAMPLES = 50
 MIN_DURATION_S = 5.0
@@ -53,6 +54,8 @@ class FlightLog:
     pre_t, pre_mu_ref : ndarray, shapes (H,), (H, 4)
         Commands sent before t = 0 that may still be in flight through the input delay (a log
         cut from a longer one keeps the last second before the cut); empty for a whole log.
+    desired : ndarray, shape (N, 4), or None
+        The desired trajectory x_d, y_d, z_d, psi_d of a tracking flight, when logged.
     """
 
     source: str
@@ -63,6 +66,12 @@ class FlightLog:
     notes: tuple[str, ...] = field(default=())
     pre_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
     pre_mu_ref: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
+    desired: np.ndarray | None = None
+
+    @property
+    def name(self) -> str:
+        """The file name without folders (figure titles, tables)."""
+        return self.source.replace("\\", "/").rsplit("/", 1)[-1]
 
     @property
     def n(self) -> int:
@@ -78,7 +87,8 @@ class FlightLog:
         t = self.t[sl]
         pre = (self.t < t[0]) & (self.t >= t[0] - PRE_HISTORY_S)
         return FlightLog(self.source + suffix, t - t[0], self.eta[sl], self.mu[sl],
-                         self.mu_ref[sl], self.notes, self.t[pre] - t[0], self.mu_ref[pre])
+                         self.mu_ref[sl], self.notes, self.t[pre] - t[0], self.mu_ref[pre],
+                         None if self.desired is None else self.desired[sl])
 
 
 def world_to_body(psi: np.ndarray, v_world: np.ndarray) -> np.ndarray:
@@ -100,7 +110,7 @@ def _as_columns(name: str, value, n: int | None, source: str) -> np.ndarray:
 
 
 def make_flight_log(source: str, t, eta, mu_ref, mu=None, v_world=None,
-                    notes: tuple[str, ...] = ()) -> FlightLog:
+                    notes: tuple[str, ...] = (), desired=None) -> FlightLog:
     """Check, clean and canonicalize one flight.
 
     Parameters
@@ -116,6 +126,8 @@ def make_flight_log(source: str, t, eta, mu_ref, mu=None, v_world=None,
     mu, v_world : array_like, shape (N, 4)
         Measured velocity, either in the body frame (``mu``) or in the world frame
         (``v_world``: vx, vy, vz, psi_rate), which is rotated with the same sample's yaw.
+    desired : array_like, shape (N, 4), optional
+        The desired trajectory (x_d, y_d, z_d, psi_d) of a tracking flight.
 
     Returns
     -------
@@ -136,6 +148,7 @@ def make_flight_log(source: str, t, eta, mu_ref, mu=None, v_world=None,
         raise LogError(f"{source}: needs measured velocity either in the body frame "
                        f"({', '.join(MU)}) or in the world frame ({', '.join(MU_WORLD)})")
     vel = _as_columns("velocity", mu if mu is not None else v_world, n, source)
+    des = None if desired is None else _as_columns("desired trajectory", desired, n, source)
 
     # non-finite rows: dropped (time is kept, so the step across them is simply longer)
     finite = np.isfinite(t) & np.all(np.isfinite(eta), 1) & np.all(np.isfinite(mu_ref), 1) \
@@ -148,6 +161,7 @@ def make_flight_log(source: str, t, eta, mu_ref, mu=None, v_world=None,
         first = int(np.flatnonzero(~finite)[0])
         _note(notes, source, f"dropped {bad} sample(s) with NaN or inf values (first at index {first})")
         t, eta, mu_ref, vel = t[finite], eta[finite], mu_ref[finite], vel[finite]
+        des = None if des is None else des[finite]
 
     dt = np.diff(t)
     if np.any(dt < 0):
@@ -160,6 +174,7 @@ def make_flight_log(source: str, t, eta, mu_ref, mu=None, v_world=None,
         _note(notes, source, f"dropped {int(dup.sum())} sample(s) with a duplicated timestamp "
                              f"(first at t = {t[1:][dup][0]:.6g} s), keeping the first of each")
         t, eta, mu_ref, vel = t[keep], eta[keep], mu_ref[keep], vel[keep]
+        des = None if des is None else des[keep]
         dt = np.diff(t)
 
     if t.shape[0] < MIN_SAMPLES or (t.shape[0] and t[-1] - t[0] < MIN_DURATION_S):
@@ -180,7 +195,10 @@ def make_flight_log(source: str, t, eta, mu_ref, mu=None, v_world=None,
     eta = eta.copy()
     eta[:, 3] = np.unwrap(eta[:, 3])
     mu = vel if mu is not None else world_to_body(eta[:, 3], vel)
-    return FlightLog(source, t - t[0], eta, mu, mu_ref.copy(), tuple(notes))
+    if des is not None:
+        des = des.copy()
+        des[:, 3] = np.unwrap(des[:, 3])
+    return FlightLog(source, t - t[0], eta, mu, mu_ref.copy(), tuple(notes), desired=des)
 
 
 def _note(notes: list, source: str, text: str) -> None:

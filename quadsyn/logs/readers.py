@@ -10,41 +10,79 @@ import pandas as pd
 from ..errors import LogError
 from .flightlog import ETA, MU, MU_REF, MU_WORLD, FlightLog, make_flight_log
 
-FORMATS = ("auto", "csv", "mat", "ulog")
-_SUFFIX = {".csv": "csv", ".mat": "mat", ".ulg": "ulog"}
+FORMATS = ("auto", "csv", "mat", "ulog", "rosbag")
+_SUFFIX = {".csv": "csv", ".mat": "mat", ".ulg": "ulog", ".bag": "rosbag", ".mcap": "rosbag",
+           ".db3": "rosbag"}
+_MAPPING_FORMAT = {"columns": "csv", "variables": "mat", "topics": "rosbag"}
+
+
+def read_entry(entry) -> FlightLog:
+    """Read one :class:`quadsyn.recipe.LogEntry` (a log with its own layout).
+
+    The recipe-level ``columns``/``variables``/``topics`` are defaults that apply to the logs of
+    their format; a mapping given on the entry itself must fit the entry's format.
+    """
+    fmt = resolve_format(Path(entry.path), entry.format)
+    for m in entry.explicit:
+        if _MAPPING_FORMAT[m] != fmt:
+            raise LogError(f"{entry.path}: {entry.key}.{m} applies to {_MAPPING_FORMAT[m]} logs "
+                           f"but this log is {fmt}")
+    return read_log(entry.path, fmt, entry.columns if fmt == "csv" else None, entry.time,
+                    variables=entry.variables if fmt == "mat" else None,
+                    topics=entry.topics if fmt == "rosbag" else None,
+                    key=entry.key)
+
+
+def resolve_format(path: Path, fmt: str) -> str:
+    if fmt != "auto":
+        return fmt
+    if path.is_dir() and (path / "metadata.yaml").is_file():
+        return "rosbag"                                   # a ROS 2 bag folder
+    found = _SUFFIX.get(path.suffix.lower())
+    if found is None:
+        raise LogError(f"{path}: cannot tell the format from suffix '{path.suffix}' "
+                       "(expected .csv, .mat, .ulg, .bag, .mcap or .db3, or set identify.format)")
+    return found
 
 
 def read_log(path, fmt: str = "auto", columns: dict | None = None,
-             time: str = "measured") -> FlightLog:
+             time: str = "measured", variables: dict | None = None, topics: dict | None = None,
+             key: str = "identify") -> FlightLog:
     """Read one flight log.
 
     Parameters
     ----------
     path : str or Path
-    fmt : {'auto', 'csv', 'mat', 'ulog'}
+    fmt : {'auto', 'csv', 'mat', 'ulog', 'rosbag'}
         ``auto`` chooses by the file's suffix.
     columns : dict, optional
         CSV only: canonical name -> column name in the file.
+    variables : dict, optional
+        MATLAB only: canonical name -> variable name, ``"var[row]"`` for a matrix row.
+    topics : dict, optional
+        ROS bags only: role -> topic name (see :mod:`quadsyn.logs.rosbag`).
     time : {'measured', 'nominal'}
         ``measured`` uses the logged timestamps (MATLAB: ``cumsum(dt)``); ``nominal`` the
         nominal grid (MATLAB: ``t``; CSV and ULog have only measured time).
     """
     path = Path(path)
-    if not path.is_file():
+    if not (path.is_file() or (path.is_dir() and (path / "metadata.yaml").is_file())):
         raise LogError(f"{path}: no such log file")
-    if fmt == "auto":
-        fmt = _SUFFIX.get(path.suffix.lower())
-        if fmt is None:
-            raise LogError(f"{path}: cannot tell the format from suffix '{path.suffix}' "
-                           "(expected .csv, .mat or .ulg, or set identify.format)")
+    fmt = resolve_format(path, fmt)
     if fmt == "csv":
         return read_csv(path, columns or {})
     if columns:
         raise LogError(f"{path}: identify.columns applies to CSV logs only")
     if fmt == "mat":
-        return read_mat(path, time)
+        from .matlab import read_mat
+        return read_mat(path, time, variables, key=f"{key}.variables")
+    if variables:
+        raise LogError(f"{path}: identify.variables applies to MATLAB logs only")
     if fmt == "ulog":
         return read_ulog(path)
+    if fmt == "rosbag":
+        from .rosbag import read_rosbag
+        return read_rosbag(path, topics or {}, key=f"{key}.topics")
     raise LogError(f"{path}: unknown format {fmt!r} (expected one of {', '.join(FORMATS)})")
 
 
@@ -84,43 +122,6 @@ def read_csv(path: Path, columns: dict) -> FlightLog:
         raise LogError(f"{path}: missing velocity columns: needs body-frame "
                        f"{', '.join(MU)} or world-frame {', '.join(MU_WORLD)}")
     return make_flight_log(str(path), t, eta, mu_ref, mu=mu, v_world=None if mu is not None else vw)
-
-
-def read_mat(path: Path, time: str) -> FlightLog:
-    """MATLAB files laid out like the M100 flights: t, dt, h, hp, ul_ref, um_ref, un_ref, w_ref."""
-    import warnings
-
-    import scipy.io as sio
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")   # duplicated 'None' variables in the M100 files
-            d = sio.loadmat(path)
-    except Exception as exc:  # scipy raises several unrelated types for corrupt files
-        raise LogError(f"{path}: not a readable MATLAB file ({exc})") from None
-    needed = ("h", "hp", "ul_ref", "um_ref", "un_ref", "w_ref")
-    missing = [k for k in needed if k not in d]
-    if missing:
-        raise LogError(f"{path}: missing variable '{missing[0]}' (an M100-style .mat needs "
-                       f"{', '.join(needed)} and t or dt)")
-    h, hp = np.asarray(d["h"], float), np.asarray(d["hp"], float)
-    refs = [np.asarray(d[k], float).ravel() for k in needed[2:]]
-    n = refs[0].shape[0]
-    if any(r.shape[0] != n for r in refs):
-        raise LogError(f"{path}: ul_ref, um_ref, un_ref, w_ref have different lengths "
-                       f"{[r.shape[0] for r in refs]}")
-    for name, arr in (("h", h), ("hp", hp)):
-        if arr.ndim != 2 or arr.shape[0] != 4 or arr.shape[1] < n:
-            raise LogError(f"{path}: {name} has shape {arr.shape} but should be (4, {n})")
-    if time == "measured" and "dt" in d:
-        dt = np.asarray(d["dt"], float).ravel()[:n]
-        if dt.shape[0] < n:
-            raise LogError(f"{path}: dt has {dt.shape[0]} samples but the commands have {n}")
-        t = np.concatenate([[0.0], np.cumsum(dt[:-1])])   # dt[k] is the period from k to k+1
-    elif "t" in d:
-        t = np.asarray(d["t"], float).ravel()[:n]
-    else:
-        raise LogError(f"{path}: missing variable 't' or 'dt' (time)")
-    return make_flight_log(str(path), t, h[:, :n].T, np.column_stack(refs), v_world=hp[:, :n].T)
 
 
 _SETPOINT_TOPICS = ("trajectory_setpoint", "vehicle_local_position_setpoint")

@@ -10,8 +10,8 @@ from ..errors import LogError, ModelError, RecipeError
 from ..identify.fit import IdentifyOptions, hold_out, identify
 from ..identify.freerun import pooled_metrics
 from ..logs.flightlog import DataWarning
-from ..logs.readers import read_log
-from ..recipe import Recipe
+from ..logs.readers import read_entry
+from ..recipe import LogEntry, Recipe
 from .common import stage_dir
 
 
@@ -21,12 +21,17 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
     cfg = recipe.identify
     if cfg is None:
         raise RecipeError(f"{recipe.path}: has no identify section")
-    paths = [Path(p) for p in logs] if logs else list(cfg.logs)
+    if logs:
+        entries = [LogEntry(Path(p), cfg.format, cfg.columns, cfg.variables, cfg.topics,
+                            cfg.time, key="--log") for p in logs]
+    else:
+        entries = list(cfg.log_entries)
+    paths = [e.path for e in entries]
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", DataWarning)
-        train = [read_log(p, cfg.format, cfg.columns, cfg.time) for p in paths]
-        if cfg.validation_logs:
-            val = [read_log(p, cfg.format, cfg.columns, cfg.time) for p in cfg.validation_logs]
+        train = [read_entry(e) for e in entries]
+        if cfg.validation_entries:
+            val = [read_entry(e) for e in cfg.validation_entries]
         else:
             train, val = hold_out(train, cfg.holdout)
             for log in train + val:

@@ -1,0 +1,147 @@
+"""MATLAB (.mat, v5) flight logs: the M100 layout, or any layout named by ``variables:``.
+
+``variables`` maps canonical signals (``t`` or ``dt``; ``x, y, z, psi``; body ``u_l, u_m, u_n,
+omega`` or world ``vx, vy, vz, psi_rate``; ``u_l_ref ... omega_ref``; optionally the desired
+trajectory ``x_d, y_d, z_d, psi_d``) to variable names, with a row index where the variable is
+a matrix (``"h[0]"``). A matrix is indexed along its shorter dimension (MATLAB logs keep one
+signal per row). ``dt`` is a variable of sample periods: time is their running sum, dt[k] being
+the period from sample k to k+1. Signals of unequal length are cut to the shortest, with a
+warning that names them.
+"""
+
+from __future__ import annotations
+
+import re
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import LogError
+from .flightlog import DESIRED, ETA, MU, MU_REF, MU_WORLD, DataWarning, FlightLog, make_flight_log
+
+SIGNALS = ("t", "dt", *ETA, *MU, *MU_WORLD, *MU_REF, *DESIRED)
+_REF = re.compile(r"^\s*([A-Za-z_]\w*)\s*(?:\[\s*(\d+)\s*\])?\s*$")
+
+
+def load_mat(path: Path) -> dict:
+    import scipy.io as sio
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")   # duplicated 'None' variables in the M100 files
+            return sio.loadmat(path)
+    except Exception as exc:  # scipy raises several unrelated types for corrupt files
+        raise LogError(f"{path}: not a readable MATLAB file ({exc})") from None
+
+
+def read_mat(path: Path, time: str, variables: dict | None = None,
+             key: str = "identify.variables") -> FlightLog:
+    """A .mat log: the M100 layout without ``variables``, the named layout with them."""
+    d = load_mat(path)
+    if variables:
+        return _read_mapped(path, d, variables, time, key)
+    return _read_m100(path, d, time)
+
+
+def _signal(path: Path, d: dict, canon: str, ref: str, key: str) -> np.ndarray:
+    m = _REF.match(ref)
+    if m is None:
+        raise LogError(f"{path}: {key}.{canon} = {ref!r} should be a variable name, optionally "
+                       "with a row index such as h[0]")
+    name, row = m.group(1), m.group(2)
+    if name not in d:
+        have = ", ".join(k for k in d if not k.startswith("__"))
+        raise LogError(f"{path}: {key}.{canon} names variable '{name}', which the file does not "
+                       f"have (it has {have})")
+    try:
+        arr = np.asarray(d[name], dtype=float)
+    except (TypeError, ValueError):
+        raise LogError(f"{path}: {key}.{canon}: variable '{name}' is not numeric") from None
+    arr = np.atleast_2d(arr) if arr.ndim < 2 else arr
+    if arr.ndim != 2:
+        raise LogError(f"{path}: {key}.{canon}: variable '{name}' has shape {arr.shape} but "
+                       "should be a vector or a matrix")
+    if arr.shape[1] < arr.shape[0]:
+        arr = arr.T                                  # one signal per row
+    if row is None:
+        if arr.shape[0] != 1:
+            raise LogError(f"{path}: {key}.{canon}: variable '{name}' has shape "
+                           f"{np.shape(d[name])}; give a row, e.g. {name}[0]")
+        return arr[0]
+    r = int(row)
+    if r >= arr.shape[0]:
+        raise LogError(f"{path}: {key}.{canon} = {ref!r}: variable '{name}' has only "
+                       f"{arr.shape[0]} rows (indices 0..{arr.shape[0] - 1})")
+    return arr[r]
+
+
+def _read_mapped(path: Path, d: dict, variables: dict, time: str, key: str) -> FlightLog:
+    unknown = [c for c in variables if c not in SIGNALS]
+    if unknown:
+        raise LogError(f"{path}: {key} maps unknown canonical name '{unknown[0]}' (expected one "
+                       f"of {', '.join(SIGNALS)})")
+    sig = {c: _signal(path, d, c, ref, key) for c, ref in variables.items()}
+    for group, what in ((ETA, "position/yaw"), (MU_REF, "commands")):
+        missing = [c for c in group if c not in sig]
+        if missing:
+            raise LogError(f"{path}: {key} has no '{missing[0]}' ({what}: needs "
+                           f"{', '.join(group)})")
+    body = all(c in sig for c in MU)
+    if not body and not all(c in sig for c in MU_WORLD):
+        raise LogError(f"{path}: {key} has no measured velocity: map body-frame "
+                       f"{', '.join(MU)} or world-frame {', '.join(MU_WORLD)}")
+    if time == "nominal" or "dt" not in sig:
+        if "t" not in sig:
+            raise LogError(f"{path}: {key} has no time: map 't' (time stamps) or 'dt' "
+                           "(sample periods)")
+        tkey = "t"
+    else:
+        tkey = "dt"
+    vel = MU if body else MU_WORLD
+    desired = DESIRED if all(c in sig for c in DESIRED) else ()
+    used = (tkey, *ETA, *vel, *MU_REF, *desired)
+    lengths = {c: sig[c].shape[0] for c in used}
+    n = min(lengths.values())
+    notes = []
+    longer = [f"{variables[c]} ({lengths[c]})" for c in used if lengths[c] > n]
+    if longer:
+        msg = (f"signals of unequal length cut to the shortest, {n} samples: "
+               f"{', '.join(dict.fromkeys(longer))}")
+        warnings.warn(f"{path}: {msg}", DataWarning, stacklevel=3)
+        notes.append(msg)
+    if tkey == "dt":
+        t = np.concatenate([[0.0], np.cumsum(sig["dt"][:n - 1])])   # dt[k]: period k -> k+1
+    else:
+        t = sig["t"][:n]
+    col = lambda names: np.column_stack([sig[c][:n] for c in names])  # noqa: E731
+    kw = {"mu": col(MU)} if body else {"v_world": col(MU_WORLD)}
+    return make_flight_log(str(path), t, col(ETA), col(MU_REF), notes=tuple(notes),
+                           desired=col(DESIRED) if desired else None, **kw)
+
+
+def _read_m100(path: Path, d: dict, time: str) -> FlightLog:
+    """MATLAB files laid out like the M100 flights: t, dt, h, hp, ul_ref, um_ref, un_ref, w_ref."""
+    needed = ("h", "hp", "ul_ref", "um_ref", "un_ref", "w_ref")
+    missing = [k for k in needed if k not in d]
+    if missing:
+        raise LogError(f"{path}: missing variable '{missing[0]}' (an M100-style .mat needs "
+                       f"{', '.join(needed)} and t or dt; map other layouts with variables:)")
+    h, hp = np.asarray(d["h"], float), np.asarray(d["hp"], float)
+    refs = [np.asarray(d[k], float).ravel() for k in needed[2:]]
+    n = refs[0].shape[0]
+    if any(r.shape[0] != n for r in refs):
+        raise LogError(f"{path}: ul_ref, um_ref, un_ref, w_ref have different lengths "
+                       f"{[r.shape[0] for r in refs]}")
+    for name, arr in (("h", h), ("hp", hp)):
+        if arr.ndim != 2 or arr.shape[0] != 4 or arr.shape[1] < n:
+            raise LogError(f"{path}: {name} has shape {arr.shape} but should be (4, {n})")
+    if time == "measured" and "dt" in d:
+        dt = np.asarray(d["dt"], float).ravel()[:n]
+        if dt.shape[0] < n:
+            raise LogError(f"{path}: dt has {dt.shape[0]} samples but the commands have {n}")
+        t = np.concatenate([[0.0], np.cumsum(dt[:-1])])   # dt[k] is the period from k to k+1
+    elif "t" in d:
+        t = np.asarray(d["t"], float).ravel()[:n]
+    else:
+        raise LogError(f"{path}: missing variable 't' or 'dt' (time)")
+    return make_flight_log(str(path), t, h[:, :n].T, np.column_stack(refs), v_world=hp[:, :n].T)
