@@ -19,7 +19,7 @@ from .safe_yaml import load_yaml
 
 TOP_KEYS = ("name", "vehicle", "identify", "model", "synthesize", "validate")
 IDENTIFY_KEYS = ("logs", "validation_logs", "holdout", "format", "columns", "variables", "topics",
-                 "time", "structure", "filter_lambda", "delay", "delay_max_s", "refine", "estimator",
+                 "time", "structure", "filter_lambda", "delay", "delay_max_s", "refine",
                  "disturbance")
 LOG_ENTRY_KEYS = ("path", "format", "columns", "variables", "topics", "time")
 STRUCTURES = ("diagonal", "full", "second_order")
@@ -59,8 +59,7 @@ class IdentifyConfig:
     variables: dict = field(default_factory=dict)
     topics: dict = field(default_factory=dict)
     delay_max_s: float | None = None           # None: adaptive (see identify.delays)
-    estimator: str = "least_squares"           # least_squares | instrumental
-    disturbance: str = "gauss_markov"          # gauss_markov | ar2 | none
+    disturbance: str = "gauss_markov"          # gauss_markov | none
 
 
 @dataclass(frozen=True)
@@ -194,10 +193,8 @@ def _identify(d, base: Path) -> IdentifyConfig:
         variables=_name_map(d.get("variables"), "identify.variables"),
         topics=_name_map(d.get("topics"), "identify.topics"),
         delay_max_s=delay_max,
-        estimator=check_choice(d.get("estimator", "least_squares"), "identify.estimator",
-                               ("least_squares", "instrumental")),
         disturbance=check_choice(d.get("disturbance", "gauss_markov"), "identify.disturbance",
-                                 ("gauss_markov", "ar2", "none")))
+                                 ("gauss_markov", "none")))
 
 
 def _controllers(d, dx: float, dy: float) -> tuple[ControllerEntry, ...]:

@@ -37,7 +37,8 @@ def square_wave_commands(t: np.ndarray, rng: np.random.Generator, amplitude=(0.7
 
 def synthetic_flight(duration_s: float = 60.0, rate_hz: float = 30.0, *, seed: int = 0,
                      model: VelocityModel | None = None, jitter: float = 0.0,
-                     noise: tuple[float, float] = (0.0, 0.0)) -> dict:
+                     noise: tuple[float, float] = (0.0, 0.0),
+                     input_disturbance: tuple | None = None, delay_s=None) -> dict:
     """Fly ``model`` (default: TRUE_PARAMS, TRUE_DELAY) open loop and return its signals.
 
     Parameters
@@ -46,6 +47,12 @@ def synthetic_flight(duration_s: float = 60.0, rate_hz: float = 30.0, *, seed: i
         Relative sample-time jitter: each step is (1 + jitter * U(-1, 1)) / rate_hz.
     noise : (float, float)
         Standard deviation of white noise on the measured body velocities (linear, yaw rate).
+    input_disturbance : (sigma, tau_c_s), optional
+        A first-order Gauss-Markov process per axis added to the commands the vehicle obeys
+        (not to the logged ones): stationary standard deviation ``sigma`` (scalar or 4 values)
+        and correlation time ``tau_c_s``, sampled exactly on the log's grid.
+    delay_s : array_like, optional
+        Input delays that replace the model's.
 
     Returns
     -------
@@ -53,19 +60,40 @@ def synthetic_flight(duration_s: float = 60.0, rate_hz: float = 30.0, *, seed: i
     """
     rng = np.random.default_rng(seed)
     model = model or VelocityModel(TRUE_PARAMS, TRUE_DELAY)
+    if delay_s is not None:
+        model = VelocityModel(model.params, np.asarray(delay_s, float), model.dx, model.dy,
+                              structure=model.structure, j2=model.j2)
     n = int(duration_s * rate_hz)
     steps = (1.0 + jitter * rng.uniform(-1, 1, n - 1)) / rate_hz
     t = np.concatenate([[0.0], np.cumsum(steps)])
     mu_ref = square_wave_commands(t, rng)
+    applied = mu_ref
+    if input_disturbance is not None:
+        applied = mu_ref + gauss_markov_samples(t, *input_disturbance, rng=rng)
     x0 = np.array([0.0, 0.0, 5.0, 0.3, 0.0, 0.0, 0.0, 0.0])
-    X = simulate_open_loop(model.f, x0, t, mu_ref, model.delay_s, substeps=2)
-    eta, mu = X[:, :4], X[:, 4:].copy()
+    if model.j2 is not None:
+        x0 = np.concatenate([x0, np.zeros(4)])
+    X = simulate_open_loop(model.f, x0, t, applied, model.delay_s, substeps=2)
+    eta, mu = X[:, :4], X[:, 4:8].copy()
     mu[:, :3] += noise[0] * rng.standard_normal((n, 3))
     mu[:, 3] += noise[1] * rng.standard_normal(n)
     c, s = np.cos(eta[:, 3]), np.sin(eta[:, 3])
     v_world = np.column_stack([c * mu[:, 0] - s * mu[:, 1], s * mu[:, 0] + c * mu[:, 1],
                                mu[:, 2], mu[:, 3]])
     return {"t": t, "eta": eta, "mu": mu, "mu_ref": mu_ref, "v_world": v_world, "model": model}
+
+
+def gauss_markov_samples(t: np.ndarray, sigma, tau_c_s: float,
+                         rng: np.random.Generator) -> np.ndarray:
+    """Exact samples of d_dot = -d/T_c + w (stationary std sigma) on the grid t, shape (N, 4)."""
+    sigma = np.broadcast_to(np.asarray(sigma, float), (4,))
+    a = np.exp(-np.diff(t) / tau_c_s)
+    d = np.zeros((t.shape[0], 4))
+    d[0] = sigma * rng.standard_normal(4)
+    w = rng.standard_normal((t.shape[0] - 1, 4))
+    for k in range(t.shape[0] - 1):
+        d[k + 1] = a[k] * d[k] + sigma * np.sqrt(1.0 - a[k] ** 2) * w[k]
+    return d
 
 
 def synthetic_log(source: str = "synthetic", **kwargs) -> FlightLog:

@@ -38,7 +38,7 @@ def recipe(tmp_path, text):
     ("name: a\nidentify: {logs: [x.csv], filter_lambda: -1}\n",
      r"identify.filter_lambda should be positive but is -1"),
     ("name: a\nidentify: {logs: [x.csv], structure: wide}\n",
-     r"identify.structure should be one of diagonal, full but is 'wide'"),
+     r"identify.structure should be one of diagonal, full, second_order but is 'wide'"),
     ("identify: {logs: [x.csv]}\n", r"recipe: missing required key 'name'"),
     ("name: a\n  bad: [\n", r"not valid YAML"),
     ("name: a\n", r"has no identify section"),

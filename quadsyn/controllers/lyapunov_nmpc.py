@@ -266,8 +266,11 @@ class LyapunovNMPC:
                             "lyapunov_relaxed": relaxed,
                             "input_saturated": bool(np.any(u <= lo + 1e-9) or
                                                     np.any(u >= hi - 1e-9))}
-        self.history[1:] = self.history[:-1]
-        self.history[0] = u
+        # the history is on the OCP's grid h (the predictor's and the OCP's ``hist`` read it so):
+        # a command held for ``shift`` intervals counts as sent at each of them
+        q = self.shift
+        self.history[q:] = self.history[:-q]
+        self.history[:q] = u
         return u.copy()
 
     def _initial_guess(self, x, u_ref):

@@ -20,7 +20,7 @@ def recurrence(decay: np.ndarray, c: np.ndarray, y0) -> np.ndarray:
     Parameters
     ----------
     decay : ndarray, shape (N-1,)
-        Non-negative exponents a * h_k.
+        Exponents a * h_k with non-negative real part (complex for oscillatory modes).
     c : ndarray, shape (N-1,) or (N-1, m)
         Input terms.
     y0 : float or ndarray, shape (m,)
@@ -29,15 +29,21 @@ def recurrence(decay: np.ndarray, c: np.ndarray, y0) -> np.ndarray:
     -------
     ndarray, shape (N,) or (N, m)
     """
-    c = np.asarray(c, float)
+    c = np.asarray(c)
+    c = c.astype(np.result_type(c, decay, float), copy=False)
     n = decay.shape[0] + 1
     L = np.concatenate([[0.0], np.cumsum(decay)])       # L_k = sum_{j<k} decay_j
-    y = np.empty((n,) + c.shape[1:])
+    Lr = L.real                                         # complex decay: blocks by its real part
+    y = np.empty((n,) + c.shape[1:], dtype=np.result_type(c, decay, y0))
     y[0] = y0
     s = 0
     while s < n - 1:
-        e = int(np.searchsorted(L, L[s] + _BLOCK, side="right"))
+        e = int(np.searchsorted(Lr, Lr[s] + _BLOCK, side="right"))
         e = min(max(e, s + 2), n)                       # block covers y[s..e-1]
+        if e == s + 2 and Lr[s + 1] - Lr[s] > _BLOCK:   # one step decays past e^-300: direct
+            y[s + 1] = np.exp(-decay[s]) * y[s] + c[s]
+            s += 1
+            continue
         Lb = L[s:e] - L[s]
         # y_k = e^{-Lk} (y_s + sum_{s<=j<k} c_j e^{L_{j+1}})   (block-relative exponents)
         w = np.exp(Lb[1:])
@@ -84,21 +90,29 @@ def filter_zoh(t: np.ndarray, u: np.ndarray, rate, y0=0.0, delay: float = 0.0,
     if delay == 0.0:
         x = rate * np.diff(t)
         return recurrence(x, -np.expm1(-x) * u[:-1], y0)
+    g, ug = delayed_grid(t, u, delay, u_before, history)
+    x = rate * np.diff(g)
+    yg = recurrence(x, -np.expm1(-x).reshape((-1,) + (1,) * (u.ndim - 1)) * ug[:-1], y0)
+    return yg[np.searchsorted(g, t)]
+
+
+def delayed_grid(t: np.ndarray, u: np.ndarray, delay: float, u_before, history=None):
+    """The output grid merged with the delayed arrival times, and the input held on it.
+
+    Returns ``(g, ug)``: ``ug[i]`` is the command acting on [g[i], g[i+1]); the samples of ``t``
+    are ``g[np.searchsorted(g, t)]``.
+    """
     tc, uc = t, u
     if history is not None and len(history[0]):
         tc = np.concatenate([history[0], t])
         uc = np.concatenate([np.asarray(history[1], float), u])
-    # merge the output grid with the arrival times, run the exact ZOH recurrence on the merged
-    # grid, and read it back at the output samples
     arrive = tc + delay
     arrive = arrive[(arrive > t[0]) & (arrive < t[-1])]
     g = np.union1d(t, arrive)
     idx = np.searchsorted(tc, g - delay + 1e-12, side="right") - 1
     ug = np.where((idx >= 0).reshape((-1,) + (1,) * (u.ndim - 1)), uc[np.maximum(idx, 0)],
                   u_before)
-    x = rate * np.diff(g)
-    yg = recurrence(x, -np.expm1(-x).reshape((-1,) + (1,) * (u.ndim - 1)) * ug[:-1], y0)
-    return yg[np.searchsorted(g, t)]
+    return g, ug
 
 
 def delayed_hold(t: np.ndarray, u: np.ndarray, delay: float) -> np.ndarray:

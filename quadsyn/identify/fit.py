@@ -147,6 +147,8 @@ def identify(logs: list[FlightLog], opts: IdentifyOptions) -> IdentifyResult:
     else:
         delay = np.array([float(opts.delay[a]) for a in AXES])
 
+    if opts.structure == "second_order":
+        return _identify_second_order(logs, opts, warn)
     fits = least_squares_fit(logs, opts, delay)
     params = np.zeros(18)
     stderr = np.full(18, np.nan)
@@ -229,3 +231,34 @@ def hold_out(logs: list[FlightLog], fraction: float) -> tuple[list[FlightLog], l
         train.append(log.slice(0, cut, suffix=f"[0:{cut}]"))
         val.append(log.slice(cut, None, suffix=f"[{cut}:]"))
     return train, val
+
+
+def _identify_second_order(logs, opts: IdentifyOptions, warn: list[str]) -> IdentifyResult:
+    """Structure second_order (eq. S1 per axis): the paper's fit first, then each axis."""
+    from .second_order import fit_axis
+    if opts.dx != 0 or opts.dy != 0:
+        raise LogError("identify.structure: second_order is fitted per axis and needs the point "
+                       "of interest at the centre of mass (vehicle.dx = vehicle.dy = 0)")
+    first = identify(logs, IdentifyOptions("diagonal", opts.filter_lambda, opts.delay,
+                                           "output_error", delay_max_s=opts.delay_max_s))
+    p1 = first.model.params
+    params, stderr = np.zeros(18), {}
+    j2, delay, stderr_delay, stderr_j2, ls = np.zeros(4), np.zeros(4), {}, {}, np.zeros(18)
+    fixed = None if opts.delay == "auto" else \
+        (np.zeros(4) if opts.delay == "none" else np.array([float(opts.delay[a]) for a in AXES]))
+    for i, (a, b) in enumerate(((0, 8), (2, 10), (4, 12), (7, 17))):
+        f = fit_axis(logs, i, opts.filter_lambda, (p1[a], p1[b]), opts.delay_grid(),
+                     delay=None if fixed is None else fixed[i],
+                     refine=opts.refine == "output_error", delay_max_s=opts.delay_max_s)
+        params[a], params[b], j2[i], delay[i] = f["m"], f["c"], f["j"], f["tau"]
+        ls[a], ls[b] = f["ls"][1], f["ls"][2]
+        stderr[f"p{a + 1}"], stderr[f"p{b + 1}"] = f["stderr"]["m"], f["stderr"]["c"]
+        stderr_j2[AXES[i]], stderr_delay[AXES[i]] = f["stderr"]["j"], f["stderr"]["tau"]
+    if opts.delay == "auto":
+        warn += delay_bound_warnings(delay, opts.delay_max_s)
+    model = VelocityModel(params, delay, structure="second_order", j2=j2)
+    estimated = [n for n in PARAM_NAMES if n in stderr]
+    ident = dict(first.identifiability, structure="second_order", estimated=estimated,
+                 not_estimated=[n for n in PARAM_NAMES if n not in estimated],
+                 stderr_J2=stderr_j2, J2_least_squares=[0.0] * 4)
+    return IdentifyResult(model, stderr, stderr_delay, estimated, ident, ls, warn)

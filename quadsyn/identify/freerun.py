@@ -22,6 +22,17 @@ def simulate_axis(log: FlightLog, axis: int, m: float, c: float, tau: float) -> 
 def free_run(model: VelocityModel, log: FlightLog) -> np.ndarray:
     """The model's body velocities driven by the log's commands alone, shape (N, 4)."""
     p = model.params
+    if model.j2 is not None and model.dx == 0 and model.dy == 0:
+        from .second_order import simulate_axis2
+        pairs = ((0, 8), (2, 10), (4, 12), (7, 17))
+        return np.column_stack([simulate_axis2(log, i, model.j2[i], p[a], p[b],
+                                               model.delay_s[i])
+                                for i, (a, b) in enumerate(pairs)])
+    if model.j2 is not None:
+        x0 = np.concatenate([log.mu[0], np.zeros(4)])
+        f = lambda x, u: model.f(np.concatenate([np.zeros(4), x]), u)[4:]  # noqa: E731
+        return simulate_open_loop(f, x0, log.t, log.mu_ref, model.delay_s, substeps=2,
+                                  history=(log.pre_t, log.pre_mu_ref))[:, :4]
     if model.dx == 0 and model.dy == 0:
         pairs = ((0, 8), (2, 10), (4, 12), (7, 17))
         return np.column_stack([simulate_axis(log, i, p[a], p[b], model.delay_s[i])

@@ -25,6 +25,8 @@ INPUT_NAMES = ("u_l_ref", "u_m_ref", "u_n_ref", "omega_ref")
 DIAGONAL = ("p1", "p3", "p5", "p8", "p9", "p11", "p13", "p18")
 # per axis: (inertia-like parameter in M, damping-like parameter in C)
 DIAGONAL_PAIRS = (("p1", "p9"), ("p3", "p11"), ("p5", "p13"), ("p8", "p18"))
+# structure second_order: mu_dot joins the state, one coefficient J2 per axis (eq. S1)
+SECOND_ORDER_STATES = ("u_l_dot", "u_m_dot", "u_n_dot", "omega_dot")
 
 
 def inertia_matrix(p, omega, dx: float, dy: float, lib=np):
@@ -106,6 +108,7 @@ class VelocityModel:
     u_max: np.ndarray | None = None
     x_min: np.ndarray | None = None
     x_max: np.ndarray | None = None
+    j2: np.ndarray | None = None     # second_order: J2 mu_ddot + M mu_dot + C mu = mu_ref (eq. S1)
 
     def __post_init__(self):
         p = np.asarray(self.params, dtype=float)
@@ -117,11 +120,40 @@ class VelocityModel:
             raise ModelError(f"delay_s should be 4 non-negative values but is {d.tolist()}")
         object.__setattr__(self, "delay_s", d)
         object.__setattr__(self, "_diagonal_only", self.dx == 0 and self.dy == 0)
+        if self.j2 is not None:
+            j2 = np.asarray(self.j2, dtype=float)
+            if j2.shape != (4,) or not np.all(j2 > 0):
+                raise ModelError(f"J2 should be 4 positive values but is {j2.tolist()}")
+            object.__setattr__(self, "j2", j2)
+            if self.state_names == STATE_NAMES:
+                object.__setattr__(self, "state_names", STATE_NAMES + SECOND_ORDER_STATES)
+
+    @property
+    def is_second_order(self) -> bool:
+        return self.j2 is not None
+
+    def first_order(self) -> VelocityModel:
+        """The paper's first-order form of a second_order model (itself for the others).
+
+        J2 s^2 + m s + c = (m s + c)(1 + (J2/m) s) - (c J2/m) s, and 1/(1 + T s) ~ e^{-T s}:
+        the reduction keeps M and C and lengthens each delay by T = J2/m.
+        """
+        if self.j2 is None:
+            return self
+        extra = self.j2 / self.params[[0, 2, 4, 7]]
+        return VelocityModel(self.params, self.delay_s + extra, self.dx, self.dy,
+                             structure="diagonal", name=self.name, u_min=self.u_min,
+                             u_max=self.u_max)
 
     # -- dynamics -------------------------------------------------------------------------
     def f(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """x_dot = (J(psi) mu, M^-1 (mu_ref - C mu)) for x = (eta, mu), u = mu_ref (delayed)."""
-        p, mu = self.params, x[4:]
+        p, mu = self.params, x[4:8]
+        if self.j2 is not None:
+            mdot = x[8:12]
+            # J2 mu_ddot = mu_ref - M mu_dot - C mu   (eq. S1)
+            acc2 = (u - self.M(mu[3]) @ mdot - self.C(mu[3]) @ mu) / self.j2
+            return np.concatenate([jacobian(x[3], self.dx, self.dy) @ mu, mdot, acc2])
         if self._diagonal_only:
             # offsets zero: M and C are diagonal, eq. 20 decouples per axis
             acc = (u - p[[8, 10, 12, 17]] * mu) / p[[0, 2, 4, 7]]
@@ -138,6 +170,9 @@ class VelocityModel:
         M = inertia_matrix(p, mu[3], self.dx, self.dy, lib=ca)
         C = damping_matrix(p, mu[3], self.dx, self.dy, lib=ca)
         J = jacobian(x[3], self.dx, self.dy, lib=ca)
+        if self.j2 is not None:
+            mdot = x[8:12]
+            return ca.vertcat(J @ mu, mdot, (u - M @ mdot - C @ mu) / ca.DM(self.j2))
         return ca.vertcat(J @ mu, ca.solve(M, u - C @ mu))
 
     def mu_f(self, mu: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -156,6 +191,8 @@ class VelocityModel:
         spec = check_keys(spec, key, ("eta", "mu"), required=("eta",))
         eta = check_vector(spec["eta"], f"{key}.eta", 4)
         mu = check_vector(spec.get("mu", [0, 0, 0, 0]), f"{key}.mu", 4)
+        if self.j2 is not None:
+            return np.concatenate([eta, mu, np.zeros(4)])     # starts without acceleration
         return np.concatenate([eta, mu])
 
     @staticmethod
@@ -164,10 +201,18 @@ class VelocityModel:
 
     # -- serialization --------------------------------------------------------------------
     def to_dict(self) -> dict:
-        return {"kind": "velocity", "structure": self.structure,
-                "params": {k: float(v) for k, v in zip(PARAM_NAMES, self.params)},
-                "delay_s": {k: float(v) for k, v in zip(AXES, self.delay_s)},
-                "point_of_interest": {"dx": float(self.dx), "dy": float(self.dy)}}
+        out = {"kind": "velocity", "structure": self.structure,
+               "params": {k: float(v) for k, v in zip(PARAM_NAMES, self.params)},
+               "delay_s": {k: float(v) for k, v in zip(AXES, self.delay_s)},
+               "point_of_interest": {"dx": float(self.dx), "dy": float(self.dy)}}
+        if self.j2 is not None:
+            red = self.first_order()
+            out["J2"] = {k: float(v) for k, v in zip(AXES, self.j2)}
+            out["first_order_reduction"] = {
+                "method": "J2 s^2 + m s + c ~ (m s + c) e^{-(J2/m) s}: params kept, each delay "
+                          "lengthened by J2/m",
+                "delay_s": {k: float(v) for k, v in zip(AXES, red.delay_s)}}
+        return out
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "model") -> VelocityModel:
@@ -192,7 +237,20 @@ class VelocityModel:
                              f"({exc})") from None
         if not np.all(np.isfinite(p)):
             raise ModelError(f"{source}: params must be finite")
-        return cls(p, d, dx, dy, structure=str(data.get("structure", "diagonal")))
+        j2 = None
+        if data.get("J2") is not None:
+            j2d = data["J2"]
+            if not isinstance(j2d, dict) or any(a not in j2d for a in AXES):
+                raise ModelError(f"{source}: J2 should map {', '.join(AXES)} to positive numbers")
+            try:
+                j2 = np.array([float(j2d[a]) for a in AXES])
+            except (TypeError, ValueError):
+                raise ModelError(f"{source}: J2 holds a non-numeric value") from None
+            if not np.all(j2 > 0):
+                raise ModelError(f"{source}: J2 should be positive but is {j2.tolist()}")
+        elif data.get("structure") == "second_order":
+            raise ModelError(f"{source}: structure is second_order but J2 is missing")
+        return cls(p, d, dx, dy, structure=str(data.get("structure", "diagonal")), j2=j2)
 
     def check_invertible(self, source: str, omega_max: float = 3.0) -> None:
         """Refuse a model whose M is singular (or nearly) for |omega| <= omega_max."""

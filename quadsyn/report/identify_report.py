@@ -1,13 +1,38 @@
-"""The identification report: measured vs. simulated velocity, residuals, parameter table."""
+"""The identification report: provenance, parameters by name, fit against baselines, residual
+tests, disturbance model, and measured vs. simulated velocity per log."""
 
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
+import numpy as np
 
 from ..models.velocity import AXES, PARAM_NAMES
 from .html import figure_html, page, table_html, text
 
 UNITS = {"u_l": "m/s", "u_m": "m/s", "u_n": "m/s", "omega": "rad/s"}
+# the 18 parameters of eq. 20 by name and unit (mu_ref [m/s, rad/s] = M mu_dot + C mu)
+PARAM_INFO = {
+    "p1": ("M_l", "s"), "p2": ("M_l,omega (dx omega)", "s^3/rad^2"),
+    "p3": ("M_m", "s"), "p4": ("M_m,omega (dy omega)", "s^3/rad^2"),
+    "p5": ("M_n", "s"), "p6": ("M_omega,l (dx omega)", "s^2/m^2"),
+    "p7": ("M_omega,m (dy omega)", "s^2/m^2"), "p8": ("M_omega", "s"),
+    "p9": ("C_l", "1"), "p10": ("C_l,omega (dx omega)", "s^2/rad^2"),
+    "p11": ("C_m", "1"), "p12": ("C_m,omega (dy omega)", "s^2/rad^2"),
+    "p13": ("C_n", "1"), "p14": ("C_omega,l (dy omega^2)", "s/m^2"),
+    "p15": ("C_omega,m (dx omega^2)", "s/m^2"), "p16": ("C_omega,x (dx^2 omega^2)", "s^2/m^2"),
+    "p17": ("C_omega,y (dy^2 omega^2)", "s^2/m^2"), "p18": ("C_omega", "1"),
+}
+IN_STRUCTURE = {"diagonal": {"p1", "p3", "p5", "p8", "p9", "p11", "p13", "p18"},
+                "second_order": {"p1", "p3", "p5", "p8", "p9", "p11", "p13", "p18"},
+                "full": set(PARAM_NAMES)}
+
+
+def _status(name: str, structure: str, estimated: bool) -> str:
+    if estimated:
+        return "estimated"
+    if name not in IN_STRUCTURE.get(structure, set(PARAM_NAMES)):
+        return "not in this structure"
+    return "not identifiable from these data"
 
 
 def _log_figure(log, sim, title):
@@ -31,38 +56,115 @@ def _log_figure(log, sim, title):
     return fig
 
 
-def identify_report(result, metrics: dict, train, train_sims, val, val_sims, notes) -> str:
+def _correlation_figure(corr: dict, title: str):
+    fig, axs = plt.subplots(2, 4, figsize=(13, 5), sharex=True)
+    for i, a in enumerate(AXES):
+        c = corr[a]
+        for row, key, label in ((0, "r_ee", "residual autocorrelation"),
+                                (1, "r_ue", "command-residual cross-correlation")):
+            ax = axs[row, i]
+            ax.bar(c["lags"], c[key], color="C0", width=0.7)
+            ax.axhspan(-c["band_95"], c["band_95"], color="C1", alpha=0.25, label="95 % band")
+            ax.set_title(f"{a}: {label}", fontsize=8)
+        axs[1, i].set_xlabel("lag [samples]")
+    axs[0, 0].legend(fontsize=7)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def _window(log) -> str:
+    return f"t = {log.t[0]:.1f}–{log.t[-1]:.1f} s"
+
+
+def identify_report(result, metrics: dict, train, train_sims, val, val_sims, notes,
+                    header: dict | None = None, model_doc: dict | None = None) -> str:
     """HTML for ``identify/report.html``."""
     m = result.model
+    structure = m.structure
+    model_doc = model_doc or {}
     sections = []
+    if header:
+        sections.append(table_html(["", ""], [
+            ["recipe", f"{header['recipe']} ({header['recipe_path']})"],
+            ["quadsyn", header["quadsyn"]], ["date", header["date"]],
+            *[[f"log {i + 1}", f"{s['path']}  sha256 {s['sha256']}"]
+              for i, s in enumerate(header["sources"])]]))
+    sections.append(text(f"structure: {structure}"
+                         + (" (J2 mu_ddot + M mu_dot + C mu = mu_ref(t − tau) per axis, eq. S1)"
+                            if m.is_second_order else " (eq. 20)")))
     rows = []
     for i, n in enumerate(PARAM_NAMES):
         se = result.stderr.get(n)
         est = n in result.estimated
-        rows.append([n, float(m.params[i]), se, (100 * se / abs(m.params[i])) if est and se
-                     and m.params[i] else None, float(result.ls_params[i]) if est else None,
-                     "estimated" if est else "not in model / not identifiable"])
-    sections.append("<h2>Parameters (eq. 20)</h2>" + table_html(
-        ["parameter", "value", "std. error (Newey–West)", "rel. [%]", "least squares", "status"],
-        rows))
-    sections.append(table_html(["axis", "delay [s]", "std. error"],
-                               [[a, float(m.delay_s[i]), result.stderr_delay.get(a)]
-                                for i, a in enumerate(AXES)]))
+        name, unit = PARAM_INFO[n]
+        rows.append([name, n, unit, float(m.params[i]), se,
+                     (100 * se / abs(m.params[i])) if est and se and m.params[i] else None,
+                     float(result.ls_params[i]) if est else None, _status(n, structure, est)])
+    if m.is_second_order:
+        se2 = result.identifiability.get("stderr_J2", {})
+        for i, a in enumerate(AXES):
+            rows.append([f"J2_{a}", "J2", "s^2", float(m.j2[i]), se2.get(a), None, None,
+                         "estimated"])
+    sections.append("<h2>Parameters</h2>" + table_html(
+        ["parameter", "key", "unit", "value", "std. error (Newey–West)", "rel. [%]",
+         "least squares", "status"], rows))
+    ds = model_doc.get("delay_search", {})
+    sections.append("<h2>Input delays</h2>" + text(
+        f"search: {ds.get('mode', '?')}, bounds [{ds.get('min_s', 0):g}, "
+        f"{ds.get('max_s', float('nan')):g}] s, grid step {ds.get('grid_step_s', 0):g} s, "
+        "refined continuously within the bounds") + table_html(
+        ["axis", "delay [s]", "std. error"],
+        [[a, float(m.delay_s[i]), result.stderr_delay.get(a)] for i, a in enumerate(AXES)]))
+    if m.is_second_order:
+        red = model_doc.get("first_order_reduction", {})
+        sections.append(text("first-order reduction (first_order.yaml; for controllers built "
+                             f"on the paper's form): {red.get('method', '')}; delays "
+                             + ", ".join(f"{a} {v:.3f} s" for a, v in
+                                         red.get("delay_s", {}).items())))
     for n in result.identifiability.get("notes", []):
         sections.append(text(n))
+    if metrics.get("closed_loop"):
+        sections.append("<h2>Closed-loop data</h2>")
+        for f in metrics["closed_loop"]:
+            sections.append(text("warning: " + f["message"], "warn"))
     for w in notes:
         sections.append(text("warning: " + w, "warn"))
+    base = metrics.get("baselines", {})
     for part in ("train", "validation"):
         mm = metrics[part]
-        sections.append(f"<h2>Free-run fit: {part}</h2>" + table_html(
+        rows = [["model (pooled)", *mm["rmse"].values(), float(np.mean(list(mm["rmse"].values())))]]
+        for key, label in (("arx22", "ARX(2, 2)"), ("command", "response = command")):
+            if part in base.get(key, {}):
+                r = base[key][part]["rmse"]
+                rows.append([label, *r.values(), float(np.mean(list(r.values())))])
+        sections.append(f"<h2>Free-run RMSE: {part}</h2>" + table_html(
+            ["", *[f"RMSE {a}" for a in AXES], "mean"], rows))
+        sections.append(table_html(
             ["log", *[f"RMSE {a}" for a in AXES], *[f"fit % {a}" for a in AXES]],
             [["pooled", *mm["rmse"].values(), *mm["fit_percent"].values()]]
             + [[src, *v["rmse"].values(), *v["fit_percent"].values()]
                for src, v in mm["logs"].items()]))
     sections.append(text("Free run: the model is simulated from the recorded commands alone, from "
-                         "the measured initial velocity; fit % = 100 (1 − ‖y − ŷ‖ / ‖y − ȳ‖)."))
+                         "the measured initial velocity; fit % = 100 (1 − ‖y − ŷ‖ / ‖y − ȳ‖). "
+                         "ARX(2, 2): least squares on the one-step equation error, then free "
+                         "run on the sample index."))
+    dist = model_doc.get("disturbance")
+    if dist:
+        sections.append("<h2>Input disturbance model</h2>" + text(dist["method"]) + table_html(
+            ["axis", "sigma", "correlation time [s]", "white fraction of the equation error"],
+            [[a, v["sigma"], v.get("tau_c_s"), v.get("white_fraction")]
+             for a, v in dist["axes"].items()]))
+    res = metrics.get("residuals", {})
+    sections.append("<h2>Residual tests</h2>")
+    for part, logs in (("train", train), ("validation", val)):
+        if part in res and logs:
+            names = ", ".join(f"{g.name} ({_window(g)})" for g in logs)
+            sections.append(figure_html(_correlation_figure(res[part], f"{part}: {names}"),
+                                        f"residual correlations {part}"))
     for logs, sims, part in ((train, train_sims, "training"), (val, val_sims, "validation")):
         for log, sim in zip(logs, sims):
-            sections.append(figure_html(_log_figure(log, sim, f"{part}: {log.source}"),
+            sections.append(figure_html(_log_figure(log, sim,
+                                                    f"{part}: {log.name}, {_window(log)}"),
                                         f"{part} {log.source}"))
     return page("quadsyn identify — velocity-input model", sections)

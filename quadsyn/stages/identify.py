@@ -2,13 +2,19 @@
 
 from __future__ import annotations
 
+import datetime
 import warnings
 from pathlib import Path
 
+from .. import __version__
 from ..artifacts import check_output, sha256, staged_dir, write_json, write_yaml
 from ..errors import LogError, ModelError, RecipeError
-from ..identify.fit import IdentifyOptions, hold_out, identify
+from ..identify.baselines import baselines
+from ..identify.closed_loop import detect
+from ..identify.disturbance import gauss_markov
+from ..identify.fit import DELAY_STEP_S, IdentifyOptions, hold_out, identify
 from ..identify.freerun import pooled_metrics
+from ..identify.residuals import correlations
 from ..logs.flightlog import DataWarning
 from ..logs.readers import read_entry
 from ..recipe import LogEntry, Recipe
@@ -38,8 +44,13 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
                 if log.n < 20:
                     raise LogError(f"{log.source}: too short to hold out {cfg.holdout:.0%} "
                                    f"({log.n} samples)")
+        feedback = detect(train)
+        for f in feedback:
+            warnings.warn(f["message"], DataWarning, stacklevel=2)
         opts = IdentifyOptions(cfg.structure, cfg.filter_lambda, cfg.delay, cfg.refine,
                                recipe.dx, recipe.dy)
+        if cfg.delay_max_s is not None:
+            opts.delay_max_s = cfg.delay_max_s
         result = identify(train, opts)
         try:
             result.model.check_invertible("identified model")
@@ -51,18 +62,41 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
     for n in notes:
         warnings.warn(n, DataWarning, stacklevel=2)
 
+    sources = [{"path": str(p), "sha256": sha256(p) if Path(p).is_file() else None}
+               for p in paths + list(cfg.validation_logs)]
     model_doc = result.model.to_dict()
     model_doc["stderr"] = result.stderr
     model_doc["stderr_delay_s"] = result.stderr_delay
+    if result.model.is_second_order:
+        model_doc["stderr_J2"] = result.identifiability.get("stderr_J2")
     model_doc["filter_lambda"] = cfg.filter_lambda
-    model_doc["sources"] = [{"path": str(p), "sha256": sha256(p)}
-                            for p in paths + list(cfg.validation_logs)]
+    model_doc["delay_search"] = {"mode": cfg.delay if isinstance(cfg.delay, str) else "fixed",
+                                 "min_s": 0.0, "max_s": opts.delay_max_s,
+                                 "grid_step_s": DELAY_STEP_S}
+    if cfg.disturbance != "none":
+        model_doc["disturbance"] = gauss_markov(result.model, train)
+    model_doc["sources"] = sources
     metrics = {"train": train_m, "validation": val_m,
-               "identifiability": result.identifiability, "warnings": notes}
+               "identifiability": result.identifiability, "warnings": notes,
+               "baselines": baselines(train, val),
+               "residuals": {"train": correlations(train, train_sims),
+                             "validation": correlations(val, val_sims)},
+               "closed_loop": feedback,
+               "delay_search": model_doc["delay_search"]}
+    header = {"recipe": recipe.name, "recipe_path": str(recipe.path), "quadsyn": __version__,
+              "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
+              "sources": sources}
     from ..report.identify_report import identify_report
-    page = identify_report(result, metrics, train, train_sims, val, val_sims, notes)
+    page = identify_report(result, metrics, train, train_sims, val, val_sims, notes, header,
+                           model_doc)
     with staged_dir(target) as tmp:
         write_yaml(tmp / "model.yaml", model_doc)
+        if result.model.is_second_order:
+            reduced = result.model.first_order().to_dict()
+            reduced["reduced_from"] = {"structure": "second_order",
+                                       "method": model_doc["first_order_reduction"]["method"]}
+            reduced["sources"] = sources
+            write_yaml(tmp / "first_order.yaml", reduced)
         write_json(tmp / "metrics.json", metrics)
         (tmp / "report.html").write_text(page)
     return target

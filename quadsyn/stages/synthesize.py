@@ -18,6 +18,12 @@ def synthesize_all(recipe: Recipe, model_path: Path | None = None,
         raise RecipeError(f"{recipe.path}: has no synthesize.controllers")
     needs_model = any(REGISTRY[c.type].needs_model for c in recipe.controllers)
     model, source = resolve_model(recipe, model_path, out) if needs_model else (None, None)
+    if model is not None and model.is_second_order:
+        entry = next(c for c in recipe.controllers if REGISTRY[c.type].needs_model)
+        raise RecipeError(f"{recipe.path}: {entry.key} ({entry.type}) is built on the paper's "
+                          f"first-order model but {source} is second_order; set model: to the "
+                          "first_order.yaml identify wrote beside it (its stated first-order "
+                          "reduction) or use identify.structure: diagonal")
     artifacts: dict[str, dict] = {}
     for entry in recipe.controllers:
         family = REGISTRY[entry.type]

@@ -110,3 +110,20 @@ def test_delay_compensation_restores_the_paper_ordering():
     # without compensation, the dynamic compensation tracks worse than the kinematic law
     assert np.all(steady[("DynamicCompensationController", False)] >
                   steady[("KinematicController", False)])
+
+
+@pytest.mark.parametrize("period", [0.01, 0.04, 0.07])
+@pytest.mark.parametrize("cls", [KinematicController, DynamicCompensationController])
+def test_prediction_of_the_delayed_state_in_closed_loop(cls, period):
+    # the state the law sees at t + tau_j against fine integration of the commands it sent
+    from tests.helpers import PredictionRecorder, fine_delayed_states
+    model = VelocityModel(TRUE_PARAMS, [0.21, 0.21, 0.15, 0.08])
+    args = (K1, K2) if cls is KinematicController else (K1, K2, np.ones(4), np.ones(4))
+    rec = PredictionRecorder(cls("c", model, *args, period=period))
+    simulate(model, rec, TABLE2, np.array([0, 0, 1, 0, 0.5, -0.3, 0.2, 0.4]), 1.0, 0.01)
+    sent_t = np.array([c[0] for c in rec.calls])
+    sent_u = np.array([c[4] for c in rec.calls])
+    worst = max(np.abs(c[2] - fine_delayed_states(model, c[0], c[1], sent_t[:k], sent_u[:k],
+                                                  c[0] + model.delay_s)).max()
+                for k, c in enumerate(rec.calls[1:], start=1))
+    assert worst < 1e-6, f"period {period}: the predicted state is off by {worst:.3g}"

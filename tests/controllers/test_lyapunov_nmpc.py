@@ -108,3 +108,37 @@ def test_u_ref_slice_finds_u_ref_in_the_packed_parameters():
     p = pack_params(np.zeros(8), np.zeros((6, 4)), np.zeros((21, 4)), u_ref, np.zeros(4))
     assert p.shape == (8 + 24 + 84 + 80 + 4,)
     np.testing.assert_array_equal(p[u_ref_slice(layout)].reshape(20, 4), u_ref)
+
+
+PAPER_DELAY = VelocityModel(TRUE_PARAMS, [0.21, 0.21, 0.15, 0.08])
+
+
+@pytest.mark.parametrize("per_period", [1, 2, 3])
+def test_prediction_of_the_delayed_state_at_any_period(per_period):
+    # the controller's state at t + tau_j (what its Lyapunov constraint and auxiliary input see)
+    # and its OCP's prediction of the nodes, against fine integration of the commands it sent
+    from tests.helpers import PredictionRecorder, fine_delayed_states
+    h = 0.05
+    rec = PredictionRecorder(LyapunovNMPC("nmpc", PAPER_DELAY, **{**BASE, "lyapunov": AUX},
+                                          period_s=per_period * h, time_budget_s=60.0))
+    simulate(PAPER_DELAY, rec, TABLE2, np.array([0, 0, 1, 0, 0.5, -0.3, 0.2, 0.4]), 1.5, 0.01)
+    tau = PAPER_DELAY.delay_s
+    spec, nh = rec.ctrl.spec, rec.ctrl.layout["n_hist"]
+    sent_t = np.array([c[0] for c in rec.calls])
+    sent_u = np.array([c[4] for c in rec.calls])
+    worst, mu, ocp = 0.0, 0.0, 0.0
+    for k, (t, x, predicted, hist, _) in enumerate(rec.calls[1:], start=1):
+        fine = fine_delayed_states(PAPER_DELAY, t, x, sent_t[:k], sent_u[:k], t + tau)
+        worst = max(worst, np.abs(predicted - fine).max())
+        mu = max(mu, np.abs(predicted - fine)[:, 4:].max())
+        if k == 4:
+            # the OCP's nodes with every future command equal to the last one sent
+            X = simulate_ocp_model(PAPER_DELAY, spec, x, hist[:nh], np.tile(sent_u[k - 1], (20, 1)))
+            nodes = fine_delayed_states(PAPER_DELAY, t, x, sent_t[:k], sent_u[:k],
+                                        t + h * np.arange(1, 21))
+            ocp = np.abs(X[1:] - nodes).max()
+    # before the fix (history shifted once per period, read per OCP step): 0.324 m/s at 2 and
+    # 0.419 m/s at 3 OCP steps per period, in both the prediction and the OCP's nodes
+    msg = f"{per_period} OCP steps per period: state off by {worst:.3g} (mu {mu:.3g}), OCP {ocp:.3g}"
+    assert worst < 1e-6, msg
+    assert ocp < 1e-5, msg                                       # one RK4 step per piece
