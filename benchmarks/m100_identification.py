@@ -3,8 +3,10 @@
     python benchmarks/m100_identification.py
 
 Trains with the default settings and prints validation RMSE per axis against the authors'
-published model (its free-run RMSE on Test4: 0.146, 0.096, 0.081, 0.046), and the time taken
-to identify from all four flights against identifying from one (same run).
+published model (its free-run RMSE on Test4: 0.146, 0.096, 0.081, 0.046); then Test2 -> Test4
+for the paper's structure, structure second_order and the ARX(2, 2) and response = command
+baselines of the same run; and the time taken to identify from all four flights against
+identifying from one (same run).
 """
 
 import time
@@ -13,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from quadsyn.identify.baselines import baselines
 from quadsyn.identify.fit import IdentifyOptions, identify
 from quadsyn.identify.freerun import pooled_metrics
 from quadsyn.logs.flightlog import DataWarning
@@ -39,6 +42,18 @@ def main():
         if train == ["Test2"] and val == ["Test4"]:
             print(f"{'':29}" + "".join(f"{v:8.3f}" for v in rmse / AUTHORS) + "   (ratio per axis)")
             print(f"{'':29}delays [s] " + " ".join(f"{d:.3f}" for d in r.model.delay_s))
+    print(f"\nTest2 -> Test4 free-run RMSE{'':9}{'u_l':>8}{'u_m':>8}{'u_n':>8}{'omega':>8}"
+          f"{'mean':>8}")
+    rows = {}
+    for structure in ("diagonal", "second_order"):
+        r = identify([logs["Test2"]], IdentifyOptions(structure=structure))
+        m, _ = pooled_metrics(r.model, [logs["Test4"]])
+        rows[f"structure {structure}"] = np.array(list(m["rmse"].values()))
+    b = baselines([logs["Test2"]], [logs["Test4"]])
+    rows["ARX(2, 2)"] = np.array(list(b["arx22"]["validation"]["rmse"].values()))
+    rows["response = command"] = np.array(list(b["command"]["validation"]["rmse"].values()))
+    for name, v in rows.items():
+        print(f"{name:<36}" + "".join(f"{x:8.4f}" for x in v) + f"{v.mean():8.4f}")
     tic = time.perf_counter()
     identify([logs["Test2"]], IdentifyOptions())
     one = time.perf_counter() - tic

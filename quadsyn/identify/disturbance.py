@@ -91,6 +91,6 @@ def _fit_exponential(lags: np.ndarray, gam: np.ndarray):
 
     th = least_squares(res, x0).x
     rho = float(np.exp(-np.exp(th[1])))
-    if not 0.0 < rho < 1.0:
+    if not np.exp(-0.5) < rho < 1.0:             # T_c under two samples: white at this rate
         return None
     return float(np.exp(0.5 * th[0])), rho

@@ -3,6 +3,8 @@ tests, disturbance model, and measured vs. simulated velocity per log."""
 
 from __future__ import annotations
 
+import html
+
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -164,7 +166,7 @@ def identify_report(result, metrics: dict, train, train_sims, val, val_sims, not
                                         f"residual correlations {part}"))
     for logs, sims, part in ((train, train_sims, "training"), (val, val_sims, "validation")):
         for log, sim in zip(logs, sims):
-            sections.append(figure_html(_log_figure(log, sim,
-                                                    f"{part}: {log.name}, {_window(log)}"),
-                                        f"{part} {log.source}"))
+            title = f"{part}: {log.name}, {_window(log)}"
+            sections.append(f"<h3>{html.escape(title)}</h3>"
+                            + figure_html(_log_figure(log, sim, title), title))
     return page("quadsyn identify — velocity-input model", sections)
