@@ -18,10 +18,9 @@ from .models.velocity import AXES
 from .safe_yaml import load_yaml
 
 TOP_KEYS = ("name", "vehicle", "identify", "model", "synthesize", "validate")
-IDENTIFY_KEYS = ("logs", "validation_logs", "holdout", "format", "columns", "variables", "topics",
-                 "time", "structure", "filter_lambda", "delay", "delay_max_s", "refine",
+IDENTIFY_KEYS = ("logs", "validation_logs", "holdout", "format", "columns", "variables", "time", "structure", "filter_lambda", "delay", "delay_max_s", "refine",
                  "disturbance")
-LOG_ENTRY_KEYS = ("path", "format", "columns", "variables", "topics", "time")
+LOG_ENTRY_KEYS = ("path", "format", "columns", "variables", "time")
 STRUCTURES = ("diagonal", "full", "second_order")
 SCENARIO_KEYS = ("name", "duration_s", "reference", "initial", "plant", "controllers",
                  "steady_after_s")
@@ -36,7 +35,6 @@ class LogEntry:
     format: str = "auto"
     columns: dict = field(default_factory=dict)      # csv: canonical name -> column
     variables: dict = field(default_factory=dict)    # mat: canonical name -> "var" or "var[row]"
-    topics: dict = field(default_factory=dict)       # rosbag: role -> topic name
     time: str = "measured"
     key: str = "identify.logs"
     explicit: tuple[str, ...] = ()                   # which mappings the entry itself gave
@@ -57,7 +55,6 @@ class IdentifyConfig:
     log_entries: tuple[LogEntry, ...] = ()
     validation_entries: tuple[LogEntry, ...] = ()
     variables: dict = field(default_factory=dict)
-    topics: dict = field(default_factory=dict)
     delay_max_s: float | None = None           # None: adaptive (see identify.delays)
     disturbance: str = "gauss_markov"          # gauss_markov | none
 
@@ -123,7 +120,7 @@ def _name_map(value, key: str) -> dict:
 
 
 def _log_entries(value, key: str, base: Path, defaults: dict) -> tuple[LogEntry, ...]:
-    """Each entry a path or a mapping {path, format, columns | variables | topics, time}."""
+    """Each entry a path or a mapping {path, format, columns | variables, time}."""
     if isinstance(value, (str, dict)):
         value = [value]
     if not isinstance(value, list):
@@ -137,17 +134,15 @@ def _log_entries(value, key: str, base: Path, defaults: dict) -> tuple[LogEntry,
         if not isinstance(v["path"], str):
             raise RecipeError(f"{k}.path should be a file path but is {v['path']!r}")
         e = {**defaults, **v}
-        explicit = tuple(m for m in ("columns", "variables", "topics") if m in v)
+        explicit = tuple(m for m in ("columns", "variables") if m in v)
         if len(explicit) > 1:
-            raise RecipeError(f"{k}: give one of columns (csv), variables (mat) or topics "
-                              f"(rosbag), not {' and '.join(explicit)}")
+            raise RecipeError(f"{k}: give one of columns (csv) or variables (mat), not both")
         path = Path(v["path"])
         out.append(LogEntry(
             path=path if path.is_absolute() else base / path,
             format=check_choice(e.get("format", "auto"), f"{k}.format", FORMATS),
             columns=_name_map(e.get("columns"), f"{k}.columns"),
             variables=_name_map(e.get("variables"), f"{k}.variables"),
-            topics=_name_map(e.get("topics"), f"{k}.topics"),
             time=check_choice(e.get("time", "measured"), f"{k}.time", ("measured", "nominal")),
             key=k, explicit=explicit))
     return tuple(out)
@@ -155,8 +150,8 @@ def _log_entries(value, key: str, base: Path, defaults: dict) -> tuple[LogEntry,
 
 def _identify(d, base: Path) -> IdentifyConfig:
     d = check_keys(d, "identify", IDENTIFY_KEYS, required=("logs",))
-    defaults = {k: d[k] for k in ("format", "columns", "variables", "topics", "time") if k in d}
-    for k in ("columns", "variables", "topics"):
+    defaults = {k: d[k] for k in ("format", "columns", "variables", "time") if k in d}
+    for k in ("columns", "variables"):
         _name_map(d.get(k), f"identify.{k}")
     entries = _log_entries(d["logs"], "identify.logs", base, defaults)
     ventries = _log_entries(d.get("validation_logs", []), "identify.validation_logs", base,
@@ -191,7 +186,6 @@ def _identify(d, base: Path) -> IdentifyConfig:
                             ("output_error", "none")),
         log_entries=entries, validation_entries=ventries,
         variables=_name_map(d.get("variables"), "identify.variables"),
-        topics=_name_map(d.get("topics"), "identify.topics"),
         delay_max_s=delay_max,
         disturbance=check_choice(d.get("disturbance", "gauss_markov"), "identify.disturbance",
                                  ("gauss_markov", "none")))
