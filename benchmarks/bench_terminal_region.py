@@ -115,8 +115,8 @@ def main(argv=None) -> None:
                 ref = make_reference(sc["reference"], "reference")
                 res = simulate(plant, ctrl, ref, x0, args.duration or sc["duration_s"], dt)
                 d = res.diagnostics
-                times += [x["solve_time_s"] for x in d if x["solved"]]
-                fallbacks += sum(x["fallback_used"] for x in d)
+                times += [x["solve_time_s"] for x in d if x["status"] != "local"]
+                fallbacks += sum(x["fallback"] for x in d)
                 term_ok &= all(x["terminal_constraint_ok"] for x in d)
                 final.append(float(np.abs(res.X[-1]).max() / np.abs(x0).max()))
                 if solver == args.solvers[0]:
@@ -130,8 +130,8 @@ def main(argv=None) -> None:
                                    _stays_after(res.t, en < 0.05 * en[0]),
                                    _stays_after(res.control_t, [x["in_terminal_set"] for x in d]),
                                    sum(x["terminal_constraint_ok"] for x in d), len(d),
-                                   sum(x["fallback_used"] for x in d),
-                                   sum(x["solved"] and not x["solver_converged"] for x in d), viol,
+                                   sum(x["fallback"] for x in d),
+                                   sum(x["status"] == "feasible" for x in d), viol,
                                    max(x.get("terminal_use", 0.0) for x in d)))
             t = np.array(times) * 1e3
             rows.append((solver, name, np.median(t), np.percentile(t, 95), t.max(), len(t), fallbacks,

@@ -48,3 +48,21 @@ def failed(cert: Mapping) -> list[str]:
     """Names of the gating checks that failed."""
     return [n for n, c in cert.get("checks", {}).items()
             if c.get("gating", True) and not c["passed"]]
+
+
+def check_passed(c: Mapping) -> bool:
+    """Whether a recorded check passed, derived from its ``margin`` (finite and >= 0) as
+    :func:`check` does; only a check that records no margin is taken at its stated ``passed``."""
+    margin = c.get("margin")
+    if margin is None:
+        return bool(c.get("passed"))
+    try:
+        margin = float(margin)
+    except (TypeError, ValueError):
+        return False
+    return bool(np.isfinite(margin) and margin >= 0.0)
+
+
+def is_gating(c: Mapping) -> bool:
+    """Whether a check gates the guarantee (every check does unless marked ``gating: False``)."""
+    return c.get("gating", True) is not False

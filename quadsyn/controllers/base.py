@@ -7,8 +7,13 @@ sampling period ``period`` [s]; the simulator holds ``u`` until the next sample.
 its first and second time derivatives, for scalar or array ``t``, so predictive controllers can
 preview the reference over their horizon.
 
-``diagnostics`` is a dict the controller refills at every step with scalars (``solve_time_s``,
-``iterations``, ``status``, counters such as ``lyapunov_active``); the simulator records it.
+``diagnostics`` is a dict the controller refills at every step with scalars; the simulator
+records it and it never feeds back into the controller. Every controller fills the four keys of
+:data:`DIAGNOSTICS` (one vocabulary for all families, baselines included) and adds its own
+counters (``lyapunov_active``, ``terminal_use``, ...): booleans are summed as ``<key>_steps`` in
+``metrics.json``, numbers averaged (``<key>_mean``, ``<key>_max``), and every ``status`` value
+counted as ``status_<value>_steps``. ``solver_failures`` counts the steps whose status is in
+:data:`FAILED_STATUSES` (:func:`is_failure`).
 """
 
 from __future__ import annotations
@@ -20,6 +25,39 @@ from typing import Any, Protocol
 import numpy as np
 
 LEVELS = ("velocity", "thrust_attitude", "motor")
+
+# the keys every controller fills at every step
+DIAGNOSTICS = {
+    "solve_time_s": "measured wall time of the controller's own solve [s]; 0.0 without a solve",
+    "status": "one of STATUSES",
+    "fallback": "True when a fallback law was applied instead of the solve's result",
+    "iterations": "solver iterations of the step (0 for a closed-form law, -1 where the solver "
+                  "does not report them)",
+}
+STATUSES = {
+    "solved": "the solver's result was accepted and applied (for a real-time iteration: its "
+              "step met the constraints)",
+    "feasible": "the solver stopped before converging (iteration cap) but its plan was checked "
+                "to meet every constraint and was applied",
+    "over_budget": "the solve succeeded but took longer than its time budget; the fallback "
+                   "was applied",
+    "relaxed": "the problem as posed was infeasible and was solved with a constraint dropped",
+    "failed": "the solver gave no accepted result (what was applied is told by fallback)",
+    "closed_form": "a closed-form law: no solve",
+    "local": "no solve: the certified local law applies (dual mode inside the terminal set)",
+}
+# the statuses metrics counts as solver failures (one place; see quadsyn.report.metrics)
+FAILED_STATUSES = ("failed", "relaxed")
+
+
+def is_failure(status: str | None) -> bool:
+    """Whether a step's ``status`` counts as a solver failure."""
+    return status in FAILED_STATUSES
+
+
+def closed_form_diagnostics() -> dict:
+    """The diagnostics of a closed-form law's step."""
+    return {"solve_time_s": 0.0, "status": "closed_form", "fallback": False, "iterations": 0}
 
 
 class Controller(Protocol):

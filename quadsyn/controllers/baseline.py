@@ -24,7 +24,7 @@ from ..checks import check_vector
 from ..errors import RecipeError
 from ..models.velocity import VelocityModel
 from ..spec import Spec, choice, identifier, number, option, required
-from .base import Family, LoadContext, SynthesisContext, register
+from .base import Family, LoadContext, SynthesisContext, closed_form_diagnostics, register
 from .delay import DelayPredictor
 from .laws import dynamic_compensation_law, kinematic_law, kinematic_law_rate
 from .solver_cache import bind
@@ -61,6 +61,7 @@ class _Baseline:
         self.diagnostics = {}
 
     def __call__(self, t, x, ref):
+        self.diagnostics = closed_form_diagnostics()
         if self._step is None:
             return self._sent(self._numpy_law(t, x, ref))
         for buf, v in zip(self._ref, ref.eval(t + self._tau)):   # row j: t + tau_j

@@ -21,7 +21,7 @@ import numpy as np
 from ..checks import check_choice, check_float, check_int, check_keys, check_vector
 from ..models import rigid_body as rb
 from .base import Family, register
-from .motor_design import airframe_of, artifact_header, plain
+from .motor_design import airframe_of, artifact_header, motor_constraints, motor_figures, plain
 
 KEYS = ("name", "type", "airframe", "Ts", "N", "substeps", "Q", "R", "terminal_weight",
         "angle_limit_deg", "solver", "max_iter")
@@ -156,13 +156,17 @@ class FullStateNMPC:
         st = solver.stats()
         w = np.array(sol["x"]).ravel()
         ok = bool(st.get("success", False))
-        if np.all(np.isfinite(w)):
+        finite = bool(np.all(np.isfinite(w)))
+        if finite:
             self._w = w
             self._lam_g, self._lam_x = sol["lam_g"], sol["lam_x"]
+        # a finite iterate is applied even when IPOPT did not converge (status failed); a
+        # non-finite one falls back on the previous plan's first input
         u = np.clip(self._w[12 * (N + 1):12 * (N + 1) + 4], self.u_min, self.u_max)
-        self.diagnostics = {"solve_time_s": elapsed, "success": ok,
-                            "status": str(st.get("return_status", "")),
+        self.diagnostics = {"solve_time_s": elapsed, "status": "solved" if ok else "failed",
+                            "fallback": not finite,
                             "iterations": int(st.get("iter_count", -1)),
+                            "solver_status": str(st.get("return_status", "")),
                             "cost": float(sol["f"])}
         return u
 
@@ -172,4 +176,5 @@ def build(artifact: dict, context=None) -> FullStateNMPC:
 
 
 FULL_STATE_NMPC = register(Family(spec=None, type="full_state_nmpc", level="motor",
-                                          synthesize=synthesize, build=build))
+                                          synthesize=synthesize, build=build,
+                                          constraints=motor_constraints, figures=motor_figures))

@@ -21,8 +21,10 @@ and each step passes only the linear term and the bounds (warm-started with the 
 When x_0 lies outside the MPC's feasible set (the N-step set from which the terminal set can be
 reached, e.g. a start too far away for N Ts seconds under the angle limit, or a state pushed out
 by the nonlinearity), the same QP is solved again without the terminal constraint, keeping the
-state and input constraints (diagnostic ``<sub>_terminal_relaxed``); only if that fails too is
-the saturated LQR law applied (``<sub>_lqr_fallback``). Either counts as ``success: false``.
+state and input constraints (diagnostic ``<sub>_terminal_relaxed``, status ``relaxed``); only if
+that fails too is the saturated LQR law applied (``<sub>_lqr_fallback``, status ``failed``,
+``fallback``). Either counts as a solver failure in the metrics. A step's ``status`` is that of
+its worst subsystem, ``solve_time_s`` and ``iterations`` the sums over the four QPs.
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ import numpy as np
 
 from ..models import rigid_body as rb
 from .base import Family, register
-from .motor_design import SUBS, airframe_of, synthesize_linear
+from .motor_design import SUBS, airframe_of, motor_constraints, motor_figures, synthesize_linear
 
 _INF = 1e20
 
@@ -195,9 +197,10 @@ class SubsystemMPC:
             du = float(np.clip(self.K @ dx0, self.lo - us, self.hi - us)[0])
             self.reset()
         u = float(np.clip(us + du, self.lo, self.hi))
-        return u, {"solve_time_s": elapsed, "success": ok and not relaxed,
+        status = "failed" if not ok else "relaxed" if relaxed else "solved"
+        return u, {"solve_time_s": elapsed, "status": status, "fallback": not ok,
                    "terminal_relaxed": relaxed, "lqr_fallback": not ok,
-                   "status": str(stats.get("return_status", "")), "reachable": reachable,
+                   "solver_status": str(stats.get("return_status", "")), "reachable": reachable,
                    "terminal_scale": lam, "iterations": int(stats.get("iter_count", -1))}
 
 
@@ -239,10 +242,6 @@ class LinearMPC:
             m.reset()
         self.diagnostics = {}
 
-    def disturbances(self, t, x, u_prev) -> dict:
-        """Input-disturbance estimate per subsystem (none here; offset-free MPC overrides)."""
-        return {}
-
     def _compute(self, t, x, ref, d: dict, zs: dict | None = None) -> np.ndarray:
         p, _, _ = ref.eval(t)
         states = subsystem_states(x, self.heading)
@@ -250,15 +249,20 @@ class LinearMPC:
             states.update(zs)
         refs = subsystem_references(x, p, self.heading)
         dv = np.zeros(4)
-        diag = {"solve_time_s": 0.0, "success": True, "status": "ok"}
+        diag = {"solve_time_s": 0.0, "status": "solved", "fallback": False, "iterations": 0}
         for s in SUBS:
             j = rb.SUBSYSTEMS[s][1]
             dv[j], info = self.mpcs[s].solve(states[s], refs[s], d.get(s, 0.0))
             diag["solve_time_s"] += info["solve_time_s"]
-            diag["success"] &= info["success"]
-            if not info["success"]:
-                diag["status"] = f"{s}: {info['status']}"
-            for k in ("solve_time_s", "iterations", "terminal_scale", "reachable", "success",
+            # -1: the QP solver does not report its iterations (DAQP); then neither does the sum
+            diag["iterations"] = -1 if min(diag["iterations"], info["iterations"]) < 0 \
+                else diag["iterations"] + info["iterations"]
+            diag["fallback"] |= info["fallback"]
+            # the step's status is its worst subsystem's: failed, then relaxed, then solved
+            if info["status"] == "failed" or (info["status"] == "relaxed"
+                                              and diag["status"] == "solved"):
+                diag["status"] = info["status"]
+            for k in ("status", "solve_time_s", "iterations", "terminal_scale", "reachable",
                       "terminal_relaxed", "lqr_fallback"):
                 diag[f"{s}_{k}"] = info[k]
         u = np.clip(self.u_hover + self.Tinv @ dv, self.u_min, self.u_max)
@@ -280,4 +284,4 @@ def build(artifact: dict, context=None) -> LinearMPC:
 
 
 LINEAR_MPC = register(Family(spec=None, type="linear_mpc", level="motor", synthesize=synthesize,
-                                     build=build))
+                             build=build, constraints=motor_constraints, figures=motor_figures))

@@ -50,7 +50,7 @@ import numpy as np
 from ..checks import check_choice, check_float, check_int, check_keys, check_vector
 from ..errors import RecipeError
 from ..models.velocity import STATE_NAMES, VelocityModel
-from .base import Family, register
+from .base import Constraints, Family, input_constraints, register
 from .delay import DelayPredictor
 from .laws import dynamic_compensation_law, kinematic_law_rate
 from .nmpc_ocp import OcpSpec, build_ocp, u_ref_slice, unpack
@@ -240,7 +240,9 @@ class LyapunovNMPC:
         if self._w is None:
             u_ref = params[u_ref_slice(self.layout)].reshape(self.N, 4)
             self._w = self._initial_guess(x, u_ref)
+        tic_solve = time.perf_counter()
         w, lam_x, lam_g, iters = self._solve(params, ubg, a)
+        solve_time = time.perf_counter() - tic_solve
         u0 = unpack(w, self.layout)[1][0] if w is not None else None
         elapsed = time.perf_counter() - tic
         ok = u0 is not None and np.all(np.isfinite(w)) and np.all(u0 >= lo - 1e-6) \
@@ -261,7 +263,8 @@ class LyapunovNMPC:
         # active: the applied input sits on the half-space (to solver tolerance)
         active = bool(self.lyap is not None and not fallback
                       and a @ u >= ubg[-1] - 1e-6 * (1.0 + abs(ubg[-1])))
-        self.diagnostics = {"solve_time_s": elapsed, "iterations": iters, "success": bool(ok),
+        status = "failed" if not ok else "over_budget" if fallback else "solved"
+        self.diagnostics = {"solve_time_s": solve_time, "iterations": int(iters), "status": status,
                             "fallback": bool(fallback), "lyapunov_active": active,
                             "lyapunov_relaxed": relaxed,
                             "input_saturated": bool(np.any(u <= lo + 1e-9) or
@@ -427,4 +430,13 @@ def build(artifact, context=None):
                         period_s=artifact.get("period_s"))
 
 
-register(Family("lyapunov_nmpc", "velocity", None, synthesize, build, needs_model=True))
+def constraints(artifact: dict) -> Constraints:
+    """What the OCP enforces and metrics count: input bounds (41), the rate limit between
+    control steps (40) and the bounds on named states (43)."""
+    given = input_constraints(artifact)
+    bounds = {k: (float(v[0]), float(v[1])) for k, v in (artifact.get("state_bounds") or {}).items()}
+    return Constraints(given.u_min, given.u_max, given.du_max, bounds)
+
+
+register(Family("lyapunov_nmpc", "velocity", None, synthesize, build, needs_model=True,
+                constraints=constraints))

@@ -33,6 +33,7 @@ from ..sets.invariant import (
     max_invariant_set,
 )
 from ..sets.polytope import Polytope
+from .base import Constraints
 
 SUBS = ("x", "y", "z", "yaw")
 DEFAULT_Q = {"x": [1.0, 20.0, 2.0, 5.0], "y": [1.0, 20.0, 2.0, 5.0], "z": [2.0, 10.0],
@@ -285,6 +286,16 @@ def _first_failure(cert):
     return f"motor_limits (margin {cert['motor_limits']['margin']:.3g})"
 
 
-def check_positive_definite(P, key):
-    if np.linalg.eigvalsh(P).min() <= 0:
-        raise SynthesisError(f"{key}: Riccati P is not positive definite")
+def motor_constraints(artifact: dict) -> Constraints:
+    """What a motor-level controller's artifact states and metrics count: every motor inside
+    [u_min, u_max] and |roll|, |pitch| (the rigid body's alpha, beta) within angle_limit_deg."""
+    lim = float(np.deg2rad(artifact["angle_limit_deg"]))
+    return Constraints(np.asarray(artifact["u_min"], float), np.asarray(artifact["u_max"], float),
+                       None, {"alpha": (-lim, lim), "beta": (-lim, lim)})
+
+
+def motor_figures(artifacts: dict, traces: dict) -> list:
+    """The motor families' report figures (:mod:`quadsyn.report.motor_figures`, imported
+    here so that importing the controllers does not import matplotlib)."""
+    from ..report.motor_figures import figures
+    return figures(artifacts, traces)

@@ -21,7 +21,13 @@ from ..checks import check_choice, check_float, check_keys, check_vector
 from ..errors import RecipeError, SynthesisError
 from .base import Family, register
 from .linear_mpc import LinearMPC
-from .motor_design import finish_certificate, plain, synthesize_linear
+from .motor_design import (
+    finish_certificate,
+    motor_constraints,
+    motor_figures,
+    plain,
+    synthesize_linear,
+)
 
 
 def augmented(A, B):
@@ -151,4 +157,5 @@ def build(artifact: dict, context=None) -> OffsetFreeMPC:
 
 
 OFFSET_FREE_MPC = register(Family(spec=None, type="offset_free_mpc", level="motor",
-                                          synthesize=synthesize, build=build))
+                                          synthesize=synthesize, build=build,
+                                          constraints=motor_constraints, figures=motor_figures))

@@ -24,13 +24,16 @@ whenever ``e`` is inside the terminal set (where it is certified). The local con
 feedback). Warm start: the previous solution shifted by one interval, completed with the local
 controller, primal and dual.
 
-Diagnostics per control step (``metrics.json`` sums the booleans as ``<key>_steps``):
-``solved`` (a solve was attempted), ``solver_converged`` (its status was optimal; a plan that
-stopped at ``max_iter`` can still be feasible and applied), ``success`` (a feasible plan was
-applied), ``terminal_constraint_ok`` (its roll-out ends in the terminal set within 1e-6),
-``fallback_used``, ``in_terminal_set`` (the current error); numbers ``solve_time_s``,
-``iterations``, ``cost`` and ``terminal_use`` (``max |e_N,i|/h_i`` for the box, ``e_N'Pe_N/alpha``
-for the ellipsoid, of the applied plan: <= 1 when the terminal constraint holds).
+Diagnostics per control step (the vocabulary of :mod:`quadsyn.controllers.base`): ``status``
+``solved`` (a converged plan applied), ``feasible`` (a plan that stopped at ``max_iter`` but whose
+roll-out meets the input bounds and the terminal set, applied), ``failed`` (a fallback applied),
+``local`` (dual mode inside the terminal set, no solve); ``fallback``; ``solve_time_s``,
+``iterations``; family keys ``applied`` (``plan``, ``dual_mode``, ``shifted``, ``local``,
+``local_saturated``), ``solver_status`` (CasADi's return status), ``converged`` (that status was
+optimal), ``terminal_constraint_ok`` (the roll-out of the solve's plan ends in the terminal set
+within 1e-6), ``in_terminal_set`` (the current error), ``cost`` and ``terminal_use``
+(``max |e_N,i|/h_i`` for the box, ``e_N'Pe_N/alpha`` for the ellipsoid, of the solve's plan:
+<= 1 when the terminal constraint holds).
 
 Findings on the slides' Crazyflie example (T_limit = 2g, eps_c = 10 deg, s = (-16, -0.5), delta =
 0.1 s): Lemmas 1-3 reproduce the slides (U = 1.0875, X~ = 0.0666, V~ = 0.033, Q*, P). The returning
@@ -95,7 +98,7 @@ from ..errors import RecipeError, SynthesisError
 from ..models import translational as tm
 from ..sets import certificate as cert
 from ..sets import terminal_region as tr
-from .base import Family, register
+from .base import Family, input_constraints, register
 
 LEVEL = "thrust_attitude"
 SOLVERS = ("sqp", "rti", "ipopt")
@@ -441,13 +444,12 @@ class TerminalSetNMPC:
         Xr, Ur, ddp = self._refs(t, ref)
         e0 = x - Xr[:, 0]
         inside = self.in_terminal_set(e0)
-        diag = {"solve_time_s": 0.0, "iterations": 0, "status": "not_solved", "success": False,
-                "solved": False, "solver_converged": False, "terminal_constraint_ok": True,
-                "fallback": "none", "fallback_used": False, "in_terminal_set": inside,
-                "cost": float("nan")}
+        diag = {"solve_time_s": 0.0, "iterations": 0, "status": "local", "fallback": False,
+                "applied": "plan", "solver_status": "", "converged": False,
+                "terminal_constraint_ok": True, "in_terminal_set": inside, "cost": float("nan")}
         self.diagnostics = diag
         if self.dual_mode and inside:
-            diag.update(fallback="dual_mode", success=True)
+            diag["applied"] = "dual_mode"
             self._plan = self._lam_x = self._lam_g = None
             return self._local_sat(e0, ddp[0])
         X0, U0 = self._rollout(x, self._plan, Xr, ddp)    # warm start: the shifted plan + local
@@ -463,10 +465,9 @@ class TerminalSetNMPC:
             st = self.solver.stats()
         except RuntimeError:                # casadi cannot always report (e.g. a failed QP)
             st = {"return_status": "stats_unavailable"}
-        diag["solved"] = True
         diag["iterations"] = int(st.get("iter_count", 0))
-        diag["status"] = str(st.get("return_status", ""))
-        diag["solver_converged"] = bool(st.get("success", False)) or diag["status"] in CONVERGED
+        diag["solver_status"] = str(st.get("return_status", ""))
+        diag["converged"] = bool(st.get("success", False)) or diag["solver_status"] in CONVERGED
         w = np.asarray(sol["x"]).ravel()
         diag["cost"] = float(sol["f"])
         # any finite plan whose roll-out meets the input bounds and the terminal set is feasible,
@@ -480,20 +481,20 @@ class TerminalSetNMPC:
             term_ok = u_ok = False
         diag["terminal_constraint_ok"] = bool(term_ok)
         if term_ok and u_ok:
-            diag["success"] = True
+            diag["status"] = "solved" if diag["converged"] else "feasible"
             self._lam_x, self._lam_g = np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel()
             self._plan = U[:, 1:]
             return np.clip(U[:, 0], self.u_min, self.u_max)
         # failure: the shifted last feasible plan while it lasts, else the local controller
         self._lam_x = self._lam_g = None
-        diag["fallback_used"] = True
+        diag.update(status="failed", fallback=True)
         if inside or self._plan is None or self._plan.shape[1] == 0:
-            diag["fallback"] = "local" if inside else "local_saturated"
+            diag["applied"] = "local" if inside else "local_saturated"
             self._plan = None
             return self._local_sat(e0, ddp[0])
         u = self._plan[:, 0].copy()
         self._plan = self._plan[:, 1:]
-        diag["fallback"] = "shifted"
+        diag["applied"] = "shifted"
         return u
 
 
@@ -502,5 +503,16 @@ def build(artifact: dict, context=None) -> TerminalSetNMPC:
     return TerminalSetNMPC(artifact)
 
 
-TERMINAL_REGION = register(Family("terminal_region_nmpc", LEVEL, None, synthesize_terminal_region, build))
-QUASI_INFINITE = register(Family("quasi_infinite_nmpc", LEVEL, None, synthesize_quasi_infinite, build))
+def figures(artifacts: dict, traces: dict) -> list:
+    """Both families' report figures, drawn together (:mod:`..report.terminal_region_figures`,
+    imported here so that importing the controllers does not import matplotlib)."""
+    from ..report.terminal_region_figures import figures as draw
+    return draw(artifacts, traces)
+
+
+# the stated constraints are the input bounds u_min = (0, -eps_c, -eps_c), u_max = (T_limit,
+# eps_c, eps_c): the tilt limit eps_c bounds the commanded attitude, an input of this level
+TERMINAL_REGION = register(Family("terminal_region_nmpc", LEVEL, None, synthesize_terminal_region,
+                                  build, constraints=input_constraints, figures=figures))
+QUASI_INFINITE = register(Family("quasi_infinite_nmpc", LEVEL, None, synthesize_quasi_infinite,
+                                 build, constraints=input_constraints, figures=figures))

@@ -1,8 +1,16 @@
-"""Closed-loop metrics of one run (the stable keys of validate/metrics.json)."""
+"""Closed-loop metrics of one run: the stable keys of ``validate/metrics.json`` (DESIGN.md).
+
+Errors are reference minus actual pose on the integration grid (yaw wrapped); constraint
+violations are counted at the control instants against what the controller's family states
+(:attr:`quadsyn.controllers.base.Family.constraints`) and the plant's own bounds; solver failures
+are the steps whose diagnostics ``status`` is a failure (:func:`quadsyn.controllers.base.is_failure`).
+"""
 
 from __future__ import annotations
 
 import numpy as np
+
+from ..controllers.base import Constraints, is_failure
 
 AXES = ("x", "y", "z", "psi")
 TOL = 1e-6
@@ -22,25 +30,36 @@ def settling_time(t: np.ndarray, err_norm: np.ndarray) -> float | None:
     return float(t[above[-1] + 1])
 
 
-def _bounds(artifact: dict, plant):
-    """Input bounds of the controller (its artifact) and the plant, combined."""
-    lo = [np.asarray(b, float) for b in (artifact.get("u_min"), getattr(plant, "u_min", None))
-          if b is not None and np.ndim(b) == 1]
-    hi = [np.asarray(b, float) for b in (artifact.get("u_max"), getattr(plant, "u_max", None))
-          if b is not None and np.ndim(b) == 1]
+def _bounds(constraints: Constraints, plant):
+    """Input bounds of the controller (its stated constraints) and the plant, combined."""
     n = len(plant.input_names)
-    lo = np.max([b for b in lo if b.shape == (n,)], axis=0) if lo else None
-    hi = np.min([b for b in hi if b.shape == (n,)], axis=0) if hi else None
-    return lo, hi
+    lo = [np.asarray(b, float) for b in (constraints.u_min, getattr(plant, "u_min", None))
+          if b is not None and np.ndim(b) == 1]
+    hi = [np.asarray(b, float) for b in (constraints.u_max, getattr(plant, "u_max", None))
+          if b is not None and np.ndim(b) == 1]
+    lo = [b for b in lo if b.shape == (n,)]
+    hi = [b for b in hi if b.shape == (n,)]
+    return (np.max(lo, axis=0) if lo else None), (np.min(hi, axis=0) if hi else None)
 
 
-def constraint_violations(result, artifact: dict, plant) -> int:
-    """Control steps at which an input or state bound was exceeded by more than 1e-6."""
+def stated_constraints(artifact: dict) -> Constraints:
+    """The constraints the artifact's family states (its ``constraints`` of the contract)."""
+    from ..controllers import REGISTRY
+    return REGISTRY[artifact["type"]].constraints(artifact)
+
+
+def constraint_violations(result, constraints: Constraints, plant) -> int:
+    """Control steps at which an input or state bound was exceeded by more than 1e-6.
+
+    The bounds are the controller's ``constraints`` (input bounds, the change of its command
+    between control steps, bounds on named plant states) and the plant's own (``u_min``,
+    ``u_max``, ``x_min``, ``x_max``); states are taken at the control instants.
+    """
     U = result.control_u
     idx = np.searchsorted(result.t, result.control_t - 1e-9)
     X = result.X[np.minimum(idx, len(result.t) - 1)]
     bad = np.zeros(U.shape[0], bool)
-    lo, hi = _bounds(artifact, plant)
+    lo, hi = _bounds(constraints, plant)
     if lo is not None:
         bad |= np.any(U < lo - TOL, axis=1)
     if hi is not None:
@@ -50,16 +69,12 @@ def constraint_violations(result, artifact: dict, plant) -> int:
         if b is not None:
             b = np.asarray(b, float)
             bad |= np.any(X < b - TOL, axis=1) if name == "x_min" else np.any(X > b + TOL, axis=1)
-    for name, (lo_b, hi_b) in (artifact.get("state_bounds") or {}).items():
+    for name, (lo_b, hi_b) in constraints.state_bounds.items():
         if name in result.state_names:
             col = X[:, result.state_names.index(name)]
             bad |= (col < lo_b - TOL) | (col > hi_b + TOL)
-    lim = artifact.get("angle_limit_deg")
-    if lim is not None and "alpha" in result.state_names:
-        ia, ib = result.state_names.index("alpha"), result.state_names.index("beta")
-        bad |= np.rad2deg(np.abs(X[:, [ia, ib]])).max(axis=1) > lim + TOL
-    if "du_max" in artifact and artifact["du_max"] is not None and U.shape[0] > 1:
-        du = np.asarray(artifact["du_max"], float)
+    if constraints.du_max is not None and U.shape[0] > 1:
+        du = np.asarray(constraints.du_max, float)
         bad[1:] |= np.any(np.abs(np.diff(U, axis=0)) > du + TOL, axis=1)
     return int(bad.sum())
 
@@ -73,11 +88,16 @@ def _stats_ms(seconds: np.ndarray) -> dict:
 
 
 def diagnostics_summary(diags: list[dict]) -> dict:
-    """Counts of boolean diagnostics (active constraints, fallbacks), means of numeric ones."""
+    """Counts of boolean diagnostics (active constraints, fallbacks) and of each ``status``
+    value, means and maxima of numeric ones."""
     out = {}
     keys = sorted({k for d in diags for k in d})
     for k in keys:
         vals = [d[k] for d in diags if k in d]
+        if k == "status":
+            for v in sorted({str(v) for v in vals}):
+                out[f"status_{v}_steps"] = sum(1 for x in vals if str(x) == v)
+            continue
         if all(isinstance(v, (bool, np.bool_)) for v in vals):
             out[f"{k}_steps"] = int(sum(bool(v) for v in vals))
         elif all(isinstance(v, (int, float, np.integer, np.floating)) for v in vals) and vals:
@@ -90,13 +110,13 @@ def diagnostics_summary(diags: list[dict]) -> dict:
 
 
 def run_metrics(result, artifact: dict, plant, steady_after_s: float) -> dict:
-    """All metrics of one scenario x controller run."""
+    """All metrics of one scenario x controller run of the controller ``artifact``."""
     e = result.error
     finite = np.all(np.isfinite(e), axis=1)
     pos = np.linalg.norm(e[:, :3], axis=1)
     steady = result.t >= steady_after_s - 1e-12
     yaw_only = pos[0] <= 1e-9
-    failures = sum(1 for d in result.diagnostics if d.get("success") is False)
+    failures = sum(1 for d in result.diagnostics if is_failure(d.get("status")))
     with np.errstate(invalid="ignore"):
         rmse = np.sqrt(np.mean(e ** 2, axis=0))
         out = {
@@ -109,7 +129,8 @@ def run_metrics(result, artifact: dict, plant, steady_after_s: float) -> dict:
                                      "position": float(pos[steady].max())},
             "step_time_ms": _stats_ms(result.step_time_s),
             "solver_failures": int(failures),
-            "constraint_violations": constraint_violations(result, artifact, plant),
+            "constraint_violations": constraint_violations(result, stated_constraints(artifact),
+                                                           plant),
             "settling_time_s": settling_time(result.t, np.abs(e[:, 3]) if yaw_only else pos),
             "diverged": bool(not finite.all()),
             # over every integration step, not only at the control instants

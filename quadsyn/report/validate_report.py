@@ -1,10 +1,21 @@
-"""The validation report: the paper's comparison figures, metrics and timing for every scenario."""
+"""The validation report: the paper's comparison figures, metrics and timing for every scenario.
+
+Per scenario: the metrics table, step times, solver and constraint activity (diagnostics) and
+the comparison figures of the NMPC-vs-baseline paper (paths, error norm, RMSE per axis, control
+actions, step times). Then the figures each controller family contributes through its
+``figures`` (the family contract of :mod:`quadsyn.controllers.base`), and every artifact's
+certificate (:mod:`quadsyn.report.certificates`).
+"""
 
 from __future__ import annotations
+
+import html
 
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..controllers import REGISTRY
+from .certificates import certificates_section
 from .html import figure_html, page, table_html, text
 from .metrics import AXES
 
@@ -112,20 +123,27 @@ def _diagnostics_table(metrics):
         ["controller", *keys], rows)
 
 
-def _certificates(artifacts):
-    rows = []
+def family_figures(artifacts: dict, traces: dict) -> list[tuple[str, list]]:
+    """``[(heading, [(title, Figure), ...])]`` from the ``figures`` of the artifacts' families.
+
+    Families that share one figures function (the terminal-region pair, the motor families) are
+    drawn once, together, with their artifacts and the traces of their controllers.
+    """
+    groups: dict = {}                       # figures function -> (family types, artifacts)
     for name, art in artifacts.items():
-        cert = art.get("certificate") or {}
-        checks = cert.get("checks") or {}
-        for cname, c in checks.items():
-            if isinstance(c, dict):
-                rows.append([name, cname, "yes" if c.get("passed") else "NO", c.get("margin")])
-    html = "<h2>Certificates</h2>" + table_html(["controller", "check", "passed", "margin"], rows)
-    for name, art in artifacts.items():
-        g = (art.get("certificate") or {}).get("guarantee")
-        if g:
-            html += text(f"{name}: {g}")
-    return html
+        fam = REGISTRY.get(art.get("type"))
+        if fam is None or fam.figures is None:
+            continue
+        types, arts = groups.setdefault(fam.figures, ([], {}))
+        if fam.type not in types:
+            types.append(fam.type)
+        arts[name] = art
+    out = []
+    for draw, (types, arts) in groups.items():
+        figs = draw(arts, {k: df for k, df in traces.items() if k[1] in arts})
+        if figs:
+            out.append((", ".join(types), figs))
+    return out
 
 
 def validate_report(recipe, artifacts: dict, metrics: dict, runs: dict) -> str:
@@ -144,11 +162,8 @@ def validate_report(recipe, artifacts: dict, metrics: dict, runs: dict) -> str:
                     _inputs(scen, sr), _step_times(scen, sr)):
             sections.append(figure_html(fig, scen))
     traces = {k: r.to_dataframe() for k, r in runs.items()}
-    for module in ("terminal_region_figures", "motor_figures"):
-        family = __import__(f"quadsyn.report.{module}", fromlist=["figures"])
-        figs = family.figures(artifacts, traces)
-        if figs:
-            sections.append(f"<h2>{module.replace('_', ' ')}</h2>")
-            sections.extend(figure_html(f, t) for t, f in figs)
-    sections.append(_certificates(artifacts))
+    for heading, figs in family_figures(artifacts, traces):
+        sections.append(f"<h2>Figures of {html.escape(heading)}</h2>")
+        sections.extend(figure_html(f, t) for t, f in figs)
+    sections.append(certificates_section(artifacts))
     return page(f"quadsyn validate — {recipe.name}", sections)

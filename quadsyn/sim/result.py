@@ -39,10 +39,6 @@ class SimResult:
         e[:, 3] = np.angle(np.exp(1j * e[:, 3]))
         return e
 
-    @property
-    def diverged(self) -> bool:
-        return not np.all(np.isfinite(self.X))
-
     def to_dataframe(self) -> pd.DataFrame:
         """One row per integration step: t, states, commands, reference pose and errors."""
         cols = {"t": self.t}

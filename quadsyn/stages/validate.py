@@ -75,7 +75,7 @@ def simulate_scenario(recipe: Recipe, scenario: Scenario, artifacts: dict, dt: f
                               f"{PLANT_LEVEL[scenario.plant]} inputs")
         controller = ctype.build(art)
         result = simulate(plant, controller, reference, x0, scenario.duration_s, dt)
-        yield name, result, run_metrics(result, art, plant, scenario.steady_after_s), plant
+        yield name, result, run_metrics(result, art, plant, scenario.steady_after_s)
 
 
 def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | None = None) -> Path:
@@ -90,7 +90,7 @@ def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | No
         entry = {"plant": scenario.plant, "duration_s": scenario.duration_s,
                  "steady_after_s": scenario.steady_after_s, "controllers": {}}
         try:
-            for name, result, m, plant in simulate_scenario(recipe, scenario, artifacts,
+            for name, result, m in simulate_scenario(recipe, scenario, artifacts,
                                                             recipe.validate.dt):
                 entry["controllers"][name] = m
                 runs[(scenario.name, name)] = result

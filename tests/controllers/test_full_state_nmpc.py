@@ -40,7 +40,7 @@ def test_nmpc_reaches_a_set_point_faster_than_the_linear_mpc():
         err = np.linalg.norm(X[:, 9:12] - [2, 0, 1], axis=1)
         settle[name] = 0.2 * (np.where(err > 0.05 * np.sqrt(5))[0][-1] + 1)
         assert U.min() >= rb.ME425.u_min and U.max() <= rb.ME425.u_max
-        assert all(d["success"] for d in D)
+        assert all(d["status"] == "solved" and not d["fallback"] for d in D)
     assert settle["nmpc"] < settle["lmpc"] < 8.0
 
 

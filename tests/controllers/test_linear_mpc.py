@@ -117,7 +117,7 @@ def test_mpc_equals_lqr_where_no_constraint_is_active(artifact):
         mpc = lm.SubsystemMPC(sub, 20)
         x = 0.01 * np.ones(len(sub["states"]))
         u, info = mpc.solve(x, 0.0)
-        assert info["success"]
+        assert info["status"] == "solved"
         np.testing.assert_allclose(u, (np.asarray(sub["K"]) @ x)[0], rtol=1e-6, atol=1e-9)
 
 
@@ -131,7 +131,7 @@ def test_regulation_from_2m_and_45deg_within_8s_with_limits_held(artifact):
     assert np.all(np.abs(X[late][:, 9:12]) < 0.1) and np.all(np.abs(X[late][:, 5]) < 0.04)
     assert np.abs(X[:, 3:5]).max() <= np.deg2rad(2.0)
     assert U.min() >= rb.ME425.u_min and U.max() <= rb.ME425.u_max
-    assert all(d["success"] for d in D)
+    assert all(d["status"] == "solved" and not d["fallback"] for d in D)
 
 
 def test_tracking_to_minus_2m_and_45deg_within_8s(artifact):
@@ -184,7 +184,8 @@ def test_start_outside_the_feasible_set_relaxes_the_terminal_constraint_only(art
     mpc = lm.SubsystemMPC(sub, 3, artifact["solver"])
     x0 = np.array([0.0, 0.0, 0.0, 5.0])                  # (w_beta, beta, v_x, x): 5 m away
     u, info = mpc.solve(x0, 0.0)
-    assert info["terminal_relaxed"] and not info["lqr_fallback"] and not info["success"]
+    assert info["terminal_relaxed"] and not info["lqr_fallback"] and info["status"] == "relaxed"
+    assert not info["fallback"]
     lo, hi = sub["input_bounds"]
     assert lo <= u <= hi
     U = mpc._U * mpc.scale
@@ -195,4 +196,4 @@ def test_start_outside_the_feasible_set_relaxes_the_terminal_constraint_only(art
         assert abs(x[1]) <= lim + 1e-9
     # from inside the feasible set the full QP solves as before
     u, info = mpc.solve(np.array([0.0, 0.0, 0.0, 0.05]), 0.0)
-    assert info["success"] and not info["terminal_relaxed"]
+    assert info["status"] == "solved" and not info["terminal_relaxed"]

@@ -90,7 +90,7 @@ def test_fallback_to_the_saturated_auxiliary_on_solver_failure(monkeypatch):
     _, _, u_aux = ctrl._lyapunov(0.0, x, TABLE2)
     lo, hi = ctrl._box()
     u = ctrl(0.0, x, TABLE2)
-    assert ctrl.diagnostics["fallback"] and not ctrl.diagnostics["success"]
+    assert ctrl.diagnostics["fallback"] and ctrl.diagnostics["status"] == "failed"
     np.testing.assert_allclose(u, np.clip(u_aux, lo, hi))
 
 

@@ -127,8 +127,9 @@ def test_run_closed_loops_meet_the_terminal_constraint(small_run):
         assert not m["diverged"], (s, c)
         assert d["control_steps"] == 30, (s, c)                      # 3 s at delta = 0.1 s
         assert d["terminal_constraint_ok_steps"] == d["control_steps"], (s, c)
-        assert d["solved_steps"] == d["control_steps"], (s, c)
-        assert d.get("fallback_used_steps", 0) == 0, (s, c)
+        solved = d.get("status_solved_steps", 0) + d.get("status_feasible_steps", 0)
+        assert solved == d["control_steps"], (s, c)
+        assert d["fallback_steps"] == 0, (s, c)
         assert d["terminal_use_max"] <= 1 + 1e-6, (s, c)
         assert m["settling_time_s"] is not None and m["settling_time_s"] < 3.0, (s, c)
         assert m["step_time_ms"]["median"] < 50, (s, c)

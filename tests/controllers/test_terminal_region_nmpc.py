@@ -143,8 +143,9 @@ def test_closed_loop_converges_with_terminal_constraint_met(which, x0, trn_art, 
     ctrl = REGISTRY[art["type"]].build(art, SynthesisContext())
     assert ctrl.period == 0.1 and ctrl.level == "thrust_attitude"
     x, diags, xs = _run(ctrl, x0, 5.0)
-    assert all(d["terminal_constraint_ok"] and d["fallback"] == "none" for d in diags)
-    assert all(d["solved"] and not d["fallback_used"] and d["terminal_use"] <= 1 + 1e-6 for d in diags)
+    assert all(d["terminal_constraint_ok"] and d["applied"] == "plan" for d in diags)
+    assert all(d["status"] in ("solved", "feasible") and not d["fallback"]
+               and d["terminal_use"] <= 1 + 1e-6 for d in diags)
     assert np.abs(x).max() < 0.05 * np.abs(x0).max()
     assert diags[-1]["in_terminal_set"]
 
@@ -153,12 +154,14 @@ def test_fallbacks(trn_art):
     ctrl = trn_mod.TerminalSetNMPC(trn_art)
     # 3 m away the terminal box cannot be reached in 1 s with 10 deg of tilt: saturated local law
     x, diags, _ = _run(ctrl, [3.0, 0, 0, 0, 0, 0], 0.3)
-    assert diags[0]["fallback"] == "local_saturated" and not diags[0]["terminal_constraint_ok"]
-    assert diags[0]["fallback_used"] and not diags[0]["success"]
+    assert diags[0]["applied"] == "local_saturated" and not diags[0]["terminal_constraint_ok"]
+    assert diags[0]["fallback"] and diags[0]["status"] == "failed"
     art = dict(trn_art, dual_mode=True)
     ctrl = trn_mod.TerminalSetNMPC(art)
     u = ctrl(0.0, SLIDES_X0 * 0.5, Setpoint())
-    assert ctrl.diagnostics["fallback"] == "dual_mode" and ctrl.diagnostics["solve_time_s"] == 0.0
+    d = ctrl.diagnostics
+    assert d["applied"] == "dual_mode" and d["status"] == "local" and not d["fallback"]
+    assert d["solve_time_s"] == 0.0 and d["iterations"] == 0
     assert u == pytest.approx(ctrl.local(SLIDES_X0 * 0.5, np.zeros(3)))
 
 
@@ -167,7 +170,7 @@ def test_tracks_an_offset_setpoint(qih_art):
     ref = Setpoint((1.0, -2.0, 1.5, 0.0))
     x = np.array([1.2, -2.1, 1.4, 0, 0, 0])
     u = ctrl(0.0, x, ref)
-    assert ctrl.diagnostics["success"]
+    assert ctrl.diagnostics["status"] in ("solved", "feasible")
     assert u[0] > G and u[2] < 0                                          # climb, pitch back towards x_ref
 
 

@@ -1,7 +1,13 @@
 import numpy as np
 import pytest
 
-from quadsyn.report.metrics import run_metrics, settling_time
+from quadsyn.controllers.base import Constraints, is_failure
+from quadsyn.report.metrics import (
+    constraint_violations,
+    diagnostics_summary,
+    run_metrics,
+    settling_time,
+)
 from quadsyn.sim.result import SimResult
 
 
@@ -11,7 +17,7 @@ class _Plant:
     u_max = np.array([1.0, 1.0])
 
 
-def _result(err_x, t, U=None):
+def _result(err_x, t, U=None, diagnostics=None):
     n = t.shape[0]
     pose = np.zeros((n, 4))
     ref = np.zeros((n, 4))
@@ -20,13 +26,13 @@ def _result(err_x, t, U=None):
     return SimResult(t=t, X=pose.copy(), U=U, ref=ref, ref_rate=np.zeros((n, 4)), pose=pose,
                      state_names=("x", "y", "z", "psi"), input_names=("a", "b"),
                      control_t=t, control_u=U, step_time_s=np.full(n, 1e-3),
-                     diagnostics=[{"success": True}] * n)
+                     diagnostics=diagnostics or [{"status": "solved"}] * n)
 
 
 def test_metrics_of_a_trace_with_known_errors():
     t = np.linspace(0.0, 10.0, 1001)
     e = 2.0 * np.exp(-t)                        # x error only
-    m = run_metrics(_result(e, t), {}, _Plant(), steady_after_s=5.0)
+    m = run_metrics(_result(e, t), {"type": "kinematic"}, _Plant(), steady_after_s=5.0)
     # RMSE = sqrt(mean(4 e^{-2t})) on the grid
     assert m["rmse"]["x"] == pytest.approx(np.sqrt(np.mean(4 * np.exp(-2 * t))))
     assert m["rmse"]["y"] == 0.0
@@ -45,10 +51,48 @@ def test_constraint_violations_counted_per_step():
     U[5, 1] = -1.0 - 5e-7                         # within tolerance
     U[7] = [2.0, -2.0]                            # both inputs, one step
     U[4, 1] = 0.7                                 # inside the plant's bound only
-    m = run_metrics(_result(np.zeros(11), t, U), {}, _Plant(), steady_after_s=0.5)
-    assert m["constraint_violations"] == 2
-    m = run_metrics(_result(np.zeros(11), t, U), {"u_max": [0.5, 0.5]}, _Plant(), 0.5)
-    assert m["constraint_violations"] == 3       # the controller's tighter bound counts too
+    res = _result(np.zeros(11), t, U)
+    assert constraint_violations(res, Constraints(), _Plant()) == 2
+    tighter = Constraints(u_max=np.array([0.5, 0.5]))
+    assert constraint_violations(res, tighter, _Plant()) == 3   # the controller's bound counts too
+    rate = Constraints(du_max=np.array([1.0, 0.8]))
+    # changes U[k] - U[k-1]: a by +-(1 + 2e-6) at steps 3, 4 and +-2 at 7, 8 (> 1.0); b by 0.7
+    # at step 4 (< 0.8), by -1.7 - 5e-7 at 5 and 1 + 5e-7 at 6 (> 0.8): steps 3-8 are six
+    assert constraint_violations(res, rate, _Plant()) == 6
+
+
+def test_state_bounds_of_the_stated_constraints_are_counted_at_control_instants():
+    t = np.linspace(0, 1, 11)
+    res = _result(np.zeros(11), t)
+    res.X[:, 2] = np.linspace(0.0, 1.0, 11)       # z = 0, 0.1, ..., 1.0
+    # z > 0.45 at t = 0.5 ... 1.0: six steps; a bound on a state the plant has not is ignored
+    c = Constraints(state_bounds={"z": (-1.0, 0.45), "alpha": (-0.1, 0.1)})
+    assert constraint_violations(res, c, _Plant()) == 6
+
+
+def test_run_metrics_reads_the_constraints_the_family_states():
+    # lyapunov_nmpc states its du_max and state_bounds: a jump of 0.6 > du_max 0.5 at step 5
+    t = np.linspace(0, 1, 11)
+    U = np.zeros((11, 2))
+    U[5:, 0] = 0.6
+    art = {"type": "lyapunov_nmpc", "u_min": None, "u_max": None, "du_max": [0.5, 0.5],
+           "state_bounds": {"x": [-1.0, 1.0]}}
+    assert run_metrics(_result(np.zeros(11), t, U), art, _Plant(), 0.5)[
+        "constraint_violations"] == 1
+
+
+def test_solver_failures_count_failed_statuses():
+    t = np.linspace(0, 1, 5)
+    diags = [{"status": s, "fallback": s == "failed", "iterations": i}
+             for i, s in enumerate(("solved", "failed", "relaxed", "over_budget", "solved"))]
+    m = run_metrics(_result(np.zeros(5), t, diagnostics=diags), {"type": "kinematic"},
+                    _Plant(), 0.5)
+    assert m["solver_failures"] == 2                  # failed and relaxed
+    assert is_failure("failed") and not is_failure("over_budget") and not is_failure(None)
+    d = m["diagnostics"]
+    assert d["status_solved_steps"] == 2 and d["status_relaxed_steps"] == 1
+    assert d["fallback_steps"] == 1 and d["iterations_mean"] == 2.0 and d["iterations_max"] == 4
+    assert diagnostics_summary([]) == {"control_steps": 0}
 
 
 def test_settling_time_never():

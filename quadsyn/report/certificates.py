@@ -1,0 +1,60 @@
+"""The certificate block of every synthesized artifact, rendered for the validation report.
+
+An artifact's ``certificate`` holds named checks with signed margins (:mod:`quadsyn.certificates`).
+The report shows each check with its margin (and the value and tolerance where the margin
+includes one); whether it passed is derived here from the margin, never read from the artifact,
+so a check stored as passed with a negative margin shows as failed (and the disagreement is
+named). A failing gating check is shown in red; a non-gating check is marked informative.
+"""
+
+from __future__ import annotations
+
+import html
+
+from ..certificates import check_passed, is_gating
+from .html import fmt, text
+
+
+def _row(name: str, c: dict) -> str:
+    passed, gating = check_passed(c), is_gating(c)
+    if gating:
+        verdict, role = ("passed" if passed else "FAILED"), "gating"
+    else:
+        verdict, role = ("passed" if passed else "not met"), "informative (does not gate)"
+    stated = c.get("passed")
+    if stated is not None and bool(stated) != passed:
+        verdict += f" (the artifact says passed: {bool(stated)})"
+    cls = "fail" if gating and not passed else ("info" if not gating else "")
+    cells = [name, fmt(c.get("margin")), fmt(c.get("value")), fmt(c.get("tolerance")),
+             verdict, role]
+    tds = "".join(f"<td>{v if i in (1, 2, 3) else html.escape(str(v))}</td>"
+                  for i, v in enumerate(cells))
+    return f"<tr class='{cls}'>{tds}</tr>" if cls else f"<tr>{tds}</tr>"
+
+
+def certificate_html(name: str, artifact: dict) -> str:
+    """One artifact's certificate: verdict, checks with margins, and the guarantee it gives."""
+    cert = artifact.get("certificate")
+    title = f"{name} ({artifact.get('type', '?')})"
+    if not isinstance(cert, dict) or not isinstance(cert.get("checks"), dict):
+        return f"<h3>{html.escape(title)}</h3>" + text("no certificate", "warn")
+    checks = {k: c for k, c in cert["checks"].items() if isinstance(c, dict)}
+    passed = all(check_passed(c) for c in checks.values() if is_gating(c))
+    head = (f"<h3>{html.escape(title)}: certificate "
+            f"<span class='{'pass' if passed else 'failtext'}'>"
+            f"{'passed' if passed else 'FAILED'}</span></h3>")
+    rows = "".join(_row(k, c) for k, c in checks.items())
+    header = "".join(f"<th>{h}</th>" for h in ("check", "margin", "value", "tolerance",
+                                               "passed (from the margin)", "role"))
+    out = head + f"<table class='cert'><tr>{header}</tr>{rows}</table>"
+    if "passed" in cert and bool(cert["passed"]) != passed:
+        out += text(f"The artifact states passed: {bool(cert['passed'])}; its margins say "
+                    f"{passed}.", "warn")
+    if cert.get("guarantee"):
+        out += text(f"Guarantee: {cert['guarantee']}")
+    return out
+
+
+def certificates_section(artifacts: dict) -> str:
+    """The report's certificate section: every artifact's block, in recipe order."""
+    return "<h2>Certificates</h2>" + "".join(certificate_html(n, a) for n, a in artifacts.items())
