@@ -19,25 +19,12 @@ predicted at t + tau_j (when u_0j arrives). If the auxiliary input u_aux leaves 
 or rate limits, b is relaxed to what the saturated u_aux achieves, so u_aux (saturated) is always
 feasible; it is also the fallback when a solve fails or exceeds its time budget.
 
-Solvers, measured on this machine (2 cores, Table 2 Lissajous, 20 intervals over 1 s, model
-identified from M100 Test2 with its delays, Lyapunov constraint on; ms per controller step,
-prediction included; ``benchmarks/bench_nmpc.py``; the machine is noisy, so the range of medians
-over seven runs of the benchmark is given):
-
-| solver                                                        | median    | p95       |
-|---------------------------------------------------------------|-----------|-----------|
-| ``fast``: condensed Gauss-Newton RTI, compiled C, DAQP         | 0.62-0.86 | 0.83-1.25 |
-| same, with the condensing and step data in numpy (before)      | 0.93-1.2  | 1.3-1.5   |
-| the condensed QP alone, same data: DAQP / qpOASES / proxqp     | 0.23 / 0.38 / 0.66 |  |
-| RTI on the sparse QP (no condensing), qrqp                     | 3-9       |           |
-| sqpmethod, exact Hessian + eigen-clip, qrqp, generated C       | QP failures, 58 s compile |
-| ``ipopt``: full solve, warm-started                            | 7.7-9.0   | 13-19     |
-| paper style: Opti + IPOPT defaults, cold, delay-free model     | 38-45     | 53-109    |
-
-A ``fast`` step is one compiled call for the step data (prediction over the delays, Lyapunov
-half-space, feedforward, parameters; :mod:`quadsyn.controllers.step_functions`, ~0.01 ms), one
-for linearization and condensing (~0.27 ms), the DAQP solve (~0.28 ms) and ~0.15 ms of numpy.
-``fast`` is the default: its closed-loop RMSE is within 0.006 m of ``ipopt`` on every axis.
+Solvers (``solver:`` key), built in the constructor: ``fast`` (the default) is a real-time
+iteration, one condensed Gauss-Newton SQP step per control step (:mod:`quadsyn.controllers.rti`:
+linearization and condensing generated as C, DAQP for the dense QP; several steps on a cold
+start); ``ipopt`` solves the NLP to convergence, warm-started from the shifted solution. Their
+measured step times and closed-loop agreement are in ``benchmarks/README.md``
+(``benchmarks/bench_nmpc.py`` regenerates them).
 """
 
 from __future__ import annotations

@@ -15,8 +15,8 @@ so one RK4 step per interval is the exact discretisation of the model. The inter
 terminal-region NMPC (Lemma 3's cost) and ``e'Qe + (u - u_ref)'R(u - u_ref)`` for the baseline;
 ``u_ref = u_b(ddp_ref)`` is (g, 0, 0) for a setpoint.
 
-Fallbacks: on a failed solve (solver status, or the terminal set missed by the *rolled-out* plan
-by more than 1e-6) the controller applies the next input of its last good plan (the shifted
+Fallbacks: on a failed solve (a non-finite plan, or one whose *rolled-out* trajectory misses the
+terminal set or the input bounds by more than 1e-6) the controller applies the next input of its last good plan (the shifted
 candidate of the feasibility proof) while it lasts, else the local controller, saturated to U if
 outside the terminal set. With ``dual_mode: true`` the local controller is used, without solving,
 whenever ``e`` is inside the terminal set (where it is certified). The local controllers:
@@ -35,45 +35,13 @@ within 1e-6), ``in_terminal_set`` (the current error), ``cost`` and ``terminal_u
 (``max |e_N,i|/h_i`` for the box, ``e_N'Pe_N/alpha`` for the ellipsoid, of the solve's plan:
 <= 1 when the terminal constraint holds).
 
-Findings on the slides' Crazyflie example (T_limit = 2g, eps_c = 10 deg, s = (-16, -0.5), delta =
-0.1 s): Lemmas 1-3 reproduce the slides (U = 1.0875, X~ = 0.0666, V~ = 0.033, Q*, P). The returning
-property of R_delta is a property of the *continuous-time* local law; held constant over delta (as
-a controller sampled at delta applies it) it is lost: ``v(delta) = -0.8 X - 0.65 V``, so
-``|v(delta)|/V = 2.25`` at a vertex (certificate entry ``C2_returning_zoh``, informative). With
-ZOH no box can return at all here (that needs X/V <= 0.4375 while Lemma 2 needs X/V >= 1.965), so
-recursive feasibility of the sampled scheme is not implied by the lemmas; in every tested closed
-loop the solver nevertheless met the terminal constraint at every step. Omega_alpha, by contrast,
-is invariant under the held feedback (``C2_invariance_zoh`` margin 0.23). For the baseline, the
-exact Chen & Allgoewer condition ``x'P phi(x) <= kappa x'Px`` does not bind below 10 alpha_u, so
-the input bounds set alpha = 0.894; the Lipschitz sufficient condition gives 0.0104; the slides'
-0.0035 is reproduced by neither (``alpha_condition: lipschitz`` selects the conservative one).
-Volumes: R_delta 6.61e-7, Omega_alpha 1.04e-3 (R_delta/Omega = 6.4e-4; 403 with the Lipschitz
-alpha, 1.06e4 with the slides' 0.0035). From far starts the terminal box is active
-(``terminal_use`` = 1) for the first ~1 s and the optimal roll/pitch then alternate sign between
-steps (up to +-10 deg, IPOPT finds the same plans): the small box is hit exactly at T_p.
-
-Solvers (``solver:`` key), all built in the constructor. Per-step solve time, median / p95 /
-max [ms], over the 4 scenarios of ``recipes/terminal_region.yaml`` x their durations (300 steps per
-controller), on this project's shared 2-core machine (``benchmarks/bench_terminal_region.py``;
-ratio of medians against terminal_region_nmpc + sqp in the same run):
-
-==============  ===============================  ===============================
-solver          terminal_region_nmpc             quasi_infinite_nmpc
-==============  ===============================  ===============================
-sqp (qrqp)      0.50 / 1.3 / 10.6   (1.00)       0.42 / 1.4 / 7.4    (0.85)
-rti (1 iter)    0.36 / 0.9 / 1.4    (0.73)       0.36 / 0.5 / 0.9    (0.71)
-ipopt (warm)    1.81 / 3.9 / 6.9    (3.62)       1.79 / 2.5 / 4.1    (3.57)
-==============  ===============================  ===============================
-
-The whole controller step (warm-start and feasibility roll-outs are one compiled CasADi call each)
-adds about 0.4 ms: ``quadsyn run recipes/terminal_region.yaml`` reports step-time medians of
-0.8-1.0 ms. With sqp and ipopt every solve of every scenario met the terminal constraint (no
-fallback; sqp stopped at max_iter on 2 of 300 trn steps, both plans feasible); rti missed it on 47
-of 300 steps (trn) and 2 (qih), covered by the fallbacks. ``sqp`` is the default:
-CasADi ``sqpmethod`` with the active-set ``qrqp`` QP solver, exact Hessian convexified by
-eigenvalue clipping (``convexify_strategy: eigen-clip``; ``regularize`` converged only linearly
-here, ``none`` had 0.2-0.5 s outliers), up to ``max_iter`` (default 50) iterations from the
-shifted warm start; ``rti`` is one such iteration per step; ``ipopt`` is interior point, warm-started.
+Solvers (``solver:`` key), all built in the constructor: ``sqp`` (the default) is CasADi
+``sqpmethod`` with the active-set ``qrqp`` QP solver, exact Hessian convexified by eigenvalue
+clipping, up to ``max_iter`` (default 50) iterations from the shifted warm start; ``rti`` is one
+such iteration per step; ``ipopt`` is interior point, warm-started. The findings on the slides'
+Crazyflie example (what the lemmas reproduce, the returning property under zero-order hold, the
+alpha conditions, set volumes) and the measured solve times per solver are in
+``benchmarks/README.md`` (``benchmarks/bench_terminal_region.py`` regenerates them).
 """
 
 from __future__ import annotations
