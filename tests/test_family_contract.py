@@ -41,7 +41,7 @@ TYPE = "saturated_p"
 # -- the family ---------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class SaturatedPSpec(Spec):
-    """``type: saturated_p``: mu_ref = sat(kp J^-1(psi) (eta_ref - eta)), |mu_ref_j| <= saturation."""
+    """``type: saturated_p``: mu_ref = sat(kp J^-1(psi) (eta_ref - eta)) within +-saturation."""
 
     extra_keys: ClassVar = ("type",)
     name: str = required(identifier())
