@@ -421,7 +421,8 @@ def constraints(artifact: dict) -> Constraints:
     """What the OCP enforces and metrics count: input bounds (41), the rate limit between
     control steps (40) and the bounds on named states (43)."""
     given = input_constraints(artifact)
-    bounds = {k: (float(v[0]), float(v[1])) for k, v in (artifact.get("state_bounds") or {}).items()}
+    given_bounds = artifact.get("state_bounds") or {}
+    bounds = {k: (float(v[0]), float(v[1])) for k, v in given_bounds.items()}
     return Constraints(given.u_min, given.u_max, given.du_max, bounds)
 
 

@@ -14,7 +14,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 STYLE = """body{font-family:system-ui,sans-serif;max-width:1150px;margin:2em auto;color:#222}
 h1{font-size:1.5em}h2{font-size:1.2em;border-bottom:1px solid #ccc;margin-top:1.6em}
 table{border-collapse:collapse;margin:.6em 0;font-size:.9em}td,th{border:1px solid #ccc;
-padding:3px 8px;text-align:right}th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}
+padding:3px 8px;text-align:right}th{background:#f3f3f3}
+td:first-child,th:first-child{text-align:left}
 .note{color:#555;font-size:.9em}.warn{color:#a40}img{max-width:100%}
 tr.fail td{color:#c00;font-weight:600;background:#fff0f0}tr.info td{color:#777}
 .failtext{color:#c00}.pass{color:#070}"""

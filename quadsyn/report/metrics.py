@@ -3,7 +3,8 @@
 Errors are reference minus actual pose on the integration grid (yaw wrapped); constraint
 violations are counted at the control instants against what the controller's family states
 (:attr:`quadsyn.controllers.base.Family.constraints`) and the plant's own bounds; solver failures
-are the steps whose diagnostics ``status`` is a failure (:func:`quadsyn.controllers.base.is_failure`).
+are the steps whose diagnostics ``status`` is a failure
+(:func:`quadsyn.controllers.base.is_failure`).
 """
 
 from __future__ import annotations
