@@ -56,5 +56,5 @@ def certificate_html(name: str, artifact: dict) -> str:
 
 
 def certificates_section(artifacts: dict) -> str:
-    """The report's certificate section: every artifact's block, in recipe order."""
+    """The report's certificate section: every artifact's block, in the order given."""
     return "<h2>Certificates</h2>" + "".join(certificate_html(n, a) for n, a in artifacts.items())
