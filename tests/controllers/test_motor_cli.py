@@ -137,8 +137,8 @@ def test_report_shows_the_terminal_sets_and_certificates(quick_run):
 
 
 def test_constraint_violations_really_count_angles_and_motor_limits(quick_run):
-    """The metric reads angle_limit_deg against the alpha/beta states and the plant's motor
-    limits: a too-tight copy of either must show up as violations."""
+    """The motor families state angle_limit_deg as bounds on the alpha/beta states (radians,
+    the states' unit) beside the motor limits: a too-tight copy of either must show up."""
     art = yaml.safe_load((quick_run / "synthesize" / "lmpc.yaml").read_text())
     plant = rb.RigidBodyPlant(rb.ME425)
     ref = make_reference({"type": "setpoint", "position": [0, 0, 0], "yaw": 0}, "ref")
@@ -149,8 +149,8 @@ def test_constraint_violations_really_count_angles_and_motor_limits(quick_run):
     tight["angle_limit_deg"] = 0.5
     n_angle = run_metrics(res, tight, plant, 1.0)["constraint_violations"]
     idx = np.searchsorted(res.t, res.control_t - 1e-9)
-    tilt = np.rad2deg(np.abs(res.X[idx][:, [3, 4]])).max(axis=1)
-    assert n_angle == int(np.sum(tilt > 0.5 + 1e-6)) > 0
+    tilt = np.abs(res.X[idx][:, [3, 4]]).max(axis=1)
+    assert n_angle == int(np.sum(tilt > np.deg2rad(0.5) + 1e-6)) > 0
     narrow = rb.RigidBodyPlant(rb.ME425)
     narrow.u_max = np.full(4, 0.6)                       # below what the regulation commands
     n_motor = run_metrics(res, art, narrow, 1.0)["constraint_violations"]
