@@ -119,7 +119,9 @@ class Family:
     ``synthesize(spec, SynthesisContext) -> dict`` computes the YAML-ready artifact including
     its ``certificate`` block; ``build(artifact) -> Controller`` makes the ready controller;
     ``constraints(artifact) -> Constraints`` states what metrics count as violations;
-    ``figures(artifacts, traces) -> [(title, Figure)]`` adds the family's report figures.
+    ``figures(artifacts, traces) -> [(title, Figure)]`` adds the family's report figures
+    (families that register the same function are drawn by one call with all their artifacts;
+    import matplotlib inside it, so that importing the controllers stays cheap).
     """
 
     type: str

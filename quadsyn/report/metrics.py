@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..controllers.base import Constraints, is_failure
+from ..controllers.base import REGISTRY, Constraints, is_failure
 
 AXES = ("x", "y", "z", "psi")
 TOL = 1e-6
@@ -45,7 +45,6 @@ def _bounds(constraints: Constraints, plant):
 
 def stated_constraints(artifact: dict) -> Constraints:
     """The constraints the artifact's family states (its ``constraints`` of the contract)."""
-    from ..controllers import REGISTRY
     return REGISTRY[artifact["type"]].constraints(artifact)
 
 
