@@ -22,25 +22,12 @@ predicted at t + tau_j (when u_0j arrives). If the auxiliary input u_aux leaves 
 or rate limits, b is relaxed to what the saturated u_aux achieves, so u_aux (saturated) is always
 feasible; it is also the fallback when a solve fails or exceeds its time budget.
 
-Solvers, measured on this machine (2 cores, Table 2 Lissajous, 20 intervals over 1 s, model
-identified from M100 Test2 with its delays, Lyapunov constraint on; ms per controller step,
-prediction included; ``benchmarks/bench_nmpc.py``; the machine is noisy, so the range of medians
-over seven runs of the benchmark is given):
-
-| solver                                                        | median    | p95       |
-|---------------------------------------------------------------|-----------|-----------|
-| ``fast``: condensed Gauss-Newton RTI, compiled C, DAQP         | 0.62-0.86 | 0.83-1.25 |
-| same, with the condensing and step data in numpy (before)      | 0.93-1.2  | 1.3-1.5   |
-| the condensed QP alone, same data: DAQP / qpOASES / proxqp     | 0.23 / 0.38 / 0.66 |  |
-| RTI on the sparse QP (no condensing), qrqp                     | 3-9       |           |
-| sqpmethod, exact Hessian + eigen-clip, qrqp, generated C       | QP failures, 58 s compile |
-| ``ipopt``: full solve, warm-started                            | 7.7-9.0   | 13-19     |
-| paper style: Opti + IPOPT defaults, cold, delay-free model     | 38-45     | 53-109    |
-
-A ``fast`` step is one compiled call for the step data (prediction over the delays, Lyapunov
-half-space, feedforward, parameters; :mod:`quadsyn.controllers.step_functions`, ~0.01 ms), one
-for linearization and condensing (~0.27 ms), the DAQP solve (~0.28 ms) and ~0.15 ms of numpy.
-``fast`` is the default: its closed-loop RMSE is within 0.006 m of ``ipopt`` on every axis.
+Solvers (``solver:`` key), built in the constructor: ``fast`` (the default) is a real-time
+iteration, one condensed Gauss-Newton SQP step per control step (:mod:`quadsyn.controllers.rti`:
+linearization and condensing generated as C, DAQP for the dense QP; several steps on a cold
+start); ``ipopt`` solves the NLP to convergence, warm-started from the shifted solution. Their
+measured step times and closed-loop agreement are in ``benchmarks/README.md``
+(``benchmarks/bench_nmpc.py`` regenerates them).
 """
 
 from __future__ import annotations
@@ -54,7 +41,7 @@ from ..checks import check_choice, check_float, check_int, check_keys, check_vec
 from ..errors import RecipeError
 from ..models.velocity import STATE_NAMES, VelocityModel
 from . import laws
-from .base import Family, register
+from .base import Constraints, Family, input_constraints, register
 from .delay import DelayPredictor
 from .nmpc_ocp import OcpSpec, build_ocp, u_ref_slice, unpack
 from .rti import CondensedRti
@@ -227,7 +214,9 @@ class LyapunovNMPC:
         if self._w is None:
             u_ref = params[u_ref_slice(self.layout)].reshape(self.N, 4)
             self._w = self._initial_guess(x, u_ref)
+        tic_solve = time.perf_counter()
         w, lam_x, lam_g, iters = self._solve(params, ubg, a)
+        solve_time = time.perf_counter() - tic_solve
         u0 = unpack(w, self.layout)[1][0] if w is not None else None
         elapsed = time.perf_counter() - tic
         ok = u0 is not None and np.all(np.isfinite(w)) and np.all(u0 >= lo - 1e-6) \
@@ -248,7 +237,8 @@ class LyapunovNMPC:
         # active: the applied input sits on the half-space (to solver tolerance)
         active = bool(self.lyap is not None and not fallback
                       and a @ u >= ubg[-1] - 1e-6 * (1.0 + abs(ubg[-1])))
-        self.diagnostics = {"solve_time_s": elapsed, "iterations": iters, "success": bool(ok),
+        status = "failed" if not ok else "over_budget" if fallback else "solved"
+        self.diagnostics = {"solve_time_s": solve_time, "iterations": int(iters), "status": status,
                             "fallback": bool(fallback), "lyapunov_active": active,
                             "lyapunov_relaxed": relaxed,
                             "input_saturated": bool(np.any(u <= lo + 1e-9) or
@@ -429,4 +419,14 @@ def build(artifact, context=None):
                         period_s=artifact.get("period_s"))
 
 
-register(Family("lyapunov_nmpc", "velocity", None, synthesize, build, needs_model=True))
+def constraints(artifact: dict) -> Constraints:
+    """What the OCP enforces and metrics count: input bounds (41), the rate limit between
+    control steps (40) and the bounds on named states (43)."""
+    given = input_constraints(artifact)
+    given_bounds = artifact.get("state_bounds") or {}
+    bounds = {k: (float(v[0]), float(v[1])) for k, v in given_bounds.items()}
+    return Constraints(given.u_min, given.u_max, given.du_max, bounds)
+
+
+register(Family("lyapunov_nmpc", "velocity", None, synthesize, build, needs_model=True,
+                constraints=constraints))

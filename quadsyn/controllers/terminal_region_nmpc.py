@@ -16,8 +16,8 @@ so one RK4 step per interval is the exact discretisation of the model. The inter
 terminal-region NMPC (Lemma 3's cost) and ``e'Qe + (u - u_ref)'R(u - u_ref)`` for the baseline;
 ``u_ref = u_b(ddp_ref)`` is (g, 0, 0) for a setpoint.
 
-Fallbacks: on a failed solve (solver status, or the terminal set missed by the *rolled-out* plan
-by more than 1e-6) the controller applies the next input of its last good plan (the shifted
+Fallbacks: on a failed solve (a non-finite plan, or one whose *rolled-out* trajectory misses the
+terminal set or the input bounds by more than 1e-6) the controller applies the next input of its last good plan (the shifted
 candidate of the feasibility proof) while it lasts, else the local controller, saturated to U if
 outside the terminal set. With ``dual_mode: true`` the local controller is used, without solving,
 whenever ``e`` is inside the terminal set (where it is certified). The local controllers:
@@ -25,37 +25,17 @@ whenever ``e`` is inside the terminal set (where it is certified). The local con
 feedback). Warm start: the previous solution shifted by one interval, completed with the local
 controller, primal and dual.
 
-Diagnostics per control step (``metrics.json`` sums the booleans as ``<key>_steps``):
-``solved`` (a solve was attempted), ``solver_converged`` (its status was optimal; a plan that
-stopped at ``max_iter`` can still be feasible and applied), ``success`` (a feasible plan was
-applied), ``terminal_constraint_ok`` (its roll-out ends in the terminal set within 1e-6),
-``fallback_used``, ``in_terminal_set`` (the current error); numbers ``solve_time_s``,
-``iterations``, ``cost`` and ``terminal_use`` (``max |e_N,i|/h_i`` for the box, ``e_N'Pe_N/alpha``
-for the ellipsoid, of the applied plan: <= 1 when the terminal constraint holds).
+Diagnostics per control step (the vocabulary of :mod:`quadsyn.controllers.base`): ``status``
+``solved`` (a converged plan applied), ``feasible`` (a plan that stopped at ``max_iter`` but whose
+roll-out meets the input bounds and the terminal set, applied), ``failed`` (a fallback applied),
+``local`` (dual mode inside the terminal set, no solve); ``fallback``; ``solve_time_s``,
+``iterations``; family keys ``applied`` (``plan``, ``dual_mode``, ``shifted``, ``local``,
+``local_saturated``), ``solver_status`` (CasADi's return status), ``converged`` (that status was
+optimal), ``terminal_constraint_ok`` (the roll-out of the solve's plan ends in the terminal set
+within 1e-6), ``in_terminal_set`` (the current error), ``cost`` and ``terminal_use``
+(``max |e_N,i|/h_i`` for the box, ``e_N'Pe_N/alpha`` for the ellipsoid, of the solve's plan:
+<= 1 when the terminal constraint holds).
 
-Findings on the slides' Crazyflie example (T_limit = 2g, eps_c = 10 deg, s = (-16, -0.5), delta =
-0.1 s): Lemmas 1-3 reproduce the slides (U = 1.0875, X~ = 0.0666, V~ = 0.033, Q*, P). The returning
-property of R_delta is a property of the *continuous-time* local law; held constant over delta (as
-a controller sampled at delta applies it) it is lost: ``v(delta) = -0.8 X - 0.65 V``, so
-``|v(delta)|/V = 2.25`` at a vertex (certificate entry ``C2_returning_zoh``, informative). With
-ZOH no box can return at all here (that needs X/V <= 0.4375 while Lemma 2 needs X/V >= 1.965), so
-recursive feasibility of the sampled scheme is not implied by the lemmas; in every tested closed
-loop the solver nevertheless met the terminal constraint at every step. Omega_alpha, by contrast,
-is invariant under the held feedback (``C2_invariance_zoh`` margin 0.23). For the baseline, the
-exact Chen & Allgoewer condition ``x'P phi(x) <= kappa x'Px`` does not bind below 10 alpha_u, so
-the input bounds set alpha = 0.894; the Lipschitz sufficient condition gives 0.0104; the slides'
-0.0035 is reproduced by neither (``alpha_condition: lipschitz`` selects the conservative one).
-Volumes: R_delta 6.61e-7, Omega_alpha 1.04e-3 (R_delta/Omega = 6.4e-4; 403 with the Lipschitz
-alpha, 1.06e4 with the slides' 0.0035). From far starts the terminal box is active
-(``terminal_use`` = 1) for the first ~1 s and the optimal roll/pitch then alternate sign between
-steps (up to +-10 deg, IPOPT finds the same plans): the small box is hit exactly at T_p.
-
-Solvers (``solver:`` key), all built in the constructor. Per-step solve time, median / p95 /
-max [ms], over the 4 scenarios of ``recipes/terminal_region.yaml`` x their durations (300 steps per
-controller), on this project's shared 2-core machine (``benchmarks/bench_terminal_region.py``;
-ratio of medians against terminal_region_nmpc + sqp in the same run):
-
-==============  ===============================  ===============================
 solver          terminal_region_nmpc             quasi_infinite_nmpc
 ==============  ===============================  ===============================
 sqp (qrqp)      0.50 / 1.3 / 10.6   (1.00)       0.42 / 1.4 / 7.4    (0.85)
@@ -73,6 +53,14 @@ eigenvalue clipping (``convexify_strategy: eigen-clip``; ``regularize`` converge
 here, ``none`` had 0.2-0.5 s outliers), up to ``max_iter`` (default 50) iterations from the
 shifted warm start; ``rti`` is one such iteration per step; ``ipopt`` is interior point,
 warm-started.
+=======
+Solvers (``solver:`` key), all built in the constructor: ``sqp`` (the default) is CasADi
+``sqpmethod`` with the active-set ``qrqp`` QP solver, exact Hessian convexified by eigenvalue
+clipping, up to ``max_iter`` (default 50) iterations from the shifted warm start; ``rti`` is one
+such iteration per step; ``ipopt`` is interior point, warm-started. The findings on the slides'
+Crazyflie example (what the lemmas reproduce, the returning property under zero-order hold, the
+alpha conditions, set volumes) and the measured solve times per solver are in
+``benchmarks/README.md`` (``benchmarks/bench_terminal_region.py`` regenerates them).
 """
 
 from __future__ import annotations
@@ -98,7 +86,7 @@ from ..models import translational as tm
 from ..sets import certificate as cert
 from ..sets import terminal_region as tr
 from ..sim.rk4 import rk4_step
-from .base import Family, register
+from .base import Family, input_constraints, register
 
 LEVEL = "thrust_attitude"
 SOLVERS = ("sqp", "rti", "ipopt")
@@ -452,13 +440,12 @@ class TerminalSetNMPC:
         Xr, Ur, ddp = self._refs(t, ref)
         e0 = x - Xr[:, 0]
         inside = self.in_terminal_set(e0)
-        diag = {"solve_time_s": 0.0, "iterations": 0, "status": "not_solved", "success": False,
-                "solved": False, "solver_converged": False, "terminal_constraint_ok": True,
-                "fallback": "none", "fallback_used": False, "in_terminal_set": inside,
-                "cost": float("nan")}
+        diag = {"solve_time_s": 0.0, "iterations": 0, "status": "local", "fallback": False,
+                "applied": "plan", "solver_status": "", "converged": False,
+                "terminal_constraint_ok": True, "in_terminal_set": inside, "cost": float("nan")}
         self.diagnostics = diag
         if self.dual_mode and inside:
-            diag.update(fallback="dual_mode", success=True)
+            diag["applied"] = "dual_mode"
             self._plan = self._lam_x = self._lam_g = None
             return self._local_sat(e0, ddp[0])
         X0, U0 = self._rollout(x, self._plan, Xr, ddp)    # warm start: the shifted plan + local
@@ -474,10 +461,9 @@ class TerminalSetNMPC:
             st = self.solver.stats()
         except RuntimeError:                # casadi cannot always report (e.g. a failed QP)
             st = {"return_status": "stats_unavailable"}
-        diag["solved"] = True
         diag["iterations"] = int(st.get("iter_count", 0))
-        diag["status"] = str(st.get("return_status", ""))
-        diag["solver_converged"] = bool(st.get("success", False)) or diag["status"] in CONVERGED
+        diag["solver_status"] = str(st.get("return_status", ""))
+        diag["converged"] = bool(st.get("success", False)) or diag["solver_status"] in CONVERGED
         w = np.asarray(sol["x"]).ravel()
         diag["cost"] = float(sol["f"])
         # any finite plan whose roll-out meets the input bounds and the terminal set is feasible,
@@ -491,21 +477,21 @@ class TerminalSetNMPC:
             term_ok = u_ok = False
         diag["terminal_constraint_ok"] = bool(term_ok)
         if term_ok and u_ok:
-            diag["success"] = True
+            diag["status"] = "solved" if diag["converged"] else "feasible"
             self._lam_x = np.asarray(sol["lam_x"]).ravel()
             self._lam_g = np.asarray(sol["lam_g"]).ravel()
             self._plan = U[:, 1:]
             return np.clip(U[:, 0], self.u_min, self.u_max)
         # failure: the shifted last feasible plan while it lasts, else the local controller
         self._lam_x = self._lam_g = None
-        diag["fallback_used"] = True
+        diag.update(status="failed", fallback=True)
         if inside or self._plan is None or self._plan.shape[1] == 0:
-            diag["fallback"] = "local" if inside else "local_saturated"
+            diag["applied"] = "local" if inside else "local_saturated"
             self._plan = None
             return self._local_sat(e0, ddp[0])
         u = self._plan[:, 0].copy()
         self._plan = self._plan[:, 1:]
-        diag["fallback"] = "shifted"
+        diag["applied"] = "shifted"
         return u
 
 
@@ -514,7 +500,16 @@ def build(artifact: dict, context=None) -> TerminalSetNMPC:
     return TerminalSetNMPC(artifact)
 
 
+def figures(artifacts: dict, traces: dict) -> list:
+    """Both families' report figures, drawn together (:mod:`..report.terminal_region_figures`,
+    imported here so that importing the controllers does not import matplotlib)."""
+    from ..report.terminal_region_figures import figures as draw
+    return draw(artifacts, traces)
+
+
+# the stated constraints are the input bounds u_min = (0, -eps_c, -eps_c), u_max = (T_limit,
+# eps_c, eps_c): the tilt limit eps_c bounds the commanded attitude, an input of this level
 TERMINAL_REGION = register(Family("terminal_region_nmpc", LEVEL, None, synthesize_terminal_region,
-                                  build))
+                                  build, constraints=input_constraints, figures=figures))
 QUASI_INFINITE = register(Family("quasi_infinite_nmpc", LEVEL, None, synthesize_quasi_infinite,
-                                 build))
+                                 build, constraints=input_constraints, figures=figures))

@@ -1,4 +1,9 @@
-"""The traces of one closed-loop run."""
+"""The traces of one closed-loop run (:func:`quadsyn.sim.closed_loop.simulate`) and their tables.
+
+States, commands and reference on the integration grid; commands, step times and the
+controller's diagnostics at its control instants. The metrics of :mod:`quadsyn.report.metrics`
+are computed from these (divergence too: a run that diverged has non-finite states).
+"""
 
 from __future__ import annotations
 
@@ -38,10 +43,6 @@ class SimResult:
         e = self.ref - self.pose
         e[:, 3] = np.angle(np.exp(1j * e[:, 3]))
         return e
-
-    @property
-    def diverged(self) -> bool:
-        return not np.all(np.isfinite(self.X))
 
     def to_dataframe(self) -> pd.DataFrame:
         """One row per integration step: t, states, commands, reference pose and errors."""
