@@ -155,6 +155,11 @@ def check_choice(value: Any, key: str, choices: Iterable[str],
                  error: type[Exception] = RecipeError) -> str:
     """Return ``value`` if it is one of ``choices``."""
     choices = list(choices)
-    if value not in choices:
-        raise error(f"{key} should be one of {', '.join(map(str, choices))} but is {_short(value)}")
+    if isinstance(value, (list, dict)) or value not in choices:
+        import difflib
+        close = difflib.get_close_matches(str(value), list(map(str, choices)), n=1, cutoff=0.6) \
+            if isinstance(value, str) else []
+        hint = f" (did you mean '{close[0]}'?)" if close else ""
+        raise error(f"{key} should be one of {', '.join(map(str, choices))} but is "
+                    f"{_short(value)}{hint}")
     return value

@@ -85,7 +85,7 @@ class ControllerEntry:
     name: str
     type: str
     key: str                  # the recipe path, e.g. synthesize.controllers[2]
-    spec: Any                 # the family's Spec instance (the raw mapping for legacy families)
+    spec: Any                 # the family's Spec instance
 
 
 @dataclass(frozen=True)
@@ -210,8 +210,7 @@ def _controllers(d, dx: float, dy: float) -> tuple[ControllerEntry, ...]:
         if name in earlier:
             raise RecipeError(f"{key}.name: controller name '{name}' is used twice")
         family = REGISTRY[check_choice(c["type"], f"{key}.type", sorted(REGISTRY))]
-        spec = family.spec.parse(c, key, LoadContext(dx, dy, dict(earlier))) \
-            if family.spec is not None else dict(c)
+        spec = family.spec.parse(c, key, LoadContext(dx, dy, dict(earlier)))
         earlier[name] = family.type
         out.append(ControllerEntry(name, family.type, key, spec))
     return tuple(out)

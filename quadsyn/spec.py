@@ -23,6 +23,8 @@ import difflib
 from collections.abc import Callable, Iterable, Mapping
 from typing import Any, ClassVar
 
+import numpy as np
+
 from .errors import RecipeError
 
 Check = Callable[[Any, str], Any]
@@ -38,6 +40,9 @@ def option(check: Check, default: Any, doc: str = "") -> Any:
     """A field with a default (used as given, not passed through ``check``)."""
     if isinstance(default, (list, dict, set)):
         return dataclasses.field(default_factory=lambda: type(default)(default),
+                                 metadata={"check": check, "doc": doc})
+    if isinstance(default, np.ndarray):
+        return dataclasses.field(default_factory=default.copy,
                                  metadata={"check": check, "doc": doc})
     return dataclasses.field(default=default, metadata={"check": check, "doc": doc})
 
@@ -153,3 +158,82 @@ def identifier() -> Check:
     """A user-chosen name (it reaches file and solver names): see ``check_name``."""
     from .checks import check_name
     return check_name
+
+
+def text() -> Check:
+    """A string (a path, a label); not empty."""
+    def check(v, k):
+        if not isinstance(v, str) or not v:
+            raise RecipeError(f"{k} should be a non-empty string but is {short(v)}")
+        return v
+    return check
+
+
+def either(literal: str, check: Check) -> Check:
+    """``literal`` (e.g. ``'auto'``) or a value accepted by ``check``."""
+    def either_check(v, k):
+        if isinstance(v, str):
+            if v != literal:
+                raise RecipeError(f"{k} should be '{literal}' or a value but is {short(v)}")
+            return v
+        return check(v, k)
+    return either_check
+
+
+def optional(check: Check) -> Check:
+    """``None`` (YAML ``null``) or a value accepted by ``check``."""
+    return lambda v, k: None if v is None else check(v, k)
+
+
+def nested(spec: type[Spec]) -> Check:
+    """A mapping parsed into the spec class ``spec`` (its cross-element hook sees no context)."""
+    return lambda v, k: spec.parse(v, k)
+
+
+def names() -> Check:
+    """A non-empty list of user-chosen names, each checked by ``check_name``."""
+    from .checks import check_name
+
+    def check(v, k):
+        if not isinstance(v, list) or not v:
+            raise RecipeError(f"{k} should be a non-empty list of names but is {short(v)}")
+        return tuple(check_name(x, f"{k}[{i}]") for i, x in enumerate(v))
+    return check
+
+
+def keyed(allowed: Iterable[str], value: Check) -> Check:
+    """A mapping whose keys are among ``allowed`` and whose values ``value`` checks at
+    ``<key>.<name>``; returns a dict in the order given."""
+    allowed = tuple(allowed)
+
+    def check(v, k):
+        mapping = check_mapping_keys(v, k, allowed)
+        return {name: value(x, f"{k}.{name}") for name, x in mapping.items()}
+    return check
+
+
+def dispatch(registry: Mapping[str, type[Spec]], key_name: str = "type",
+             default: str | None = None) -> Callable[[Any, str], Spec]:
+    """Parse a mapping by the spec its ``type`` names in ``registry`` (the closest named when
+    unknown); a bare string is taken as ``{type: string}``."""
+    def check(v, k):
+        if isinstance(v, str):
+            v = {key_name: v}
+        if not isinstance(v, Mapping):
+            raise RecipeError(f"{k} should be a mapping with a '{key_name}' but is {short(v)}")
+        kind = v.get(key_name, default)
+        if kind is None:
+            raise RecipeError(f"{k}: missing required key '{key_name}' "
+                              f"(one of: {', '.join(registry)})")
+        if kind not in registry:
+            raise unknown_type(f"{k}.{key_name}", kind, registry)
+        return registry[kind].parse(v, k)
+    return check
+
+
+def unknown_type(key: str, name: Any, allowed: Iterable[str]) -> RecipeError:
+    """The error for an unknown ``type``, naming the closest allowed one."""
+    allowed = list(allowed)
+    close = difflib.get_close_matches(str(name), allowed, n=1, cutoff=0.6)
+    hint = f" (did you mean '{close[0]}'?)" if close else ""
+    return RecipeError(f"{key} should be one of {', '.join(allowed)} but is {short(name)}{hint}")

@@ -137,6 +137,23 @@ class Family:
 REGISTRY: dict[str, Family] = {}
 
 
+def synthesize_entry(entry: Mapping, key: str = "controller", *, model: Any = None,
+                     artifacts: Mapping[str, dict] | None = None, dx: float = 0.0,
+                     dy: float = 0.0) -> dict:
+    """One recipe entry parsed by its family's spec and synthesized, as the stages do it.
+
+    ``artifacts`` are the earlier controllers (their types are what the spec's cross-reference
+    checks see). For scripts and tests; the recipe loader and the synthesize stage do the same
+    in two steps.
+    """
+    from ..checks import check_choice
+    artifacts = dict(artifacts or {})
+    family = REGISTRY[check_choice(entry.get("type"), f"{key}.type", sorted(REGISTRY))]
+    earlier = {n: a["type"] for n, a in artifacts.items()}
+    spec = family.spec.parse(entry, key, LoadContext(dx, dy, earlier))
+    return family.synthesize(spec, SynthesisContext(key, model, artifacts))
+
+
 def register(family: Family) -> Family:
     if family.level not in LEVELS:
         raise ValueError(f"unknown level {family.level!r}")

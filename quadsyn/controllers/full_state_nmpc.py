@@ -14,39 +14,40 @@ osqp, tried as a real-time iteration, returned unusable steps on this problem an
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
-from ..checks import check_choice, check_float, check_int, check_keys, check_vector
+from ..certificates import certificate, check
 from ..models import rigid_body as rb
 from ..sim.rk4 import rk4_step
-from .base import Family, register
-from .motor_design import airframe_of, artifact_header, motor_constraints, motor_figures, plain
+from ..spec import choice, integer, number, option, vector
+from .base import Family, SynthesisContext, register
+from .motor_design import (
+    MotorSpec,
+    airframe_of,
+    artifact_header,
+    motor_constraints,
+    motor_figures,
+    plain,
+)
 
-KEYS = ("name", "type", "airframe", "Ts", "N", "substeps", "Q", "R", "terminal_weight",
-        "angle_limit_deg", "solver", "max_iter")
 # stage weights on (w_a, w_b, w_g, a, b, g, v_x, v_y, v_z, x, y, z)
 DEFAULT_Q = [0.1, 0.1, 0.1, 1.0, 1.0, 5.0, 1.0, 1.0, 1.0, 10.0, 10.0, 10.0]
 
 
-def parse(spec: dict, key: str) -> dict:
-    spec = check_keys(spec, key, KEYS, required=("name", "type"))
-    af = rb.airframe_from_spec(spec.get("airframe", "default"), f"{key}.airframe")
-    rb.trim(af, key=f"{key}.airframe")                  # refuse an airframe that cannot hover
-    return {"name": str(spec["name"]), "type": spec["type"], "airframe": af,
-            "airframe_spec": spec.get("airframe", "default"),
-            "Ts": check_float(spec.get("Ts", 0.2), f"{key}.Ts", positive=True),
-            "N": check_int(spec.get("N", 20), f"{key}.N", minimum=1),
-            "substeps": check_int(spec.get("substeps", 2), f"{key}.substeps", minimum=1),
-            "Q": check_vector(spec.get("Q", DEFAULT_Q), f"{key}.Q", 12, nonnegative=True),
-            "R": check_vector(spec.get("R", 1.0), f"{key}.R", 4, positive=True),
-            "terminal_weight": check_float(spec.get("terminal_weight", 10.0),
-                                           f"{key}.terminal_weight", nonnegative=True),
-            "angle_limit_deg": check_float(spec.get("angle_limit_deg", 30.0),
-                                           f"{key}.angle_limit_deg", positive=True),
-            "solver": check_choice(spec.get("solver", "ipopt"), f"{key}.solver", ("ipopt",)),
-            "max_iter": check_int(spec.get("max_iter", 100), f"{key}.max_iter", minimum=1)}
+@dataclass(frozen=True, kw_only=True)
+class FullStateSpec(MotorSpec):
+    """``type: full_state_nmpc``: weights, RK4 substeps, terminal weight, angle limit, solver."""
+
+    substeps: int = option(integer(minimum=1), 2)
+    Q: np.ndarray = option(vector(12, nonnegative=True), np.array(DEFAULT_Q))
+    R: np.ndarray = option(vector(4, positive=True), np.ones(4))
+    terminal_weight: float = option(number(nonnegative=True), 10.0)
+    angle_limit_deg: float = option(number(positive=True), 30.0)
+    solver: str = option(choice("ipopt"), "ipopt")
+    max_iter: int = option(integer(minimum=1), 100)
 
 
 def rk4_map(af: rb.Airframe, h: float, substeps: int) -> ca.Function:
@@ -56,26 +57,23 @@ def rk4_map(af: rb.Airframe, h: float, substeps: int) -> ca.Function:
     return ca.Function("rigid_body_rk4", [x, u], [rk4_step(f, x, u, h, substeps)])
 
 
-def synthesize(spec: dict, key: str, context=None) -> dict:
-    p = parse(spec, key)
-    af = p["airframe"]
+def synthesize(spec: FullStateSpec, ctx: SynthesisContext) -> dict:
+    af = spec.af
     xs, us = rb.trim(af)
-    F = rk4_map(af, p["Ts"], p["substeps"])
+    F = rk4_map(af, spec.Ts, spec.substeps)
     residual = float(np.max(np.abs(np.array(F(xs, us)).ravel() - xs)))
-    art = artifact_header({**p, "heading_frame": False, "angle_tightening_deg": 0.0,
-                           "input_share": {}, "output_limits": {}})
-    art.update({"substeps": p["substeps"], "Q": p["Q"], "R": p["R"],
-                "terminal_weight": p["terminal_weight"],
-                "max_iter": p["max_iter"], "trim": {"u_s": us},
-                "certificate": {"hover_fixed_point": {"passed": residual < 1e-9,
-                                                      "residual": residual},
-                                "terminal_set": "none (terminal cost only)",
-                                "checks": {"hover_fixed_point": {"passed": residual < 1e-9,
-                                                                 "margin": 1e-9 - residual}},
-                                "guarantee": ("The RK4 prediction keeps hover as a fixed point; "
-                                              "no terminal set, so no recursive-feasibility "
-                                              "guarantee (terminal cost only)."),
-                                "passed": residual < 1e-9}})
+    art = artifact_header(spec, "full_state_nmpc", heading_frame=False, angle_tightening_deg=0.0,
+                          input_share={}, output_limits={})
+    # hover must be a fixed point of the prediction to round-off (tolerance 1e-9, included)
+    hover = check(-residual, tolerance=1e-9, residual=residual)
+    cert = certificate({"hover_fixed_point": hover},
+                       "The RK4 prediction keeps hover as a fixed point; no terminal set, so no "
+                       "recursive-feasibility guarantee (terminal cost only).")
+    cert["hover_fixed_point"] = {"passed": hover["passed"], "residual": residual}
+    cert["terminal_set"] = "none (terminal cost only)"
+    art.update({"substeps": spec.substeps, "Q": spec.Q, "R": spec.R,
+                "terminal_weight": spec.terminal_weight,
+                "max_iter": spec.max_iter, "trim": {"u_s": us}, "certificate": cert})
     return plain(art)
 
 
@@ -164,10 +162,9 @@ class FullStateNMPC:
         return u
 
 
-def build(artifact: dict, context=None) -> FullStateNMPC:
+def build(artifact: dict) -> FullStateNMPC:
     return FullStateNMPC(artifact)
 
 
-FULL_STATE_NMPC = register(Family(spec=None, type="full_state_nmpc", level="motor",
-                                          synthesize=synthesize, build=build,
-                                          constraints=motor_constraints, figures=motor_figures))
+FULL_STATE_NMPC = register(Family("full_state_nmpc", "motor", FullStateSpec, synthesize, build,
+                                  constraints=motor_constraints, figures=motor_figures))

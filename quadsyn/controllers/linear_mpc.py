@@ -35,8 +35,15 @@ import casadi as ca
 import numpy as np
 
 from ..models import rigid_body as rb
-from .base import Family, register
-from .motor_design import SUBS, airframe_of, motor_constraints, motor_figures, synthesize_linear
+from .base import Family, SynthesisContext, register
+from .motor_design import (
+    SUBS,
+    LinearMotorSpec,
+    airframe_of,
+    motor_constraints,
+    motor_figures,
+    synthesize_linear,
+)
 
 _INF = 1e20
 
@@ -274,14 +281,14 @@ class LinearMPC:
         return self._compute(t, np.asarray(x, float), ref, {})
 
 
-def synthesize(spec: dict, key: str, context=None) -> dict:
+def synthesize(spec: LinearMotorSpec, ctx: SynthesisContext) -> dict:
     """Synthesis of ``type: linear_mpc`` (see :mod:`quadsyn.controllers.motor_design`)."""
-    return synthesize_linear(spec, key)[0]
+    return synthesize_linear(spec, ctx.key, "linear_mpc")
 
 
-def build(artifact: dict, context=None) -> LinearMPC:
+def build(artifact: dict) -> LinearMPC:
     return LinearMPC(artifact)
 
 
-LINEAR_MPC = register(Family(spec=None, type="linear_mpc", level="motor", synthesize=synthesize,
-                             build=build, constraints=motor_constraints, figures=motor_figures))
+LINEAR_MPC = register(Family("linear_mpc", "motor", LinearMotorSpec, synthesize, build,
+                             constraints=motor_constraints, figures=motor_figures))

@@ -33,15 +33,31 @@ measured step times and closed-loop agreement are in ``benchmarks/README.md``
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
+from typing import ClassVar
 
 import casadi as ca
 import numpy as np
 
-from ..checks import check_choice, check_float, check_int, check_keys, check_vector
+from ..certificates import certificate, check
+from ..checks import check_float, check_vector
 from ..errors import RecipeError
 from ..models.velocity import STATE_NAMES, VelocityModel
+from ..spec import (
+    Spec,
+    choice,
+    identifier,
+    integer,
+    keyed,
+    nested,
+    number,
+    option,
+    optional,
+    required,
+    vector,
+)
 from . import laws
-from .base import Constraints, Family, input_constraints, register
+from .base import Constraints, Family, LoadContext, SynthesisContext, input_constraints, register
 from .delay import DelayPredictor
 from .nmpc_ocp import OcpSpec, build_ocp, u_ref_slice, unpack
 from .rti import CondensedRti
@@ -290,9 +306,13 @@ class LyapunovNMPC:
             return None, None, None, 0
 
 
-# -- synthesis ------------------------------------------------------------------------------
-KEYS = ("name", "type", "horizon_s", "steps", "Q", "R", "Q_terminal", "u_min", "u_max",
-        "du_max", "input_cost", "lyapunov", "solver", "time_budget_s", "state_bounds", "period_s")
+# -- spec and synthesis ------------------------------------------------------------------------
+def _rate_limit(value, key):
+    du = check_vector(value, key, 4)
+    if np.any(du <= 0):
+        raise RecipeError(f"{key} should be positive (a rate limit per control step) "
+                          f"but is {du.tolist()}")
+    return du
 
 
 def _require_decoupled(model: VelocityModel, key: str) -> None:
@@ -305,105 +325,136 @@ def _require_decoupled(model: VelocityModel, key: str) -> None:
                           "vehicle.dy or the model file's point_of_interest)")
 
 
-def synthesize(spec, key, context):
-    spec = check_keys(spec, key, KEYS, required=("horizon_s", "steps", "Q", "R", "u_min", "u_max"))
-    if context.model is None:
+def _bound_pair(value, key):
+    lo_b, hi_b = check_vector(value, key, 2)
+    if lo_b >= hi_b:
+        raise RecipeError(f"{key}: lower bound {lo_b:g} is not below upper bound {hi_b:g}")
+    return [float(lo_b), float(hi_b)]
+
+
+def _rho(value, key):
+    rho = check_float(value, key, nonnegative=True)
+    if rho >= 1:
+        raise RecipeError(f"{key} should be in [0, 1) but is {rho:g}")
+    return rho
+
+
+@dataclass(frozen=True)
+class LyapunovSpec(Spec):
+    """``lyapunov:``: the auxiliary dynamic-compensation loop whose decrease the NMPC keeps."""
+
+    auxiliary: str = required(identifier())
+    gamma: np.ndarray = option(vector(4, positive=True), np.ones(4))
+    rho: float = option(_rho, 0.0)
+
+
+@dataclass(frozen=True)
+class LyapunovNmpcSpec(Spec):
+    """``type: lyapunov_nmpc`` (eq. 34-44). ``period_s``, ``Q_terminal`` and ``time_budget_s``
+    default to one shooting interval, ``Q`` and one period (resolved by :meth:`check`)."""
+
+    extra_keys: ClassVar = ("type",)
+    name: str = required(identifier())
+    horizon_s: float = required(number(positive=True))
+    steps: int = required(integer(minimum=1))
+    Q: np.ndarray = required(vector(4, nonnegative=True))
+    R: np.ndarray = required(vector(4, positive=True))
+    u_min: np.ndarray = required(vector(4))
+    u_max: np.ndarray = required(vector(4))
+    Q_terminal: np.ndarray | None = option(optional(vector(4, nonnegative=True)), None)
+    du_max: np.ndarray | None = option(optional(_rate_limit), None)
+    input_cost: str = option(choice("feedforward", "absolute"), "feedforward")
+    lyapunov: LyapunovSpec | None = option(optional(nested(LyapunovSpec)), None)
+    solver: str = option(choice("fast", "ipopt"), "fast")
+    time_budget_s: float | None = option(optional(number(positive=True)), None)
+    state_bounds: dict = option(optional(keyed(STATE_NAMES, _bound_pair)), {})
+    period_s: float | None = option(optional(number(positive=True)), None)
+
+    def check(self, key: str, ctx: LoadContext | None):
+        h = self.horizon_s / self.steps
+        if h < 1e-3:
+            raise RecipeError(f"{key}: horizon_s / steps = {h:g} s is shorter than a shooting "
+                              "interval can be (1 ms)")
+        period = h if self.period_s is None else self.period_s
+        if self.horizon_s < period:
+            raise RecipeError(f"{key}.horizon_s = {self.horizon_s:g} is shorter than one control "
+                              f"period (period_s = {period:g})")
+        q = period / h
+        if abs(q - round(q)) > 1e-6:
+            raise RecipeError(f"{key}.period_s = {period:g} should be a whole number of shooting "
+                              f"intervals (horizon_s / steps = {h:g})")
+        if np.any(self.u_min >= self.u_max):
+            j = int(np.argmax(self.u_min >= self.u_max))
+            raise RecipeError(f"{key}: u_min[{j}] = {self.u_min[j]:g} is not below u_max[{j}] = "
+                              f"{self.u_max[j]:g}")
+        found = ", ".join(f"{k} = {getattr(ctx, k):g}" for k in ("dx", "dy")
+                          if ctx is not None and getattr(ctx, k))
+        if found:                                 # the vehicle alone decides it: refuse now
+            raise RecipeError(f"{key}: lyapunov_nmpc needs point-of-interest offsets 0 (it is "
+                              f"built on the decoupled model) but vehicle has {found}")
+        aux = self.lyapunov.auxiliary if self.lyapunov is not None else None
+        if ctx is not None and aux is not None and ctx.earlier.get(aux) != "dynamic_compensation":
+            raise RecipeError(f"{key}.lyapunov.auxiliary: '{aux}' is not a dynamic_compensation "
+                              "controller listed before it")
+        return self.replace(
+            period_s=period, state_bounds=dict(self.state_bounds or {}),
+            Q_terminal=self.Q.copy() if self.Q_terminal is None else self.Q_terminal,
+            time_budget_s=period if self.time_budget_s is None else self.time_budget_s)
+
+
+GUARANTEE = (
+    "Every applied input makes V = 1/2 sum Gamma_j mu_tilde_j^2 of the auxiliary "
+    "dynamic-compensation loop decrease at least (1 - rho) times as fast as the "
+    "auxiliary controller would (V_dot <= -(1 - rho) mu_tilde' Gamma K4 "
+    "tanh(K4^-1 K3 mu_tilde) <= 0), so the closed loop inherits the auxiliary "
+    "loop's Lyapunov decrease. Assumes: auxiliary gains and Gamma positive "
+    "definite; the identified model exact (delays included); the auxiliary "
+    "input inside the bounds and rate limits (where it is not, the bound is "
+    "relaxed to what the saturated auxiliary input achieves and the step is "
+    "counted as lyapunov_relaxed); a failed or late solve falls back to the "
+    "saturated auxiliary input.")
+NO_LYAPUNOV = "No Lyapunov constraint: stability rests on the horizon and terminal cost only."
+
+
+def synthesize(spec: LyapunovNmpcSpec, ctx: SynthesisContext) -> dict:
+    """The artifact of a parsed spec on the context's model (checks on the model here)."""
+    key, model = ctx.key, ctx.model
+    if model is None:
         raise RecipeError(f"{key}: a velocity-level controller needs a model: pass --model, set "
                           "the recipe's model key, or run identify first")
-    _require_decoupled(context.model, key)
-    horizon = check_float(spec["horizon_s"], f"{key}.horizon_s", positive=True)
-    steps = check_int(spec["steps"], f"{key}.steps", minimum=1)
-    h = horizon / steps
-    if h < 1e-3:
-        raise RecipeError(f"{key}: horizon_s / steps = {h:g} s is shorter than a shooting "
-                          "interval can be (1 ms)")
-    period = check_float(spec.get("period_s", h), f"{key}.period_s", positive=True)
-    if horizon < period:
-        raise RecipeError(f"{key}.horizon_s = {horizon:g} is shorter than one control period "
-                          f"(period_s = {period:g})")
-    q = period / h
-    if abs(q - round(q)) > 1e-6:
-        raise RecipeError(f"{key}.period_s = {period:g} should be a whole number of shooting "
-                          f"intervals (horizon_s / steps = {h:g})")
-    Q = check_vector(spec["Q"], f"{key}.Q", 4, nonnegative=True)
-    R = check_vector(spec["R"], f"{key}.R", 4, positive=True)
-    QN = check_vector(spec.get("Q_terminal", Q.tolist()), f"{key}.Q_terminal", 4,
-                      nonnegative=True)
-    u_min = check_vector(spec["u_min"], f"{key}.u_min", 4)
-    u_max = check_vector(spec["u_max"], f"{key}.u_max", 4)
-    if np.any(u_min >= u_max):
-        j = int(np.argmax(u_min >= u_max))
-        raise RecipeError(f"{key}: u_min[{j}] = {u_min[j]:g} is not below u_max[{j}] = "
-                          f"{u_max[j]:g}")
-    du = None
-    if spec.get("du_max") is not None:
-        du = check_vector(spec["du_max"], f"{key}.du_max", 4)
-        if np.any(du <= 0):
-            raise RecipeError(f"{key}.du_max should be positive (a rate limit per control step) "
-                              f"but is {du.tolist()}")
-    bounds = {}
-    for name, pair in (check_keys(spec.get("state_bounds") or {}, f"{key}.state_bounds",
-                                  STATE_NAMES)).items():
-        lo_b, hi_b = check_vector(pair, f"{key}.state_bounds.{name}", 2)
-        if lo_b >= hi_b:
-            raise RecipeError(f"{key}.state_bounds.{name}: lower bound {lo_b:g} is not below "
-                              f"upper bound {hi_b:g}")
-        bounds[name] = [float(lo_b), float(hi_b)]
-    model = context.model
+    _require_decoupled(model, key)
     if np.any(model.M_diagonal <= 0):
         raise RecipeError(f"{key}: the model's M is not positive (p1, p3, p5, p8)")
-    out = {"name": spec["name"], "type": "lyapunov_nmpc", "level": "velocity",
-           "horizon_s": horizon, "steps": steps, "period_s": period, "Q": Q.tolist(),
-           "R": R.tolist(),
-           "Q_terminal": QN.tolist(), "u_min": u_min.tolist(), "u_max": u_max.tolist(),
-           "du_max": None if du is None else du.tolist(),
-           "input_cost": check_choice(spec.get("input_cost", "feedforward"), f"{key}.input_cost",
-                                      ("feedforward", "absolute")),
-           "solver": check_choice(spec.get("solver", "fast"), f"{key}.solver", ("fast", "ipopt")),
-           "time_budget_s": check_float(spec.get("time_budget_s", period),
-                                        f"{key}.time_budget_s", positive=True),
-           "state_bounds": bounds,
+    s = spec
+    out = {"name": s.name, "type": "lyapunov_nmpc", "level": "velocity",
+           "horizon_s": s.horizon_s, "steps": s.steps, "period_s": s.period_s,
+           "Q": s.Q.tolist(), "R": s.R.tolist(), "Q_terminal": s.Q_terminal.tolist(),
+           "u_min": s.u_min.tolist(), "u_max": s.u_max.tolist(),
+           "du_max": None if s.du_max is None else s.du_max.tolist(),
+           "input_cost": s.input_cost, "solver": s.solver, "time_budget_s": s.time_budget_s,
+           "state_bounds": dict(s.state_bounds),
            "delay_handling": "state augmented with the commands in flight; intervals split at "
                              "their arrival (exact for any delay)",
            "model": model.to_dict()}
-    checks = {"u_bounds_consistent": {"passed": True, "margin": float(np.min(u_max - u_min))}}
-    lyap = spec.get("lyapunov")
-    if lyap is not None:
-        lyap = check_keys(lyap, f"{key}.lyapunov", ("auxiliary", "gamma", "rho"),
-                          required=("auxiliary",))
-        aux = (context.artifacts or {}).get(lyap["auxiliary"])
+    checks = {"u_bounds_consistent": check(np.min(s.u_max - s.u_min))}
+    if s.lyapunov is not None:
+        lyap = s.lyapunov
+        aux = ctx.artifacts.get(lyap.auxiliary)
         if aux is None or aux.get("type") != "dynamic_compensation":
-            raise RecipeError(f"{key}.lyapunov.auxiliary: '{lyap['auxiliary']}' is not a "
+            raise RecipeError(f"{key}.lyapunov.auxiliary: '{lyap.auxiliary}' is not a "
                               "dynamic_compensation controller listed before it")
-        gamma = check_vector(lyap.get("gamma", [1, 1, 1, 1]), f"{key}.lyapunov.gamma", 4,
-                             positive=True)
-        rho = check_float(lyap.get("rho", 0.0), f"{key}.lyapunov.rho", nonnegative=True)
-        if rho >= 1:
-            raise RecipeError(f"{key}.lyapunov.rho should be in [0, 1) but is {rho:g}")
-        out["lyapunov"] = {"auxiliary": lyap["auxiliary"], "gamma": gamma.tolist(), "rho": rho,
-                           "K1": aux["K1"], "K2": aux["K2"], "K3": aux["K3"], "K4": aux["K4"]}
+        out["lyapunov"] = {"auxiliary": lyap.auxiliary, "gamma": lyap.gamma.tolist(),
+                           "rho": lyap.rho, "K1": aux["K1"], "K2": aux["K2"], "K3": aux["K3"],
+                           "K4": aux["K4"]}
         for g in ("K1", "K2", "K3", "K4"):
-            checks[f"auxiliary_{g}_positive_definite"] = {
-                "passed": bool(min(aux[g]) > 0), "margin": float(min(aux[g]))}
-        checks["gamma_positive_definite"] = {"passed": True, "margin": float(gamma.min())}
-    out["certificate"] = {
-        "passed": all(c["passed"] for c in checks.values()), "checks": checks,
-        "guarantee": ("Every applied input makes V = 1/2 sum Gamma_j mu_tilde_j^2 of the auxiliary "
-                      "dynamic-compensation loop decrease at least (1 - rho) times as fast as the "
-                      "auxiliary controller would (V_dot <= -(1 - rho) mu_tilde' Gamma K4 "
-                      "tanh(K4^-1 K3 mu_tilde) <= 0), so the closed loop inherits the auxiliary "
-                      "loop's Lyapunov decrease. Assumes: auxiliary gains and Gamma positive "
-                      "definite; the identified model exact (delays included); the auxiliary "
-                      "input inside the bounds and rate limits (where it is not, the bound is "
-                      "relaxed to what the saturated auxiliary input achieves and the step is "
-                      "counted as lyapunov_relaxed); a failed or late solve falls back to the "
-                      "saturated auxiliary input.") if lyap is not None else
-                     "No Lyapunov constraint: stability rests on the horizon and terminal cost "
-                     "only."}
+            checks[f"auxiliary_{g}_positive_definite"] = check(min(aux[g]))
+        checks["gamma_positive_definite"] = check(lyap.gamma.min())
+    out["certificate"] = certificate(checks, GUARANTEE if s.lyapunov is not None
+                                     else NO_LYAPUNOV)
     return out
 
 
-def build(artifact, context=None):
+def build(artifact: dict) -> LyapunovNMPC:
     model = VelocityModel.from_dict(artifact["model"], f"controller {artifact['name']}")
     lyap = artifact.get("lyapunov")
     if lyap is not None:
@@ -428,5 +479,5 @@ def constraints(artifact: dict) -> Constraints:
     return Constraints(given.u_min, given.u_max, given.du_max, bounds)
 
 
-register(Family("lyapunov_nmpc", "velocity", None, synthesize, build, needs_model=True,
-                constraints=constraints))
+register(Family("lyapunov_nmpc", "velocity", LyapunovNmpcSpec, synthesize, build,
+                needs_model=True, constraints=constraints))

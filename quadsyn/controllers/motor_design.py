@@ -18,12 +18,15 @@ recipe suits airframes whose moments differ by orders of magnitude.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 from scipy.linalg import solve_discrete_are
 
 from ..artifacts import plain  # noqa: F401  (re-exported for the motor family)
-from ..checks import check_choice, check_float, check_int, check_keys, check_vector, check_weight
+from ..certificates import certificate, check
+from ..checks import check_float, check_keys, check_vector, check_weight
 from ..errors import RecipeError, SynthesisError
 from ..models import rigid_body as rb
 from ..sets.invariant import (
@@ -33,15 +36,16 @@ from ..sets.invariant import (
     max_invariant_set,
 )
 from ..sets.polytope import Polytope
+from ..spec import Spec, choice, flag, identifier, integer, keyed, number, option, required
 from .base import Constraints
+
+SET_TOL = 1e-9      # the LP, sampling and subset tests of quadsyn.sets decide to 1e-9
+MOTOR_TOL = 1e-12   # a motor exactly at its limit over the input box is allowed
 
 SUBS = ("x", "y", "z", "yaw")
 DEFAULT_Q = {"x": [1.0, 20.0, 2.0, 5.0], "y": [1.0, 20.0, 2.0, 5.0], "z": [2.0, 10.0],
              "yaw": [1.0, 10.0]}
 DEFAULT_R = {"x": 1.0, "y": 1.0, "z": 1.0, "yaw": 1.0}
-COMMON_KEYS = ("name", "type", "airframe", "Ts", "N", "Q", "R", "angle_limit_deg",
-               "angle_tightening_deg", "input_share",
-               "output_limits", "heading_frame", "solver", "max_iterations", "samples", "seed")
 SOLVERS = ("daqp", "qrqp", "osqp", "hpipm", "proxqp", "qpoases")
 
 
@@ -50,58 +54,90 @@ def default_shares(af: rb.Airframe) -> dict:
     return {"F": 0.5, "M_alpha": w, "M_beta": w, "M_gamma": 0.2}
 
 
-def parse_common(spec: dict, key: str, extra_keys=()) -> dict:
-    """Validate the keys every motor-level linear controller shares; return clean values."""
-    spec = check_keys(spec, key, COMMON_KEYS + tuple(extra_keys), required=("name", "type"))
-    af = rb.airframe_from_spec(spec.get("airframe", "default"), f"{key}.airframe")
-    rb.trim(af, key=f"{key}.airframe")                  # refuse an airframe that cannot hover
-    out = {"name": str(spec["name"]), "type": spec["type"], "airframe": af,
-           "airframe_spec": spec.get("airframe", "default"),
-           "Ts": check_float(spec.get("Ts", 0.2), f"{key}.Ts", positive=True),
-           "N": check_int(spec.get("N", 20), f"{key}.N", minimum=1),
-           "angle_limit_deg": check_float(spec.get("angle_limit_deg", 2.0),
-                                          f"{key}.angle_limit_deg", positive=True),
-           "heading_frame": spec.get("heading_frame", True),
-           "solver": check_choice(spec.get("solver", "daqp"), f"{key}.solver", SOLVERS),
-           "max_iterations": check_int(spec.get("max_iterations", 100), f"{key}.max_iterations",
-                                       minimum=1),
-           "samples": check_int(spec.get("samples", 2000), f"{key}.samples", minimum=0),
-           "seed": check_int(spec.get("seed", 0), f"{key}.seed")}
-    out["angle_tightening_deg"] = check_float(spec.get("angle_tightening_deg", 0.2),
-                                              f"{key}.angle_tightening_deg", nonnegative=True)
-    if out["angle_tightening_deg"] >= out["angle_limit_deg"]:
-        raise RecipeError(f"{key}.angle_tightening_deg ({out['angle_tightening_deg']:g}) should "
-                          f"be below angle_limit_deg ({out['angle_limit_deg']:g})")
-    if not isinstance(out["heading_frame"], bool):
-        raise RecipeError(f"{key}.heading_frame should be true or false")
-    if out["angle_limit_deg"] >= 90:
-        raise RecipeError(f"{key}.angle_limit_deg should be below 90 but is "
-                          f"{out['angle_limit_deg']:g}")
-    sizes = {s: len(rb.SUBSYSTEMS[s][0]) for s in SUBS}
-    for name, default, is_q in (("Q", DEFAULT_Q, True), ("R", DEFAULT_R, False)):
-        given = check_keys(spec.get(name, {}), f"{key}.{name}", SUBS)
-        out[name] = {s: check_weight(given.get(s, default[s]), f"{key}.{name}.{s}",
-                                     sizes[s] if is_q else 1, positive=not is_q) for s in SUBS}
-    shares = default_shares(af)
-    given = check_keys(spec.get("input_share", {}), f"{key}.input_share", rb.VIRTUAL_INPUTS)
-    for k, v in given.items():
-        shares[k] = check_float(v, f"{key}.input_share.{k}", positive=True)
-    out["input_share"] = shares
-    limits = check_keys(spec.get("output_limits", {}), f"{key}.output_limits", SUBS)
-    out["output_limits"] = {}
-    for s, v in limits.items():
-        lim = check_vector(v, f"{key}.output_limits.{s}", 2)
+def _airframe(value, key):
+    """The recipe value as given (it is recorded in the artifact), once it parses."""
+    rb.airframe_from_spec(value, key)
+    return value
+
+
+def _sub_weights(defaults: dict, is_q: bool):
+    """``{x: .., y: .., z: .., yaw: ..}`` weights per subsystem; missing ones take defaults."""
+    sizes = {s: len(rb.SUBSYSTEMS[s][0]) if is_q else 1 for s in SUBS}
+
+    def check(value, key):
+        given = check_keys(value, key, SUBS)
+        return {s: check_weight(given.get(s, defaults[s]), f"{key}.{s}", sizes[s],
+                                positive=not is_q) for s in SUBS}
+    return check
+
+
+def _output_limits(value, key):
+    out = {}
+    for s, v in check_keys(value, key, SUBS).items():
+        lim = check_vector(v, f"{key}.{s}", 2)
         if not lim[0] < lim[1]:
-            raise RecipeError(f"{key}.output_limits.{s} should be [lower, upper] with lower < "
-                              f"upper but is {lim.tolist()}")
+            raise RecipeError(f"{key}.{s} should be [lower, upper] with lower < upper but is "
+                              f"{lim.tolist()}")
         if not lim[0] < 0 < lim[1]:
             o = rb.STATE_NAMES[rb.SUBSYSTEMS[s][2]]
-            raise SynthesisError(
-                f"{key}.output_limits.{s} = [{lim[0]:g}, {lim[1]:g}] leaves no invariant terminal "
+            raise RecipeError(
+                f"{key}.{s} = [{lim[0]:g}, {lim[1]:g}] leaves no invariant terminal "
                 f"set: the terminal set is the maximal invariant set of the LQR loop around hover "
                 f"at {o} = 0, which these limits exclude (they need lower < 0 < upper)")
-        out["output_limits"][s] = lim
+        out[s] = lim
     return out
+
+
+def _angle_limit(value, key):
+    angle = check_float(value, key, positive=True)
+    if angle >= 90:
+        raise RecipeError(f"{key} should be below 90 but is {angle:g}")
+    return angle
+
+
+@dataclass(frozen=True, kw_only=True)
+class MotorSpec(Spec):
+    """What every motor-level family shares: the airframe (a shipped name or a mapping
+    ``{base, <overrides>}``), the sampling time and the horizon. The airframe must hover."""
+
+    extra_keys: ClassVar = ("type",)
+    name: str = required(identifier())
+    airframe: Any = option(_airframe, "default")
+    Ts: float = option(number(positive=True), 0.2)
+    N: int = option(integer(minimum=1), 20)
+
+    @property
+    def af(self) -> rb.Airframe:
+        return rb.airframe_from_spec(self.airframe, "airframe")
+
+    def check(self, key, ctx):
+        rb.trim(self.af, key=f"{key}.airframe")        # refuse an airframe that cannot hover
+
+
+@dataclass(frozen=True, kw_only=True)
+class LinearMotorSpec(MotorSpec):
+    """The keys of the linear motor-level MPCs (``linear_mpc``, ``offset_free_mpc``)."""
+
+    Q: dict = option(_sub_weights(DEFAULT_Q, True), _sub_weights(DEFAULT_Q, True)({}, "Q"))
+    R: dict = option(_sub_weights(DEFAULT_R, False), _sub_weights(DEFAULT_R, False)({}, "R"))
+    angle_limit_deg: float = option(_angle_limit, 2.0)
+    angle_tightening_deg: float = option(number(nonnegative=True), 0.2)
+    input_share: dict = option(keyed(rb.VIRTUAL_INPUTS, number(positive=True)), {})
+    output_limits: dict = option(_output_limits, {})
+    heading_frame: bool = option(flag(), True)
+    solver: str = option(choice(*SOLVERS), "daqp")
+    max_iterations: int = option(integer(minimum=1), 100)
+    samples: int = option(integer(minimum=0), 2000)
+    seed: int = option(integer(), 0)
+
+    def check(self, key, ctx):
+        super().check(key, ctx)
+        if self.angle_tightening_deg >= self.angle_limit_deg:
+            raise RecipeError(f"{key}.angle_tightening_deg ({self.angle_tightening_deg:g}) "
+                              f"should be below angle_limit_deg ({self.angle_limit_deg:g})")
+        shares = {**default_shares(self.af), **self.input_share}
+        input_bounds(self.af, shares, key)              # the shares fit every motor's headroom
+        return self.replace(input_share=shares)
 
 
 def input_bounds(af: rb.Airframe, shares: dict, key: str) -> tuple[np.ndarray, np.ndarray]:
@@ -163,38 +199,38 @@ def constraint_polytope(sub: str, K, lo, hi, angle, limit) -> tuple[Polytope, Po
     return X, X.intersect(KX)
 
 
-def design(p: dict, key: str) -> dict:
-    """Per-subsystem synthesis from parsed values ``p`` (see :func:`parse_common`)."""
-    af = p["airframe"]
+def design(p: LinearMotorSpec, key: str) -> dict:
+    """Per-subsystem synthesis from a parsed spec ``p``."""
+    af = p.af
     xs, us = rb.trim(af)
     A, B = rb.linearize(af, xs, us)
     T = rb.input_matrix(af)
-    lo, hi = input_bounds(af, p["input_share"], key)
+    lo, hi = input_bounds(af, p.input_share, key)
     # the MPC enforces the tightened bound so that the nonlinear plant keeps the real one
-    angle = np.deg2rad(p["angle_limit_deg"] - p["angle_tightening_deg"])
+    angle = np.deg2rad(p.angle_limit_deg - p.angle_tightening_deg)
     subs, cert = {}, {}
     for s, (Ac, Bc, Cc) in rb.decompose(A, B, T).items():
         j = rb.SUBSYSTEMS[s][1]
-        Ad, Bd, Cd = rb.discretize(Ac, Bc, Cc, p["Ts"])
+        Ad, Bd, Cd = rb.discretize(Ac, Bc, Cc, p.Ts)
         scale = max(-lo[j], hi[j])
-        Q, R = p["Q"][s], p["R"][s] / scale ** 2          # R on the normalized input
+        Q, R = p.Q[s], p.R[s] / scale ** 2          # R on the normalized input
         K, P = dlqr(Ad, Bd, Q, R)
         rho = float(max(abs(np.linalg.eigvals(Ad + Bd @ K))))
-        X, XU = constraint_polytope(s, K, lo[j], hi[j], angle, p["output_limits"].get(s))
+        X, XU = constraint_polytope(s, K, lo[j], hi[j], angle, p.output_limits.get(s))
         tic = time.perf_counter()
         try:
-            omega, iters = max_invariant_set(Ad + Bd @ K, XU, max_iter=p["max_iterations"],
+            omega, iters = max_invariant_set(Ad + Bd @ K, XU, max_iter=p.max_iterations,
                                              key=f"{key}.terminal_set.{s}")
         except NotConvergedError as exc:                 # name the recipe key that sets the cap
             rest = str(exc).split(": ", 1)[1]
-            raise NotConvergedError(f"{key}.max_iterations = {p['max_iterations']}: for the "
+            raise NotConvergedError(f"{key}.max_iterations = {p.max_iterations}: for the "
                                     f"terminal set of subsystem {s}, {rest}") from None
         elapsed = time.perf_counter() - tic
         verts = omega.vertices()
         AK = Ad + Bd @ K
         lp_margin = invariance_margin_lp(AK, omega)
-        samp = invariance_by_sampling(AK, omega, p["samples"], seed=p["seed"])
-        adm_inside, adm_margin = omega.subset_of(XU)
+        samp = invariance_by_sampling(AK, omega, p.samples, seed=p.seed)
+        _, adm_margin = omega.subset_of(XU, tol=SET_TOL)
         subs[s] = {"states": [rb.STATE_NAMES[i] for i in rb.SUBSYSTEMS[s][0]],
                    "input": rb.VIRTUAL_INPUTS[j], "output": rb.STATE_NAMES[rb.SUBSYSTEMS[s][2]],
                    "A": Ad, "B": Bd, "C": Cd, "Q": Q, "R": R, "K": K, "P": P,
@@ -205,31 +241,34 @@ def design(p: dict, key: str) -> dict:
                                     "vertex_count": int(verts.shape[0]), "iterations": iters,
                                     "compute_time_s": elapsed,
                                     "volume": omega.volume() if verts.shape[0] else 0.0}}
-        cert[s] = {"invariance_lp": {"passed": lp_margin >= -1e-9, "margin": lp_margin,
-                                     "lps": omega.n_rows},
-                   "invariance_sampling": {**samp, "passed": samp["violations"] == 0,
-                                           "seed": p["seed"]},
-                   "admissible": {"passed": adm_inside, "margin": adm_margin}}
+        # tolerances: those of the LP / sampling / subset tests (1e-9), stated and included
+        cert[s] = {"invariance_lp": check(lp_margin, tolerance=SET_TOL, lps=omega.n_rows),
+                   "invariance_sampling": check(samp["margin"], tolerance=SET_TOL,
+                                                samples=samp["samples"],
+                                                violations=samp["violations"], seed=p.seed),
+                   "admissible": check(adm_margin, tolerance=SET_TOL)}
     mm = motor_margin(af, lo, hi)
-    cert["motor_limits"] = {"passed": mm >= -1e-12, "margin": mm}
+    cert["motor_limits"] = check(mm, tolerance=MOTOR_TOL)
     finish_certificate(cert)
     return {"trim": {"u_s": us, "v_s": T @ us}, "T": T, "subsystems": subs, "certificate": cert}
 
 
-def artifact_header(p: dict) -> dict:
-    af = p["airframe"]
-    return {"name": p["name"], "type": p["type"], "level": "motor",
-            "airframe": {"name": af.name, "spec": p["airframe_spec"], "mass": af.mass,
+def artifact_header(p: MotorSpec, kind: str, **values) -> dict:
+    """The keys every motor artifact starts with; ``values`` gives those ``p`` does not hold."""
+    af = p.af
+    get = (lambda k: values[k] if k in values else getattr(p, k))
+    return {"name": p.name, "type": kind, "level": "motor",
+            "airframe": {"name": af.name, "spec": p.airframe, "mass": af.mass,
                          "inertia": list(af.inertia), "arm_length": af.arm_length, "k_F": af.k_F,
                          "k_M": af.k_M, "u_min": af.u_min, "u_max": af.u_max,
                          "configuration": af.configuration, "spin": list(af.spin), "g": af.g,
                          "source": af.source},
             "u_min": [af.u_min] * 4, "u_max": [af.u_max] * 4,     # per motor, for the metrics
-            "Ts": p["Ts"], "N": p["N"], "angle_limit_deg": p["angle_limit_deg"],
-            "angle_tightening_deg": p["angle_tightening_deg"],
-            "input_share": p["input_share"], "heading_frame": p["heading_frame"],
-            "solver": p["solver"],
-            "output_limits": {k: v.tolist() for k, v in p["output_limits"].items()}}
+            "Ts": p.Ts, "N": p.N, "angle_limit_deg": p.angle_limit_deg,
+            "angle_tightening_deg": get("angle_tightening_deg"),
+            "input_share": get("input_share"), "heading_frame": get("heading_frame"),
+            "solver": p.solver,
+            "output_limits": {k: v.tolist() for k, v in get("output_limits").items()}}
 
 
 def airframe_of(artifact: dict) -> rb.Airframe:
@@ -241,18 +280,15 @@ def airframe_of(artifact: dict) -> rb.Airframe:
                        spin=tuple(a["spin"]), g=a["g"], source=a.get("source", ""))
 
 
-def synthesize_linear(spec: dict, key: str, extra_keys=()) -> tuple[dict, dict]:
-    """Parse, design and assemble the YAML-ready artifact; returns (artifact, parsed)."""
-    if not isinstance(spec, dict):
-        raise RecipeError(f"{key} should be a mapping")
-    p = parse_common(spec, key, extra_keys)
-    d = design(p, key)
+def synthesize_linear(spec: LinearMotorSpec, key: str, kind: str) -> dict:
+    """Design and assemble the YAML-ready artifact of a linear motor-level MPC."""
+    d = design(spec, key)
     if not d["certificate"]["passed"]:
         raise SynthesisError(f"{key}: the terminal-set certificate failed: "
                              f"{_first_failure(d['certificate'])}")
-    art = artifact_header(p)
+    art = artifact_header(spec, kind)
     art.update(d)
-    return plain(art), p
+    return plain(art)
 
 
 GUARANTEE = ("Per subsystem, the terminal set is invariant under the LQR loop (one LP per row "
@@ -262,19 +298,17 @@ GUARANTEE = ("Per subsystem, the terminal set is invariant under the LQR loop (o
 
 
 def finish_certificate(cert: dict) -> dict:
-    """Add the flat ``checks`` table ({'<subsystem>.<check>': {passed, margin}}), ``passed`` and
-    ``guarantee`` to a motor-level certificate holding per-subsystem blocks."""
+    """Add the flat ``checks`` table ({'<subsystem>.<check>': {passed, margin, ...}}), ``passed``
+    and ``guarantee`` to a motor-level certificate holding per-subsystem blocks."""
+    keep = ("passed", "margin", "value", "tolerance", "gating")
     checks = {}
     for s in SUBS:
         for k, v in cert[s].items():
-            checks[f"{s}.{k}"] = {"passed": bool(v["passed"]), "margin": v.get("margin")}
+            checks[f"{s}.{k}"] = {f: v[f] for f in keep if f in v}
     for k in ("motor_limits", "observer"):
         if k in cert:
-            checks[k] = {"passed": bool(cert[k]["passed"]),
-                         "margin": cert[k].get("margin", cert[k].get("spectral_radius"))}
-    cert["checks"] = checks
-    cert["passed"] = all(c["passed"] for c in checks.values())
-    cert["guarantee"] = GUARANTEE
+            checks[k] = {f: cert[k][f] for f in keep if f in cert[k]}
+    cert.update(certificate(checks, GUARANTEE))
     return cert
 
 

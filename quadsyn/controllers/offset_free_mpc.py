@@ -13,15 +13,20 @@ offset in z once d_hat has converged.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from filterpy.kalman import KalmanFilter
 from scipy.signal import place_poles
 
-from ..checks import check_choice, check_float, check_keys, check_vector
+from ..certificates import check
+from ..checks import check_vector
 from ..errors import RecipeError, SynthesisError
-from .base import Family, register
+from ..spec import Spec, choice, flag, number, option, vector
+from .base import Family, SynthesisContext, register
 from .linear_mpc import LinearMPC
 from .motor_design import (
+    LinearMotorSpec,
     finish_certificate,
     motor_constraints,
     motor_figures,
@@ -67,55 +72,82 @@ def observer_kalman(Ab, Bb, Cb, q_x, q_d, r_y, iterations=5000, tol=1e-12) -> np
     return -Ab @ kf.K
 
 
-def _observer_spec(spec, key):
-    spec = check_keys(spec if spec is not None else {}, key,
-                      ("type", "poles", "process_noise", "disturbance_noise",
-                       "measurement_noise", "enabled"))
-    kind = check_choice(spec.get("type", "pole_placement"), f"{key}.type",
-                        ("pole_placement", "kalman"))
-    out = {"type": kind, "enabled": spec.get("enabled", True)}
-    if not isinstance(out["enabled"], bool):
-        raise RecipeError(f"{key}.enabled should be true or false but is {out['enabled']!r}")
-    if kind == "pole_placement":
-        poles = check_vector(spec.get("poles", [0.5, 0.6, 0.7]), f"{key}.poles", 3)
-        if np.any(np.abs(poles) >= 1):
-            raise RecipeError(f"{key}.poles should lie inside the unit circle but are "
-                                 f"{poles.tolist()}")
-        if len(set(np.round(poles, 12))) < 3:
-            raise RecipeError(f"{key}.poles should be distinct (two outputs, three states) but "
-                              f"are {poles.tolist()}")
-        out["poles"] = poles
-    else:
-        out["process_noise"] = check_vector(spec.get("process_noise", [1e-4, 1e-4]),
-                                            f"{key}.process_noise", 2, positive=True)
-        out["disturbance_noise"] = check_float(spec.get("disturbance_noise", 1e-1),
-                                               f"{key}.disturbance_noise", positive=True)
-        out["measurement_noise"] = check_vector(spec.get("measurement_noise", [1e-4, 1e-4]),
-                                                f"{key}.measurement_noise", 2, positive=True)
-    return out
+def _poles(value, key):
+    poles = check_vector(value, key, 3)
+    if np.any(np.abs(poles) >= 1):
+        raise RecipeError(f"{key} should lie inside the unit circle but are {poles.tolist()}")
+    if len(set(np.round(poles, 12))) < 3:
+        raise RecipeError(f"{key} should be distinct (two outputs, three states) but are "
+                          f"{poles.tolist()}")
+    return poles
 
 
-def synthesize(spec: dict, key: str, context=None) -> dict:
+OBSERVER_DEFAULTS = {"pole_placement": {"poles": np.array([0.5, 0.6, 0.7])},
+                     "kalman": {"process_noise": np.array([1e-4, 1e-4]),
+                                "disturbance_noise": 1e-1,
+                                "measurement_noise": np.array([1e-4, 1e-4])}}
+
+
+@dataclass(frozen=True)
+class ObserverSpec(Spec):
+    """``observer:``: pole placement (``poles``) or a steady-state Kalman gain (noise levels)."""
+
+    type: str = option(choice(*OBSERVER_DEFAULTS), "pole_placement")
+    enabled: bool = option(flag(), True)
+    poles: np.ndarray | None = option(_poles, None)
+    process_noise: np.ndarray | None = option(vector(2, positive=True), None)
+    disturbance_noise: float | None = option(number(positive=True), None)
+    measurement_noise: np.ndarray | None = option(vector(2, positive=True), None)
+
+    def check(self, key, ctx):
+        own = OBSERVER_DEFAULTS[self.type]
+        for other, keys in OBSERVER_DEFAULTS.items():
+            for k in keys:
+                if other != self.type and getattr(self, k) is not None:
+                    raise RecipeError(f"{key}.{k} is a key of observer type {other}, "
+                                      f"not of {self.type}")
+        return self.replace(**{k: v if getattr(self, k) is None else getattr(self, k)
+                               for k, v in own.items()})
+
+    def artifact(self) -> dict:
+        """The keys of this observer type, as the artifact records them."""
+        return {"type": self.type, "enabled": self.enabled,
+                **{k: getattr(self, k) for k in OBSERVER_DEFAULTS[self.type]}}
+
+
+def _observer(value, key):
+    return ObserverSpec.parse({} if value is None else value, key)
+
+
+@dataclass(frozen=True, kw_only=True)
+class OffsetFreeSpec(LinearMotorSpec):
+    """``type: offset_free_mpc``: the linear MPC's keys plus the z disturbance observer."""
+
+    observer: ObserverSpec = option(_observer, ObserverSpec.parse({}, "observer"))
+
+
+def synthesize(spec: OffsetFreeSpec, ctx: SynthesisContext) -> dict:
     """Linear-MPC synthesis plus the z observer gain and its eigenvalues."""
-    art, _ = synthesize_linear({k: v for k, v in spec.items() if k != "observer"}, key)
-    obs = _observer_spec(spec.get("observer"), f"{key}.observer")
+    key = ctx.key
+    art = synthesize_linear(spec, key, "offset_free_mpc")
+    obs = spec.observer
     z = art["subsystems"]["z"]
     Ab, Bb, Cb = augmented(np.asarray(z["A"]), np.asarray(z["B"]))
-    if obs["type"] == "pole_placement":
-        L = observer_pole_placement(Ab, Cb, obs["poles"])
+    if obs.type == "pole_placement":
+        L = observer_pole_placement(Ab, Cb, obs.poles)
     else:
-        L = observer_kalman(Ab, Bb, Cb, obs["process_noise"], obs["disturbance_noise"],
-                            obs["measurement_noise"])
+        L = observer_kalman(Ab, Bb, Cb, obs.process_noise, obs.disturbance_noise,
+                            obs.measurement_noise)
     eig = np.linalg.eigvals(Ab + L @ Cb)
     if np.max(np.abs(eig)) >= 1:
         raise SynthesisError(f"{key}.observer: the error dynamics are unstable "
                              f"(spectral radius {np.max(np.abs(eig)):.4g})")
-    art["observer"] = plain({**{k: v for k, v in obs.items()}, "subsystem": "z",
+    art["observer"] = plain({**obs.artifact(), "subsystem": "z",
                              "measured": ["v_z", "z"], "A_bar": Ab, "B_bar": Bb, "C_bar": Cb,
                              "L": L, "error_eigenvalues_abs": np.sort(np.abs(eig)),
                              "disturbance_units": "F (total thrust), as the z input"})
     rho = float(np.max(np.abs(eig)))
-    art["certificate"]["observer"] = {"passed": True, "spectral_radius": rho, "margin": 1 - rho}
+    art["certificate"]["observer"] = check(1 - rho, spectral_radius=rho)
     finish_certificate(art["certificate"])
     return art
 
@@ -152,10 +184,9 @@ class OffsetFreeMPC(LinearMPC):
         return u
 
 
-def build(artifact: dict, context=None) -> OffsetFreeMPC:
+def build(artifact: dict) -> OffsetFreeMPC:
     return OffsetFreeMPC(artifact)
 
 
-OFFSET_FREE_MPC = register(Family(spec=None, type="offset_free_mpc", level="motor",
-                                          synthesize=synthesize, build=build,
-                                          constraints=motor_constraints, figures=motor_figures))
+OFFSET_FREE_MPC = register(Family("offset_free_mpc", "motor", OffsetFreeSpec, synthesize, build,
+                                  constraints=motor_constraints, figures=motor_figures))

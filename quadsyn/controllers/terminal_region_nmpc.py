@@ -67,26 +67,35 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import casadi as ca
 import numpy as np
 
 from ..artifacts import plain as _plain
-from ..checks import (
-    check_choice,
-    check_float,
-    check_int,
-    check_keys,
-    check_matrix,
-    check_vector,
-    check_weight,
-)
+from ..certificates import certificate
+from ..checks import check_float
 from ..errors import RecipeError, SynthesisError
 from ..models import translational as tm
 from ..sets import certificate as cert
 from ..sets import terminal_region as tr
 from ..sim.rk4 import rk4_step
-from .base import Family, input_constraints, register
+from ..spec import (
+    Spec,
+    choice,
+    either,
+    flag,
+    identifier,
+    integer,
+    matrix,
+    number,
+    option,
+    required,
+    vector,
+    weight,
+)
+from .base import Family, SynthesisContext, input_constraints, register
 
 LEVEL = "thrust_attitude"
 SOLVERS = ("sqp", "rti", "ipopt")
@@ -96,34 +105,84 @@ CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 AXES = ("x", "y", "z")
 
 
-def _common(spec: dict, key: str) -> dict:
-    """Values shared by both controller types (already key-checked)."""
-    g = tm.G
-    eps_deg = check_float(spec.get("eps_c_deg", 10.0), f"{key}.eps_c_deg", positive=True)
-    if eps_deg >= 90:
-        raise RecipeError(f"{key}.eps_c_deg should be below 90 but is {eps_deg:g}")
-    T_limit = check_float(spec.get("T_limit", 2 * g), f"{key}.T_limit", positive=True)
-    if T_limit <= g:
-        raise RecipeError(f"{key}.T_limit = {T_limit:g} should exceed g = {g:g} "
-                          "(hover needs T = g)")
-    delta = check_float(spec["delta_s"], f"{key}.delta_s", positive=True)
-    horizon = check_float(spec.get("horizon_s", 1.0), f"{key}.horizon_s", positive=True)
-    steps = int(round(horizon / delta))
-    if steps < 1 or abs(steps * delta - horizon) > 1e-9 * horizon:
-        raise RecipeError(f"{key}.horizon_s = {horizon:g} should be a whole multiple of "
-                          f"delta_s = {delta:g}")
-    dual = spec.get("dual_mode", False)
-    if not isinstance(dual, bool):
-        raise RecipeError(f"{key}.dual_mode should be true or false but is {dual!r}")
-    return {"g": g, "T_limit": T_limit, "eps_c_deg": eps_deg, "eps_c": math.radians(eps_deg),
-            "psi": check_float(spec.get("psi", 0.0), f"{key}.psi"), "delta_s": delta,
-            "horizon_s": horizon, "steps": steps, "dual_mode": dual,
-            "solver": check_choice(spec.get("solver", "sqp"), f"{key}.solver", SOLVERS),
-            "max_iter": check_int(spec.get("max_iter", 50), f"{key}.max_iter", minimum=1)}
+def _eps_c_deg(value, key):
+    eps = check_float(value, key, positive=True)
+    if eps >= 90:
+        raise RecipeError(f"{key} should be below 90 but is {eps:g}")
+    return eps
 
 
-_COMMON_KEYS = ("name", "type", "T_limit", "eps_c_deg", "psi", "delta_s", "horizon_s", "solver",
-                "max_iter", "dual_mode")
+def _T_limit(value, key):
+    T_limit = check_float(value, key, positive=True)
+    if T_limit <= tm.G:
+        raise RecipeError(f"{key} = {T_limit:g} should exceed g = {tm.G:g} (hover needs T = g)")
+    return T_limit
+
+
+@dataclass(frozen=True, kw_only=True)
+class TerminalSetSpec(Spec):
+    """What both thrust/attitude NMPC types share: limits, yaw, sampling, horizon, solver."""
+
+    extra_keys: ClassVar = ("type",)
+    name: str = required(identifier())
+    delta_s: float = required(number(positive=True))
+    T_limit: float = option(_T_limit, 2 * tm.G)
+    eps_c_deg: float = option(_eps_c_deg, 10.0)
+    psi: float = option(number(), 0.0)
+    horizon_s: float = option(number(positive=True), 1.0)
+    solver: str = option(choice(*SOLVERS), "sqp")
+    max_iter: int = option(integer(minimum=1), 50)
+    dual_mode: bool = option(flag(), False)
+
+    @property
+    def steps(self) -> int:
+        return int(round(self.horizon_s / self.delta_s))
+
+    @property
+    def eps_c(self) -> float:
+        return math.radians(self.eps_c_deg)
+
+    def check(self, key, ctx):
+        steps = self.steps
+        if steps < 1 or abs(steps * self.delta_s - self.horizon_s) > 1e-9 * self.horizon_s:
+            raise RecipeError(f"{key}.horizon_s = {self.horizon_s:g} should be a whole multiple "
+                              f"of delta_s = {self.delta_s:g}")
+
+    def common(self) -> dict:
+        """The artifact keys both types share."""
+        return {"g": tm.G, "T_limit": self.T_limit, "eps_c_deg": self.eps_c_deg,
+                "psi": self.psi, "delta_s": self.delta_s, "horizon_s": self.horizon_s,
+                "steps": self.steps, "solver": self.solver, "max_iter": self.max_iter,
+                "dual_mode": self.dual_mode}
+
+
+@dataclass(frozen=True, kw_only=True)
+class TerminalRegionSpec(TerminalSetSpec):
+    """``type: terminal_region_nmpc``: Lemmas 1-3 with the returning region R_delta."""
+
+    poles: np.ndarray = required(matrix((3, 2)))
+    U: Any = option(either("auto", vector(3)), "auto")
+    X: Any = option(either("auto", vector(3, positive=True)), "auto")
+    V: Any = option(either("auto", vector(3, positive=True)), "auto")
+    Q: np.ndarray = option(weight(6), np.diag(np.full(6, 10.0)))
+    r: np.ndarray = option(vector(3, nonnegative=True), np.ones(3))
+
+    def check(self, key, ctx):
+        super().check(key, ctx)
+        if isinstance(self.X, str) != isinstance(self.V, str):
+            raise RecipeError(f"{key}: X and V should both be 'auto' or both be lists of 3 "
+                              "numbers")
+
+
+@dataclass(frozen=True, kw_only=True)
+class QuasiInfiniteSpec(TerminalSetSpec):
+    """``type: quasi_infinite_nmpc``: Chen & Allgoewer's ellipsoid Omega_alpha."""
+
+    K: Any = required(either("lqr", matrix((3, 6))))
+    Q: np.ndarray = option(weight(6), np.diag(np.full(6, 10.0)))
+    R: np.ndarray = option(weight(3, positive=True), np.eye(3))
+    kappa: float = option(number(positive=True), 1.0)
+    alpha_condition: str = option(choice("exact", "lipschitz"), "exact")
 
 
 def _refuse_failed(checks: dict, key: str, what: str) -> None:
@@ -131,12 +190,6 @@ def _refuse_failed(checks: dict, key: str, what: str) -> None:
         if not c["passed"] and c.get("gating", True):
             raise SynthesisError(f"{key}: the {what} certificate check {name} fails with margin "
                                  f"{c['margin']:.3g}")
-
-
-def _certificate(checks: dict, guarantee: str) -> dict:
-    """The artifact's certificate block: passed (every gating check), the checks, the claim."""
-    return {"passed": all(c["passed"] for c in checks.values() if c.get("gating", True)),
-            "checks": checks, "guarantee": guarantee}
 
 
 TRN_GUARANTEE = (
@@ -159,105 +212,84 @@ QIH_GUARANTEE = (
 
 
 # ---------------------------------------------------------------- terminal_region_nmpc
-def synthesize_terminal_region(spec: dict, key: str, context=None) -> dict:
+def synthesize_terminal_region(spec: TerminalRegionSpec, ctx: SynthesisContext) -> dict:
     """Lemmas 1-3 and the C1*-C3* certificate for ``type: terminal_region_nmpc``."""
-    spec = check_keys(spec, key, _COMMON_KEYS + ("U", "poles", "X", "V", "Q", "r"),
-                      required=("name", "type", "poles", "delta_s"))
-    c = _common(spec, key)
-    g, delta = c["g"], c["delta_s"]
-    poles = np.sort(check_matrix(spec["poles"], f"{key}.poles", (3, 2)), axis=1)
+    key, g, delta = ctx.key, tm.G, spec.delta_s
+    poles = np.sort(spec.poles, axis=1)
     intervals = [tr.check_poles(poles[i], delta, f"{key}.poles", AXES[i]) for i in range(3)]
-    U_spec = spec.get("U", "auto")
-    if U_spec == "auto":
-        U = np.full(3, tr.lemma1_auto(g, c["T_limit"], c["eps_c"]))
-    else:
-        U = check_vector(U_spec, f"{key}.U", 3)
-    lemma1 = tr.check_lemma1(U, g, c["T_limit"], c["eps_c"], f"{key}.U")
-    X_spec, V_spec = spec.get("X", "auto"), spec.get("V", "auto")
-    if (X_spec == "auto") != (V_spec == "auto"):
-        raise RecipeError(f"{key}: X and V should both be 'auto' or both be lists of 3 numbers")
-    if X_spec == "auto":
+    U_auto = isinstance(spec.U, str)
+    U = np.full(3, tr.lemma1_auto(g, spec.T_limit, spec.eps_c)) if U_auto else spec.U
+    lemma1 = tr.check_lemma1(U, g, spec.T_limit, spec.eps_c, f"{key}.U")
+    XV_auto = isinstance(spec.X, str)
+    if XV_auto:
         X, V = np.array([tr.lemma2_auto(poles[i], delta, U[i]) for i in range(3)]).T
     else:
-        X = check_vector(X_spec, f"{key}.X", 3, positive=True)
-        V = check_vector(V_spec, f"{key}.V", 3, positive=True)
+        X, V = spec.X, spec.V
     lemma2 = [tr.check_lemma2(X[i], V[i], poles[i], delta, U[i], key, AXES[i]) for i in range(3)]
     Xt = np.array([m["X_tilde"] for m in lemma2])
     Vt = np.array([m["V_tilde"] for m in lemma2])
-    Q = check_weight(spec.get("Q", [10.0] * 6), f"{key}.Q", 6)
-    r = check_vector(spec.get("r", [1.0, 1.0, 1.0]), f"{key}.r", 3, nonnegative=True)
+    Q, r = spec.Q, spec.r
     K = tr.gain_matrix(poles)
     Q_star, Gamma, P = tr.lemma3(K, Q, r, U[2], g)
-    checks = cert.certify_terminal_region(poles, delta, X, V, K, P, Q, r, psi=c["psi"], g=g,
-                                          T_limit=c["T_limit"], eps_c=c["eps_c"], Q_star=Q_star)
+    checks = cert.certify_terminal_region(poles, delta, X, V, K, P, Q, r, psi=spec.psi, g=g,
+                                          T_limit=spec.T_limit, eps_c=spec.eps_c, Q_star=Q_star)
     _refuse_failed(checks, key, "terminal-region")
-    eps = c["eps_c"]
+    eps = spec.eps_c
     vol_R = tr.box_volume(np.concatenate([X, V]))
     vol_B = tr.box_volume(np.concatenate([Xt, Vt]))
-    art = {"name": spec["name"], "type": "terminal_region_nmpc", "level": LEVEL,
-           **{k: c[k] for k in ("g", "T_limit", "eps_c_deg", "psi", "delta_s", "horizon_s", "steps",
-                                "solver", "max_iter", "dual_mode")},
+    art = {"name": spec.name, "type": "terminal_region_nmpc", "level": LEVEL, **spec.common(),
            "poles": poles, "K_p": [tr.gains(s)[0] for s in poles],
            "K_d": [tr.gains(s)[1] for s in poles],
-           "U": U, "U_auto": U_spec == "auto", "lemma1_margins": lemma1,
+           "U": U, "U_auto": U_auto, "lemma1_margins": lemma1,
            "ratio_interval": [list(iv) for iv in intervals], "X": X, "V": V, "X_tilde": Xt,
-           "V_tilde": Vt, "XV_auto": X_spec == "auto", "K": K, "Q": Q, "r": r, "Gamma": Gamma,
+           "V_tilde": Vt, "XV_auto": XV_auto, "K": K, "Q": Q, "r": r, "Gamma": Gamma,
            "Q_star": Q_star, "P": P, "terminal_set_volume": vol_R, "bounding_set_volume": vol_B,
-           "u_min": [0.0, -eps, -eps], "u_max": [c["T_limit"], eps, eps],
-           "state_order": list(tm.STATE_NAMES), "certificate": _certificate(checks, TRN_GUARANTEE)}
+           "u_min": [0.0, -eps, -eps], "u_max": [spec.T_limit, eps, eps],
+           "state_order": list(tm.STATE_NAMES), "certificate": certificate(checks, TRN_GUARANTEE)}
     return _plain(art)
 
 
 # ---------------------------------------------------------------- quasi_infinite_nmpc
-def synthesize_quasi_infinite(spec: dict, key: str, context=None) -> dict:
+def synthesize_quasi_infinite(spec: QuasiInfiniteSpec, ctx: SynthesisContext) -> dict:
     """P, alpha (computed) and the ellipsoid certificate for ``type: quasi_infinite_nmpc``."""
-    spec = check_keys(spec, key, _COMMON_KEYS + ("K", "Q", "R", "kappa", "alpha_condition"),
-                      required=("name", "type", "K", "delta_s"))
-    c = _common(spec, key)
-    g = c["g"]
-    Q = check_weight(spec.get("Q", [10.0] * 6), f"{key}.Q", 6)
-    R = check_weight(spec.get("R", [1.0] * 3), f"{key}.R", 3, positive=True)
-    kappa = check_float(spec.get("kappa", 1.0), f"{key}.kappa", positive=True)
-    cond = check_choice(spec.get("alpha_condition", "exact"), f"{key}.alpha_condition",
-                        ("exact", "lipschitz"))
-    K = tr.lqr_gain(Q, R, c["psi"], g) if spec["K"] == "lqr" else \
-        check_matrix(spec["K"], f"{key}.K", (3, 6))
-    A, B = tm.linearisation(c["psi"], g)
+    key, g, psi, kappa = ctx.key, tm.G, spec.psi, spec.kappa
+    Q, R = spec.Q, spec.R
+    K_lqr = isinstance(spec.K, str)
+    K = tr.lqr_gain(Q, R, psi, g) if K_lqr else spec.K
+    A, B = tm.linearisation(psi, g)
     eig = np.linalg.eigvals(A + B @ K)
     if eig.real.max() >= -kappa:
         raise SynthesisError(
-            f"{key}.kappa: kappa = {kappa:g} is not below -max Re eig(A_K) = {-eig.real.max():.4g} "
-            f"(Chen & Allgoewer: A_K + kappa I must be Hurwitz)")
-    P = tr.qih_P(K, Q, R, kappa, c["psi"], g)
-    lo, hi = tr.input_deviation_bounds(g, c["T_limit"], c["eps_c"])
+            f"{key}.kappa: kappa = {kappa:g} is not below -max Re eig(A_K) = "
+            f"{-eig.real.max():.4g} (Chen & Allgoewer: A_K + kappa I must be Hurwitz)")
+    P = tr.qih_P(K, Q, R, kappa, psi, g)
+    lo, hi = tr.input_deviation_bounds(g, spec.T_limit, spec.eps_c)
     a_u = tr.alpha_input(K, P, lo, hi)
-    rem = tr.alpha_remainder(K, P, kappa, c["psi"], g, alpha_cap=10 * a_u)
-    a_rem = rem["alpha"] if cond == "exact" else rem["alpha_lipschitz"]
+    rem = tr.alpha_remainder(K, P, kappa, psi, g, alpha_cap=10 * a_u)
+    a_rem = rem["alpha"] if spec.alpha_condition == "exact" else rem["alpha_lipschitz"]
     alpha = min(a_u, a_rem)
-    checks = cert.certify_ellipsoid(K, P, alpha, kappa, Q, R, psi=c["psi"], g=g,
-                                    T_limit=c["T_limit"], eps_c=c["eps_c"], delta=c["delta_s"])
+    checks = cert.certify_ellipsoid(K, P, alpha, kappa, Q, R, psi=psi, g=g, T_limit=spec.T_limit,
+                                    eps_c=spec.eps_c, delta=spec.delta_s)
     _refuse_failed(checks, key, "quasi-infinite")
     vol = tr.ellipsoid_volume(P, alpha)
     vol_lip = tr.ellipsoid_volume(P, rem["alpha_lipschitz"])
-    eps = c["eps_c"]
-    art = {"name": spec["name"], "type": "quasi_infinite_nmpc", "level": LEVEL,
-           **{k: c[k] for k in ("g", "T_limit", "eps_c_deg", "psi", "delta_s", "horizon_s", "steps",
-                                "solver", "max_iter", "dual_mode")},
-           "K": K, "K_lqr": spec["K"] == "lqr", "Q": Q, "R": R, "kappa": kappa, "P": P,
-           "alpha": alpha, "alpha_condition": cond, "alpha_input": a_u,
+    eps = spec.eps_c
+    art = {"name": spec.name, "type": "quasi_infinite_nmpc", "level": LEVEL, **spec.common(),
+           "K": K, "K_lqr": K_lqr, "Q": Q, "R": R, "kappa": kappa, "P": P,
+           "alpha": alpha, "alpha_condition": spec.alpha_condition, "alpha_input": a_u,
            "alpha_remainder": rem["alpha"],
            "alpha_remainder_capped": rem["alpha"] >= 10 * a_u * (1 - 1e-12),
            "alpha_lipschitz": rem["alpha_lipschitz"], "alpha_method": rem["method"],
            "terminal_set_volume": vol, "terminal_set_volume_lipschitz": vol_lip,
-           "u_min": [0.0, -eps, -eps], "u_max": [c["T_limit"], eps, eps],
-           "state_order": list(tm.STATE_NAMES), "certificate": _certificate(checks, QIH_GUARANTEE)}
+           "u_min": [0.0, -eps, -eps], "u_max": [spec.T_limit, eps, eps],
+           "state_order": list(tm.STATE_NAMES), "certificate": certificate(checks, QIH_GUARANTEE)}
     ratios = {}
-    for other in ((context.artifacts or {}).values() if context is not None else ()):
+    for other in ctx.artifacts.values():
         if isinstance(other, dict) and other.get("type") == "terminal_region_nmpc":
-            ratios[other["name"]] = {"R_delta_over_Omega": other["terminal_set_volume"] / vol,
-                                     "B_over_Omega": other["bounding_set_volume"] / vol,
-                                     "R_delta_over_Omega_lipschitz":
-                                         other["terminal_set_volume"] / vol_lip}
+            ratios[other["name"]] = {
+                "R_delta_over_Omega": other["terminal_set_volume"] / vol,
+                "B_over_Omega": other["bounding_set_volume"] / vol,
+                "R_delta_over_Omega_lipschitz": other["terminal_set_volume"] / vol_lip}
     if ratios:
         art["volume_ratios"] = ratios
     return _plain(art)
@@ -495,7 +527,7 @@ class TerminalSetNMPC:
         return u
 
 
-def build(artifact: dict, context=None) -> TerminalSetNMPC:
+def build(artifact: dict) -> TerminalSetNMPC:
     """The ready controller from its artifact (solver built now)."""
     return TerminalSetNMPC(artifact)
 
@@ -509,7 +541,9 @@ def figures(artifacts: dict, traces: dict) -> list:
 
 # the stated constraints are the input bounds u_min = (0, -eps_c, -eps_c), u_max = (T_limit,
 # eps_c, eps_c): the tilt limit eps_c bounds the commanded attitude, an input of this level
-TERMINAL_REGION = register(Family("terminal_region_nmpc", LEVEL, None, synthesize_terminal_region,
-                                  build, constraints=input_constraints, figures=figures))
-QUASI_INFINITE = register(Family("quasi_infinite_nmpc", LEVEL, None, synthesize_quasi_infinite,
-                                 build, constraints=input_constraints, figures=figures))
+TERMINAL_REGION = register(Family("terminal_region_nmpc", LEVEL, TerminalRegionSpec,
+                                  synthesize_terminal_region, build,
+                                  constraints=input_constraints, figures=figures))
+QUASI_INFINITE = register(Family("quasi_infinite_nmpc", LEVEL, QuasiInfiniteSpec,
+                                 synthesize_quasi_infinite, build,
+                                 constraints=input_constraints, figures=figures))

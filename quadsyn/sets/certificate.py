@@ -11,7 +11,8 @@ controller ``u_loc(x) = u_b(K x, psi)``:
   vertices of R_delta and seeded random points is back in R_delta at t = delta and inside B for
   every t in [0, delta]. Margins are ``1 - max |x_i| / bound_i``.
 * ``C3_decrease``: ``dF/dt + l <= 0`` on R_delta with ``F = x'Px`` (sampled; the max is
-  reported, and the margin is ``min (-(dF/dt + l)) / x'Q*x``, the relative slack). ``C3_on_B`` is
+  reported, and the value is ``min (-(dF/dt + l)) / x'Q*x``, the relative slack, which must be
+  at least ``-TOL``). ``C3_on_B`` is
   the same on B, which the stability proof actually integrates over.
 
 :func:`certify_ellipsoid` does the same for the quasi-infinite-horizon Omega_alpha.
@@ -19,7 +20,9 @@ controller ``u_loc(x) = u_b(K x, psi)``:
 ``C2_returning_zoh`` (informative, ``gating: False``) repeats C2_returning with ``u_loc`` held
 constant over delta, as a controller sampled at delta applies it; the lemmas do not claim it.
 
-Every check is ``{name: {"passed": bool, "margin": float, ...}}`` with plain floats.
+Every check is built by :func:`quadsyn.certificates.check` (``passed`` derived from the margin;
+where floating point cannot decide an equality the tolerance ``TOL`` is stated and included in
+the margin), with plain floats.
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ import math
 
 import numpy as np
 
+from ..certificates import check
 from ..models import translational as tm
 from ..sim.rk4 import rk4_step
 from . import terminal_region as tr
@@ -70,16 +74,14 @@ def certify_terminal_region(poles, delta: float, X, V, K, P, Q, r, *, psi: float
     tilt = math.atan(math.hypot(vmax[0], vmax[1]) / (g - vmax[2])) if vmax[2] < g else math.inf
     thrust = math.sqrt(vmax[0] ** 2 + vmax[1] ** 2 + (vmax[2] + g) ** 2)
     m_an = min(eps_c - tilt, T_limit - thrust, g - vmax[2])
-    out["C1_input_analytic"] = {"passed": bool(m_an >= -TOL), "margin": float(m_an),
-                                "v_max_on_B": vmax.tolist(), "tilt_bound_rad": float(tilt),
-                                "thrust_bound": float(thrust)}
+    out["C1_input_analytic"] = check(m_an, tolerance=TOL, v_max_on_B=vmax.tolist(),
+                                     tilt_bound_rad=float(tilt), thrust_bound=float(thrust))
     XB = _box_points(B_half, n_random, rng)
     m_s = np.inf
     for ps in np.linspace(psi, psi + 2 * math.pi, 8, endpoint=False):
         u = tm.u_b(XB @ K.T, ps, g)
         m_s = min(m_s, float(_input_margin(u, T_limit, eps_c).min()))
-    out["C1_input_sampled"] = {"passed": bool(m_s >= -TOL), "margin": m_s,
-                               "n_samples": int(8 * len(XB))}
+    out["C1_input_sampled"] = check(m_s, tolerance=TOL, n_samples=int(8 * len(XB)))
 
     # C2*: returning to R_delta after delta, staying in B meanwhile ----------------------------
     X0 = _box_points(R_half, n_random, rng)
@@ -90,10 +92,8 @@ def certify_terminal_region(poles, delta: float, X, V, K, P, Q, r, *, psi: float
         x = rk4_step(fun, x, None, h)
         worst_B = max(worst_B, float(np.max(np.abs(x) / B_half)))
     worst_R = float(np.max(np.abs(x) / R_half))
-    out["C2_returning"] = {"passed": bool(worst_R <= 1 + TOL), "margin": 1.0 - worst_R,
-                           "n_starts": int(len(X0))}
-    out["C2_bounding"] = {"passed": bool(worst_B <= 1 + TOL), "margin": 1.0 - worst_B,
-                          "n_starts": int(len(X0))}
+    out["C2_returning"] = check(1.0 - worst_R, tolerance=TOL, n_starts=int(len(X0)))
+    out["C2_bounding"] = check(1.0 - worst_B, tolerance=TOL, n_starts=int(len(X0)))
     # informative: the same with u_loc held constant over delta (what a controller sampled at
     # delta applies); the lemmas assume the continuous-time local controller
     u0 = tm.u_b(X0 @ K.T, psi, g)
@@ -101,8 +101,8 @@ def certify_terminal_region(poles, delta: float, X, V, K, P, Q, r, *, psi: float
     for _ in range(n_sub):
         x = rk4_step(lambda z, u: tm.f(z, u, psi, g), x, u0, h)
     worst_Z = float(np.max(np.abs(x) / R_half))
-    out["C2_returning_zoh"] = {"passed": bool(worst_Z <= 1 + TOL), "margin": 1.0 - worst_Z,
-                               "gating": False, "n_starts": int(len(X0))}
+    out["C2_returning_zoh"] = check(1.0 - worst_Z, tolerance=TOL, gating=False,
+                                    n_starts=int(len(X0)))
 
     # C3*: dF/dt + l <= 0 ----------------------------------------------------------------------
     if Q_star is None:
@@ -113,9 +113,8 @@ def certify_terminal_region(poles, delta: float, X, V, K, P, Q, r, *, psi: float
         dF = 2 * np.einsum("ni,ij,nj->n", Xs, P, tm.f(Xs, u, psi, g))    # dF/dt = 2 x'P f(x, u_loc)
         val = dF + tr.stage_cost(Xs, u, Q, r, g)
         rel = -val / np.einsum("ni,ij,nj->n", Xs, Q_star, Xs)
-        out[name] = {"passed": bool(val.max() <= TOL * np.abs(dF).max()),
-                     "margin": float(rel.min()),
-                     "max_dFdt_plus_l": float(val.max()), "n_samples": int(len(Xs))}
+        out[name] = check(rel.min(), tolerance=TOL, max_dFdt_plus_l=float(val.max()),
+                          n_samples=int(len(Xs)))
     return out
 
 
@@ -140,7 +139,7 @@ def certify_ellipsoid(K, P, alpha: float, kappa: float, Q, R, *, psi: float = 0.
     # max over Omega of k_i x = sqrt(alpha k_i P^-1 k_i')
     sup = np.sqrt(alpha * np.einsum("ij,jk,ik->i", K, Pinv, K))
     m_an = float(np.min(np.minimum(-lo, hi) - sup))
-    out = {"C1_input_analytic": {"passed": bool(m_an >= -TOL), "margin": m_an}}
+    out = {"C1_input_analytic": check(m_an, tolerance=TOL)}
     w, Vv = np.linalg.eigh(P)
     Pmh = Vv @ np.diag(w ** -0.5) @ Vv.T
     d = rng.standard_normal((n_random, 6))
@@ -150,26 +149,23 @@ def certify_ellipsoid(K, P, alpha: float, kappa: float, Q, R, *, psi: float = 0.
     ue = np.array([g, 0.0, 0.0])
     u = ue + Xs @ K.T
     m_s = float(_input_margin(u, T_limit, eps_c).min())
-    out["C1_input_sampled"] = {"passed": bool(m_s >= -TOL), "margin": m_s,
-                               "n_samples": int(len(Xs))}
+    out["C1_input_sampled"] = check(m_s, tolerance=TOL, n_samples=int(len(Xs)))
     xPx = np.einsum("ni,ij,nj->n", Xs, P, Xs)
     ph = tr.remainder(Xs, K, psi, g)
     ex = kappa - np.einsum("ni,ij,nj->n", Xs, P, ph) / xPx
-    out["C2_remainder"] = {"passed": bool(ex.min() >= 0), "margin": float(ex.min()),
-                           "n_samples": int(len(Xs))}
+    out["C2_remainder"] = check(ex.min(), n_samples=int(len(Xs)))
     dF = 2 * np.einsum("ni,ij,nj->n", Xs, P, tm.f(Xs, u, psi, g))
     du = u - ue
     val = dF + np.einsum("ni,ij,nj->n", Xs, Q, Xs) + np.einsum("ni,ij,nj->n", du, R, du)
     Qs = Q + K.T @ R @ K
     rel = -val / np.einsum("ni,ij,nj->n", Xs, Qs, Xs)
-    out["C3_decrease"] = {"passed": bool(val.max() <= TOL * np.abs(dF).max()),
-                          "margin": float(rel.min()), "max_dFdt_plus_l": float(val.max()),
-                          "n_samples": int(len(Xs))}
+    out["C3_decrease"] = check(rel.min(), tolerance=TOL, max_dFdt_plus_l=float(val.max()),
+                               n_samples=int(len(Xs)))
     if delta is not None:
         x, h = Xs.copy(), delta / n_sub
         for _ in range(n_sub):
             x = rk4_step(lambda z, v: tm.f(z, v, psi, g), x, u, h)
         worst = float(np.max(np.einsum("ni,ij,nj->n", x, P, x)) / alpha)
-        out["C2_invariance_zoh"] = {"passed": bool(worst <= 1 + TOL), "margin": 1.0 - worst,
-                                    "gating": False, "n_samples": int(len(Xs))}
+        out["C2_invariance_zoh"] = check(1.0 - worst, tolerance=TOL, gating=False,
+                                         n_samples=int(len(Xs)))
     return out

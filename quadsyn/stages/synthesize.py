@@ -29,10 +29,7 @@ def synthesize_all(recipe: Recipe, model_path: Path | None = None,
         family = REGISTRY[entry.type]
         context = SynthesisContext(entry.key, model, artifacts)
         try:
-            if family.spec is None:                         # not yet converted to a Spec
-                artifact = family.synthesize(entry.spec, entry.key, context)
-            else:
-                artifact = family.synthesize(entry.spec, context)
+            artifact = family.synthesize(entry.spec, context)
         except QuadsynError as exc:
             raise type(exc)(f"{recipe.path}: {exc}") from None
         if family.needs_model and source is not None:
