@@ -16,6 +16,7 @@ import numpy as np
 
 from quadsyn.controllers import full_state_nmpc as fn
 from quadsyn.controllers import linear_mpc as lm
+from quadsyn.controllers import synthesize_entry
 from quadsyn.controllers.motor_design import SUBS, constraint_polytope, dlqr
 from quadsyn.models import rigid_body as rb
 from quadsyn.sets.invariant import max_invariant_set
@@ -44,7 +45,7 @@ def qp_times(art, cold=False, duration=10.0):
 
 def main():
     spec = {"name": "lmpc", "type": "linear_mpc"}
-    base_art = lm.synthesize(spec, "bench")
+    base_art = synthesize_entry(spec, "bench")
     warm, warm_step = qp_times(base_art)
     print("linear MPC, QP per subsystem (median / p95 / max, ms), warm-started daqp = baseline")
     for s in SUBS:
@@ -60,7 +61,7 @@ def main():
         print(f"  {solver} / daqp (median):",
               ", ".join(f"{s} {np.median(t[s]) / base[s]:.2f}" for s in SUBS))
     lin_step = np.median(warm_step)
-    nm = fn.build(fn.synthesize({"name": "nmpc", "type": "full_state_nmpc"}, "bench"))
+    nm = fn.build(synthesize_entry({"name": "nmpc", "type": "full_state_nmpc"}, "bench"))
     plant = rb.RigidBodyPlant(rb.ME425)
     x0 = plant.initial_state({"position": [2, 2, 2], "yaw_deg": 45}, "initial")
     res = simulate(plant, nm, REF, x0, 10.0, 0.01)

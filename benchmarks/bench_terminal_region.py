@@ -26,7 +26,7 @@ import numpy as np
 import yaml
 
 from quadsyn.controllers import terminal_region_nmpc as m
-from quadsyn.controllers.base import SynthesisContext
+from quadsyn.controllers.base import synthesize_entry
 from quadsyn.models.translational import TranslationalPlant
 from quadsyn.report.metrics import settling_time
 from quadsyn.sets import terminal_region as tr
@@ -99,9 +99,8 @@ def main(argv=None) -> None:
     recipe = yaml.safe_load(RECIPE.read_text())
     arts = {}
     for i, spec in enumerate(recipe["synthesize"]["controllers"]):
-        ctype = m.TERMINAL_REGION if spec["type"] == "terminal_region_nmpc" else m.QUASI_INFINITE
-        arts[spec["name"]] = ctype.synthesize(copy.deepcopy(spec), f"synthesize.controllers[{i}]",
-                                              SynthesisContext(artifacts=dict(arts)))
+        arts[spec["name"]] = synthesize_entry(copy.deepcopy(spec), f"synthesize.controllers[{i}]",
+                                              artifacts=arts)
     synthesis_table(arts)
     plant = TranslationalPlant()
     dt = recipe["validate"]["dt"]

@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from .checks import check_choice, check_float, check_keys, check_name
-from .errors import RecipeError
+from .errors import QuadsynError, RecipeError
 from .logs.readers import FORMATS
 from .models.velocity import AXES
 from .safe_yaml import load_yaml
@@ -266,8 +266,8 @@ def load_recipe(path) -> Recipe:
     data = load_yaml(path, RecipeError)
     try:
         return _recipe(path, data)
-    except RecipeError as exc:
-        raise RecipeError(f"{path}: {exc}") from None
+    except QuadsynError as exc:
+        raise type(exc)(f"{path}: {exc}") from None
 
 
 def _recipe(path: Path, data) -> Recipe:

@@ -86,7 +86,9 @@ class Spec:
 
     @classmethod
     def keys(cls) -> tuple[str, ...]:
-        return tuple(f.name for f in dataclasses.fields(cls)) + tuple(cls.extra_keys)
+        names = [f.name for f in dataclasses.fields(cls)]
+        lead = names[:1] if names[:1] == ["name"] else []      # name, type, then the options
+        return tuple(lead) + tuple(cls.extra_keys) + tuple(names[len(lead):])
 
     @classmethod
     def parse(cls, value: Any, key: str, ctx: Any = None):

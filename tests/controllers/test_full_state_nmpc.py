@@ -6,6 +6,7 @@ from test_linear_mpc import StepRef, rk4_loop
 
 from quadsyn.controllers import full_state_nmpc as fn
 from quadsyn.controllers import linear_mpc as lm
+from quadsyn.controllers import synthesize_entry
 from quadsyn.errors import RecipeError
 from quadsyn.models import rigid_body as rb
 
@@ -28,13 +29,13 @@ def test_rk4_map_keeps_hover_and_matches_a_fine_integration():
 
 
 def test_nmpc_reaches_a_set_point_faster_than_the_linear_mpc():
-    art = fn.synthesize({"name": "n", "type": "full_state_nmpc", "N": 15}, "c")
+    art = synthesize_entry({"name": "n", "type": "full_state_nmpc", "N": 15}, "c")
     assert art["certificate"]["passed"] and art["level"] == "motor"
     plant = rb.RigidBodyPlant(rb.ME425)
     ref = StepRef([2, 0, 1, 0])
     settle = {}
     for name, ctrl in (("nmpc", fn.build(art)),
-                       ("lmpc", lm.build(lm.synthesize({"name": "l", "type": "linear_mpc"},
+                       ("lmpc", lm.build(synthesize_entry({"name": "l", "type": "linear_mpc"},
                                                        "c")))):
         X, U, D = rk4_loop(plant, ctrl, ref, np.zeros(12), 8.0)
         err = np.linalg.norm(X[:, 9:12] - [2, 0, 1], axis=1)
@@ -46,4 +47,4 @@ def test_nmpc_reaches_a_set_point_faster_than_the_linear_mpc():
 
 def test_nmpc_keys_are_checked():
     with pytest.raises(RecipeError, match=r"c\.solver should be one of ipopt"):
-        fn.synthesize({"name": "n", "type": "full_state_nmpc", "solver": "snopt"}, "c")
+        synthesize_entry({"name": "n", "type": "full_state_nmpc", "solver": "snopt"}, "c")

@@ -5,6 +5,7 @@ import pytest
 import yaml
 
 from quadsyn.controllers import linear_mpc as lm
+from quadsyn.controllers import synthesize_entry
 from quadsyn.controllers.base import REGISTRY
 from quadsyn.controllers.motor_design import input_bounds, motor_margin
 from quadsyn.errors import QuadsynError, RecipeError, SynthesisError
@@ -39,7 +40,7 @@ def rk4_loop(plant, ctrl, ref, x0, duration, dt=0.01):
 
 @pytest.fixture(scope="module")
 def artifact():
-    return lm.synthesize({"name": "lmpc", "type": "linear_mpc"}, "synthesize.controllers[0]")
+    return synthesize_entry({"name": "lmpc", "type": "linear_mpc"}, "synthesize.controllers[0]")
 
 
 def test_artifact_is_plain_yaml_with_certified_terminal_sets(artifact):
@@ -89,7 +90,7 @@ def test_steady_state_target_solves_the_target_equations(artifact):
 
 
 def test_unreachable_reference_gets_the_least_violation_target():
-    art = lm.synthesize({"name": "l", "type": "linear_mpc", "output_limits": {"z": [-1, 1.5]}},
+    art = synthesize_entry({"name": "l", "type": "linear_mpc", "output_limits": {"z": [-1, 1.5]}},
                         "c")
     mpc = lm.SubsystemMPC(art["subsystems"]["z"], 10)
     xs, us, ok = mpc.target(3.0)
@@ -146,35 +147,35 @@ def test_tracking_to_minus_2m_and_45deg_within_8s(artifact):
 
 def test_constraints_that_leave_no_invariant_set_are_refused():
     spec = {"name": "bad", "type": "linear_mpc", "output_limits": {"z": [0.5, 2.0]}}
-    with pytest.raises(SynthesisError, match=r"synthesize\.controllers\[1\]\.output_limits\.z = "
+    with pytest.raises(RecipeError, match=r"synthesize\.controllers\[1\]\.output_limits\.z = "
                                              r"\[0\.5, 2\] leaves no invariant terminal set.*"
                                              r"hover at z = 0"):
-        lm.synthesize(spec, "synthesize.controllers[1]")
+        synthesize_entry(spec, "synthesize.controllers[1]")
     assert issubclass(SynthesisError, QuadsynError)      # the CLI maps it to exit code 2
     with pytest.raises(SynthesisError, match=r"c\.max_iterations = 2: for the terminal set of "
                                              r"subsystem x, .*did not converge in 2 iterations.*"
                                              r"the closed loop is stable"):
-        lm.synthesize({"name": "b", "type": "linear_mpc", "max_iterations": 2}, "c")
+        synthesize_entry({"name": "b", "type": "linear_mpc", "max_iterations": 2}, "c")
     # hover exactly at the motor limit leaves no input headroom, hence no invariant set
     us = rb.trim(rb.ME425)[1][0]
     with pytest.raises(SynthesisError, match=r"c\.airframe: airframe me425\+custom: hover needs "
                                              r"u = 0\.700714.* at the limit"):
-        lm.synthesize({"name": "b", "type": "linear_mpc",
-                       "airframe": {"base": "me425", "u_max": float(us)}}, "c")
+        synthesize_entry({"name": "b", "type": "linear_mpc",
+                          "airframe": {"base": "me425", "u_max": float(us)}}, "c")
     # limits that contain hover are fine, and tighten the terminal set
-    art = lm.synthesize({"name": "ok", "type": "linear_mpc", "output_limits": {"z": [-0.5, 2.0]}},
-                        "c")
+    art = synthesize_entry({"name": "ok", "type": "linear_mpc",
+                            "output_limits": {"z": [-0.5, 2.0]}}, "c")
     assert art["certificate"]["passed"]
     assert all(c["passed"] for c in art["certificate"]["checks"].values())
 
 
 def test_recipe_values_are_checked():
     with pytest.raises(RecipeError, match="unknown key 'horizon'"):
-        lm.synthesize({"name": "l", "type": "linear_mpc", "horizon": 3}, "c")
+        synthesize_entry({"name": "l", "type": "linear_mpc", "horizon": 3}, "c")
     with pytest.raises(RecipeError, match=r"c\.Q\.x has shape \(3,\) but should be \(4,\)"):
-        lm.synthesize({"name": "l", "type": "linear_mpc", "Q": {"x": [1, 1, 1]}}, "c")
+        synthesize_entry({"name": "l", "type": "linear_mpc", "Q": {"x": [1, 1, 1]}}, "c")
     with pytest.raises(RecipeError, match="c.solver should be one of"):
-        lm.synthesize({"name": "l", "type": "linear_mpc", "solver": "gurobi"}, "c")
+        synthesize_entry({"name": "l", "type": "linear_mpc", "solver": "gurobi"}, "c")
 
 
 def test_start_outside_the_feasible_set_relaxes_the_terminal_constraint_only(artifact):

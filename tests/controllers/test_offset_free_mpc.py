@@ -7,6 +7,7 @@ from test_linear_mpc import StepRef, rk4_loop
 
 from quadsyn.controllers import linear_mpc as lm
 from quadsyn.controllers import offset_free_mpc as of
+from quadsyn.controllers import synthesize_entry
 from quadsyn.errors import RecipeError
 from quadsyn.models import rigid_body as rb
 
@@ -47,8 +48,8 @@ def test_observer_removes_a_known_bias_on_the_linear_model(kind):
 
 @pytest.fixture(scope="module")
 def artifacts():
-    return (lm.synthesize({"name": "lmpc", "type": "linear_mpc"}, "c0"),
-            of.synthesize({"name": "of", "type": "offset_free_mpc"}, "c1"))
+    return (synthesize_entry({"name": "lmpc", "type": "linear_mpc"}, "c0"),
+            synthesize_entry({"name": "of", "type": "offset_free_mpc"}, "c1"))
 
 
 def test_offset_free_z_settles_on_the_reference_with_a_thrust_bias(artifacts):
@@ -66,12 +67,16 @@ def test_offset_free_z_settles_on_the_reference_with_a_thrust_bias(artifacts):
 
 def test_observer_spec_is_checked():
     with pytest.raises(RecipeError, match=r"c\.observer\.poles should lie inside"):
-        of.synthesize({"name": "o", "type": "offset_free_mpc",
-                       "observer": {"poles": [0.5, 0.6, 1.2]}}, "c")
+        synthesize_entry({"name": "o", "type": "offset_free_mpc",
+                          "observer": {"poles": [0.5, 0.6, 1.2]}}, "c")
     with pytest.raises(RecipeError, match=r"c\.observer\.poles should be distinct .* are "
                                           r"\[0\.5, 0\.5, 0\.7\]"):
-        of.synthesize({"name": "o", "type": "offset_free_mpc",
-                       "observer": {"poles": [0.5, 0.5, 0.7]}}, "c")
+        synthesize_entry({"name": "o", "type": "offset_free_mpc",
+                          "observer": {"poles": [0.5, 0.5, 0.7]}}, "c")
     with pytest.raises(RecipeError, match=r"c\.observer\.enabled should be true or false"):
-        of.synthesize({"name": "o", "type": "offset_free_mpc",
-                       "observer": {"enabled": "yes"}}, "c")
+        synthesize_entry({"name": "o", "type": "offset_free_mpc",
+                          "observer": {"enabled": "yes"}}, "c")
+    with pytest.raises(RecipeError, match=r"c\.observer\.poles is a key of observer type "
+                                          r"pole_placement, not of kalman"):
+        synthesize_entry({"name": "o", "type": "offset_free_mpc",
+                          "observer": {"type": "kalman", "poles": [0.5, 0.6, 0.7]}}, "c")

@@ -1,6 +1,6 @@
 import pytest
 
-from quadsyn.controllers import REGISTRY, LoadContext, SynthesisContext
+from quadsyn.controllers import REGISTRY, LoadContext
 from quadsyn.errors import RecipeError
 
 
@@ -9,10 +9,7 @@ def test_every_controller_type_rejects_unknown_keys(ctype):
     family = REGISTRY[ctype]
     spec = {"name": "c", "type": ctype, "no_such_key": 1}
     with pytest.raises(RecipeError, match=r"ctl: unknown key 'no_such_key'"):
-        if family.spec is not None:
-            family.spec.parse(spec, "ctl", LoadContext())
-        else:
-            family.synthesize(spec, "ctl", SynthesisContext(artifacts={}))
+        family.spec.parse(spec, "ctl", LoadContext())
 
 
 def test_unknown_key_names_the_closest_valid_one():

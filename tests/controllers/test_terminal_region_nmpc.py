@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from quadsyn.controllers import terminal_region_nmpc as trn_mod
-from quadsyn.controllers.base import REGISTRY, SynthesisContext
+from quadsyn.controllers.base import REGISTRY, synthesize_entry
 from quadsyn.errors import RecipeError, SynthesisError
 from quadsyn.models.translational import G, TranslationalPlant
 from quadsyn.sim.references import Steps
@@ -27,13 +27,13 @@ def Setpoint(p=(0.0, 0.0, 0.0, 0.0)):
 
 @pytest.fixture(scope="module")
 def trn_art():
-    return REGISTRY["terminal_region_nmpc"].synthesize(copy.deepcopy(TRN_SPEC), KEY, SynthesisContext())
+    return synthesize_entry(copy.deepcopy(TRN_SPEC), KEY)
 
 
 @pytest.fixture(scope="module")
 def qih_art(trn_art):
-    ctx = SynthesisContext(artifacts={"trn": trn_art})
-    return REGISTRY["quasi_infinite_nmpc"].synthesize(copy.deepcopy(QIH_SPEC), "synthesize.controllers[1]", ctx)
+    return synthesize_entry(copy.deepcopy(QIH_SPEC), "synthesize.controllers[1]",
+                            artifacts={"trn": trn_art})
 
 
 def _spec(**kw):
@@ -62,7 +62,7 @@ def test_trn_artifact_holds_the_slides_numbers(trn_art):
 
 
 def test_trn_auto_sizes(trn_art):
-    a = REGISTRY["terminal_region_nmpc"].synthesize(_spec(X="auto", V="auto"), KEY, SynthesisContext())
+    a = synthesize_entry(_spec(X="auto", V="auto"), KEY)
     assert a["X"][0] * a["V"][0] > X * V
     assert a["terminal_set_volume"] > trn_art["terminal_set_volume"]
 
@@ -84,7 +84,7 @@ def test_trn_auto_sizes(trn_art):
 ])
 def test_trn_refused_recipes(kw, err, msg):
     with pytest.raises(err, match=msg):
-        REGISTRY["terminal_region_nmpc"].synthesize(_spec(**kw), KEY, SynthesisContext())
+        synthesize_entry(_spec(**kw), KEY)
 
 
 def test_qih_artifact(qih_art, trn_art):
@@ -105,14 +105,14 @@ def test_qih_refusals_and_lqr():
     spec = copy.deepcopy(QIH_SPEC)
     spec["kappa"] = 2.5
     with pytest.raises(SynthesisError, match=r"kappa = 2.5 is not below -max Re eig\(A_K\) = 2 \(Chen & Allgoewer"):
-        REGISTRY["quasi_infinite_nmpc"].synthesize(spec, KEY, SynthesisContext())
+        synthesize_entry(spec, KEY)
     spec = copy.deepcopy(QIH_SPEC)
     spec["K"] = [[0, 0, -4]]
     with pytest.raises(RecipeError, match=r"\.K has shape \(1, 3\) but should be \(3, 6\)"):
-        REGISTRY["quasi_infinite_nmpc"].synthesize(spec, KEY, SynthesisContext())
+        synthesize_entry(spec, KEY)
     spec = copy.deepcopy(QIH_SPEC)
     spec.update(K="lqr", alpha_condition="lipschitz")
-    a = REGISTRY["quasi_infinite_nmpc"].synthesize(spec, KEY, SynthesisContext())
+    a = synthesize_entry(spec, KEY)
     assert a["alpha"] == pytest.approx(min(a["alpha_input"], a["alpha_lipschitz"]))
 
 
@@ -140,7 +140,7 @@ def _run(ctrl, x0, duration, dt=0.01):
 @pytest.mark.parametrize("x0", [SLIDES_X0, np.array([0.4, -0.3, 0.3, 0, 0, 0])], ids=["slides", "far"])
 def test_closed_loop_converges_with_terminal_constraint_met(which, x0, trn_art, qih_art):
     art = trn_art if which == "trn" else qih_art
-    ctrl = REGISTRY[art["type"]].build(art, SynthesisContext())
+    ctrl = REGISTRY[art["type"]].build(art)
     assert ctrl.period == 0.1 and ctrl.level == "thrust_attitude"
     x, diags, xs = _run(ctrl, x0, 5.0)
     assert all(d["terminal_constraint_ok"] and d["applied"] == "plan" for d in diags)

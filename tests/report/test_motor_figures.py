@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from quadsyn.controllers import linear_mpc as lm
+from quadsyn.controllers import synthesize_entry
 from quadsyn.models import rigid_body as rb
 from quadsyn.report.motor_figures import figures
 from quadsyn.sim.closed_loop import simulate
@@ -12,7 +13,7 @@ from quadsyn.sim.references import Steps
 
 @pytest.fixture(scope="module")
 def art():
-    return lm.synthesize({"name": "lmpc", "type": "linear_mpc", "samples": 100}, "c")
+    return synthesize_entry({"name": "lmpc", "type": "linear_mpc", "samples": 100}, "c")
 
 
 def test_figures_cover_terminal_sets_and_traces(art):
