@@ -21,6 +21,7 @@ from quadsyn.controllers.motor_design import SUBS, constraint_polytope, dlqr
 from quadsyn.models import rigid_body as rb
 from quadsyn.sets.invariant import max_invariant_set
 from quadsyn.sim.closed_loop import simulate
+from quadsyn.sim.plants import initial_state
 from quadsyn.sim.references import Steps
 
 REF = Steps([0.0], [[0.0, 0.0, 0.0, 0.0]])
@@ -29,7 +30,7 @@ REF = Steps([0.0], [[0.0, 0.0, 0.0, 0.0]])
 def qp_times(art, cold=False, duration=10.0):
     ctrl = lm.build(art)
     plant = rb.RigidBodyPlant(rb.ME425)
-    x0 = plant.initial_state({"position": [2, 2, 2], "yaw_deg": 45}, "initial")
+    x0 = initial_state("rigid_body", {"position": [2, 2, 2], "yaw_deg": 45}, "initial")
     if cold:                                      # forget the previous plan before each step
         inner = ctrl._compute
 
@@ -63,7 +64,7 @@ def main():
     lin_step = np.median(warm_step)
     nm = fn.build(synthesize_entry({"name": "nmpc", "type": "full_state_nmpc"}, "bench"))
     plant = rb.RigidBodyPlant(rb.ME425)
-    x0 = plant.initial_state({"position": [2, 2, 2], "yaw_deg": 45}, "initial")
+    x0 = initial_state("rigid_body", {"position": [2, 2, 2], "yaw_deg": 45}, "initial")
     res = simulate(plant, nm, REF, x0, 10.0, 0.01)
     nm_step = res.step_time_s
     print(f"controller step (median ms): linear MPC (4 QPs) {lin_step * 1e3:.3f}, full-state NMPC "

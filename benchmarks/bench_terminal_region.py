@@ -31,6 +31,7 @@ from quadsyn.models.translational import TranslationalPlant
 from quadsyn.report.metrics import settling_time
 from quadsyn.sets import terminal_region as tr
 from quadsyn.sim.closed_loop import simulate
+from quadsyn.sim.plants import initial_state
 from quadsyn.sim.references import make_reference
 
 RECIPE = Path(__file__).parents[1] / "recipes" / "terminal_region.yaml"
@@ -110,7 +111,7 @@ def main(argv=None) -> None:
             ctrl = m.TerminalSetNMPC(art, solver=solver)
             times, fallbacks, term_ok, final = [], 0, True, []
             for sc in recipe["validate"]["scenarios"]:
-                x0 = plant.initial_state(sc["initial"], "initial")
+                x0 = initial_state("translational", sc["initial"], "initial")
                 ref = make_reference(sc["reference"], "reference")
                 res = simulate(plant, ctrl, ref, x0, args.duration or sc["duration_s"], dt)
                 d = res.diagnostics

@@ -70,7 +70,11 @@ def check_keys(mapping: Any, key: str, allowed: Iterable[str], required: Iterabl
     allowed = list(allowed)
     unknown = [k for k in mapping if k not in allowed]
     if unknown:
-        raise error(f"{key}: unknown key '{unknown[0]}' (expected one of: {', '.join(allowed)})")
+        import difflib
+        close = difflib.get_close_matches(str(unknown[0]), allowed, n=1, cutoff=0.6)
+        hint = f"did you mean '{close[0]}'? " if close else ""
+        raise error(f"{key}: unknown key '{str(unknown[0])[:60]}' ({hint}expected one of: "
+                    f"{', '.join(allowed)})")
     missing = [k for k in required if k not in mapping]
     if missing:
         raise error(f"{key}: missing required key '{missing[0]}'")

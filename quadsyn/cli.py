@@ -101,6 +101,17 @@ def run_cmd(recipe: Path = RECIPE,
     _guard(stage)
 
 
+@app.command("check")
+def check_cmd(recipe: Path = RECIPE):
+    """Parse and check the whole recipe (every key, value, cross-reference and file); run nothing."""
+    def stage():
+        from .recipe import load_recipe
+        r = load_recipe(recipe)
+        n = len(r.validate.scenarios) if r.validate is not None else 0
+        print(f"{recipe}: ok ({len(r.controllers)} controllers, {n} scenarios)")
+    _guard(stage)
+
+
 def main():
     app()
 

@@ -1,8 +1,10 @@
 """The recipe: one YAML file describing one pipeline, loaded and checked in one place.
 
-Unknown keys are errors everywhere. Each stage's section becomes a typed config here; controller
-entries are checked for name, type and uniqueness here and for their own keys by their
-controller type's ``synthesize`` (which knows them).
+Unknown keys are errors everywhere. Each stage's section becomes a typed config here, so every
+error a recipe alone can show is raised before any stage runs: controller entries are parsed
+into their family's spec (:mod:`quadsyn.controllers`), the validate section into scenarios whose
+plants, references and initial states are typed specs too (:mod:`quadsyn.scenario`), with the
+cross-references between them and the files they name checked.
 """
 
 from __future__ import annotations
@@ -16,15 +18,14 @@ from .errors import QuadsynError, RecipeError
 from .logs.readers import FORMATS
 from .models.velocity import AXES
 from .safe_yaml import load_yaml
+from .scenario import Scenario, ValidateConfig, ValidateContext  # noqa: F401  (re-exported)
+from .spec import short
 
 TOP_KEYS = ("name", "vehicle", "identify", "model", "synthesize", "validate")
 IDENTIFY_KEYS = ("logs", "validation_logs", "holdout", "format", "columns", "variables", "time", "structure", "filter_lambda", "delay", "delay_max_s", "refine",
                  "disturbance")
 LOG_ENTRY_KEYS = ("path", "format", "columns", "variables", "time")
 STRUCTURES = ("diagonal", "full", "second_order")
-SCENARIO_KEYS = ("name", "duration_s", "reference", "initial", "plant", "controllers",
-                 "steady_after_s")
-PLANTS = ("model", "translational", "rigid_body")
 
 
 @dataclass(frozen=True)
@@ -57,25 +58,6 @@ class IdentifyConfig:
     variables: dict = field(default_factory=dict)
     delay_max_s: float | None = None           # None: adaptive (see identify.delays)
     disturbance: str = "gauss_markov"          # gauss_markov | none
-
-
-@dataclass(frozen=True)
-class Scenario:
-    name: str
-    duration_s: float
-    reference: dict
-    initial: dict
-    plant: str
-    controllers: tuple[str, ...]
-    steady_after_s: float
-    plant_spec: dict          # the plant's own options when ``plant`` is a mapping with a type
-    key: str
-
-
-@dataclass(frozen=True)
-class ValidateConfig:
-    dt: float
-    scenarios: tuple[Scenario, ...]
 
 
 @dataclass(frozen=True)
@@ -216,50 +198,6 @@ def _controllers(d, dx: float, dy: float) -> tuple[ControllerEntry, ...]:
     return tuple(out)
 
 
-def _validate(d, names: set[str]) -> ValidateConfig:
-    d = check_keys(d, "validate", ("dt", "scenarios"), required=("scenarios",))
-    dt = check_float(d.get("dt", 0.01), "validate.dt", positive=True)
-    scen = d["scenarios"]
-    if not isinstance(scen, list) or not scen:
-        raise RecipeError("validate.scenarios should be a non-empty list")
-    out, seen = [], set()
-    for i, s in enumerate(scen):
-        key = f"validate.scenarios[{i}]"
-        s = check_keys(s, key, SCENARIO_KEYS,
-                       required=("name", "duration_s", "reference", "initial", "controllers"))
-        if not isinstance(s["name"], str) or s["name"] in seen or "/" in s["name"]:
-            raise RecipeError(f"{key}.name should be a unique string without '/'")
-        seen.add(s["name"])
-        dur = check_float(s["duration_s"], f"{key}.duration_s", positive=True)
-        if dur < 2 * dt:
-            raise RecipeError(f"{key}.duration_s = {dur:g} is shorter than two steps of dt = {dt:g}")
-        ctrls = s["controllers"]
-        if not isinstance(ctrls, list) or not ctrls:
-            raise RecipeError(f"{key}.controllers should be a non-empty list of controller names")
-        for c in ctrls:
-            if c not in names:
-                raise RecipeError(f"{key}.controllers: '{c}' is not a controller of "
-                                  f"synthesize.controllers (have {', '.join(sorted(names))})")
-        steady = check_float(s.get("steady_after_s", dur / 3.0), f"{key}.steady_after_s",
-                             nonnegative=True)
-        if steady >= dur:
-            raise RecipeError(f"{key}.steady_after_s = {steady:g} is not before the end "
-                              f"of the scenario ({dur:g} s)")
-        if not isinstance(s["reference"], dict) or not isinstance(s["initial"], dict):
-            raise RecipeError(f"{key}: reference and initial should be mappings")
-        plant = s.get("plant", "model")
-        spec = {}
-        if isinstance(plant, dict):                 # {type: rigid_body, input_bias: [...]}
-            if "type" not in plant:
-                raise RecipeError(f"{key}.plant: a plant mapping needs a 'type' "
-                                  f"({', '.join(PLANTS)})")
-            spec, plant = dict(plant), plant["type"]
-        out.append(Scenario(s["name"], dur, dict(s["reference"]), dict(s["initial"]),
-                            check_choice(plant, f"{key}.plant", PLANTS),
-                            tuple(ctrls), steady, spec, key))
-    return ValidateConfig(dt, tuple(out))
-
-
 def load_recipe(path) -> Recipe:
     """Read and check a recipe file; every error names the file and the key."""
     path = Path(path)
@@ -271,6 +209,7 @@ def load_recipe(path) -> Recipe:
 
 
 def _recipe(path: Path, data) -> Recipe:
+    from .controllers import REGISTRY
     data = check_keys(data, "recipe", TOP_KEYS, required=("name",))
     name = data["name"]
     if not isinstance(name, str) or not name or "/" in name:
@@ -280,13 +219,18 @@ def _recipe(path: Path, data) -> Recipe:
     identify = _identify(data["identify"], base) if data.get("identify") is not None else None
     model = None
     if data.get("model") is not None:
-        if not isinstance(data["model"], str):
-            raise RecipeError("model should be a path to a model.yaml")
+        if not isinstance(data["model"], str) or not data["model"]:
+            raise RecipeError(f"model should be a path to a model.yaml but is "
+                              f"{short(data['model'])}")
         model = base / data["model"]
+        if not model.is_file():
+            raise RecipeError(f"model: file {model} does not exist (expected a model.yaml)")
     dx = check_float(vehicle.get("dx", 0.0), "vehicle.dx")
     dy = check_float(vehicle.get("dy", 0.0), "vehicle.dy")
     controllers = _controllers(data["synthesize"], dx, dy) \
         if data.get("synthesize") is not None else ()
-    validate = _validate(data["validate"], {c.name for c in controllers}) \
+    levels = {c.name: REGISTRY[c.type].level for c in controllers}
+    validate = ValidateConfig.parse(data["validate"], "validate",
+                                    ValidateContext(base, levels)) \
         if data.get("validate") is not None else None
     return Recipe(path, name, dx, dy, identify, model, controllers, validate, dict(data))

@@ -86,13 +86,13 @@ class Spec:
 
     @classmethod
     def keys(cls) -> tuple[str, ...]:
-        names = [f.name for f in dataclasses.fields(cls)]
+        names = [f.name for f in dataclasses.fields(cls) if not f.metadata.get("internal")]
         lead = names[:1] if names[:1] == ["name"] else []      # name, type, then the options
         return tuple(lead) + tuple(cls.extra_keys) + tuple(names[len(lead):])
 
     @classmethod
     def parse(cls, value: Any, key: str, ctx: Any = None):
-        fields = dataclasses.fields(cls)
+        fields = [f for f in dataclasses.fields(cls) if not f.metadata.get("internal")]
         need = [f.name for f in fields
                 if f.default is _REQUIRED and f.default_factory is _REQUIRED]
         mapping = check_mapping_keys(value, key, cls.keys(), need)
@@ -111,7 +111,8 @@ class Spec:
 
     def given(self) -> dict:
         """The spec as a plain mapping of field name -> value."""
-        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if not f.metadata.get("internal")}
 
 
 # -- field checks, named for what they accept (each wraps a validator of quadsyn.checks) -------
@@ -214,23 +215,36 @@ def keyed(allowed: Iterable[str], value: Check) -> Check:
     return check
 
 
-def dispatch(registry: Mapping[str, type[Spec]], key_name: str = "type",
-             default: str | None = None) -> Callable[[Any, str], Spec]:
+def parse_typed(registry: Mapping[str, type[Spec]], value: Any, key: str, ctx: Any = None,
+                default: str | None = None) -> Spec:
     """Parse a mapping by the spec its ``type`` names in ``registry`` (the closest named when
-    unknown); a bare string is taken as ``{type: string}``."""
+    unknown); a bare string is the type alone. ``default`` is the type when none is given."""
+    if isinstance(value, str):
+        if value not in registry:
+            raise unknown_type(key, value, registry)
+        value = {"type": value}
+    if not isinstance(value, Mapping):
+        raise RecipeError(f"{key} should be a mapping with a 'type' but is {short(value)}")
+    kind = value.get("type", default)
+    if kind is None:
+        raise RecipeError(f"{key}: missing required key 'type' (one of: {', '.join(registry)})")
+    if not isinstance(kind, str) or kind not in registry:
+        raise unknown_type(f"{key}.type", kind, registry)
+    return registry[kind].parse(value, key, ctx)
+
+
+def mapping() -> Check:
+    """A mapping, kept as given (parsed further by a ``check`` hook that has the context)."""
     def check(v, k):
-        if isinstance(v, str):
-            v = {key_name: v}
         if not isinstance(v, Mapping):
-            raise RecipeError(f"{k} should be a mapping with a '{key_name}' but is {short(v)}")
-        kind = v.get(key_name, default)
-        if kind is None:
-            raise RecipeError(f"{k}: missing required key '{key_name}' "
-                              f"(one of: {', '.join(registry)})")
-        if kind not in registry:
-            raise unknown_type(f"{k}.{key_name}", kind, registry)
-        return registry[kind].parse(v, k)
+            raise RecipeError(f"{k} should be a mapping but is {short(v)}")
+        return dict(v)
     return check
+
+
+def internal(default: Any = None) -> Any:
+    """A field that is not a recipe key (set by a ``check`` hook, e.g. the entry's key path)."""
+    return dataclasses.field(default=default, metadata={"internal": True})
 
 
 def unknown_type(key: str, name: Any, allowed: Iterable[str]) -> RecipeError:

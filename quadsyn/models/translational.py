@@ -24,8 +24,6 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from ..checks import check_float, check_keys, check_vector
-
 G = 9.81
 STATE_NAMES = ("x", "y", "z", "vx", "vy", "vz")
 INPUT_NAMES = ("T", "phi", "theta")
@@ -134,24 +132,7 @@ class TranslationalPlant:
     def f_casadi(self, x, u):
         return f_casadi(x, u, self.psi, self.g)
 
-    def initial_state(self, spec: dict, key: str) -> np.ndarray:
-        """State from a scenario's ``initial: {position: [x, y, z], velocity: [vx, vy, vz]}``."""
-        spec = check_keys(spec, key, ("position", "velocity"), required=("position",))
-        pos = check_vector(spec["position"], f"{key}.position", 3)
-        vel = check_vector(spec.get("velocity", [0.0, 0.0, 0.0]), f"{key}.velocity", 3)
-        return np.concatenate([pos, vel])
-
     def pose(self, X) -> np.ndarray:
         """(x, y, z, psi) for states ``X`` of shape (N, 6)."""
         X = np.atleast_2d(np.asarray(X, float))
         return np.column_stack([X[:, :3], np.full(X.shape[0], self.psi)])
-
-
-def plant_from_spec(spec: dict | None, key: str) -> TranslationalPlant:
-    """Build the plant from an optional recipe mapping ``{psi, T_limit, eps_c_deg, g}``."""
-    spec = check_keys(spec or {}, key, ("psi", "T_limit", "eps_c_deg", "g"))
-    return TranslationalPlant(
-        psi=check_float(spec.get("psi", 0.0), f"{key}.psi"),
-        T_limit=check_float(spec.get("T_limit", 2 * G), f"{key}.T_limit", positive=True),
-        eps_c_deg=check_float(spec.get("eps_c_deg", 10.0), f"{key}.eps_c_deg", positive=True),
-        g=check_float(spec.get("g", G), f"{key}.g", positive=True))

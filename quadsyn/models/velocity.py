@@ -213,15 +213,6 @@ class VelocityModel:
         return damping_matrix(self.params, omega, self.dx, self.dy)
 
     # -- plant protocol -------------------------------------------------------------------
-    def initial_state(self, spec: dict, key: str) -> np.ndarray:
-        from ..checks import check_keys, check_vector
-        spec = check_keys(spec, key, ("eta", "mu"), required=("eta",))
-        eta = check_vector(spec["eta"], f"{key}.eta", 4)
-        mu = check_vector(spec.get("mu", [0, 0, 0, 0]), f"{key}.mu", 4)
-        if self.j2 is not None:
-            return np.concatenate([eta, mu, np.zeros(4)])     # starts without acceleration
-        return np.concatenate([eta, mu])
-
     @staticmethod
     def pose(X: np.ndarray) -> np.ndarray:
         return np.asarray(X)[..., :4]

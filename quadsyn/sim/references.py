@@ -2,18 +2,25 @@
 
 Every reference answers ``eval(t) -> (p, dp, ddp)``: position/yaw (x, y, z, psi) and its first and
 second time derivatives, each of shape (4,) for a scalar ``t`` or (len(t), 4) for an array.
+
+A recipe names a reference by ``type``; ``REFERENCES`` maps each type to its spec class (parsed
+when the recipe is loaded; ``spec.make()`` builds the reference). A new reference is one class
+and one registry line.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 import pandas as pd
 from scipy.interpolate import CubicSpline
 
-from ..checks import check_choice, check_float, check_keys, check_vector
+from ..checks import check_matrix, check_vector
 from ..errors import RecipeError
+from ..spec import Spec, internal, number, option, parse_typed, required, short, text, vector
 
 AXES = ("x", "y", "z", "psi")
 
@@ -92,61 +99,157 @@ class Sampled(Reference):
         return (self.spline(tc), self.spline(tc, 1) * inside, self.spline(tc, 2) * inside)
 
 
+# -- specs: one class per recipe ``type`` and one registry line ------------------------------
 def _axis_triplet(value, key):
+    """A Lissajous axis: ``[amplitude, angular frequency, offset]``, or a number (the offset)."""
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         return np.array([0.0, 0.0, float(value)])
     return check_vector(value, key, 3)
 
 
-def make_reference(spec: dict, key: str, base_dir: Path | None = None) -> Reference:
-    """Build a reference from a recipe scenario's ``reference`` block (strictly checked)."""
-    if not isinstance(spec, dict) or "type" not in spec:
-        raise RecipeError(f"{key}: needs a 'type' (lissajous, setpoint, steps, figure_eight, csv)")
-    kind = check_choice(spec["type"], f"{key}.type",
-                        ("lissajous", "setpoint", "steps", "figure_eight", "csv"))
-    if kind == "lissajous":
-        spec = check_keys(spec, key, ("type", *AXES), required=("x", "y", "z"))
-        trip = np.array([_axis_triplet(spec.get(a, 0.0), f"{key}.{a}") for a in AXES])
+@dataclass(frozen=True)
+class LissajousSpec(Spec):
+    """``type: lissajous``: each axis ``[A, w, c]`` (``A sin(w t) + c``) or a constant."""
+
+    extra_keys: ClassVar = ("type",)
+    x: np.ndarray = required(_axis_triplet)
+    y: np.ndarray = required(_axis_triplet)
+    z: np.ndarray = required(_axis_triplet)
+    psi: np.ndarray = option(_axis_triplet, np.zeros(3))
+
+    def make(self) -> Reference:
+        trip = np.array([self.x, self.y, self.z, self.psi])
         return Lissajous(trip[:, 0], trip[:, 1], trip[:, 2])
-    if kind == "setpoint":
-        spec = check_keys(spec, key, ("type", "position", "yaw"), required=("position",))
-        pos = check_vector(spec["position"], f"{key}.position", 3)
-        yaw = check_float(spec.get("yaw", 0.0), f"{key}.yaw")
-        return Steps([0.0], [np.append(pos, yaw)])
-    if kind == "steps":
-        spec = check_keys(spec, key, ("type", "times", "positions", "yaws"),
-                          required=("times", "positions"))
-        times = check_vector(spec["times"], f"{key}.times")
-        if times.shape[0] == 0 or np.any(np.diff(times) <= 0):
-            raise RecipeError(f"{key}.times should be a non-empty increasing list")
-        pos = np.asarray(spec["positions"], dtype=float) if isinstance(spec["positions"], list) \
-            else None
-        if pos is None or pos.shape != (times.shape[0], 3):
-            raise RecipeError(f"{key}.positions has shape {None if pos is None else pos.shape} "
-                              f"but should be ({times.shape[0]}, 3)")
-        yaws = check_vector(spec.get("yaws", [0.0] * times.shape[0]), f"{key}.yaws",
-                            times.shape[0])
-        return Steps(times, np.column_stack([pos, yaws]))
-    if kind == "figure_eight":
-        spec = check_keys(spec, key, ("type", "amplitude", "omega", "center", "yaw"))
-        return FigureEight(check_float(spec.get("amplitude", 2.0), f"{key}.amplitude", positive=True),
-                           check_float(spec.get("omega", 0.5), f"{key}.omega", positive=True),
-                           check_vector(spec.get("center", [0, 0, 1]), f"{key}.center", 3),
-                           check_float(spec.get("yaw", 0.0), f"{key}.yaw"))
-    spec = check_keys(spec, key, ("type", "path"), required=("path",))
-    path = Path(spec["path"])
-    if base_dir is not None and not path.is_absolute():
-        path = base_dir / path
+
+
+@dataclass(frozen=True)
+class SetpointSpec(Spec):
+    """``type: setpoint``: one position and yaw held from t = 0."""
+
+    extra_keys: ClassVar = ("type",)
+    position: np.ndarray = required(vector(3))
+    yaw: float = option(number(), 0.0)
+
+    def make(self) -> Reference:
+        return Steps([0.0], [np.append(self.position, self.yaw)])
+
+
+def _times(value, key):
+    times = check_vector(value, key)
+    if times.shape[0] == 0 or np.any(np.diff(times) <= 0):
+        raise RecipeError(f"{key} should be a non-empty increasing list but is "
+                          f"{short(times.tolist())}")
+    return times
+
+
+def _points(value, key):
+    if not isinstance(value, list) or not value:
+        raise RecipeError(f"{key} should be a list of [x, y, z] but is {short(value)}")
+    return check_matrix(value, key, (len(value), 3))
+
+
+@dataclass(frozen=True)
+class StepsSpec(Spec):
+    """``type: steps``: ``positions[i]`` (and ``yaws[i]``) from ``times[i]`` on."""
+
+    extra_keys: ClassVar = ("type",)
+    times: np.ndarray = required(_times)
+    positions: np.ndarray = required(_points)
+    yaws: np.ndarray | None = option(vector(), None)
+
+    def check(self, key, ctx):
+        n = self.times.shape[0]
+        if self.positions.shape != (n, 3):
+            raise RecipeError(f"{key}.positions has shape {self.positions.shape} but should be "
+                              f"({n}, 3) (one row per time)")
+        if self.yaws is not None and self.yaws.shape != (n,):
+            raise RecipeError(f"{key}.yaws has shape {self.yaws.shape} but should be ({n},)")
+
+    def make(self) -> Reference:
+        yaws = np.zeros(self.times.shape[0]) if self.yaws is None else self.yaws
+        return Steps(self.times, np.column_stack([self.positions, yaws]))
+
+
+@dataclass(frozen=True)
+class FigureEightSpec(Spec):
+    """``type: figure_eight``: the Gerono lemniscate of :class:`FigureEight`."""
+
+    extra_keys: ClassVar = ("type",)
+    amplitude: float = option(number(positive=True), 2.0)
+    omega: float = option(number(positive=True), 0.5)
+    center: np.ndarray = option(vector(3), np.array([0.0, 0.0, 1.0]))
+    yaw: float = option(number(), 0.0)
+
+    def make(self) -> Reference:
+        return FigureEight(self.amplitude, self.omega, self.center, self.yaw)
+
+
+def read_reference_csv(path: Path, key: str) -> tuple[np.ndarray, np.ndarray]:
+    """(t, p) from a reference CSV with columns t, x, y, z, psi (checked)."""
     try:
         df = pd.read_csv(path)
-    except (OSError, pd.errors.ParserError, UnicodeDecodeError) as exc:
-        raise RecipeError(f"{key}.path: cannot read {path}: {exc}") from None
+    except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError,
+            UnicodeDecodeError) as exc:
+        raise RecipeError(f"{key}: cannot read {path}: {exc}") from None
     missing = [c for c in ("t", *AXES) if c not in df.columns]
     if missing:
         raise RecipeError(f"{path}: missing column '{missing[0]}' (a reference CSV needs "
                           "t, x, y, z, psi)")
-    t = df["t"].to_numpy(float)
-    p = df[list(AXES)].to_numpy(float)
+    try:
+        t = df["t"].to_numpy(float)
+        p = df[list(AXES)].to_numpy(float)
+    except ValueError:
+        raise RecipeError(f"{path}: columns t, x, y, z, psi should hold numbers") from None
     if t.shape[0] < 4 or not np.all(np.isfinite(p)) or np.any(np.diff(t) <= 0):
         raise RecipeError(f"{path}: needs at least 4 finite rows with increasing t")
-    return Sampled(t, p)
+    return t, p
+
+
+@dataclass(frozen=True)
+class CsvSpec(Spec):
+    """``type: csv``: a file with columns t, x, y, z, psi (relative to the recipe's folder)."""
+
+    extra_keys: ClassVar = ("type",)
+    path: str = required(text())
+    resolved: Path | None = internal()
+
+    def check(self, key, ctx):
+        path = Path(self.path)
+        base = getattr(ctx, "base_dir", None)
+        if base is not None and not path.is_absolute():
+            path = Path(base) / path
+        if not path.is_file():
+            raise RecipeError(f"{key}.path: file {path} does not exist (expected a reference CSV "
+                              "with columns t, x, y, z, psi)")
+        read_reference_csv(path, f"{key}.path")
+        return self.replace(resolved=path)
+
+    def make(self) -> Reference:
+        return Sampled(*read_reference_csv(self.resolved or Path(self.path), "reference.path"))
+
+
+REFERENCES: dict[str, type[Spec]] = {
+    "lissajous": LissajousSpec,
+    "setpoint": SetpointSpec,
+    "steps": StepsSpec,
+    "figure_eight": FigureEightSpec,
+    "csv": CsvSpec,
+}
+
+
+@dataclass(frozen=True)
+class _Where:
+    base_dir: Path | None
+
+
+def parse_reference(value, key: str, ctx=None) -> Spec:
+    """A scenario's ``reference`` block parsed into its type's spec (``ctx.base_dir`` resolves
+    relative paths)."""
+    if not isinstance(value, dict) or "type" not in value:
+        raise RecipeError(f"{key}: needs a 'type' ({', '.join(REFERENCES)})")
+    return parse_typed(REFERENCES, value, key, ctx)
+
+
+def make_reference(spec: dict, key: str, base_dir: Path | None = None) -> Reference:
+    """Build a reference from a recipe ``reference`` mapping (parsed and checked)."""
+    return parse_reference(spec, key, _Where(base_dir)).make()

@@ -10,17 +10,15 @@ from ..errors import QuadsynError, RecipeError
 from ..recipe import Recipe, Scenario
 from ..report.metrics import run_metrics
 from ..sim.closed_loop import simulate
-from ..sim.references import make_reference
-from .common import load_model, stage_dir
-
-# which controller level each plant accepts
-PLANT_LEVEL = {"model": "velocity", "translational": "thrust_attitude", "rigid_body": "motor"}
+from ..sim.plants import PlantSource
+from .common import stage_dir
 
 
 def load_controllers(recipe: Recipe, folder: Path | None, out: Path | None) -> dict[str, dict]:
     """The synthesized artifacts the scenarios need, read from ``folder``."""
     if folder is None:
-        folder = stage_dir(recipe, "synthesize", None if out is None else Path(out).parent / "synthesize")
+        folder = stage_dir(recipe, "synthesize",
+                           None if out is None else Path(out).parent / "synthesize")
     names = sorted({c for s in recipe.validate.scenarios for c in s.controllers})
     arts = {}
     for name in names:
@@ -37,43 +35,22 @@ def load_controllers(recipe: Recipe, folder: Path | None, out: Path | None) -> d
 
 
 def make_plant(scenario: Scenario, recipe: Recipe, artifacts: dict):
-    """The scenario's plant (strictly checked)."""
-    kind, spec, key = scenario.plant, scenario.plant_spec, f"{scenario.key}.plant"
-    if kind == "translational":
-        from ..models.translational import plant_from_spec
-        return plant_from_spec({k: v for k, v in spec.items() if k != "type"}, key)
-    if kind == "rigid_body":
-        from ..models.rigid_body import plant_from_spec
-        return plant_from_spec(spec or "rigid_body", key)
-    from ..checks import check_keys
-    spec = check_keys(spec, key, ("type", "path"))
-    # the identified model: named by the scenario, by the recipe, or the one the scenario's
-    # controllers were synthesized for (never a stale identify folder found by its default path)
-    if "path" in spec:
-        return load_model(recipe.base_dir / spec["path"])
-    if recipe.model is not None:
-        return load_model(recipe.model)
-    from ..models.velocity import VelocityModel
-    for name in scenario.controllers:
-        if "model" in artifacts[name]:
-            return VelocityModel.from_dict(artifacts[name]["model"], f"controller {name}")
-    raise RecipeError(f"{key}: plant 'model' needs a velocity model (the scenario's path, the "
-                      "recipe's model key, or a velocity controller built on one)")
+    """The scenario's plant, built from its parsed spec."""
+    models = {n: artifacts[n]["model"] for n in scenario.controllers if "model" in artifacts[n]}
+    return scenario.plant.make(PlantSource(f"{scenario.key}.plant", recipe.model, models))
 
 
 def simulate_scenario(recipe: Recipe, scenario: Scenario, artifacts: dict, dt: float):
-    """Yield (controller name, SimResult, metrics) for every controller of the scenario."""
+    """Yield (controller name, SimResult, metrics) for every controller of the scenario.
+
+    The recipe loader has checked that every controller commands the plant's level.
+    """
     plant = make_plant(scenario, recipe, artifacts)
-    reference = make_reference(scenario.reference, f"{scenario.key}.reference", recipe.base_dir)
-    x0 = plant.initial_state(scenario.initial, f"{scenario.key}.initial")
+    reference = scenario.reference.make()
+    x0 = scenario.initial.state(plant)
     for name in scenario.controllers:
         art = artifacts[name]
-        ctype = REGISTRY[art["type"]]
-        if ctype.level != PLANT_LEVEL[scenario.plant]:
-            raise RecipeError(f"{scenario.key}: controller '{name}' commands the {ctype.level} "
-                              f"level but plant '{scenario.plant}' takes "
-                              f"{PLANT_LEVEL[scenario.plant]} inputs")
-        controller = ctype.build(art)
+        controller = REGISTRY[art["type"]].build(art)
         result = simulate(plant, controller, reference, x0, scenario.duration_s, dt)
         yield name, result, run_metrics(result, art, plant, scenario.steady_after_s)
 
@@ -87,11 +64,11 @@ def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | No
     metrics = {"scenarios": {}}
     runs = {}
     for scenario in recipe.validate.scenarios:
-        entry = {"plant": scenario.plant, "duration_s": scenario.duration_s,
+        entry = {"plant": scenario.plant_kind, "duration_s": scenario.duration_s,
                  "steady_after_s": scenario.steady_after_s, "controllers": {}}
         try:
             for name, result, m in simulate_scenario(recipe, scenario, artifacts,
-                                                            recipe.validate.dt):
+                                                     recipe.validate.dt):
                 entry["controllers"][name] = m
                 runs[(scenario.name, name)] = result
         except QuadsynError as exc:

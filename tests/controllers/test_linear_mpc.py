@@ -10,6 +10,7 @@ from quadsyn.controllers.base import REGISTRY
 from quadsyn.controllers.motor_design import input_bounds, motor_margin
 from quadsyn.errors import QuadsynError, RecipeError, SynthesisError
 from quadsyn.models import rigid_body as rb
+from quadsyn.sim.plants import initial_state
 from quadsyn.sim.references import Steps
 
 
@@ -125,7 +126,7 @@ def test_mpc_equals_lqr_where_no_constraint_is_active(artifact):
 def test_regulation_from_2m_and_45deg_within_8s_with_limits_held(artifact):
     plant = rb.RigidBodyPlant(rb.ME425)
     ctrl = lm.build(artifact)
-    x0 = plant.initial_state({"position": [2, 2, 2], "yaw_deg": 45}, "initial")
+    x0 = initial_state("rigid_body", {"position": [2, 2, 2], "yaw_deg": 45}, "initial")
     X, U, D = rk4_loop(plant, ctrl, StepRef([0, 0, 0, 0]), x0, 10.0)
     t = np.arange(len(X)) * ctrl.period
     late = t >= 8.0

@@ -17,6 +17,7 @@ from quadsyn.report.metrics import run_metrics
 from quadsyn.sets.invariant import invariance_margin_lp
 from quadsyn.sets.polytope import Polytope
 from quadsyn.sim.closed_loop import simulate
+from quadsyn.sim.plants import initial_state
 from quadsyn.sim.references import make_reference
 
 NMPC = "    - {name: n, type: full_state_nmpc}\n"      # cheap to synthesize: shifts the index
@@ -142,7 +143,7 @@ def test_constraint_violations_really_count_angles_and_motor_limits(quick_run):
     art = yaml.safe_load((quick_run / "synthesize" / "lmpc.yaml").read_text())
     plant = rb.RigidBodyPlant(rb.ME425)
     ref = make_reference({"type": "setpoint", "position": [0, 0, 0], "yaw": 0}, "ref")
-    x0 = plant.initial_state({"position": [2, 2, 2], "yaw_deg": 45}, "initial")
+    x0 = initial_state("rigid_body", {"position": [2, 2, 2], "yaw_deg": 45}, "initial")
     res = simulate(plant, lm.build(art), ref, x0, 3.0, 0.01)
     assert run_metrics(res, art, plant, 1.0)["constraint_violations"] == 0
     tight = copy.deepcopy(art)

@@ -98,15 +98,11 @@ def test_airframe_and_plant_specs_are_strict():
         rb.airframe_from_spec("falcon", "airframe")
     with pytest.raises(RecipeError, match="unknown key 'wingspan'"):
         rb.airframe_from_spec({"wingspan": 1}, "airframe")
-    plant = rb.plant_from_spec({"type": "rigid_body", "thrust_bias": -0.1}, "plant")
-    np.testing.assert_allclose(plant.bias, -0.1 * plant.u_hover)
-    with pytest.raises(RecipeError, match="unknown key 'spin'"):
-        plant.initial_state({"position": [2, 0, 0], "spin": 1}, "scenarios[0].initial")
 
 
 def test_plant_initial_state_pose_and_bias():
     plant = rb.RigidBodyPlant(rb.ME425, input_bias=[-0.1] * 4)
-    x0 = plant.initial_state({"position": [2, 0, 1], "yaw_deg": 45}, "initial")
+    x0 = rb.hover_state((2, 0, 1), np.pi / 4)
     np.testing.assert_allclose(plant.pose(x0[None]), [[2, 0, 1, np.pi / 4]])
     # the bias removes 4 * 0.1 * k_F of thrust: v_z' = -0.4 * 28 / 8
     np.testing.assert_allclose(plant.f(x0, plant.u_hover)[8], -0.4 * 28 / 8, rtol=1e-12)

@@ -4,7 +4,6 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from quadsyn.errors import RecipeError
 from quadsyn.models import translational as tm
 
 G = tm.G
@@ -56,12 +55,5 @@ def test_plant_protocol():
     plant = tm.TranslationalPlant(T_limit=2 * G, eps_c_deg=10)
     assert plant.state_names == ("x", "y", "z", "vx", "vy", "vz")
     assert np.allclose(plant.u_max, [2 * G, np.radians(10), np.radians(10)])
-    x0 = plant.initial_state({"position": [1, 2, 3], "velocity": [0, 0, -1]}, "validate.scenarios[0].initial")
-    assert np.allclose(x0, [1, 2, 3, 0, 0, -1])
+    x0 = np.array([1, 2, 3, 0, 0, -1.0])
     assert plant.pose(np.vstack([x0, x0])).shape == (2, 4)
-    with pytest.raises(RecipeError, match=r"initial: unknown key 'eta'"):
-        plant.initial_state({"position": [0, 0, 0], "eta": [0]}, "validate.scenarios[0].initial")
-    with pytest.raises(RecipeError, match=r"initial.velocity has shape \(2,\)"):
-        plant.initial_state({"position": [0, 0, 0], "velocity": [0, 0]}, "validate.scenarios[0].initial")
-    with pytest.raises(RecipeError, match="plant.T_limit should be positive"):
-        tm.plant_from_spec({"T_limit": -1}, "plant")
