@@ -113,3 +113,27 @@ def test_repaired_log_warns_and_succeeds(tmp_path):
     code, _, err = run_cli("identify", p, "--out", tmp_path / "o")
     assert code == 0
     assert "warning: " in err and "dropped 2 sample(s) with NaN or inf values" in err
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in (ROOT / "recipes").glob("*.yaml")))
+def test_check_passes_every_shipped_recipe(name, tmp_path):
+    import yaml as _yaml
+    path = ROOT / "recipes" / f"{name}.yaml"
+    doc = _yaml.safe_load(path.read_text())
+    code, out, err = run_cli("check", path, cwd=tmp_path)
+    assert code == 0, err
+    n_c = len(doc["synthesize"]["controllers"])
+    n_s = len(doc["validate"]["scenarios"])
+    assert out.strip() == f"{path}: ok ({n_c} controllers, {n_s} scenarios)"
+    assert list(tmp_path.iterdir()) == []                 # check runs nothing, writes nothing
+
+
+def test_check_refuses_a_bad_recipe_with_exit_2(tmp_path):
+    text = (ROOT / "recipes" / "terminal_region.yaml").read_text()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text.replace("type: setpoint", "type: setpiont", 1))
+    code, out, err = run_cli("check", bad, cwd=tmp_path)
+    assert code == 2 and out == ""
+    assert err.strip() == (f"error: {bad}: validate.scenarios[0].reference.type should be one of "
+                           "lissajous, setpoint, steps, figure_eight, csv but is setpiont "
+                           "(did you mean 'setpoint'?)")

@@ -193,15 +193,16 @@ def read_reference_csv(path: Path, key: str) -> tuple[np.ndarray, np.ndarray]:
         raise RecipeError(f"{key}: cannot read {path}: {exc}") from None
     missing = [c for c in ("t", *AXES) if c not in df.columns]
     if missing:
-        raise RecipeError(f"{path}: missing column '{missing[0]}' (a reference CSV needs "
+        raise RecipeError(f"{key}: {path} has no column '{missing[0]}' (a reference CSV needs "
                           "t, x, y, z, psi)")
     try:
         t = df["t"].to_numpy(float)
         p = df[list(AXES)].to_numpy(float)
     except ValueError:
-        raise RecipeError(f"{path}: columns t, x, y, z, psi should hold numbers") from None
+        raise RecipeError(f"{key}: {path}: columns t, x, y, z, psi should hold numbers") from None
     if t.shape[0] < 4 or not np.all(np.isfinite(p)) or np.any(np.diff(t) <= 0):
-        raise RecipeError(f"{path}: needs at least 4 finite rows with increasing t")
+        raise RecipeError(f"{key}: {path} should have at least 4 finite rows with increasing t "
+                          f"but has {t.shape[0]} rows")
     return t, p
 
 
