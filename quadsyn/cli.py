@@ -103,7 +103,7 @@ def run_cmd(recipe: Path = RECIPE,
 
 @app.command("check")
 def check_cmd(recipe: Path = RECIPE):
-    """Parse and check the whole recipe (every key, value, cross-reference and file); run nothing."""
+    """Parse and check the whole recipe (keys, values, cross-references, files); run nothing."""
     def stage():
         from .recipe import load_recipe
         r = load_recipe(recipe)
