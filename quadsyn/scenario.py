@@ -81,12 +81,12 @@ def _scenarios(value, key):
     return value
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class ValidateConfig(Spec):
     """The ``validate`` section: ``dt`` [s] (the integration step) and the scenarios."""
 
-    scenarios: tuple = required(_scenarios)
     dt: float = option(number(positive=True), 0.01)
+    scenarios: tuple = required(_scenarios)
 
     def check(self, key: str, ctx: ValidateContext | None):
         ctx = ValidateContext(getattr(ctx, "base_dir", None), getattr(ctx, "levels", {}),
