@@ -24,3 +24,14 @@ def test_registry_holds_every_family_of_the_design():
             "full_state_nmpc"} <= set(REGISTRY)
     levels = {REGISTRY[t].level for t in REGISTRY}
     assert levels == {"velocity", "thrust_attitude", "motor"}
+
+
+@pytest.mark.parametrize("ctype", sorted(REGISTRY))
+def test_every_family_declares_a_spec_and_builds_from_its_artifact_alone(ctype):
+    import inspect
+
+    from quadsyn.spec import Spec
+    family = REGISTRY[ctype]
+    assert issubclass(family.spec, Spec)
+    assert list(inspect.signature(family.build).parameters) == ["artifact"]
+    assert len(inspect.signature(family.synthesize).parameters) == 2     # (spec, ctx)
