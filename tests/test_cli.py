@@ -122,8 +122,8 @@ def test_check_passes_every_shipped_recipe(name, tmp_path):
     doc = _yaml.safe_load(path.read_text())
     code, out, err = run_cli("check", path, cwd=tmp_path)
     assert code == 0, err
-    n_c = len(doc["synthesize"]["controllers"])
-    n_s = len(doc["validate"]["scenarios"])
+    n_c = len((doc.get("synthesize") or {}).get("controllers", []))
+    n_s = len((doc.get("validate") or {}).get("scenarios", []))
     assert out.strip() == f"{path}: ok ({n_c} controllers, {n_s} scenarios)"
     assert list(tmp_path.iterdir()) == []                 # check runs nothing, writes nothing
 

@@ -196,6 +196,7 @@ def parse_plant(value, key: str, ctx=None) -> Spec:
     return parse_typed({k: p.spec for k, p in PLANTS.items()}, value, key, ctx)
 
 
-def initial_state(kind: str, value, key: str) -> np.ndarray:
-    """The state vector of plant ``kind`` from an ``initial`` mapping (parsed and checked)."""
-    return PLANTS[kind].initial.parse(value, key).state()
+def initial_state(kind: str, value, key: str, plant=None) -> np.ndarray:
+    """The state vector of plant ``kind`` (``plant`` itself when its state size depends on it)
+    from an ``initial`` mapping (parsed and checked)."""
+    return PLANTS[kind].initial.parse(value, key).state(plant)

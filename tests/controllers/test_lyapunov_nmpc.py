@@ -153,18 +153,22 @@ def _spec():
 @pytest.mark.parametrize("dx, dy, found", [(0.1, 0.0, "dx = 0.1"), (0.0, -0.05, "dy = -0.05"),
                                           (0.1, 0.2, "dx = 0.1, dy = 0.2")])
 def test_synthesis_refuses_point_of_interest_offsets(dx, dy, found):
-    from quadsyn.controllers.base import SynthesisContext
-    from quadsyn.controllers.lyapunov_nmpc import synthesize
+    from quadsyn.controllers.base import synthesize_entry
     from quadsyn.errors import RecipeError
     key = "synthesize.controllers[2]"
-    ctx = SynthesisContext(key, VelocityModel(TRUE_PARAMS, TRUE_DELAY, dx=dx, dy=dy), {})
+    model = VelocityModel(TRUE_PARAMS, TRUE_DELAY, dx=dx, dy=dy)   # a model file's offsets
     with pytest.raises(RecipeError) as exc:
-        synthesize(_spec(), key, ctx)
+        synthesize_entry(_spec(), key, model=model)
     assert str(exc.value) == (f"{key}: lyapunov_nmpc needs point-of-interest offsets 0 (it is "
                               f"built on the decoupled model) but the model has {found} (from "
                               "vehicle.dx, vehicle.dy or the model file's point_of_interest)")
     # the same entry on the decoupled model synthesizes
-    assert synthesize(_spec(), key, SynthesisContext(key, MODEL, {}))["type"] == "lyapunov_nmpc"
+    assert synthesize_entry(_spec(), key, model=MODEL)["type"] == "lyapunov_nmpc"
+    # offsets the recipe's vehicle states are refused when the recipe is loaded
+    with pytest.raises(RecipeError) as exc:
+        synthesize_entry(_spec(), key, model=MODEL, dx=dx, dy=dy)
+    assert str(exc.value) == (f"{key}: lyapunov_nmpc needs point-of-interest offsets 0 (it is "
+                              f"built on the decoupled model) but vehicle has {found}")
 
 
 def test_synthesize_cli_refuses_offsets_before_writing(tmp_path):
@@ -181,5 +185,5 @@ def test_synthesize_cli_refuses_offsets_before_writing(tmp_path):
     assert code == 2
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "synthesize.controllers[1]: lyapunov_nmpc needs " \
-        "point-of-interest offsets 0" in lines[0] and "the model has dx = 0.1" in lines[0]
+        "point-of-interest offsets 0" in lines[0] and "vehicle has dx = 0.1" in lines[0]
     assert not (tmp_path / "syn").exists()

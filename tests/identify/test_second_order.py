@@ -41,4 +41,6 @@ def test_second_order_structure_is_recovered_and_stated():
     np.testing.assert_allclose(red.delay_s, r.model.delay_s + extra)
     back = VelocityModel.from_dict(doc)
     np.testing.assert_allclose(back.j2, r.model.j2)
-    assert len(back.initial_state({"eta": [0, 0, 1, 0]}, "k")) == 12
+    from quadsyn.sim.plants import initial_state
+    assert len(initial_state("model", {"eta": [0, 0, 1, 0]}, "k", back)) == 12
+    assert len(initial_state("model", {"eta": [0, 0, 1, 0]}, "k", red)) == 8
