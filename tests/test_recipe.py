@@ -172,8 +172,8 @@ CASES = [
      r"synthesize\.controllers\[2\]\.lyapunov\.auxiliary: 'kin' is not a dynamic_compensation "
      r"controller listed before it"),
     ("cross-reference", patched(VELOCITY, (("vehicle",), {"dx": 0.1})),
-     r"synthesize\.controllers\[2\]\.type: lyapunov_nmpc supports the decoupled model only, "
-     r"but vehicle has point-of-interest offsets dx = 0\.1, dy = 0 \(expected 0\)"),
+     r"synthesize\.controllers\[2\]: lyapunov_nmpc needs point-of-interest offsets 0 \(it is "
+     r"built on the decoupled model\) but vehicle has dx = 0\.1$"),
     ("cross-reference", patched(VELOCITY, ((*S, "controllers"), ["kin", "ghost"])),
      r"validate\.scenarios\[0\]\.controllers\[1\]: 'ghost' is not a controller of "
      r"synthesize\.controllers \(have dyn, kin, nmpc\)"),
