@@ -41,7 +41,8 @@ REFUSED = {
         rf"2\.1\d* > U = 1\.088 \(Lemma 2\)"),
     "unknown_key": (
         {"Qx": [1, 1, 1, 1, 1, 1]}, TRN,
-        r"synthesize\.controllers\[0\]: unknown key 'Qx' \(did you mean 'Q'\? expected one of: .*\bQ\b.*\)"),
+        r"synthesize\.controllers\[0\]: unknown key 'Qx' \(did you mean 'Q'\? expected one of: "
+        r".*\bQ\b.*\)"),
 }
 
 
