@@ -158,9 +158,8 @@ def test_prediction_of_the_delayed_state_in_closed_loop(cls, period):
     assert worst < 1e-6, f"period {period}: the predicted state is off by {worst:.3g}"
 
 
-@pytest.mark.xfail(strict=True, reason="known defect: the simulator samples a controller every "
-                   "round(period / dt) integration steps (0.03 s for the default 1/30 s at "
-                   "dt = 0.01) while the predictor assumes commands sent every 1/30 s; mu(t + tau) "
-                   "is then off by 0.21 m/s")
 def test_prediction_at_a_period_that_is_not_a_whole_number_of_integration_steps():
+    # the simulator samples at the controller's own period (1/30 s at dt = 0.01), splitting the
+    # integration steps; sampling every round(period / dt) steps instead put mu(t + tau) off
+    # by 0.21 m/s
     test_prediction_of_the_delayed_state_in_closed_loop(KinematicController, 1 / 30)
