@@ -1,3 +1,3 @@
-"""quadsyn: flight logs -> identified models -> synthesized controllers -> closed-loop validation."""
+"""quadsyn: flight logs -> identified models -> synthesized controllers -> validation."""
 
 __version__ = "0.1.0"

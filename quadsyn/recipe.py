@@ -22,8 +22,8 @@ from .scenario import Scenario, ValidateConfig, ValidateContext  # noqa: F401  (
 from .spec import short
 
 TOP_KEYS = ("name", "vehicle", "identify", "model", "synthesize", "validate")
-IDENTIFY_KEYS = ("logs", "validation_logs", "holdout", "format", "columns", "variables", "time", "structure", "filter_lambda", "delay", "delay_max_s", "refine",
-                 "disturbance")
+IDENTIFY_KEYS = ("logs", "validation_logs", "holdout", "format", "columns", "variables", "time",
+                 "structure", "filter_lambda", "delay", "delay_max_s", "refine", "disturbance")
 LOG_ENTRY_KEYS = ("path", "format", "columns", "variables", "time")
 STRUCTURES = ("diagonal", "full", "second_order")
 

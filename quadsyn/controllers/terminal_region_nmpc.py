@@ -17,10 +17,11 @@ terminal-region NMPC (Lemma 3's cost) and ``e'Qe + (u - u_ref)'R(u - u_ref)`` fo
 ``u_ref = u_b(ddp_ref)`` is (g, 0, 0) for a setpoint.
 
 Fallbacks: on a failed solve (a non-finite plan, or one whose *rolled-out* trajectory misses the
-terminal set or the input bounds by more than 1e-6) the controller applies the next input of its last good plan (the shifted
-candidate of the feasibility proof) while it lasts, else the local controller, saturated to U if
-outside the terminal set. With ``dual_mode: true`` the local controller is used, without solving,
-whenever ``e`` is inside the terminal set (where it is certified). The local controllers:
+terminal set or the input bounds by more than 1e-6) the controller applies the next input of its
+last good plan (the shifted candidate of the feasibility proof) while it lasts, else the local
+controller, saturated to U if outside the terminal set. With ``dual_mode: true`` the local
+controller is used, without solving, whenever ``e`` is inside the terminal set (where it is
+certified). The local controllers:
 ``u_b(ddp_ref + K e, psi)`` (feedback linearisation) and ``u_ref + K e`` (the baseline's linear
 feedback). Warm start: the previous solution shifted by one interval, completed with the local
 controller, primal and dual.

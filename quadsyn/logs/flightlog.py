@@ -159,7 +159,8 @@ def make_flight_log(source: str, t, eta, mu_ref, mu=None, v_world=None,
             raise LogError(f"{source}: {bad} of {n} samples hold NaN or inf values "
                            f"(more than {MAX_BAD_FRACTION:.0%}); refusing to fit on it")
         first = int(np.flatnonzero(~finite)[0])
-        _note(notes, source, f"dropped {bad} sample(s) with NaN or inf values (first at index {first})")
+        _note(notes, source,
+              f"dropped {bad} sample(s) with NaN or inf values (first at index {first})")
         t, eta, mu_ref, vel = t[finite], eta[finite], mu_ref[finite], vel[finite]
         des = None if des is None else des[finite]
 

@@ -142,7 +142,8 @@ def flight_log_from_ulog(source: str, topics: dict) -> FlightLog:
     sp_name = next((n for n in _SETPOINT_TOPICS if n in topics), None)
     if sp_name is None:
         raise LogError(f"{source}: no velocity setpoints: missing topics "
-                       f"{' and '.join(_SETPOINT_TOPICS)}, so there are no commands to identify from")
+                       f"{' and '.join(_SETPOINT_TOPICS)}, so there are no commands to identify "
+                       "from")
     sp = topics[sp_name]
     need = ("vx", "vy", "vz")
     if any(k not in sp for k in need):

@@ -33,10 +33,12 @@ def _coefficients(s) -> np.ndarray:
     """(4, 2) coefficients ``(a, b)`` with ``lambda_i(t) = a e^{s1 t} + b e^{s2 t}``."""
     s1, s2 = float(s[0]), float(s[1])
     d = s2 - s1
-    return np.array([[s2 / d, -s1 / d],                    # lambda1 = (s2 e^{s1t} - s1 e^{s2t})/(s2-s1)
+    # lambda1 = (s2 e^{s1t} - s1 e^{s2t})/(s2-s1), lambda2 = (e^{s2t} - e^{s1t})/(s2-s1),
+    # lambda3 = s1 s2 (e^{s1t} - e^{s2t})/(s2-s1), lambda4 = (s2 e^{s2t} - s1 e^{s1t})/(s2-s1)
+    return np.array([[s2 / d, -s1 / d],                    # lambda1
                      [-1 / d, 1 / d],                      # lambda2 = (e^{s2t} - e^{s1t})/(s2-s1)
-                     [s1 * s2 / d, -s1 * s2 / d],          # lambda3 = s1 s2 (e^{s1t} - e^{s2t})/(s2-s1)
-                     [-s1 / d, s2 / d]])                   # lambda4 = (s2 e^{s2t} - s1 e^{s1t})/(s2-s1)
+                     [s1 * s2 / d, -s1 * s2 / d],          # lambda3
+                     [-s1 / d, s2 / d]])                   # lambda4
 
 
 def lambdas(s, t):
@@ -77,11 +79,11 @@ def in_S_delta(s, delta: float) -> bool:
 
 
 def _max_exp_sum(a: float, b: float, s, delta: float) -> float:
-    """Exact ``max_{t in [0, delta]} a e^{s1 t} + b e^{s2 t}`` (endpoints and the critical point)."""
+    """Exact ``max_{t in [0, delta]} a e^{s1 t} + b e^{s2 t}`` (endpoints, critical point)."""
     s1, s2 = float(s[0]), float(s[1])
     cand = [0.0, delta]
     if a != 0 and b != 0:
-        ratio = -b * s2 / (a * s1)                         # f'(t) = 0  <=>  e^{(s1-s2)t} = -b s2/(a s1)
+        ratio = -b * s2 / (a * s1)              # f'(t) = 0  <=>  e^{(s1-s2)t} = -b s2/(a s1)
         if ratio > 0:
             tc = math.log(ratio) / (s1 - s2)
             if 0 < tc < delta:
@@ -123,8 +125,9 @@ def lemma1_margins(U, g: float, T_limit: float, eps_c: float) -> dict:
     """Margins of Lemma 1's three conditions (all >= 0 when it holds)."""
     Ux, Uy, Uz = (float(u) for u in U)
     return {"Uz_below_g": g - Uz,                                              # U_z < g
-            "tilt": (g - Uz) ** 2 * math.tan(eps_c) ** 2 - (Ux ** 2 + Uy ** 2),  # Ux^2+Uy^2 <= (g-Uz)^2 tan^2 eps
-            "thrust": T_limit - math.sqrt(Ux ** 2 + Uy ** 2 + (Uz + g) ** 2)}    # |U + g e3| <= T_limit
+            # Ux^2 + Uy^2 <= (g - Uz)^2 tan^2 eps_c
+            "tilt": (g - Uz) ** 2 * math.tan(eps_c) ** 2 - (Ux ** 2 + Uy ** 2),
+            "thrust": T_limit - math.sqrt(Ux ** 2 + Uy ** 2 + (Uz + g) ** 2)}  # |U + g e3| <= T
 
 
 def lemma1_auto(g: float, T_limit: float, eps_c: float) -> float:
@@ -151,13 +154,14 @@ def check_lemma1(U, g: float, T_limit: float, eps_c: float, key: str) -> dict:
         raise SynthesisError(f"{key}: U_z = {Uz:.4g} is not below g = {g:.4g} (Lemma 1)")
     if m["tilt"] < -1e-12 * g ** 2:
         raise SynthesisError(
-            f"{key}: U = {U.round(4).tolist()} is too large for eps_c = {math.degrees(eps_c):.4g} deg "
-            f"(Lemma 1: sqrt(Ux^2 + Uy^2) = {math.hypot(Ux, Uy):.4g} > (g - Uz) tan(eps_c) = "
-            f"{(g - Uz) * math.tan(eps_c):.4g})")
+            f"{key}: U = {U.round(4).tolist()} is too large for eps_c = "
+            f"{math.degrees(eps_c):.4g} deg (Lemma 1: sqrt(Ux^2 + Uy^2) = "
+            f"{math.hypot(Ux, Uy):.4g} > (g - Uz) tan(eps_c) = {(g - Uz) * math.tan(eps_c):.4g})")
     if m["thrust"] < -1e-12 * T_limit:
         raise SynthesisError(
             f"{key}: U = {U.round(4).tolist()} is too large for T_limit = {T_limit:.4g} (Lemma 1: "
-            f"sqrt(Ux^2 + Uy^2 + (Uz + g)^2) = {math.sqrt(Ux**2 + Uy**2 + (Uz + g)**2):.4g} > {T_limit:.4g})")
+            f"sqrt(Ux^2 + Uy^2 + (Uz + g)^2) = {math.sqrt(Ux**2 + Uy**2 + (Uz + g)**2):.4g} > "
+            f"{T_limit:.4g})")
     return m
 
 
@@ -171,8 +175,9 @@ def check_poles(s, delta: float, key: str, axis: str) -> tuple[float, float]:
     lo, hi = ratio_interval(s, delta)
     if lo > hi:
         raise SynthesisError(
-            f"{key}: axis {axis} poles ({s1:g}, {s2:g}) are outside S_delta for delta_s = {delta:g} "
-            f"(Lemma 2: lambda2/(1-lambda1) = {lo:.4g} > (1-|lambda4|)/(-lambda3) = {hi:.4g})")
+            f"{key}: axis {axis} poles ({s1:g}, {s2:g}) are outside S_delta for delta_s = "
+            f"{delta:g} (Lemma 2: lambda2/(1-lambda1) = {lo:.4g} > (1-|lambda4|)/(-lambda3) = "
+            f"{hi:.4g})")
     return lo, hi
 
 
@@ -180,9 +185,9 @@ def lemma2_auto(s, delta: float, U: float, n_grid: int = 401) -> tuple[float, fl
     """The admissible ``(X, V)`` of largest area ``X V`` on one axis.
 
     X_tilde and V_tilde are positively homogeneous in (X, V); for a ratio rho = X/V the largest
-    V is ``U / (K_p x~(rho) + K_d v~(rho))`` with ``(x~, v~) = bounding_region(rho, 1)``, so the area
-    is ``rho U^2 / (K_p x~ + K_d v~)^2``, maximised over rho in the ratio interval (grid, then a
-    bounded scalar search around the best grid point).
+    V is ``U / (K_p x~(rho) + K_d v~(rho))`` with ``(x~, v~) = bounding_region(rho, 1)``, so the
+    area is ``rho U^2 / (K_p x~ + K_d v~)^2``, maximised over rho in the ratio interval (grid,
+    then a bounded scalar search around the best grid point).
     """
     kp, kd = gains(s)
     lo, hi = ratio_interval(s, delta)
@@ -210,7 +215,8 @@ def check_lemma2(X: float, V: float, s, delta: float, U: float, key: str, axis: 
     """Raise SynthesisError unless (X, V) satisfy Lemma 2; return X_tilde, V_tilde and margins."""
     lo, hi = check_poles(s, delta, key, axis)
     if X <= 0 or V <= 0:
-        raise SynthesisError(f"{key}: axis {axis} X = {X:g}, V = {V:g} should be positive (Lemma 2)")
+        raise SynthesisError(f"{key}: axis {axis} X = {X:g}, V = {V:g} should be positive "
+                             "(Lemma 2)")
     rho = X / V
     if not lo <= rho <= hi:
         raise SynthesisError(
@@ -248,7 +254,8 @@ def lemma3(K, Q, r, Uz: float, g: float = tm.G) -> tuple[np.ndarray, np.ndarray,
     Kxy = K.copy()
     Kxy[2] = 0.0
     Gamma = Kxy.T @ Kxy / (g - Uz) ** 2                          # Gamma = K_xy' K_xy / (g - U_z)^2
-    Q_star = np.asarray(Q, float) + 3 * r_T * K.T @ K + (r_phi + r_theta) * Gamma   # Q* = Q + 3 r_T K'K + (r_phi + r_theta) Gamma
+    # Q* = Q + 3 r_T K'K + (r_phi + r_theta) Gamma
+    Q_star = np.asarray(Q, float) + 3 * r_T * K.T @ K + (r_phi + r_theta) * Gamma
     AK = closed_loop_matrix(K)
     P = sl.solve_continuous_lyapunov(AK.T, -Q_star)              # A_K' P + P A_K + Q* = 0
     return Q_star, Gamma, 0.5 * (P + P.T)
@@ -279,7 +286,8 @@ def lqr_gain(Q, R, psi: float = 0.0, g: float = tm.G) -> np.ndarray:
 
 
 def input_deviation_bounds(g: float, T_limit: float, eps_c: float) -> tuple[np.ndarray, np.ndarray]:
-    """Bounds on ``du = u - u_e`` so that ``u in U = {0 <= T <= T_limit, |phi|, |theta| <= eps_c}``."""
+    """Bounds on ``du = u - u_e`` so that ``u`` is in
+    ``U = {0 <= T <= T_limit, |phi|, |theta| <= eps_c}``."""
     return np.array([-g, -eps_c, -eps_c]), np.array([T_limit - g, eps_c, eps_c])
 
 
@@ -353,7 +361,8 @@ def alpha_remainder(K, P, kappa: float, psi: float = 0.0, g: float = tm.G, alpha
         return float(brentq(fun, radii[i - 1], radii[i], xtol=1e-12 * rmax))
 
     def lip_excess(X):
-        return np.linalg.norm(remainder(X, K, psi, g), axis=1) / np.linalg.norm(X, axis=1) - lip_bound
+        rel = np.linalg.norm(remainder(X, K, psi, g), axis=1) / np.linalg.norm(X, axis=1)
+        return rel - lip_bound
 
     def exact_excess(X):
         return _remainder_excess(X, K, P, kappa, psi, g)
@@ -385,7 +394,8 @@ def alpha_remainder(K, P, kappa: float, psi: float = 0.0, g: float = tm.G, alpha
                        options={"maxiter": 400, "xatol": 1e-6, "fatol": 1e-10})
         best = min(best, float(res.fun))
     r_lip = float(crossings(lip_excess).min())
-    return {"alpha": float(min(best ** 2, alpha_cap)), "alpha_lipschitz": float(min(r_lip ** 2, alpha_cap)),
+    return {"alpha": float(min(best ** 2, alpha_cap)),
+            "alpha_lipschitz": float(min(r_lip ** 2, alpha_cap)),
             "lipschitz_bound": float(lip_bound), "n_directions": int(len(dirs)),
             "method": "ray scan over seeded random directions + bisection + Nelder-Mead polish"}
 
