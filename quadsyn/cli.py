@@ -51,7 +51,7 @@ def identify_cmd(recipe: Path = RECIPE,
     def stage():
         from .recipe import load_recipe
         from .stages.identify import run_identify
-        target = run_identify(load_recipe(recipe), log, out)
+        target = run_identify(load_recipe(recipe, log), log, out)
         print(f"identify: wrote {target}/model.yaml, metrics.json, report.html")
     _guard(stage)
 

@@ -120,8 +120,13 @@ def _log_entries(value, key: str, base: Path, defaults: dict) -> tuple[LogEntry,
         if len(explicit) > 1:
             raise RecipeError(f"{k}: give one of columns (csv) or variables (mat), not both")
         path = Path(v["path"])
+        path = path if path.is_absolute() else base / path
+        if not path.exists():
+            raise RecipeError(f"{k}.path: file {path} does not exist (expected a flight log)")
+        if not (path.is_file() or path.is_dir()):
+            raise RecipeError(f"{k}.path: {path} is not a regular file (expected a flight log)")
         out.append(LogEntry(
-            path=path if path.is_absolute() else base / path,
+            path=path,
             format=check_choice(e.get("format", "auto"), f"{k}.format", FORMATS),
             columns=_name_map(e.get("columns"), f"{k}.columns"),
             variables=_name_map(e.get("variables"), f"{k}.variables"),
@@ -198,10 +203,17 @@ def _controllers(d, dx: float, dy: float) -> tuple[ControllerEntry, ...]:
     return tuple(out)
 
 
-def load_recipe(path) -> Recipe:
-    """Read and check a recipe file; every error names the file and the key."""
+def load_recipe(path, identify_logs=None) -> Recipe:
+    """Read and check a recipe file; every error names the file and the key.
+
+    ``identify_logs`` (``quadsyn identify --log``) replaces the recipe's ``identify.logs``
+    before it is checked, so the logs that will be read are the ones checked.
+    """
     path = Path(path)
     data = load_yaml(path, RecipeError)
+    if identify_logs and isinstance(data, dict) and isinstance(data.get("identify"), dict):
+        data = {**data, "identify": {**data["identify"],
+                                     "logs": [str(Path(p).resolve()) for p in identify_logs]}}
     try:
         return _recipe(path, data)
     except QuadsynError as exc:
@@ -212,8 +224,10 @@ def _recipe(path: Path, data) -> Recipe:
     from .controllers import REGISTRY
     data = check_keys(data, "recipe", TOP_KEYS, required=("name",))
     name = data["name"]
-    if not isinstance(name, str) or not name or "/" in name:
-        raise RecipeError(f"name should be a non-empty string without '/' but is {name!r}")
+    check_name(name, "name")                  # it names the run folder runs/<name>/
+    if not any(data.get(k) is not None for k in ("identify", "synthesize", "validate")):
+        raise RecipeError("recipe: has no identify, synthesize or validate section, so there is "
+                          "nothing to run")
     vehicle = check_keys(data.get("vehicle") or {}, "vehicle", ("dx", "dy"))
     base = path.parent
     identify = _identify(data["identify"], base) if data.get("identify") is not None else None

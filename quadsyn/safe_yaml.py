@@ -10,6 +10,7 @@ file and, where known, the line.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import yaml
@@ -20,7 +21,8 @@ MAX_NODES = 200_000
 
 
 class _StrictLoader(yaml.SafeLoader):
-    """The safe loader, refusing duplicate keys."""
+    """The safe loader, refusing duplicate keys and reading YAML 1.2 floats such as ``1e-9``
+    (YAML 1.1 needs a dot, ``1.0e-9``, and would give the string '1e-9')."""
 
     def construct_mapping(self, node, deep=False):
         seen = set()
@@ -35,6 +37,11 @@ class _StrictLoader(yaml.SafeLoader):
                     None, None, f"duplicate key {str(key)[:40]!r}", key_node.start_mark)
             seen.add(key)
         return super().construct_mapping(node, deep)
+
+
+_StrictLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"), list("-+0123456789"))
 
 
 def _expanded_size(root) -> int:

@@ -34,17 +34,20 @@ def recipe(tmp_path, text):
 
 @pytest.mark.parametrize("text,message", [
     ("name: a\nidentify: {logs: [x.csv], bogus: 1}\n", r"identify: unknown key 'bogus'"),
-    ("name: a\nidentify: {logs: [x.csv]}\n", r"x.csv: no such log file"),
+    ("name: a\nidentify: {logs: [y.csv]}\n",
+     r"identify.logs\[0\].path: file .*y.csv does not exist \(expected a flight log\)"),
     ("name: a\nidentify: {logs: [x.csv], filter_lambda: -1}\n",
      r"identify.filter_lambda should be positive but is -1"),
     ("name: a\nidentify: {logs: [x.csv], structure: wide}\n",
      r"identify.structure should be one of diagonal, full, second_order but is 'wide'"),
     ("identify: {logs: [x.csv]}\n", r"recipe: missing required key 'name'"),
     ("name: a\n  bad: [\n", r"not valid YAML"),
-    ("name: a\n", r"has no identify section"),
+    ("name: a\n", r"has no identify, synthesize or validate section"),
+    ("name: ..\nidentify: {logs: [x.csv]}\n", r"name should be a name of 1-64 letters"),
 ])
 def test_bad_recipes_exit_2_with_one_line(tmp_path, text, message):
     import re
+    (tmp_path / "x.csv").write_text("t\n")          # exists: the error is the one named
     code, out, err = run_cli("identify", recipe(tmp_path, text), "--out", tmp_path / "o")
     assert code == 2
     lines = err.strip().splitlines()
