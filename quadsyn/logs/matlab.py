@@ -24,14 +24,63 @@ SIGNALS = ("t", "dt", *ETA, *MU, *MU_WORLD, *MU_REF, *DESIRED)
 _REF = re.compile(r"^\s*([A-Za-z_]\w*)\s*(?:\[\s*(\d+)\s*\])?\s*$")
 
 
-def load_mat(path: Path) -> dict:
+def _loadmat_child(path: str, conn) -> None:
     import scipy.io as sio
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")   # duplicated 'None' variables in the M100 files
-            return sio.loadmat(path)
+            conn.send(("ok", sio.loadmat(path)))
     except Exception as exc:  # scipy raises several unrelated types for corrupt files
-        raise LogError(f"{path}: not a readable MATLAB file ({exc})") from None
+        conn.send(("error", f"{type(exc).__name__}: {exc}"[:200]))
+    finally:
+        conn.close()
+
+
+def load_mat(path: Path) -> dict:
+    """The variables of a .mat file, read in a child process.
+
+    scipy's MATLAB reader can die of a bus error or segmentation fault on a corrupt file (found
+    by the hostile-input tests); in a forked child that becomes a LogError instead of the loss
+    of the whole command.
+    """
+    import multiprocessing as mp
+    ctx = mp.get_context("fork")
+    recv, send = ctx.Pipe(duplex=False)
+    child = ctx.Process(target=_loadmat_child, args=(str(path), send), daemon=True)
+    child.start()
+    send.close()
+    try:
+        status, payload = recv.recv()
+    except EOFError:
+        status, payload = "crash", None
+    child.join()
+    if status == "ok":
+        return payload
+    why = payload if status == "error" else f"the reader stopped with exit code {child.exitcode}"
+    raise LogError(f"{path}: not a readable MATLAB file ({why})")
+
+
+def numeric(path: Path, name: str, value) -> np.ndarray:
+    """A MATLAB variable as a real float array, or a LogError naming what it holds instead.
+
+    Strings, cells, structs, sparse matrices, empty arrays and complex values are refused, never
+    coerced (``np.asarray(complex, float)`` would drop the imaginary part without a word).
+    """
+    if hasattr(value, "tocsr"):
+        raise LogError(f"{path}: variable '{name}' is a sparse matrix; save it as a full one")
+    if not isinstance(value, np.ndarray):
+        raise LogError(f"{path}: variable '{name}' holds a {type(value).__name__}, not numbers")
+    kind = value.dtype.kind
+    what = {"U": "text", "S": "text", "O": "a cell array", "V": "a struct"}.get(kind)
+    if what is not None:
+        raise LogError(f"{path}: variable '{name}' holds {what}, not numbers")
+    if kind == "c":
+        imag = float(np.max(np.abs(value.imag))) if value.size else 0.0
+        raise LogError(f"{path}: variable '{name}' holds complex values (largest imaginary part "
+                       f"{imag:.3g}); quadsyn reads real signals")
+    if value.size == 0:
+        raise LogError(f"{path}: variable '{name}' is empty")
+    return np.asarray(value, dtype=float)
 
 
 def read_mat(path: Path, time: str, variables: dict | None = None,
@@ -53,10 +102,7 @@ def _signal(path: Path, d: dict, canon: str, ref: str, key: str) -> np.ndarray:
         have = ", ".join(k for k in d if not k.startswith("__"))
         raise LogError(f"{path}: {key}.{canon} names variable '{name}', which the file does not "
                        f"have (it has {have})")
-    try:
-        arr = np.asarray(d[name], dtype=float)
-    except (TypeError, ValueError):
-        raise LogError(f"{path}: {key}.{canon}: variable '{name}' is not numeric") from None
+    arr = numeric(path, name, d[name])
     arr = np.atleast_2d(arr) if arr.ndim < 2 else arr
     if arr.ndim != 2:
         raise LogError(f"{path}: {key}.{canon}: variable '{name}' has shape {arr.shape} but "
@@ -126,8 +172,8 @@ def _read_m100(path: Path, d: dict, time: str) -> FlightLog:
     if missing:
         raise LogError(f"{path}: missing variable '{missing[0]}' (an M100-style .mat needs "
                        f"{', '.join(needed)} and t or dt; map other layouts with variables:)")
-    h, hp = np.asarray(d["h"], float), np.asarray(d["hp"], float)
-    refs = [np.asarray(d[k], float).ravel() for k in needed[2:]]
+    h, hp = numeric(path, "h", d["h"]), numeric(path, "hp", d["hp"])
+    refs = [numeric(path, k, d[k]).ravel() for k in needed[2:]]
     n = refs[0].shape[0]
     if any(r.shape[0] != n for r in refs):
         raise LogError(f"{path}: ul_ref, um_ref, un_ref, w_ref have different lengths "
@@ -136,12 +182,12 @@ def _read_m100(path: Path, d: dict, time: str) -> FlightLog:
         if arr.ndim != 2 or arr.shape[0] != 4 or arr.shape[1] < n:
             raise LogError(f"{path}: {name} has shape {arr.shape} but should be (4, {n})")
     if time == "measured" and "dt" in d:
-        dt = np.asarray(d["dt"], float).ravel()[:n]
+        dt = numeric(path, "dt", d["dt"]).ravel()[:n]
         if dt.shape[0] < n:
             raise LogError(f"{path}: dt has {dt.shape[0]} samples but the commands have {n}")
         t = np.concatenate([[0.0], np.cumsum(dt[:-1])])   # dt[k] is the period from k to k+1
     elif "t" in d:
-        t = np.asarray(d["t"], float).ravel()[:n]
+        t = numeric(path, "t", d["t"]).ravel()[:n]
     else:
         raise LogError(f"{path}: missing variable 't' or 'dt' (time)")
     return make_flight_log(str(path), t, h[:, :n].T, np.column_stack(refs), v_world=hp[:, :n].T)
