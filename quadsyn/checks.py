@@ -167,3 +167,26 @@ def check_choice(value: Any, key: str, choices: Iterable[str],
         raise error(f"{key} should be one of {', '.join(map(str, choices))} but is "
                     f"{_short(value)}{hint}")
     return value
+
+
+def check_file(path, key: str, expected: str, *, folder_ok: bool = False,
+               error: type[Exception] = RecipeError):
+    """``path`` if it names an existing regular file (or folder, with ``folder_ok``).
+
+    Paths the file system cannot take (too long, a NUL byte) are refused like missing ones.
+    """
+    from pathlib import Path
+    text = str(path)
+    shown = text if len(text) <= 200 else text[:100] + "..." + text[-40:]
+    if "\x00" in text:
+        raise error(f"{key}: the path holds a NUL character (expected {expected})")
+    try:
+        p = Path(path)
+        if not p.exists():
+            raise error(f"{key}: file {shown} does not exist (expected {expected})")
+        if not (p.is_file() or (folder_ok and p.is_dir())):
+            what = "a folder" if p.is_dir() else "not a regular file"
+            raise error(f"{key}: {shown} is {what} (expected {expected})")
+    except OSError as exc:
+        raise error(f"{key}: cannot use the path {shown} ({exc.strerror})") from None
+    return p

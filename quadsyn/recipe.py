@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .checks import check_choice, check_float, check_keys, check_name
+from .checks import check_choice, check_file, check_float, check_keys, check_name
 from .errors import QuadsynError, RecipeError
 from .logs.readers import FORMATS
 from .models.velocity import AXES
@@ -121,10 +121,7 @@ def _log_entries(value, key: str, base: Path, defaults: dict) -> tuple[LogEntry,
             raise RecipeError(f"{k}: give one of columns (csv) or variables (mat), not both")
         path = Path(v["path"])
         path = path if path.is_absolute() else base / path
-        if not path.exists():
-            raise RecipeError(f"{k}.path: file {path} does not exist (expected a flight log)")
-        if not (path.is_file() or path.is_dir()):
-            raise RecipeError(f"{k}.path: {path} is not a regular file (expected a flight log)")
+        check_file(path, f"{k}.path", "a flight log", folder_ok=True)   # ROS 2 bags are folders
         out.append(LogEntry(
             path=path,
             format=check_choice(e.get("format", "auto"), f"{k}.format", FORMATS),
@@ -237,8 +234,7 @@ def _recipe(path: Path, data) -> Recipe:
             raise RecipeError(f"model should be a path to a model.yaml but is "
                               f"{short(data['model'])}")
         model = base / data["model"]
-        if not model.is_file():
-            raise RecipeError(f"model: file {model} does not exist (expected a model.yaml)")
+        check_file(model, "model", "a model.yaml")
     dx = check_float(vehicle.get("dx", 0.0), "vehicle.dx")
     dy = check_float(vehicle.get("dy", 0.0), "vehicle.dy")
     controllers = _controllers(data["synthesize"], dx, dy) \

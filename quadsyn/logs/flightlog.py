@@ -26,6 +26,9 @@ MIN_DURATION_S = 5.0
 GAP_WARN = 3.0      # steps longer than this many median steps are reported
 GAP_REFUSE = 10.0   # ... and longer than this are refused: the hold assumption breaks across them
 MAX_BAD_FRACTION = 0.2
+PERIOD_RANGE_S = (1e-4, 0.5)   # plausible median sample period of a flight log [s]
+MOTION_MPS = 0.1               # below this RMS speed the velocity/position check says nothing
+SPEED_RATIO = (0.25, 4.0)      # RMS |d position / dt| over RMS |velocity| must lie within
 PRE_HISTORY_S = 1.0  # commands kept from before a cut: longer than any input delay we search
 
 
@@ -193,13 +196,62 @@ def make_flight_log(source: str, t, eta, mu_ref, mu=None, v_world=None,
         _note(notes, source, f"{int(long.sum())} step(s) longer than {GAP_WARN:g} median steps "
                              f"(longest {dt.max():.3g} s); kept on the measured time grid")
 
+    _check_time_unit(source, med)
     eta = eta.copy()
+    _check_yaw_unit(source, eta[:, 3], vel[:, 3], dt, notes)
     eta[:, 3] = np.unwrap(eta[:, 3])
     mu = vel if mu is not None else world_to_body(eta[:, 3], vel)
+    _check_velocity(source, t, eta, mu)
     if des is not None:
         des = des.copy()
         des[:, 3] = np.unwrap(des[:, 3])
     return FlightLog(source, t - t[0], eta, mu, mu_ref.copy(), tuple(notes), desired=des)
+
+
+def _check_time_unit(source: str, med: float) -> None:
+    """Refuse time that is not in seconds (milliseconds, microseconds, the sample index)."""
+    lo, hi = PERIOD_RANGE_S
+    if lo <= med <= hi:
+        return
+    guess = ("the sample index" if abs(med - 1.0) < 1e-9 else
+             "milliseconds" if 1e-4 * 1e3 <= med <= hi * 1e3 else
+             "microseconds" if med > hi * 1e3 else "a unit smaller than seconds")
+    raise LogError(f"{source}: the median sample period is {med:.4g} s, outside the "
+                   f"{lo:g}-{hi:g} s of a flight log: the time column looks like {guess} "
+                   "(quadsyn reads time in seconds)")
+
+
+def _check_yaw_unit(source: str, psi, rate, dt, notes: list) -> None:
+    """Refuse yaw logged in degrees: its derivative is ~57x the logged yaw rate."""
+    dpsi = np.diff(psi)
+    rms_rate = float(np.sqrt(np.mean(rate ** 2)))
+    if rms_rate > 0.05:
+        wrapped = np.abs(dpsi) > np.pi                 # a +-pi wrap is not a rate
+        if np.any(~wrapped):
+            ratio = float(np.sqrt(np.mean((dpsi[~wrapped] / dt[~wrapped]) ** 2))) / rms_rate
+            if ratio > 20.0:
+                raise LogError(f"{source}: psi changes {ratio:.3g} times faster than the logged "
+                               "yaw rate: yaw looks like degrees (quadsyn reads radians)")
+    elif np.max(np.abs(psi)) > 2 * np.pi + 0.1:
+        _note(notes, source, f"yaw reaches {np.max(np.abs(psi)):.4g}: more than a turn; if it "
+                             "is in degrees, convert it to radians")
+
+
+def _check_velocity(source: str, t, eta, mu) -> None:
+    """Refuse velocities that do not match the differentiated positions (units, columns)."""
+    c, s = np.cos(eta[:-1, 3]), np.sin(eta[:-1, 3])
+    v = 0.5 * (mu[:-1, :3] + mu[1:, :3])
+    vw = np.column_stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1], v[:, 2]])
+    dp = np.diff(eta[:, :3], axis=0) / np.diff(t)[:, None]
+    rms_v = float(np.sqrt(np.mean(np.sum(vw ** 2, axis=1))))
+    rms_dp = float(np.sqrt(np.mean(np.sum(dp ** 2, axis=1))))
+    if max(rms_v, rms_dp) < MOTION_MPS:
+        return
+    ratio = rms_dp / max(rms_v, 1e-12)
+    if not SPEED_RATIO[0] <= ratio <= SPEED_RATIO[1]:
+        raise LogError(f"{source}: the differentiated positions move {ratio:.3g} times as fast "
+                       f"as the logged velocities (RMS {rms_dp:.3g} vs {rms_v:.3g} m/s): check "
+                       "the time unit and which columns hold positions and velocities")
 
 
 def _note(notes: list, source: str, text: str) -> None:

@@ -20,6 +20,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ..checks import check_file
 from ..errors import RecipeError
 from ..models import rigid_body as rb
 from ..models import translational as tm
@@ -67,8 +68,7 @@ class ModelPlantSpec(Spec):
         base = getattr(ctx, "base_dir", None)
         if base is not None and not path.is_absolute():
             path = Path(base) / path
-        if not path.is_file():
-            raise RecipeError(f"{key}.path: file {path} does not exist (expected a model.yaml)")
+        check_file(path, f"{key}.path", "a model.yaml")
         return self.replace(resolved=path)
 
     def make(self, source: PlantSource):

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 from scipy.interpolate import CubicSpline
 
-from ..checks import check_matrix, check_vector
+from ..checks import check_file, check_matrix, check_vector
 from ..errors import RecipeError
 from ..spec import Spec, internal, number, option, parse_typed, required, short, text, vector
 
@@ -219,9 +219,7 @@ class CsvSpec(Spec):
         base = getattr(ctx, "base_dir", None)
         if base is not None and not path.is_absolute():
             path = Path(base) / path
-        if not path.is_file():
-            raise RecipeError(f"{key}.path: file {path} does not exist (expected a reference CSV "
-                              "with columns t, x, y, z, psi)")
+        check_file(path, f"{key}.path", "a reference CSV with columns t, x, y, z, psi")
         read_reference_csv(path, f"{key}.path")
         return self.replace(resolved=path)
 
