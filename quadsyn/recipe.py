@@ -22,9 +22,11 @@ from .scenario import Scenario, ValidateConfig, ValidateContext  # noqa: F401  (
 from .spec import short
 
 TOP_KEYS = ("name", "vehicle", "identify", "model", "synthesize", "validate")
-IDENTIFY_KEYS = ("logs", "validation_logs", "holdout", "format", "columns", "variables", "time",
-                 "structure", "filter_lambda", "delay", "delay_max_s", "refine", "disturbance")
-LOG_ENTRY_KEYS = ("path", "format", "columns", "variables", "time")
+IDENTIFY_KEYS = ("logs", "validation_logs", "holdout", "format", "columns", "variables", "topics",
+                 "time", "structure", "filter_lambda", "delay", "delay_max_s", "refine",
+                 "disturbance", "estimator")
+LOG_ENTRY_KEYS = ("path", "format", "columns", "variables", "topics", "time")
+ESTIMATORS = ("least_squares", "instrumental")
 STRUCTURES = ("diagonal", "full", "second_order")
 
 
@@ -36,6 +38,7 @@ class LogEntry:
     format: str = "auto"
     columns: dict = field(default_factory=dict)      # csv: canonical name -> column
     variables: dict = field(default_factory=dict)    # mat: canonical name -> "var" or "var[row]"
+    topics: dict = field(default_factory=dict)       # rosbag: role -> topic or {topic, frame}
     time: str = "measured"
     key: str = "identify.logs"
     explicit: tuple[str, ...] = ()                   # which mappings the entry itself gave
@@ -58,6 +61,8 @@ class IdentifyConfig:
     variables: dict = field(default_factory=dict)
     delay_max_s: float | None = None           # None: adaptive (see identify.delays)
     disturbance: str = "gauss_markov"          # gauss_markov | none
+    topics: dict = field(default_factory=dict)
+    estimator: str = "least_squares"           # least_squares | instrumental
 
 
 @dataclass(frozen=True)
@@ -101,8 +106,20 @@ def _name_map(value, key: str) -> dict:
     return dict(value)
 
 
+def _topic_map(value, key: str) -> dict:
+    """role -> topic name, or -> {topic, frame} (checked further by the bag reader)."""
+    value = value or {}
+    ok = isinstance(value, dict) and all(
+        isinstance(k, str) and (isinstance(v, str) or (isinstance(v, dict) and all(
+            isinstance(x, str) for x in v.values()))) for k, v in value.items())
+    if not ok:
+        raise RecipeError(f"{key} should map roles (commands, odometry, pose, velocity, desired) "
+                          "to topic names or {topic, frame} mappings")
+    return {k: (dict(v) if isinstance(v, dict) else v) for k, v in value.items()}
+
+
 def _log_entries(value, key: str, base: Path, defaults: dict) -> tuple[LogEntry, ...]:
-    """Each entry a path or a mapping {path, format, columns | variables, time}."""
+    """Each entry a path or a mapping {path, format, columns | variables | topics, time}."""
     if isinstance(value, (str, dict)):
         value = [value]
     if not isinstance(value, list):
@@ -116,15 +133,17 @@ def _log_entries(value, key: str, base: Path, defaults: dict) -> tuple[LogEntry,
         if not isinstance(v["path"], str):
             raise RecipeError(f"{k}.path should be a file path but is {v['path']!r}")
         e = {**defaults, **v}
-        explicit = tuple(m for m in ("columns", "variables") if m in v)
+        explicit = tuple(m for m in ("columns", "variables", "topics") if m in v)
         if len(explicit) > 1:
-            raise RecipeError(f"{k}: give one of columns (csv) or variables (mat), not both")
+            raise RecipeError(f"{k}: give one of columns (csv), variables (mat) or topics "
+                              f"(rosbag), not {' and '.join(explicit)}")
         path = Path(v["path"])
         out.append(LogEntry(
             path=path if path.is_absolute() else base / path,
             format=check_choice(e.get("format", "auto"), f"{k}.format", FORMATS),
             columns=_name_map(e.get("columns"), f"{k}.columns"),
             variables=_name_map(e.get("variables"), f"{k}.variables"),
+            topics=_topic_map(e.get("topics"), f"{k}.topics"),
             time=check_choice(e.get("time", "measured"), f"{k}.time", ("measured", "nominal")),
             key=k, explicit=explicit))
     return tuple(out)
@@ -132,9 +151,10 @@ def _log_entries(value, key: str, base: Path, defaults: dict) -> tuple[LogEntry,
 
 def _identify(d, base: Path) -> IdentifyConfig:
     d = check_keys(d, "identify", IDENTIFY_KEYS, required=("logs",))
-    defaults = {k: d[k] for k in ("format", "columns", "variables", "time") if k in d}
+    defaults = {k: d[k] for k in ("format", "columns", "variables", "topics", "time") if k in d}
     for k in ("columns", "variables"):
         _name_map(d.get(k), f"identify.{k}")
+    _topic_map(d.get("topics"), "identify.topics")
     entries = _log_entries(d["logs"], "identify.logs", base, defaults)
     ventries = _log_entries(d.get("validation_logs", []), "identify.validation_logs", base,
                             defaults)
@@ -170,7 +190,10 @@ def _identify(d, base: Path) -> IdentifyConfig:
         variables=_name_map(d.get("variables"), "identify.variables"),
         delay_max_s=delay_max,
         disturbance=check_choice(d.get("disturbance", "gauss_markov"), "identify.disturbance",
-                                 ("gauss_markov", "none")))
+                                 ("gauss_markov", "none")),
+        topics=_topic_map(d.get("topics"), "identify.topics"),
+        estimator=check_choice(d.get("estimator", "least_squares"), "identify.estimator",
+                               ESTIMATORS))
 
 
 def _controllers(d, dx: float, dy: float) -> tuple[ControllerEntry, ...]:

@@ -1,4 +1,4 @@
-"""Readers for CSV, MATLAB and PX4 ULog flight logs; each returns a :class:`FlightLog`."""
+"""Readers for CSV, MATLAB, PX4 ULog and ROS bag flight logs; each returns a :class:`FlightLog`."""
 
 from __future__ import annotations
 
@@ -10,15 +10,16 @@ import pandas as pd
 from ..errors import LogError
 from .flightlog import ETA, MU, MU_REF, MU_WORLD, FlightLog, make_flight_log
 
-FORMATS = ("auto", "csv", "mat", "ulog")
-_SUFFIX = {".csv": "csv", ".mat": "mat", ".ulg": "ulog"}
-_MAPPING_FORMAT = {"columns": "csv", "variables": "mat"}
+FORMATS = ("auto", "csv", "mat", "ulog", "rosbag")
+_SUFFIX = {".csv": "csv", ".mat": "mat", ".ulg": "ulog", ".bag": "rosbag", ".mcap": "rosbag",
+           ".db3": "rosbag"}
+_MAPPING_FORMAT = {"columns": "csv", "variables": "mat", "topics": "rosbag"}
 
 
 def read_entry(entry) -> FlightLog:
     """Read one :class:`quadsyn.recipe.LogEntry` (a log with its own layout).
 
-    The recipe-level ``columns``/``variables`` are defaults that apply to the logs of
+    The recipe-level ``columns``/``variables``/``topics`` are defaults that apply to the logs of
     their format; a mapping given on the entry itself must fit the entry's format.
     """
     fmt = resolve_format(Path(entry.path), entry.format)
@@ -27,40 +28,45 @@ def read_entry(entry) -> FlightLog:
             raise LogError(f"{entry.path}: {entry.key}.{m} applies to {_MAPPING_FORMAT[m]} logs "
                            f"but this log is {fmt}")
     return read_log(entry.path, fmt, entry.columns if fmt == "csv" else None, entry.time,
-                    variables=entry.variables if fmt == "mat" else None, key=entry.key)
+                    variables=entry.variables if fmt == "mat" else None,
+                    topics=entry.topics if fmt == "rosbag" else None, key=entry.key)
 
 
 def resolve_format(path: Path, fmt: str) -> str:
     if fmt != "auto":
         return fmt
+    if path.is_dir() and (path / "metadata.yaml").is_file():
+        return "rosbag"                                   # a ROS 2 bag folder
     found = _SUFFIX.get(path.suffix.lower())
     if found is None:
         raise LogError(f"{path}: cannot tell the format from suffix '{path.suffix}' "
-                       "(expected .csv, .mat or .ulg, or set identify.format)")
+                       "(expected .csv, .mat, .ulg, .bag, .mcap or .db3, or set identify.format)")
     return found
 
 
 def read_log(path, fmt: str = "auto", columns: dict | None = None,
-             time: str = "measured", variables: dict | None = None,
+             time: str = "measured", variables: dict | None = None, topics: dict | None = None,
              key: str = "identify") -> FlightLog:
     """Read one flight log.
 
     Parameters
     ----------
     path : str or Path
-    fmt : {'auto', 'csv', 'mat', 'ulog'}
+    fmt : {'auto', 'csv', 'mat', 'ulog', 'rosbag'}
         ``auto`` chooses by the file's suffix.
     columns : dict, optional
         CSV only: canonical name -> column name in the file.
     variables : dict, optional
         MATLAB only: canonical name -> variable name, ``"var[row]"`` for a matrix row.
+    topics : dict, optional
+        ROS bags only: role -> topic (see :mod:`quadsyn.logs.rosbag`).
     time : {'measured', 'nominal'}
         ``measured`` uses the logged timestamps (MATLAB: ``cumsum(dt)``); ``nominal`` the
         nominal grid (MATLAB: ``t``; CSV and ULog have only measured time).
     """
     path = Path(path)
-    if not path.is_file():
-        raise LogError(f"{path}: no such log file")
+    if not (path.is_file() or (path.is_dir() and (path / "metadata.yaml").is_file())):
+        raise LogError(f"{path}: no such log file (or ROS 2 bag folder)")
     fmt = resolve_format(path, fmt)
     if fmt == "csv":
         return read_csv(path, columns or {})
@@ -71,8 +77,13 @@ def read_log(path, fmt: str = "auto", columns: dict | None = None,
         return read_mat(path, time, variables, key=f"{key}.variables")
     if variables:
         raise LogError(f"{path}: identify.variables applies to MATLAB logs only")
+    if topics and fmt != "rosbag":
+        raise LogError(f"{path}: identify.topics applies to ROS bags only")
     if fmt == "ulog":
         return read_ulog(path)
+    if fmt == "rosbag":
+        from .rosbag import read_rosbag
+        return read_rosbag(path, topics or {}, key=f"{key}.topics")
     raise LogError(f"{path}: unknown format {fmt!r} (expected one of {', '.join(FORMATS)})")
 
 
