@@ -170,6 +170,11 @@ def _identify(d, base: Path) -> IdentifyConfig:
     columns = d.get("columns") or {}
     if not isinstance(columns, dict) or not all(isinstance(v, str) for v in columns.values()):
         raise RecipeError("identify.columns should map canonical names to column names")
+    estimator = check_choice(d.get("estimator", "least_squares"), "identify.estimator",
+                             ESTIMATORS)
+    if estimator == "instrumental" and d.get("structure", "diagonal") != "diagonal":
+        raise RecipeError("identify.estimator: instrumental is implemented for structure "
+                          f"diagonal, not {d.get('structure')}")
     holdout = check_float(d.get("holdout", 0.25), "identify.holdout", positive=True)
     if holdout >= 0.9:
         raise RecipeError(f"identify.holdout should be a fraction below 0.9 but is {holdout:g}")
@@ -192,8 +197,7 @@ def _identify(d, base: Path) -> IdentifyConfig:
         disturbance=check_choice(d.get("disturbance", "gauss_markov"), "identify.disturbance",
                                  ("gauss_markov", "none")),
         topics=_topic_map(d.get("topics"), "identify.topics"),
-        estimator=check_choice(d.get("estimator", "least_squares"), "identify.estimator",
-                               ESTIMATORS))
+        estimator=estimator)
 
 
 def _controllers(d, dx: float, dy: float) -> tuple[ControllerEntry, ...]:

@@ -15,3 +15,7 @@ identify:
   validation_logs: [../../shared/data/m100/Test4.mat]
   structure: diagonal
   delay: auto
+  # estimator: instrumental   # the desired trajectory as instrument (quadsyn/identify/
+  #   instrumental.py); psi_d is constant on this flight, so yaw has no instrument and keeps
+  #   least squares (with a warning); measured delays and Test4 RMSE: see tests/identify/
+  #   test_instrumental.py

@@ -16,6 +16,7 @@ Steps, each on all training logs pooled:
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from dataclasses import dataclass, field
 
@@ -45,6 +46,7 @@ class IdentifyOptions:
     dx: float = 0.0
     dy: float = 0.0
     delay_max_s: float = DELAY_MAX_S
+    estimator: str = "least_squares"     # least_squares | instrumental (instrumental.py)
 
     def delay_grid(self) -> np.ndarray:
         return np.round(np.arange(0.0, self.delay_max_s + 1e-9, DELAY_STEP_S), 6)
@@ -141,13 +143,17 @@ def identify(logs: list[FlightLog], opts: IdentifyOptions) -> IdentifyResult:
     if not logs:
         raise LogError("identify: no training logs")
     warn = _check_excitation(logs)
-    if opts.delay == "auto":
+    if opts.estimator == "instrumental":
+        delay = None                       # searched by the IV criterion (eq. I4)
+    elif opts.delay == "auto":
         delay = search_delays(logs, opts)
     elif opts.delay == "none":
         delay = np.zeros(4)
     else:
         delay = np.array([float(opts.delay[a]) for a in AXES])
 
+    if opts.estimator == "instrumental":
+        return _identify_instrumental(logs, opts, warn)
     if opts.structure == "second_order":
         return _identify_second_order(logs, opts, warn)
     fits = least_squares_fit(logs, opts, delay)
@@ -263,3 +269,78 @@ def _identify_second_order(logs, opts: IdentifyOptions, warn: list[str]) -> Iden
                  not_estimated=[n for n in PARAM_NAMES if n not in estimated],
                  stderr_J2=stderr_j2, J2_least_squares=[0.0] * 4)
     return IdentifyResult(model, stderr, stderr_delay, estimated, ident, ls, warn)
+
+
+def _identify_instrumental(logs, opts: IdentifyOptions, warn: list[str]) -> IdentifyResult:
+    """estimator: instrumental (diagonal structure), eqs. I1-I4 of instrumental.py."""
+    from .instrumental import WEAK_R2, first_stage
+    from .instrumental import fit_axis as iv_fit_axis
+    if opts.structure != "diagonal" or opts.dx != 0 or opts.dy != 0:
+        raise LogError("identify.estimator: instrumental fits the diagonal structure with the "
+                       "point of interest at the centre of mass (structure: diagonal, "
+                       "vehicle.dx = vehicle.dy = 0)")
+    staged = [first_stage(log) for log in logs]
+    hats = [s[0] for s in staged]
+    r2 = np.min([s[1] for s in staged], axis=0)
+    fixed = None if opts.delay == "auto" else \
+        (np.zeros(4) if opts.delay == "none" else np.array([float(opts.delay[a]) for a in AXES]))
+    phis = [regressors(log, opts.filter_lambda, 0.0, 0.0, "diagonal") for log in logs]
+    params, stderr = np.zeros(18), np.full(18, np.nan)
+    ls_params, delay = np.zeros(18), np.zeros(4)
+    stderr_delay: dict = {a: None for a in AXES}
+    iv_first, fallback, plain = {}, [], None
+    for i, (pm, pc) in enumerate(DIAGONAL_PAIRS):
+        a, b = param_index(pm), param_index(pc)
+        if r2[i] < WEAK_R2:
+            msg = (f"axis {AXES[i]}: the desired trajectory explains {r2[i]:.0%} of its command "
+                   f"(first-stage R^2 below {WEAK_R2:.0%}; e.g. a constant desired yaw): no "
+                   "instrument for it, so it keeps the least-squares estimate, which feedback "
+                   "biases")
+            warnings.warn(msg, DataWarning, stacklevel=3)
+            warn.append(msg)
+            if plain is None:
+                plain = identify(logs, dataclasses.replace(opts, estimator="least_squares"))
+            params[[a, b]] = plain.model.params[[a, b]]
+            ls_params[[a, b]] = plain.ls_params[[a, b]]
+            delay[i] = plain.model.delay_s[i]
+            stderr[a], stderr[b] = plain.stderr[pm], plain.stderr[pc]
+            stderr_delay[AXES[i]] = plain.stderr_delay[AXES[i]]
+            fallback.append(AXES[i])
+            continue
+        Phi = np.vstack([p[i] for p in phis])
+
+        def theta_ls(tau, i=i, Phi=Phi):
+            y = np.concatenate([filter_zoh(g.t, g.mu_ref[:, i], opts.filter_lambda, delay=tau)
+                                for g in logs])
+            return np.linalg.lstsq(Phi, y, rcond=None)[0]
+
+        f = iv_fit_axis(logs, hats, i, opts.filter_lambda, opts.delay_grid(), theta_ls,
+                        delay=None if fixed is None else fixed[i],
+                        refine=opts.refine == "output_error", delay_max_s=opts.delay_max_s)
+        params[a], params[b], delay[i] = f["m"], f["c"], f["tau"]
+        ls_params[a], ls_params[b] = theta_ls(f["tau"])
+        iv_first[AXES[i]] = f["iv"]
+        if f["result"] is not None:
+            res = f["result"]
+            cov = newey_west_covariance(res.jac, res.fun, segments=[g.n for g in logs])
+            stderr[a], stderr[b] = np.sqrt(np.abs(np.diag(cov)))[:2]
+            if fixed is None:
+                stderr_delay[AXES[i]] = float(np.sqrt(abs(cov[2, 2])))
+        else:
+            from .instrumental import iv_estimate
+            _, cov = iv_estimate(logs, hats, i, opts.filter_lambda, f["tau"], f["iv"],
+                                 covariance=True)
+            stderr[a], stderr[b] = np.sqrt(np.abs(np.diag(cov)))
+    model = VelocityModel(params, delay, structure="diagonal")
+    if opts.delay == "auto":
+        warn += delay_bound_warnings(delay, opts.delay_max_s)
+    estimated = [n for i, n in enumerate(PARAM_NAMES) if np.isfinite(stderr[i])]
+    ident = {"structure": "diagonal", "estimator": "instrumental", "estimated": estimated,
+             "not_estimated": [n for n in PARAM_NAMES if n not in estimated],
+             "first_stage_r2": {a: float(v) for a, v in zip(AXES, r2)},
+             "iv_before_refinement": iv_first, "least_squares_axes": fallback,
+             "notes": [], "max_identifiable": 8,
+             "scaled_condition_number": {}}
+    return IdentifyResult(model, {n: float(stderr[i]) for i, n in enumerate(PARAM_NAMES)
+                                  if n in estimated},
+                          stderr_delay, estimated, ident, ls_params, warn)

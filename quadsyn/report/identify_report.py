@@ -126,10 +126,23 @@ def identify_report(result, metrics: dict, train, train_sims, val, val_sims, not
                                          red.get("delay_s", {}).items())))
     for n in result.identifiability.get("notes", []):
         sections.append(text(n))
-    if metrics.get("closed_loop"):
+    ident = result.identifiability
+    if metrics.get("closed_loop") or ident.get("estimator") == "instrumental":
         sections.append("<h2>Closed-loop data</h2>")
-        for f in metrics["closed_loop"]:
+        for f in metrics.get("closed_loop", []):
             sections.append(text("warning: " + f["message"], "warn"))
+        if ident.get("estimator") == "instrumental":
+            r2 = ident.get("first_stage_r2", {})
+            ls_axes = ident.get("least_squares_axes", [])
+            sections.append(text(
+                "estimator: instrumental (the desired trajectory as the instrument; first-stage "
+                "R^2 of the command on the reference: "
+                + ", ".join(f"{a} {v:.2f}" for a, v in r2.items()) + ")"
+                + (f"; without an instrument, least squares kept for {', '.join(ls_axes)}"
+                   if ls_axes else "")))
+        else:
+            sections.append(text("estimator: least squares (identify.estimator: instrumental "
+                                 "uses the desired trajectory as an instrument)"))
     for w in notes:
         sections.append(text("warning: " + w, "warn"))
     base = metrics.get("baselines", {})

@@ -48,7 +48,7 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
         for f in feedback:
             warnings.warn(f["message"], DataWarning, stacklevel=2)
         opts = IdentifyOptions(cfg.structure, cfg.filter_lambda, cfg.delay, cfg.refine,
-                               recipe.dx, recipe.dy)
+                               recipe.dx, recipe.dy, estimator=cfg.estimator)
         if cfg.delay_max_s is not None:
             opts.delay_max_s = cfg.delay_max_s
         result = identify(train, opts)
@@ -70,6 +70,7 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
     if result.model.is_second_order:
         model_doc["stderr_J2"] = result.identifiability.get("stderr_J2")
     model_doc["filter_lambda"] = cfg.filter_lambda
+    model_doc["estimator"] = cfg.estimator
     model_doc["delay_search"] = {"mode": cfg.delay if isinstance(cfg.delay, str) else "fixed",
                                  "min_s": 0.0, "max_s": opts.delay_max_s,
                                  "grid_step_s": DELAY_STEP_S}
@@ -81,7 +82,7 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
                "baselines": baselines(train, val),
                "residuals": {"train": correlations(train, train_sims),
                              "validation": correlations(val, val_sims)},
-               "closed_loop": feedback,
+               "closed_loop": feedback, "estimator": cfg.estimator,
                "delay_search": model_doc["delay_search"]}
     header = {"recipe": recipe.name, "recipe_path": str(recipe.path), "quadsyn": __version__,
               "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
