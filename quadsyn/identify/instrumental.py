@@ -7,9 +7,9 @@ long and the lags too short. The desired trajectory r is exogenous (it does not 
 anything computed from r alone is a valid instrument. Per axis and log:
 
 1. first stage: the reference-explained command u_hat = Z_r beta, the least-squares projection
-   of u onto a bank of reference signals Z_r (the desired body velocity and the desired
-   displacement, each raw and through lambda/(s + lambda) for lambda in ``BANK``, plus a
-   constant)                                                                           (eq. I1)
+   of u onto reference signals Z_r of the axis' own channels (horizontal axes: the desired
+   body velocity and displacement in x and y, rotated with the desired yaw; u_n: z; omega: yaw),
+   each raw and through a Laguerre basis (eq. I5), plus a constant                     (eq. I1)
 2. instruments: the noise-free response of the current model to u_hat,
    y_hat = G(m, c, tau) u_hat, and its filtered regressors z = (D[y_hat], F[y_hat]) in place of
    the measured (D[y], F[y]) of eq. 20                                                 (eq. I2)
