@@ -5,8 +5,9 @@
 Trains with the default settings and prints validation RMSE per axis against the authors'
 published model (its free-run RMSE on Test4: 0.146, 0.096, 0.081, 0.046); then Test2 -> Test4
 for the paper's structure, structure second_order and the ARX(2, 2) and response = command
-baselines of the same run; and the time taken to identify from all four flights against
-identifying from one (same run).
+baselines of the same run; the closed-loop flight -> Test4 with and without estimator
+instrumental; and the time taken to identify from all four flights against identifying from
+one (same run). Why second_order does not beat ARX(2, 2): benchmarks/second_order_investigation.py.
 """
 
 import time
@@ -19,7 +20,8 @@ from quadsyn.identify.baselines import baselines
 from quadsyn.identify.fit import IdentifyOptions, identify
 from quadsyn.identify.freerun import pooled_metrics
 from quadsyn.logs.flightlog import DataWarning
-from quadsyn.logs.readers import read_log
+from quadsyn.logs.readers import read_entry, read_log
+from quadsyn.recipe import load_recipe
 
 M100 = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "m100"
 AUTHORS = np.array([0.146, 0.096, 0.081, 0.046])
@@ -54,6 +56,7 @@ def main():
     rows["response = command"] = np.array(list(b["command"]["validation"]["rmse"].values()))
     for name, v in rows.items():
         print(f"{name:<36}" + "".join(f"{x:8.4f}" for x in v) + f"{v.mean():8.4f}")
+    closed_loop(logs["Test4"])
     tic = time.perf_counter()
     identify([logs["Test2"]], IdentifyOptions())
     one = time.perf_counter() - tic
@@ -62,6 +65,21 @@ def main():
     four = time.perf_counter() - tic
     print(f"identify from Test2: {one:.2f} s; from all four flights: {four:.2f} s "
           f"(ratio {four / one:.1f})")
+
+
+def closed_loop(test4):
+    """The closed-loop flight (recipes/m100_closed_loop.yaml) -> Test4, with and without IV."""
+    recipe = load_recipe(Path(__file__).resolve().parents[1] / "recipes" / "m100_closed_loop.yaml")
+    log = read_entry(recipe.identify.log_entries[0])
+    print(f"\nclosed-loop flight -> Test4{'':10}{'u_l':>8}{'u_m':>8}{'u_n':>8}{'omega':>8}"
+          f"{'mean':>8}")
+    for est in ("least_squares", "instrumental"):
+        r = identify([log], IdentifyOptions(estimator=est))
+        m, _ = pooled_metrics(r.model, [test4])
+        rmse = np.array(list(m["rmse"].values()))
+        print(f"{'estimator ' + est + ', RMSE':<36}" + "".join(f"{v:8.4f}" for v in rmse)
+              + f"{rmse.mean():8.4f}")
+        print(f"{'  delays [s]':<36}" + "".join(f"{v:8.3f}" for v in r.model.delay_s))
 
 
 if __name__ == "__main__":
