@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime
+import hashlib
 import warnings
 from pathlib import Path
 
@@ -46,6 +47,10 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
                                    f"({log.n} samples)")
         feedback = detect(train)
         for f in feedback:
+            f["message"] += (" (estimator instrumental: the desired trajectory is used as the "
+                             "instrument on every axis it moves)" if cfg.estimator == "instrumental"
+                             else " (identify.estimator: instrumental uses the desired trajectory "
+                             "as an instrument)")
             warnings.warn(f["message"], DataWarning, stacklevel=2)
         opts = IdentifyOptions(cfg.structure, cfg.filter_lambda, cfg.delay, cfg.refine,
                                recipe.dx, recipe.dy, estimator=cfg.estimator)
@@ -62,7 +67,7 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
     for n in notes:
         warnings.warn(n, DataWarning, stacklevel=2)
 
-    sources = [{"path": str(p), "sha256": sha256(p) if Path(p).is_file() else None}
+    sources = [{"path": str(p), "sha256": _source_hash(Path(p))}
                for p in paths + list(cfg.validation_logs)]
     model_doc = result.model.to_dict()
     model_doc["stderr"] = result.stderr
@@ -101,3 +106,15 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
         write_json(tmp / "metrics.json", metrics)
         (tmp / "report.html").write_text(page)
     return target
+
+
+def _source_hash(path: Path) -> str | None:
+    """sha256 of a log file; of a ROS 2 bag folder, over its files' names and hashes."""
+    if path.is_file():
+        return sha256(path)
+    if path.is_dir():
+        h = hashlib.sha256()
+        for f in sorted(q for q in path.rglob("*") if q.is_file()):
+            h.update(f"{f.relative_to(path)}:{sha256(f)}\n".encode())
+        return h.hexdigest()
+    return None

@@ -271,12 +271,14 @@ def test_cli_exit_2_one_line(tmp_path, flight):
     assert len(lines) == 1 and "f.bag" in lines[0] and "/mavros/nope is not in the bag" in lines[0]
 
 
-def test_identify_from_bag_recipe(tmp_path):
-    """The stage runs end to end on a bag (ROS 1) with the topics given per log entry."""
+@pytest.mark.parametrize("ros", [1, 2])
+def test_identify_from_bag_recipe(tmp_path, ros):
+    """The stage runs end to end on a bag with the topics given per log entry."""
     d = synthetic_flight(40.0, 30.0, seed=8)
-    write_bag(tmp_path / "f.bag", 1, flight_streams(d, 1))
+    name = "f.bag" if ros == 1 else "f_ros2"
+    write_bag(tmp_path / name, ros, flight_streams(d, ros))
     (tmp_path / "r.yaml").write_text(
-        "name: bag\nidentify:\n  logs:\n    - path: f.bag\n"
+        f"name: bag\nidentify:\n  logs:\n    - path: {name}\n"
         f"      topics: {{commands: {CMD}, odometry: {ODOM}}}\n  holdout: 0.25\n")
     p = subprocess.run([sys.executable, "-m", "quadsyn.cli", "identify", str(tmp_path / "r.yaml"),
                         "--out", str(tmp_path / "out")], capture_output=True, text=True)
@@ -285,3 +287,5 @@ def test_identify_from_bag_recipe(tmp_path):
     model = yaml.safe_load((tmp_path / "out" / "model.yaml").read_text())
     np.testing.assert_allclose([model["delay_s"][a] for a in ("u_l", "u_m", "u_n", "omega")],
                                d["model"].delay_s, atol=0.02)
+    sha = model["sources"][0]["sha256"]            # a ROS 2 folder is hashed file by file
+    assert isinstance(sha, str) and len(sha) == 64
