@@ -77,7 +77,7 @@ class Msgs:
             else self.ts.serialize_cdr(msg, msgtype)
 
 
-def write_bag(path, ros, streams):
+def write_bag(path, ros, streams, storage="sqlite3"):
     """streams: topic -> (msgtype, [(receive time s, msg), ...])."""
     store = Stores.ROS1_NOETIC if ros == 1 else Stores.ROS2_HUMBLE
     m = Msgs(store)
@@ -85,8 +85,8 @@ def write_bag(path, ros, streams):
         from rosbags.rosbag1 import Writer
         writer = Writer(path)
     else:
-        from rosbags.rosbag2 import Writer
-        writer = Writer(path, version=9)
+        from rosbags.rosbag2 import StoragePlugin, Writer
+        writer = Writer(path, version=9, storage_plugin=StoragePlugin[storage.upper()])
     with writer:
         for topic, (msgtype, items) in streams.items():
             conn = writer.add_connection(topic, msgtype, typestore=m.ts)
@@ -155,11 +155,13 @@ def test_pose_and_world_velocity_bag_reads_as_its_csv_twin(tmp_path, flight, ros
     assert_same(log, csv_twin(tmp_path, flight))
 
 
-def test_ros2_db3_file_and_recipe_format_key(tmp_path, flight):
-    bag = write_bag(tmp_path / "b2", 2, flight_streams(flight, 2))
-    db3 = next(bag.glob("*.db3"))
-    log = read_log(db3, "rosbag", topics={"commands": CMD.lstrip("/"), "odometry": ODOM})
+@pytest.mark.parametrize("storage", ["sqlite3", "mcap"])
+def test_ros2_storage_file_and_format_key(tmp_path, flight, storage):
+    bag = write_bag(tmp_path / "b2", 2, flight_streams(flight, 2), storage=storage)
+    file = next(bag.glob("*.db3" if storage == "sqlite3" else "*.mcap"))
+    log = read_log(file, topics={"commands": CMD.lstrip("/"), "odometry": ODOM})
     assert_same(log, csv_twin(tmp_path, flight))
+    assert_same(read_log(bag, "rosbag", topics=TOPICS), csv_twin(tmp_path, flight))
 
 
 def test_state_resampled_onto_command_times(tmp_path, flight):
@@ -259,16 +261,31 @@ def test_missing_roles_and_unknown_role(tmp_path, flight):
         read_log(bag, topics={"odometry": ODOM})
 
 
-def test_cli_exit_2_one_line(tmp_path, flight):
-    write_bag(tmp_path / "f.bag", 1, flight_streams(flight, 1))
+def _stamp_back(s):
+    msgtype, items = s[ODOM]
+    items[7] = (items[7][0], items[5][1])
+    s[ODOM] = (msgtype, items)
+
+
+@pytest.mark.parametrize("mutate, topics, expected", [
+    (lambda s: None, {"odometry": "/mavros/nope"}, "/mavros/nope is not in the bag"),
+    (lambda s: s.update({ODOM: s[CMD]}), {}, "has message type geometry_msgs/msg/Twist"),
+    (lambda s: s.update({CMD: (s[CMD][0], [])}), {}, f"topic {CMD} has no messages"),
+    (_stamp_back, {}, f"topic {ODOM} has non-increasing stamps"),
+], ids=["missing", "wrong-type", "empty", "stamps"])
+def test_cli_bad_bag_exit_2_one_line(tmp_path, flight, mutate, topics, expected):
+    streams = flight_streams(flight, 1)
+    mutate(streams)
+    write_bag(tmp_path / "f.bag", 1, streams)
+    t = {**TOPICS, **topics}
     (tmp_path / "r.yaml").write_text(
         "name: bag\nidentify:\n  logs: [f.bag]\n"
-        f"  topics: {{commands: {CMD}, odometry: /mavros/nope}}\n")
+        f"  topics: {{commands: {t['commands']}, odometry: {t['odometry']}}}\n")
     p = subprocess.run([sys.executable, "-m", "quadsyn.cli", "identify", str(tmp_path / "r.yaml"),
                         "--out", str(tmp_path / "out")], capture_output=True, text=True)
     assert p.returncode == 2
     lines = p.stderr.strip().splitlines()
-    assert len(lines) == 1 and "f.bag" in lines[0] and "/mavros/nope is not in the bag" in lines[0]
+    assert len(lines) == 1 and "f.bag" in lines[0] and expected in lines[0]
 
 
 @pytest.mark.parametrize("ros", [1, 2])
