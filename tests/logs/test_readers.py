@@ -161,7 +161,8 @@ def test_ulog_conversion_ned_to_enu_and_body_frame():
           "vx": np.full(n, 0.5), "vy": np.zeros(n), "vz": np.zeros(n), "heading": heading}
     sp = {"timestamp": t_us[::5], "vx": np.full(n // 5, 0.6), "vy": np.zeros(n // 5),
           "vz": np.full(n // 5, -0.1), "yawspeed": np.zeros(n // 5)}
-    log = flight_log_from_ulog("fake.ulg", {"vehicle_local_position": lp, "trajectory_setpoint": sp})
+    log = flight_log_from_ulog("fake.ulg",
+                               {"vehicle_local_position": lp, "trajectory_setpoint": sp})
     np.testing.assert_allclose(log.eta[:, 2], 2.0)             # z up
     np.testing.assert_allclose(log.eta[:, 3], np.pi / 2)        # ENU yaw of north
     np.testing.assert_allclose(log.eta[-1, 1], 4.0)             # north -> ENU y
