@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime
+import hashlib
 import warnings
 from pathlib import Path
 
@@ -28,8 +29,8 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
     if cfg is None:
         raise RecipeError(f"{recipe.path}: has no identify section")
     if logs:
-        entries = [LogEntry(Path(p), cfg.format, cfg.columns, cfg.variables, cfg.time,
-                            key="--log") for p in logs]
+        entries = [LogEntry(Path(p), cfg.format, cfg.columns, cfg.variables, cfg.topics,
+                            cfg.time, key="--log") for p in logs]
     else:
         entries = list(cfg.log_entries)
     paths = [e.path for e in entries]
@@ -46,9 +47,13 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
                                    f"({log.n} samples)")
         feedback = detect(train)
         for f in feedback:
+            f["message"] += (" (estimator instrumental: the desired trajectory is used as the "
+                             "instrument on every axis it moves)" if cfg.estimator == "instrumental"
+                             else " (identify.estimator: instrumental uses the desired trajectory "
+                             "as an instrument)")
             warnings.warn(f["message"], DataWarning, stacklevel=2)
         opts = IdentifyOptions(cfg.structure, cfg.filter_lambda, cfg.delay, cfg.refine,
-                               recipe.dx, recipe.dy)
+                               recipe.dx, recipe.dy, estimator=cfg.estimator)
         if cfg.delay_max_s is not None:
             opts.delay_max_s = cfg.delay_max_s
         result = identify(train, opts)
@@ -62,7 +67,7 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
     for n in notes:
         warnings.warn(n, DataWarning, stacklevel=2)
 
-    sources = [{"path": str(p), "sha256": sha256(p) if Path(p).is_file() else None}
+    sources = [{"path": str(p), "sha256": _source_hash(Path(p))}
                for p in paths + list(cfg.validation_logs)]
     model_doc = result.model.to_dict()
     model_doc["stderr"] = result.stderr
@@ -70,6 +75,7 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
     if result.model.is_second_order:
         model_doc["stderr_J2"] = result.identifiability.get("stderr_J2")
     model_doc["filter_lambda"] = cfg.filter_lambda
+    model_doc["estimator"] = cfg.estimator
     model_doc["delay_search"] = {"mode": cfg.delay if isinstance(cfg.delay, str) else "fixed",
                                  "min_s": 0.0, "max_s": opts.delay_max_s,
                                  "grid_step_s": DELAY_STEP_S}
@@ -81,7 +87,7 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
                "baselines": baselines(train, val),
                "residuals": {"train": correlations(train, train_sims),
                              "validation": correlations(val, val_sims)},
-               "closed_loop": feedback,
+               "closed_loop": feedback, "estimator": cfg.estimator,
                "delay_search": model_doc["delay_search"]}
     header = {"recipe": recipe.name, "recipe_path": str(recipe.path), "quadsyn": __version__,
               "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
@@ -100,3 +106,15 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
         write_json(tmp / "metrics.json", metrics)
         (tmp / "report.html").write_text(page)
     return target
+
+
+def _source_hash(path: Path) -> str | None:
+    """sha256 of a log file; of a ROS 2 bag folder, over its files' names and hashes."""
+    if path.is_file():
+        return sha256(path)
+    if path.is_dir():
+        h = hashlib.sha256()
+        for f in sorted(q for q in path.rglob("*") if q.is_file()):
+            h.update(f"{f.relative_to(path)}:{sha256(f)}\n".encode())
+        return h.hexdigest()
+    return None
