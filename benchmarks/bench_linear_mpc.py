@@ -27,8 +27,11 @@ from quadsyn.sim.references import Steps
 REF = Steps([0.0], [[0.0, 0.0, 0.0, 0.0]])
 
 
-def qp_times(art, cold=False, duration=10.0):
+def qp_times(art, cold=False, duration=10.0, via_casadi=False):
     ctrl = lm.build(art)
+    if via_casadi:                                # DAQP through CasADi's conic interface
+        ctrl.mpcs = {s: lm.SubsystemMPC(art["subsystems"][s], int(art["N"]), art["solver"],
+                                        via_casadi=True) for s in SUBS}
     plant = rb.RigidBodyPlant(rb.ME425)
     x0 = initial_state("rigid_body", {"position": [2, 2, 2], "yaw_deg": 45}, "initial")
     if cold:                                      # forget the previous plan before each step
@@ -44,9 +47,33 @@ def qp_times(art, cold=False, duration=10.0):
     return {s: df[f"{s}_solve_time_s"].to_numpy() for s in SUBS}, res.step_time_s
 
 
+def own_api_against_conic(art, rounds=3):
+    """DAQP's own API against DAQP through CasADi conic: runs interleaved, medians pooled."""
+    qp = {False: {s: [] for s in SUBS}, True: {s: [] for s in SUBS}}
+    step = {False: [], True: []}
+    for _ in range(rounds):
+        for via in (True, False):
+            t, st = qp_times(art, via_casadi=via)
+            for s in SUBS:
+                qp[via][s].append(t[s])
+            step[via].append(st)
+    print("linear MPC, DAQP's own Python API (after) against DAQP through CasADi conic (before),"
+          f" {rounds} interleaved runs each; median per QP (ms)")
+    for s in SUBS:
+        before, after = (np.median(np.concatenate(qp[v][s])) * 1e3 for v in (True, False))
+        print(f"  {s:4s} before {before:7.4f}  after {after:7.4f}  "
+              f"after/before {after / before:.3f}")
+    before, after = (np.concatenate(step[v]) * 1e3 for v in (True, False))
+    print(f"  controller step (4 QPs + targets), median ms: before {np.median(before):.4f} "
+          f"(p95 {np.percentile(before, 95):.4f}), after {np.median(after):.4f} "
+          f"(p95 {np.percentile(after, 95):.4f}); after/before "
+          f"{np.median(after) / np.median(before):.3f}")
+
+
 def main():
     spec = {"name": "lmpc", "type": "linear_mpc"}
     base_art = synthesize_entry(spec, "bench")
+    own_api_against_conic(base_art)
     warm, warm_step = qp_times(base_art)
     print("linear MPC, QP per subsystem (median / p95 / max, ms), warm-started daqp = baseline")
     for s in SUBS:

@@ -15,8 +15,11 @@ For a target away from the origin of the constraints the terminal set is scaled 
 lam = min_i (c_i - shift_i) / c_i <= 1, which keeps it invariant (the loop is linear) and
 admissible for the shifted constraints; only vectors change from step to step.
 
-The QP matrices are constant: the CasADi conic solver is built once in the constructor with them
-and each step passes only the linear term and the bounds (warm-started with the shifted plan).
+The QP matrices are constant: the QP solver is built once in the constructor with them and each
+step passes only the linear term and the bounds. ``solver: daqp`` (the default) calls DAQP through
+its own Python API (``daqp.Model``, warm-started from its previous working set); the other
+solvers go through CasADi's ``conic`` interface (warm-started with the shifted plan and the
+previous multipliers).
 
 When x_0 lies outside the MPC's feasible set (the N-step set from which the terminal set can be
 reached, e.g. a start too far away for N Ts seconds under the angle limit, or a state pushed out
@@ -31,7 +34,6 @@ from __future__ import annotations
 
 import time
 
-import casadi as ca
 import numpy as np
 
 from ..models import rigid_body as rb
@@ -44,8 +46,8 @@ from .motor_design import (
     motor_figures,
     synthesize_linear,
 )
-
-_INF = 1e20
+from .qp_solvers import INF as _INF
+from .qp_solvers import ConicQP, dense_qp
 
 
 def condensed(A, B, N):
@@ -79,10 +81,13 @@ class SubsystemMPC:
         constraints, terminal set, input scale).
     N : int
     solver : str
-        A CasADi conic plugin.
+        ``daqp`` (through DAQP's own Python API) or another CasADi conic plugin.
+    via_casadi : bool
+        Solve with DAQP through CasADi's conic interface instead (the former path, kept for
+        the benchmark and the test that both give the same inputs).
     """
 
-    def __init__(self, sub: dict, N: int, solver: str = "daqp"):
+    def __init__(self, sub: dict, N: int, solver: str = "daqp", via_casadi: bool = False):
         A, B, C = (np.asarray(sub[k], float) for k in ("A", "B", "C"))
         Q, R, P = (np.asarray(sub[k], float) for k in ("Q", "R", "P"))
         self.A, self.B, self.C, self.K = A, B, C, np.asarray(sub["K"], float)
@@ -109,53 +114,45 @@ class SubsystemMPC:
         self._PhiF = self.Hf @ Phi[(N - 1) * n:]
         Acon = np.vstack([self._Ax, rows_f])
         self.n_con = Acon.shape[0]
-        self._H, self._Acon = ca.DM(2 * H), ca.DM(Acon)
-        opts = {"print_time": False, "error_on_fail": False}
-        if solver == "osqp":
-            opts["osqp"] = {"verbose": False, "eps_abs": 1e-7, "eps_rel": 1e-7}
-        elif solver == "qrqp":
-            opts["print_iter"] = False
-            opts["print_header"] = False
-        elif solver == "qpoases":
-            opts["printLevel"] = "none"
-        elif solver == "hpipm":
-            opts["hpipm"] = {"iter_max": 100}
-        self.qp = ca.conic("qp_" + solver, solver, {"h": self._H.sparsity(),
-                                                    "a": self._Acon.sparsity()}, opts)
+        self._Acon = Acon
+        self.qp = dense_qp(2 * H, Acon, solver, via_casadi)
         self.ss_map = steady_state_map(A, B, C)
+        self._rows = self._target_rows()
         # the constraints of the terminal-set computation: rows c'(x, u) <= c in (dx, du)
         self._lam_rows = np.concatenate([self.hx, [self.hi, -self.lo]])
         self.reset()
 
     def reset(self):
         self._U = np.zeros(self.N)
-        self._lam_x = None
-        self._lam_a = None
+        self.qp.reset()
+
+    def _target_rows(self):
+        """The target's constraints as a r <= c0 - b d (H_x x_s <= h_x, lo <= u_s <= hi)."""
+        n = self.n
+        M = self.ss_map
+        G = np.vstack([np.column_stack([self.Hx, np.zeros((self.Hx.shape[0], 1))]),
+                       np.eye(n + 1)[n], -np.eye(n + 1)[n]]) if self.Hx.size else \
+            np.vstack([np.eye(n + 1)[n], -np.eye(n + 1)[n]])
+        g = np.concatenate([self.hx, [self.hi, -self.lo]])
+        return G @ M[:, 0], g, G @ M[:, 1]
 
     def target(self, r: float, d: float = 0.0):
         """Steady-state target (x_s, u_s, reachable) for output r and input disturbance d."""
         n = self.n
         M = self.ss_map
         base, slope = M[:, 1] * d, M[:, 0]                   # [x_s; u_s] = base + slope r
-        # constraints: H_x x_s <= h_x and lo <= u_s <= hi, each affine in r
-        G = np.vstack([np.column_stack([self.Hx, np.zeros((self.Hx.shape[0], 1))]),
-                       np.eye(n + 1)[n], -np.eye(n + 1)[n]]) if self.Hx.size else \
-            np.vstack([np.eye(n + 1)[n], -np.eye(n + 1)[n]])
-        g = np.concatenate([self.hx, [self.hi, -self.lo]])
-        a, c = G @ slope, g - G @ base                       # a r <= c
-        r_lo, r_hi = -np.inf, np.inf
-        feasible = bool(np.all(c[np.abs(a) < 1e-12] >= -1e-12))
-        for ai, ci in zip(a, c):
-            if ai > 1e-12:
-                r_hi = min(r_hi, ci / ai)
-            elif ai < -1e-12:
-                r_lo = max(r_lo, ci / ai)
+        a, c0, b = self._rows
+        c = c0 - b * d                                       # a r <= c, each row affine in r
+        up, dn, flat = a > 1e-12, a < -1e-12, np.abs(a) <= 1e-12
+        feasible = bool(np.all(c[flat] >= -1e-12))
+        r_hi = float(np.min(c[up] / a[up])) if up.any() else np.inf
+        r_lo = float(np.max(c[dn] / a[dn])) if dn.any() else -np.inf
         reachable = feasible and r_lo <= r <= r_hi
-        r_eff = float(np.clip(r, r_lo, r_hi)) if r_lo <= r_hi else r
+        r_eff = min(max(r, r_lo), r_hi) if r_lo <= r_hi else r
         z = base + slope * r_eff
         xs, us = z[:n], float(z[n])
         if not feasible or r_lo > r_hi:                     # no admissible steady state at all
-            us = float(np.clip(us, self.lo, self.hi))
+            us = min(max(us, self.lo), self.hi)
         return xs, us, reachable
 
     def terminal_scale(self, xs, us) -> float:
@@ -176,29 +173,23 @@ class SubsystemMPC:
         uba = np.concatenate([ub_x, ub_f])
         lbx = np.full(self.N, (self.lo - us) / self.scale)
         ubx = np.full(self.N, (self.hi - us) / self.scale)
-        x0 = np.clip(np.append(self._U[1:], self._U[-1]), lbx, ubx)
-        args = dict(h=self._H, a=self._Acon, g=g, lba=-_INF, uba=uba, lbx=lbx, ubx=ubx, x0=x0)
-        if self._lam_x is not None:
-            args["lam_x0"], args["lam_a0"] = self._lam_x, self._lam_a
+        x0 = np.clip(np.append(self._U[1:], self._U[-1]), lbx, ubx)   # the shifted plan
+        kw = {"x0": x0} if isinstance(self.qp, ConicQP) else {}
         tic = time.perf_counter()
-        sol = self.qp(**args)
-        stats = self.qp.stats()
-        ok = bool(stats.get("success", False))
+        U, _, ok, solver_status, iters = self.qp.solve(g, lbx, ubx, -_INF, uba, **kw)
         relaxed = False
         if not ok:
             # x_0 outside the feasible set (N steps are too few to reach the terminal set):
             # drop the terminal constraint and keep the state and input constraints, which
             # loses the recursive-feasibility guarantee for this step but not the limits
-            args["uba"] = np.concatenate([ub_x, np.full(ub_f.shape, _INF)])
-            args.pop("lam_x0", None), args.pop("lam_a0", None)
-            sol = self.qp(**args)
-            stats = self.qp.stats()
-            ok = relaxed = bool(stats.get("success", False))
+            uba = np.concatenate([ub_x, np.full(ub_f.shape, _INF)])
+            U, _, ok, solver_status, iters = self.qp.solve(g, lbx, ubx, -_INF, uba, warm=False,
+                                                           **kw)
+            ok = relaxed = ok
+            self.qp.reset()                      # its working set is no start for the full QP
         elapsed = time.perf_counter() - tic
         if ok:
-            U = np.array(sol["x"]).ravel()
             self._U = U
-            self._lam_x, self._lam_a = (None, None) if relaxed else (sol["lam_x"], sol["lam_a"])
             du = U[0] * self.scale
         else:                                    # fall back on the saturated LQR law
             du = float(np.clip(self.K @ dx0, self.lo - us, self.hi - us)[0])
@@ -207,8 +198,8 @@ class SubsystemMPC:
         status = "failed" if not ok else "relaxed" if relaxed else "solved"
         return u, {"solve_time_s": elapsed, "status": status, "fallback": not ok,
                    "terminal_relaxed": relaxed, "lqr_fallback": not ok,
-                   "solver_status": str(stats.get("return_status", "")), "reachable": reachable,
-                   "terminal_scale": lam, "iterations": int(stats.get("iter_count", -1))}
+                   "solver_status": solver_status, "reachable": reachable,
+                   "terminal_scale": lam, "iterations": iters}
 
 
 def subsystem_states(x: np.ndarray, heading: bool) -> dict:

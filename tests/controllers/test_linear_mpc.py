@@ -8,6 +8,7 @@ from quadsyn.controllers import linear_mpc as lm
 from quadsyn.controllers import synthesize_entry
 from quadsyn.controllers.base import REGISTRY
 from quadsyn.controllers.motor_design import input_bounds, motor_margin
+from quadsyn.controllers.qp_solvers import ConicQP, DaqpQP
 from quadsyn.errors import QuadsynError, RecipeError, SynthesisError
 from quadsyn.models import rigid_body as rb
 from quadsyn.sim.plants import initial_state
@@ -73,7 +74,7 @@ def test_input_bounds_keep_every_motor_inside_its_limits():
 
 
 def test_steady_state_target_solves_the_target_equations(artifact):
-    for s, sub in artifact["subsystems"].items():
+    for sub in artifact["subsystems"].values():
         mpc = lm.SubsystemMPC(sub, 5)
         A, B, C = (np.asarray(sub[k]) for k in ("A", "B", "C"))
         for r, d in ((0.7, 0.0), (-1.3, 0.05 * sub["input_bounds"][1])):
@@ -115,7 +116,7 @@ def test_condensed_prediction_matches_the_recursion():
 
 def test_mpc_equals_lqr_where_no_constraint_is_active(artifact):
     # with the LQR Riccati P as terminal cost the unconstrained MPC is the LQR law
-    for s, sub in artifact["subsystems"].items():
+    for sub in artifact["subsystems"].values():
         mpc = lm.SubsystemMPC(sub, 20)
         x = 0.01 * np.ones(len(sub["states"]))
         u, info = mpc.solve(x, 0.0)
@@ -199,3 +200,29 @@ def test_start_outside_the_feasible_set_relaxes_the_terminal_constraint_only(art
     # from inside the feasible set the full QP solves as before
     u, info = mpc.solve(np.array([0.0, 0.0, 0.0, 0.05]), 0.0)
     assert info["status"] == "solved" and not info["terminal_relaxed"]
+
+
+def test_daqp_own_api_gives_the_conic_answers_along_a_closed_loop(artifact):
+    """DAQP through its own Python API and through CasADi's conic interface, fed the same
+    states of a closed-loop run: the plans agree within 3e-5 (scaled input) at every step;
+    so do they for N = 3 from 5 m away, where both relax the terminal constraint."""
+    plant = rb.RigidBodyPlant(rb.ME425)
+    x0 = plant.initial_state({"position": [2, 2, 2], "yaw_deg": 45}, "initial")
+    X, _, _ = rk4_loop(plant, lm.build(artifact), StepRef([0, 0, 0, 0]), x0, 6.0)
+    cases = [(s, int(artifact["N"]), [x[list(rb.SUBSYSTEMS[s][0])] for x in X])
+             for s in ("x", "y", "z", "yaw")]
+    cases.append(("x", 3, [np.array([0.0, 0.0, 0.0, 5.0]), np.array([0.0, 0.0, 0.0, 0.05])]))
+    relaxed = []
+    for s, N, states in cases:
+        sub = artifact["subsystems"][s]
+        own, conic = lm.SubsystemMPC(sub, N), lm.SubsystemMPC(sub, N, via_casadi=True)
+        assert isinstance(own.qp, DaqpQP) and isinstance(conic.qp, ConicQP)
+        for xs in states:
+            u1, i1 = own.solve(xs, 0.0)
+            u2, i2 = conic.solve(xs, 0.0)
+            assert (i1["status"], i1["terminal_relaxed"]) == (i2["status"],
+                                                              i2["terminal_relaxed"])
+            relaxed.append(i1["terminal_relaxed"])
+            np.testing.assert_allclose(own._U, conic._U, rtol=0, atol=3e-5)
+            assert u1 == pytest.approx(u2, abs=3e-5 * own.scale)
+    assert relaxed.count(True) == 1 and len(relaxed) == 4 * len(X) + 2
