@@ -20,7 +20,14 @@ V_dot(x, u_0) = sum_j Gamma_j mu_tilde_j (mu_c_dot_j - (u_0j - c_j mu_j) / m_j) 
 this is one half-space a' u_0 <= b. With input delays, axis j's term is evaluated on the state
 predicted at t + tau_j (when u_0j arrives). If the auxiliary input u_aux leaves the input bounds
 or rate limits, b is relaxed to what the saturated u_aux achieves, so u_aux (saturated) is always
-feasible; it is also the fallback when a solve fails or exceeds its time budget.
+feasible; it is also the fallback when a solve fails.
+
+Deterministic by default (``deadline: iterations``): a solve has an iteration budget (RTI: one
+Gauss-Newton step, ``warmup_iterations`` on a cold start; ipopt: ``max_iter``), and only a solve
+that fails within it falls back, so a trajectory never depends on the machine's load; the
+measured time is reported in ``solve_time_s``. ``deadline: realtime`` emulates a flight
+computer's deadline: a solve slower than ``time_budget_s`` (default the control period) also
+falls back to the auxiliary input (diagnostic ``late``).
 
 Solvers (``solver:`` key), built in the constructor: ``fast`` (the default) is a real-time
 iteration, one condensed Gauss-Newton SQP step per control step (:mod:`quadsyn.controllers.rti`:
@@ -82,7 +89,7 @@ class LyapunovNMPC:
                  Q_terminal=None, u_min, u_max, du_max=None, input_cost: str = "feedforward",
                  lyapunov: dict | None = None, solver: str = "fast", time_budget_s=None,
                  state_bounds: dict | None = None, period_s: float | None = None,
-                 warmup_iterations: int = 20):
+                 warmup_iterations: int = 20, deadline: str = "iterations"):
         if model.dx != 0 or model.dy != 0:
             raise RecipeError(f"{name}: lyapunov_nmpc supports the decoupled model only "
                               "(point-of-interest offsets zero)")
@@ -97,6 +104,13 @@ class LyapunovNMPC:
         self.lyap = lyapunov
         self.solver_kind = solver
         self.time_budget = self.period if time_budget_s is None else float(time_budget_s)
+        # "iterations": a solve that fails within its iteration budget (RTI: warmup_iterations
+        # on a cold start, one otherwise; ipopt: max_iter) falls back, so the trajectory never
+        # depends on the machine's load; "realtime": a solve slower than time_budget_s also does
+        if deadline not in ("iterations", "realtime"):
+            raise RecipeError(f"{name}.deadline should be iterations or realtime, "
+                              f"not {deadline!r}")
+        self.deadline = deadline
         self.warmup = warmup_iterations
         Qt = Q if Q_terminal is None else Q_terminal
         self.spec = OcpSpec(self.N, self.h, tuple(map(float, Q)), tuple(map(float, R)),
@@ -239,7 +253,8 @@ class LyapunovNMPC:
             and np.all(u0 <= hi + 1e-6)
         if ok and self.lyap is not None:
             ok = a @ u0 <= ubg[-1] + 1e-6 * (1.0 + abs(ubg[-1]))
-        fallback = not ok or elapsed > self.time_budget
+        late = self.deadline == "realtime" and elapsed > self.time_budget
+        fallback = not ok or late
         if fallback:
             u = u_sat if u_sat is not None else np.clip(self.history[0], lo, hi)
             self._w = None                                    # re-initialize next step
@@ -255,7 +270,8 @@ class LyapunovNMPC:
                       and a @ u >= ubg[-1] - 1e-6 * (1.0 + abs(ubg[-1])))
         status = "failed" if not ok else "over_budget" if fallback else "solved"
         self.diagnostics = {"solve_time_s": solve_time, "iterations": int(iters), "status": status,
-                            "fallback": bool(fallback), "lyapunov_active": active,
+                            "fallback": bool(fallback), "late": bool(late),
+                            "lyapunov_active": active,
                             "lyapunov_relaxed": relaxed,
                             "input_saturated": bool(np.any(u <= lo + 1e-9) or
                                                     np.any(u >= hi - 1e-9))}
@@ -367,6 +383,7 @@ class LyapunovNmpcSpec(Spec):
     lyapunov: LyapunovSpec | None = option(optional(nested(LyapunovSpec)), None)
     solver: str = option(choice("fast", "ipopt"), "fast")
     time_budget_s: float | None = option(optional(number(positive=True)), None)
+    deadline: str = option(choice("iterations", "realtime"), "iterations")
     state_bounds: dict = option(optional(keyed(STATE_NAMES, _bound_pair)), {})
     period_s: float | None = option(optional(number(positive=True)), None)
 
@@ -432,7 +449,7 @@ def synthesize(spec: LyapunovNmpcSpec, ctx: SynthesisContext) -> dict:
            "u_min": s.u_min.tolist(), "u_max": s.u_max.tolist(),
            "du_max": None if s.du_max is None else s.du_max.tolist(),
            "input_cost": s.input_cost, "solver": s.solver, "time_budget_s": s.time_budget_s,
-           "state_bounds": dict(s.state_bounds),
+           "deadline": s.deadline, "state_bounds": dict(s.state_bounds),
            "delay_handling": "state augmented with the commands in flight; intervals split at "
                              "their arrival (exact for any delay)",
            "model": model.to_dict()}
@@ -467,7 +484,8 @@ def build(artifact: dict) -> LyapunovNMPC:
                         input_cost=artifact["input_cost"], lyapunov=lyap,
                         solver=artifact["solver"], time_budget_s=artifact["time_budget_s"],
                         state_bounds=artifact.get("state_bounds"),
-                        period_s=artifact.get("period_s"))
+                        period_s=artifact.get("period_s"),
+                        deadline=artifact.get("deadline", "iterations"))
 
 
 def constraints(artifact: dict) -> Constraints:

@@ -187,3 +187,24 @@ def test_synthesize_cli_refuses_offsets_before_writing(tmp_path):
     assert len(lines) == 1 and "synthesize.controllers[1]: lyapunov_nmpc needs " \
         "point-of-interest offsets 0" in lines[0] and "vehicle has dx = 0.1" in lines[0]
     assert not (tmp_path / "syn").exists()
+
+
+def test_a_slow_clock_changes_nothing_unless_the_deadline_is_realtime(monkeypatch):
+    """Every reading of the clock 1 s after the last (a machine far busier than any): with the
+    default iteration budget the trajectory is identical to the one on a normal clock; with
+    ``deadline: realtime`` every solve is late and the saturated auxiliary input is applied."""
+    x0 = np.array([0.3, -0.2, 1, 0.1, 0, 0, 0, 0.0])
+    normal = simulate(MODEL, nmpc(), TABLE2, x0, 2.0, 0.01)
+    import quadsyn.controllers.lyapunov_nmpc as ln
+    clock = iter(range(10 ** 9))
+    monkeypatch.setattr(ln.time, "perf_counter", lambda: float(next(clock)))
+    slow = simulate(MODEL, nmpc(), TABLE2, x0, 2.0, 0.01)
+    np.testing.assert_array_equal(slow.X, normal.X)
+    np.testing.assert_array_equal(slow.control_u, normal.control_u)
+    assert all(d["solve_time_s"] >= 1.0 and not d["late"] for d in slow.diagnostics)
+    rt = nmpc(deadline="realtime", time_budget_s=0.05)
+    late = simulate(MODEL, rt, TABLE2, x0, 2.0, 0.01)
+    assert all(d["late"] and d["fallback"] for d in late.diagnostics)
+    assert np.abs(late.X - normal.X).max() > 1e-3        # the deadline did change the flight
+    with pytest.raises(ln.RecipeError, match="deadline should be iterations or realtime"):
+        nmpc(deadline="soon")
