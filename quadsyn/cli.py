@@ -112,6 +112,20 @@ def check_cmd(recipe: Path = RECIPE):
     _guard(stage)
 
 
+@app.command("export")
+def export_cmd(controller: Path = typer.Argument(..., help="A synthesized controller YAML."),
+               out: Path = typer.Option(..., "--out", help="Folder for the C library (created; "
+                                        "quadsyn replaces only a folder it wrote).")):
+    """Write a controller's step as a self-contained C library (header, sources, Makefile,
+    harness)."""
+    def stage():
+        from .export import export_controller
+        target, info = export_controller(controller, out)
+        print(f"export: wrote {target} ({info['prefix']}.h; make builds lib{info['prefix']}.a "
+              "and harness)")
+    _guard(stage)
+
+
 def main():
     app()
 

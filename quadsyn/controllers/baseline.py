@@ -48,9 +48,10 @@ class _Baseline:
         self._tau = model.delay_s.copy() if self.predict else np.zeros(4)
         self.diagnostics: dict = {}
         self.history = np.zeros((self.predictor.K if self.predictor else 1, 4))
-        self._step = None
+        self._step = self.step_function = None
         if model.dx == 0 and model.dy == 0:
             fn = build_baseline_step(model, self.predictor, self.history.shape[0], *gains)
+            self.step_function = fn                 # kept for C export (quadsyn.export)
             self._x, self._u = np.zeros(8), np.zeros(4)
             self._ref = [np.zeros((4, 4)) for _ in range(3)]
             self._step = bind(fn, [self._x, self.history, *self._ref], [self._u])

@@ -1,0 +1,112 @@
+"""The C files every exported controller shares: CasADi code generation, Makefile, harness.
+
+The harness is one program for every controller: it reads the recorded step inputs from stdin
+(one step per line, ``<P>_N_IN`` numbers as the header lays them out), runs the controller's
+step on them in order from its initial state and prints the ``<P>_N_OUT`` outputs of every step
+with 17 significant digits; it then runs the whole record again ``passes`` times and reports the
+mean step time of the fastest pass on stderr.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import casadi as ca
+
+
+def c_prefix(name: str) -> str:
+    """A C identifier prefix from a controller name (names hold letters, digits, _ . -)."""
+    return "qs_" + re.sub(r"[^A-Za-z0-9_]", "_", name).lower()
+
+
+def generate(fn: ca.Function, name: str, folder: Path) -> dict:
+    """Write ``name.c`` and ``name.h`` (CasADi code generation) of ``fn`` renamed ``name``;
+    return its work sizes."""
+    ins = [fn.sx_in(i) for i in range(fn.n_in())] if fn.is_a("SXFunction") else \
+        [fn.mx_in(i) for i in range(fn.n_in())]
+    named = ca.Function(name, ins, fn.call(ins), fn.name_in(), fn.name_out())
+    if not named.is_a("SXFunction"):
+        named = named.expand()                       # plain scalar code, no MX machinery
+    cg = ca.CodeGenerator(f"{name}.c", {"with_header": True})
+    cg.add(named)
+    cg.generate(str(folder) + "/")
+    return {"arg": int(named.sz_arg()), "res": int(named.sz_res()),
+            "iw": int(named.sz_iw()), "w": int(named.sz_w())}
+
+
+def work_decl(fname: str, sizes: dict) -> str:
+    """Local work arrays for one call of a generated function."""
+    return (f"    const casadi_real *arg_{fname}[{sizes['arg']}];\n"
+            f"    casadi_real *res_{fname}[{sizes['res']}];\n"
+            f"    casadi_int iw_{fname}[{sizes['iw'] + 1}];\n"
+            f"    casadi_real w_{fname}[{sizes['w'] + 1}];\n")
+
+
+def makefile(prefix: str, sources: list[str]) -> str:
+    objs = " ".join(s.replace(".c", ".o") for s in sources)
+    return (f"# Builds lib{prefix}.a (the controller's step) and harness (reads recorded inputs).\n"
+            "CC ?= cc\n"
+            "CFLAGS ?= -O2 -std=c99 -Wall -Wno-unused-parameter -Wno-unused-variable\n"
+            "LDLIBS = -lm\n\n"
+            f"all: lib{prefix}.a harness\n\n"
+            f"lib{prefix}.a: {objs}\n"
+            "\tar rcs $@ $^\n\n"
+            "%.o: %.c\n"
+            "\t$(CC) $(CFLAGS) -c $< -o $@\n\n"
+            f"harness: harness.c lib{prefix}.a\n"
+            f"\t$(CC) $(CFLAGS) -o $@ harness.c lib{prefix}.a $(LDLIBS)\n\n"
+            "clean:\n"
+            f"\trm -f *.o lib{prefix}.a harness\n\n"
+            ".PHONY: all clean\n")
+
+
+def harness(prefix: str) -> str:
+    P = prefix.upper()
+    return f"""/* Replays recorded step inputs through {prefix}_step_flat; see the header for the layout.
+   usage: ./harness [passes] < inputs.txt > outputs.txt   (step time on stderr) */
+#define _POSIX_C_SOURCE 199309L
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+#include "{prefix}.h"
+
+static double now(void) {{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}}
+
+int main(int argc, char **argv) {{
+    int passes = argc > 1 ? atoi(argv[1]) : 20, cap = 1024, n = 0, i, k, p;
+    double *in = malloc(sizeof(double) * {P}_N_IN * cap), out[{P}_N_OUT], best = 1e300;
+    {prefix}_state s;
+    for (;;) {{
+        if (n == cap) in = realloc(in, sizeof(double) * {P}_N_IN * (cap *= 2));
+        for (i = 0; i < {P}_N_IN; i++)
+            if (scanf("%lf", &in[(size_t)n * {P}_N_IN + i]) != 1) break;
+        if (i < {P}_N_IN) break;
+        n++;
+    }}
+    {prefix}_init(&s);
+    for (k = 0; k < n; k++) {{
+        if ({prefix}_step_flat(&s, in + (size_t)k * {P}_N_IN, out)) {{
+            fprintf(stderr, "step %d failed\\n", k);
+            return 1;
+        }}
+        for (i = 0; i < {P}_N_OUT; i++) printf(i ? " %.17g" : "%.17g", out[i]);
+        printf("\\n");
+    }}
+    for (p = 0; p < passes && n > 0; p++) {{
+        double t0 = now();
+        {prefix}_init(&s);
+        for (k = 0; k < n; k++) {prefix}_step_flat(&s, in + (size_t)k * {P}_N_IN, out);
+        double dt = (now() - t0) / n;
+        if (dt < best) best = dt;
+    }}
+    fprintf(stderr, "harness: %d steps, step time %.3f us (mean over the record, best of %d "
+            "passes)\\n", n, n > 0 ? best * 1e6 : 0.0, passes);
+    free(in);
+    return 0;
+}}
+"""

@@ -1,0 +1,100 @@
+"""``quadsyn export``: the C library builds with the system compiler and its step equals the
+Python step on a recorded closed-loop run."""
+
+import json
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from quadsyn.artifacts import write_yaml
+from quadsyn.controllers import REGISTRY, SynthesisContext
+from quadsyn.controllers.baseline import DynamicSpec, KinematicSpec
+from quadsyn.export.baseline import step_inputs
+from quadsyn.export.record import Recorder
+from quadsyn.models.velocity import VelocityModel
+from quadsyn.sim.closed_loop import simulate
+from quadsyn.sim.references import Lissajous
+from quadsyn.synthetic import TRUE_DELAY, TRUE_PARAMS
+from helpers import run_cli
+
+MODEL = VelocityModel(TRUE_PARAMS, TRUE_DELAY)
+TABLE2 = Lissajous([3, 3, 1.5, 0.5], [0.4, 0.8, 0.2, 0.3], [3, 0, 8, 0])
+X0 = np.array([0, 0, 1, 0, 0, 0, 0, 0.0])
+CC = shutil.which("cc")
+needs_cc = pytest.mark.skipif(CC is None or shutil.which("make") is None,
+                              reason="no C compiler (cc) or make")
+
+
+@pytest.fixture(scope="module")
+def baselines(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("ctrl")
+    arts = {}
+    arts["kin"] = REGISTRY["kinematic"].synthesize(KinematicSpec.parse(
+        {"name": "kin", "type": "kinematic", "K1": [1, 1, 1, 1], "K2": [2, 2, 2, 10]}, "k"),
+        SynthesisContext("k", MODEL, arts))
+    arts["dyn"] = REGISTRY["dynamic_compensation"].synthesize(DynamicSpec.parse(
+        {"name": "dyn", "type": "dynamic_compensation", "kinematic": "kin",
+         "K3": [1, 1, 1, 1], "K4": [1, 1, 1, 1]}, "d"), SynthesisContext("d", MODEL, arts))
+    arts["dyn.nodelay"] = dict(arts["dyn"], name="dyn.nodelay", delay_compensation="none")
+    for name, art in arts.items():
+        write_yaml(folder / f"{name}.yaml", art)
+    return folder, arts
+
+
+def build_and_replay(folder, rec):
+    """make, then the harness on the recorded inputs: (outputs, stderr line)."""
+    proc = subprocess.run(["make", "-s"], cwd=folder, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "warning" not in proc.stderr
+    rec.write_inputs(folder / "inputs.txt")
+    with open(folder / "inputs.txt") as f:
+        proc = subprocess.run([str(folder / "harness"), "5"], stdin=f, capture_output=True,
+                              text=True)
+    assert proc.returncode == 0, proc.stderr
+    return np.loadtxt(proc.stdout.splitlines(), ndmin=2), proc.stderr.strip()
+
+
+@needs_cc
+@pytest.mark.parametrize("name", ["kin", "dyn", "dyn.nodelay"])
+def test_exported_baseline_step_equals_python_on_a_closed_loop_run(baselines, tmp_path, name):
+    folder, arts = baselines
+    out = tmp_path / "c"
+    code, stdout, err = run_cli("export", folder / f"{name}.yaml", "--out", out)
+    assert code == 0, err
+    info = json.loads((out / "export.json").read_text())
+    p = info["prefix"]
+    header = (out / f"{p}.h").read_text()
+    assert f"{p.upper()}_N_IN 56" in header and "omega_ref [rad/s]" in header
+    ctrl = REGISTRY[arts[name]["type"]].build(arts[name])
+    assert info["history_rows"] == ctrl.history.shape[0]
+    rec = Recorder(ctrl, step_inputs)
+    res = simulate(MODEL, rec, TABLE2, X0, 10.0, 0.01)
+    U = np.array(rec.rows_out)
+    np.testing.assert_array_equal(U, res.control_u)          # the recorder changed nothing
+    C, line = build_and_replay(out, rec)
+    assert C.shape == U.shape == (len(res.control_t), 4)
+    diff = np.abs(C - U).max()
+    print(f"{name}: {len(U)} steps, max |C - Python| = {diff:.3g}; {line}")
+    assert diff <= 1e-9
+    assert np.abs(U).max() > 0.5                             # the run does move
+
+
+def test_export_refusals(baselines, tmp_path):
+    folder, _ = baselines
+    (tmp_path / "keep").mkdir()
+    (tmp_path / "keep" / "mine.txt").write_text("user file")
+    code, _, err = run_cli("export", folder / "kin.yaml", "--out", tmp_path / "keep")
+    assert code == 2 and "quadsyn did not write" in err and len(err.strip().splitlines()) == 1
+    assert (tmp_path / "keep" / "mine.txt").read_text() == "user file"
+    code, _, err = run_cli("export", tmp_path / "nope.yaml", "--out", tmp_path / "o")
+    assert code == 2 and "no such controller file" in err
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: x\ntype: terminal_region_nmpc\n")
+    code, _, err = run_cli("export", bad, "--out", tmp_path / "o")
+    assert code == 2 and "has no C export" in err and not (tmp_path / "o").exists()
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("name: x\ntype: kinematic\nK1: [1, 1, 1, 1]\n")
+    code, _, err = run_cli("export", broken, "--out", tmp_path / "o")
+    assert code == 2 and "is not a complete kinematic controller" in err
