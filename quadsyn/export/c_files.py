@@ -63,7 +63,7 @@ def makefile(prefix: str, sources: list[str]) -> str:
 
 def harness(prefix: str) -> str:
     P = prefix.upper()
-    return f"""/* Replays recorded step inputs through {prefix}_step_flat; see the header for the layout.
+    return f"""/* Replays recorded step inputs through {prefix}_step_flat (layout: see the header).
    usage: ./harness [passes] < inputs.txt > outputs.txt   (step time on stderr) */
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>

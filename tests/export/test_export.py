@@ -7,6 +7,7 @@ import subprocess
 
 import numpy as np
 import pytest
+from helpers import run_cli
 
 from quadsyn.artifacts import write_yaml
 from quadsyn.controllers import REGISTRY, SynthesisContext
@@ -17,7 +18,6 @@ from quadsyn.models.velocity import VelocityModel
 from quadsyn.sim.closed_loop import simulate
 from quadsyn.sim.references import Lissajous
 from quadsyn.synthetic import TRUE_DELAY, TRUE_PARAMS
-from helpers import run_cli
 
 MODEL = VelocityModel(TRUE_PARAMS, TRUE_DELAY)
 TABLE2 = Lissajous([3, 3, 1.5, 0.5], [0.4, 0.8, 0.2, 0.3], [3, 0, 8, 0])
