@@ -26,8 +26,6 @@ def generate(fn: ca.Function, name: str, folder: Path) -> dict:
     ins = [fn.sx_in(i) for i in range(fn.n_in())] if fn.is_a("SXFunction") else \
         [fn.mx_in(i) for i in range(fn.n_in())]
     named = ca.Function(name, ins, fn.call(ins), fn.name_in(), fn.name_out())
-    if not named.is_a("SXFunction"):
-        named = named.expand()                       # plain scalar code, no MX machinery
     cg = ca.CodeGenerator(f"{name}.c", {"with_header": True})
     cg.add(named)
     cg.generate(str(folder) + "/")

@@ -98,3 +98,39 @@ def test_export_refusals(baselines, tmp_path):
     broken.write_text("name: x\ntype: kinematic\nK1: [1, 1, 1, 1]\n")
     code, _, err = run_cli("export", broken, "--out", tmp_path / "o")
     assert code == 2 and "is not a complete kinematic controller" in err
+
+
+@needs_cc
+def test_exported_nmpc_step_data_and_condensing_equal_python(tmp_path):
+    """lyapunov_nmpc: the C step data and RTI condensing, on the inputs recorded along a
+    closed-loop run, against the same functions evaluated in CasADi's virtual machine (and the
+    step data against what the controller's own compiled call produced)."""
+    from quadsyn.controllers.lyapunov_nmpc import build as build_nmpc
+    from quadsyn.controllers.lyapunov_nmpc import synthesize as synth_nmpc
+    from quadsyn.export import nmpc as ex
+    arts = {"dyn": {"type": "dynamic_compensation", "K1": [1, 1, 1, 1], "K2": [2, 2, 2, 10],
+                    "K3": [1, 1, 1, 1], "K4": [1, 1, 1, 1]}}
+    art = synth_nmpc({"name": "nmpc", "type": "lyapunov_nmpc", "horizon_s": 1.0, "steps": 20,
+                      "Q": [2, 2, 2, 10], "R": [0.1] * 4, "u_min": [-3.5, -3.5, -3, -11.5],
+                      "u_max": [3.5, 3.5, 3, 11.5], "du_max": [0.5, 0.5, 0.5, 2.0],
+                      "lyapunov": {"auxiliary": "dyn"}}, "c", SynthesisContext("c", MODEL, arts))
+    write_yaml(tmp_path / "nmpc.yaml", art)
+    out = tmp_path / "c"
+    code, _, err = run_cli("export", tmp_path / "nmpc.yaml", "--out", out)
+    assert code == 0, err
+    info = json.loads((out / "export.json").read_text())
+    assert "QP solve" in info["not_exported"]
+    ctrl = build_nmpc(art)
+    own = []
+    rec = Recorder(ctrl, ex.step_inputs, lambda c, u: own.append(c._params.copy()) or u)
+    simulate(MODEL, rec, TABLE2, X0, 3.0, 0.01)
+    step, cond = ex.nmpc_functions(ctrl)
+    ref = np.array([ex.python_outputs(ctrl, step, cond, row) for row in rec.rows_in])
+    n_p = info["n_p"]
+    np.testing.assert_allclose(ref[:, :n_p], np.array(own), rtol=0, atol=1e-12)
+    C, line = build_and_replay(out, rec)
+    assert C.shape == ref.shape == (60, info["n_out"])
+    diff = np.abs(C - ref).max()
+    print(f"nmpc: {len(C)} steps, max |C - Python| = {diff:.3g} (H_c up to "
+          f"{np.abs(ref).max():.3g}); {line}")
+    assert diff <= 1e-9
