@@ -115,6 +115,7 @@ class SubsystemMPC:
         Acon = np.vstack([self._Ax, rows_f])
         self.n_con = Acon.shape[0]
         self._Acon = Acon
+        self.qp_matrices = (2 * H, Acon)                     # kept for C export
         self.qp = dense_qp(2 * H, Acon, solver, via_casadi)
         self.ss_map = steady_state_map(A, B, C)
         self._rows = self._target_rows()
@@ -161,8 +162,9 @@ class SubsystemMPC:
         lam = np.min((self._lam_rows - shift) / self._lam_rows)
         return float(np.clip(lam, 0.0, 1.0))
 
-    def solve(self, x, r: float, d: float = 0.0) -> tuple[float, dict]:
-        """Return (u, info): the subsystem input (deviation from hover) and solver info."""
+    def qp_vectors(self, x, r: float, d: float = 0.0) -> dict:
+        """The step's QP vectors: g, lbx, ubx, the row bounds ub_x (state rows) and ub_f
+        (terminal rows), with the target (xs, us, reachable), lam and dx0 they come from."""
         xs, us, reachable = self.target(r, d)
         lam = self.terminal_scale(xs, us)
         dx0 = np.asarray(x, float) - xs
@@ -170,9 +172,16 @@ class SubsystemMPC:
         ub_x = (np.tile(self.hx, self.N - 1) - np.tile(self.Hx @ xs, self.N - 1)
                 - self._PhiX @ dx0) if self._Ax.shape[0] else np.zeros(0)
         ub_f = lam * self.hf - self._PhiF @ dx0
+        return {"g": g, "lbx": np.full(self.N, (self.lo - us) / self.scale),
+                "ubx": np.full(self.N, (self.hi - us) / self.scale), "ub_x": ub_x, "ub_f": ub_f,
+                "xs": xs, "us": us, "reachable": reachable, "lam": lam, "dx0": dx0}
+
+    def solve(self, x, r: float, d: float = 0.0) -> tuple[float, dict]:
+        """Return (u, info): the subsystem input (deviation from hover) and solver info."""
+        v = self.qp_vectors(x, r, d)
+        g, lbx, ubx, ub_x, ub_f = v["g"], v["lbx"], v["ubx"], v["ub_x"], v["ub_f"]
+        us, lam, reachable, dx0 = v["us"], v["lam"], v["reachable"], v["dx0"]
         uba = np.concatenate([ub_x, ub_f])
-        lbx = np.full(self.N, (self.lo - us) / self.scale)
-        ubx = np.full(self.N, (self.hi - us) / self.scale)
         x0 = np.clip(np.append(self._U[1:], self._U[-1]), lbx, ubx)   # the shifted plan
         kw = {"x0": x0} if isinstance(self.qp, ConicQP) else {}
         tic = time.perf_counter()

@@ -134,3 +134,39 @@ def test_exported_nmpc_step_data_and_condensing_equal_python(tmp_path):
     print(f"nmpc: {len(C)} steps, max |C - Python| = {diff:.3g} (H_c up to "
           f"{np.abs(ref).max():.3g}); {line}")
     assert diff <= 1e-9
+
+
+@needs_cc
+def test_exported_linear_mpc_qp_vectors_equal_python(tmp_path):
+    """linear_mpc: the C assembly of the four QPs (target, terminal scale, g and bounds) on the
+    inputs of a recorded regulation run from 2 m and 45 deg, against SubsystemMPC.qp_vectors;
+    the exported H is the one the Python controller's QP holds, digit for digit."""
+    from quadsyn.controllers import linear_mpc as lm
+    from quadsyn.export import linear_mpc as ex
+    from quadsyn.models import rigid_body as rb
+    from quadsyn.sim.references import Steps
+    art = lm.synthesize({"name": "lmpc", "type": "linear_mpc"}, "c")
+    write_yaml(tmp_path / "lmpc.yaml", art)
+    out = tmp_path / "c"
+    code, _, err = run_cli("export", tmp_path / "lmpc.yaml", "--out", out)
+    assert code == 0, err
+    info = json.loads((out / "export.json").read_text())
+    ctrl = lm.build(art)
+    plant = rb.RigidBodyPlant(rb.ME425)
+    x0 = plant.initial_state({"position": [2, 2, 2], "yaw_deg": 45}, "initial")
+    rec = Recorder(ctrl, ex.step_inputs)
+    simulate(plant, rec, Steps([0.0], [[0.0, 0.0, 0.0, 0.0]]), x0, 6.0, 0.01)
+    ref = np.array([ex.python_outputs(ctrl, row) for row in rec.rows_in])
+    C, line = build_and_replay(out, rec)
+    assert C.shape == ref.shape == (30, info["n_out"])
+    finite = np.isfinite(ref)
+    assert np.array_equal(finite, np.isfinite(C))
+    diff = np.abs(C[finite] - ref[finite]).max()
+    print(f"linear_mpc: {len(C)} steps, max |C - Python| = {diff:.3g}; {line}")
+    assert diff <= 1e-9
+    # the header's H of subsystem x is the QP the Python controller solves
+    text = (out / f"{info['prefix']}.c").read_text()
+    start = text.index(f"{info['prefix'].upper()}_X_H[")
+    H = np.array([float(v) for v in text[text.index("{", start) + 1:
+                                         text.index("}", start)].split(",")])
+    np.testing.assert_array_equal(H, ctrl.mpcs["x"].qp_matrices[0].ravel())
