@@ -70,6 +70,7 @@ from .nmpc_ocp import OcpSpec, build_ocp, u_ref_slice, unpack
 from .rti import CondensedRti
 from .solver_cache import bind, compiled
 from .step_functions import build_step_data, sample_times
+from .warm_start import CompiledRollout
 
 INF = 1e20
 
@@ -89,7 +90,8 @@ class LyapunovNMPC:
                  Q_terminal=None, u_min, u_max, du_max=None, input_cost: str = "feedforward",
                  lyapunov: dict | None = None, solver: str = "fast", time_budget_s=None,
                  state_bounds: dict | None = None, period_s: float | None = None,
-                 warmup_iterations: int = 20, deadline: str = "iterations"):
+                 warmup_iterations: int = 20, deadline: str = "iterations",
+                 cold_start: str = "rollout", warmup_tol: float = 1e-4):
         if model.dx != 0 or model.dy != 0:
             raise RecipeError(f"{name}: lyapunov_nmpc supports the decoupled model only "
                               "(point-of-interest offsets zero)")
@@ -111,7 +113,8 @@ class LyapunovNMPC:
             raise RecipeError(f"{name}.deadline should be iterations or realtime, "
                               f"not {deadline!r}")
         self.deadline = deadline
-        self.warmup = warmup_iterations
+        self.warmup, self.warmup_tol = warmup_iterations, float(warmup_tol)
+        self.cold_start = cold_start         # "rollout" (the auxiliary law flown) | "nodes"
         Qt = Q if Q_terminal is None else Q_terminal
         self.spec = OcpSpec(self.N, self.h, tuple(map(float, Q)), tuple(map(float, R)),
                             tuple(map(float, Qt)))
@@ -148,6 +151,9 @@ class LyapunovNMPC:
         rows = max(self.layout["n_hist"], self.predictor.K if self.predictor else 1)
         self.history, self._x_buf = np.zeros((rows, 4)), np.zeros(8)
         self._step_data = self._make_step_data()
+        self._rollout = CompiledRollout(
+            model, self.h, self.N, self.layout["n_hist"],
+            self._aux[:4] if lyapunov is not None else None, self.u_min, self.u_max, self.du_max)
         self.reset()
 
     # -- construction ------------------------------------------------------------------------
@@ -241,10 +247,15 @@ class LyapunovNMPC:
                 b = float(a @ u_sat) + 1e-9 * (1.0 + abs(b))   # keep u_aux (saturated) feasible
                 relaxed = True
             ubg[-1] = b
+        tic_solve = time.perf_counter()              # the cold guess counts as solver time
         if self._w is None:
             u_ref = params[u_ref_slice(self.layout)].reshape(self.N, 4)
             self._w = self._initial_guess(x, u_ref)
-        tic_solve = time.perf_counter()
+            if self.cold_start == "rollout":
+                n, nh = self.N + 1, self.layout["n_hist"]
+                X, U = self._rollout.guess(np.asarray(x, float), self.history[:nh], P[:n],
+                                           dP[:n], ddP[:n], u_ref)
+                self._w = np.concatenate([X.ravel(), U.ravel()])
         w, lam_x, lam_g, iters = self._solve(params, ubg, a)
         solve_time = time.perf_counter() - tic_solve
         u0 = unpack(w, self.layout)[1][0] if w is not None else None
@@ -309,14 +320,21 @@ class LyapunovNMPC:
                     return None, None, None, iters
                 return (np.array(r["x"]).ravel(), np.array(r["lam_x"]).ravel(),
                         np.array(r["lam_g"]).ravel(), iters)
-            # real-time iteration: one SQP step per control step (several on a cold start)
+            # real-time iteration: one SQP step per control step; on a cold start up to
+            # `warmup` steps, until the input step is below warmup_tol (an iteration budget)
             n = self.warmup if self._cold else 1
             w, lx, lg = self._w, self._lam_x, self._lam_g
-            for _ in range(n):
-                w, lx, lg, ok = self._solver.step(w, params, self._lbx, self._ubx, self._lbg,
-                                                  ubg, lx, lg, lyap_a, self.history[0])
+            nX = self.layout["n_w"] - 4 * self.N
+            for i in range(n):
+                w_new, lx, lg, ok = self._solver.step(w, params, self._lbx, self._ubx,
+                                                      self._lbg, ubg, lx, lg, lyap_a,
+                                                      self.history[0])
                 if not ok:
-                    return None, None, None, n
+                    return None, None, None, i + 1
+                moved = float(np.max(np.abs(w_new[nX:] - w[nX:])))
+                w = w_new
+                if n > 1 and moved < self.warmup_tol:
+                    return w, lx, lg, i + 1
             return w, lx, lg, n
         except RuntimeError:
             return None, None, None, 0
