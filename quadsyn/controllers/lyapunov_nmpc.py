@@ -22,6 +22,13 @@ predicted at t + tau_j (when u_0j arrives). If the auxiliary input u_aux leaves 
 or rate limits, b is relaxed to what the saturated u_aux achieves, so u_aux (saturated) is always
 feasible; it is also the fallback when a solve fails.
 
+``lyapunov.form: per_axis`` (the default) asks the same decrease of every axis' share of V
+(:meth:`LyapunovNMPC._axis_bounds`), four bounds on u_0 whose sum is the half-space above. The
+summed form (``form: sum``) lets the axis whose command is cheapest in the cost pay for the
+others' deficit: on the Table 2 run that is omega_ref, which then alternates between about -1.8
+and +1.7 rad/s from one step to the next (ipopt does the same: it is the problem, not the
+solver) and turns the vehicle off psi_ref; per axis, no axis can pay for another.
+
 Deterministic by default (``deadline: iterations``): a solve has an iteration budget (RTI: one
 Gauss-Newton step, ``warmup_iterations`` on a cold start; ipopt: ``max_iter``), and only a solve
 that fails within it falls back, so a trajectory never depends on the machine's load; the
@@ -121,6 +128,7 @@ class LyapunovNMPC:
         nlp, self.layout = build_ocp(model, self.spec, sym=ca.SX if solver == "ipopt" else ca.MX)
         self.predictor = DelayPredictor(model, self.h) if np.any(model.delay_s > 0) else None
         self._m, self._c = model.M_diagonal, model.C_diagonal
+        self.lyap_form = (lyapunov or {}).get("form", "per_axis")
         if lyapunov is not None:
             self._aux = tuple(np.asarray(lyapunov[k], float).tolist()
                               for k in ("K1", "K2", "K3", "K4", "gamma"))
@@ -139,6 +147,7 @@ class LyapunovNMPC:
         self._solver = self._make_solver(nlp)
         self._lbx[nX:] = np.tile(self.u_min, self.N)
         self._ubx[nX:] = np.tile(self.u_max, self.N)
+        self._lbx_k, self._ubx_k = self._lbx.copy(), self._ubx.copy()   # U_0's bounds per step
         du = np.full(4, INF) if self.du_max is None else self.du_max
         self._lbg = np.concatenate([np.zeros(L["n_gap"]), np.tile(-du, self.N), [-INF]])
         self._ubg = np.concatenate([np.zeros(L["n_gap"]), np.tile(du, self.N), [INF]])
@@ -217,6 +226,34 @@ class LyapunovNMPC:
                                               self._rho, self._m, self._c)
         return a, float(b), u_aux
 
+    def _axis_bounds(self, a, u_aux, u_sat, lo, hi):
+        """(lo0, hi0, relaxed): the Lyapunov decrease required axis by axis, as bounds on u_0.
+
+        With mu_tilde_j = -a_j m_j / Gamma_j, axis j's share of V_dot is
+        V_dot_j(u) = Gamma_j mu_tilde_j (mu_c_dot_j - (u_j - c_j mu_j) / m_j), affine in u_j, and
+        V_dot_j(u_aux) = -Gamma_j mu_tilde_j K4_j tanh(K3_j mu_tilde_j / K4_j) exactly. Asking
+        V_dot_j(u_0) <= (1 - rho) V_dot_j(u_aux) for every j (whose sum is the half-space of the
+        summed form) gives a_j u_0j <= a_j u_aux_j - rho V_dot_j(u_aux): u_0j pushes mu_j towards
+        mu_c_j at least as hard as the auxiliary law does. A saturated u_aux_j relaxes its axis
+        to what u_sat_j achieves, so u_sat stays feasible.
+        """
+        k3, k4, G = (np.asarray(self._aux[i]) for i in (2, 3, 4))
+        m = self._m
+        mt = -a * m / G
+        vdot = -G * mt * k4 * np.tanh(k3 * mt / k4)
+        lo0, hi0, relaxed = lo.copy(), hi.copy(), False
+        for j in range(4):
+            if abs(a[j]) <= 1e-12:
+                continue
+            bound = u_aux[j] - self._rho * vdot[j] / a[j]
+            if a[j] > 0:                                         # u_0j <= bound
+                relaxed |= bool(bound < u_sat[j] - 1e-12)
+                hi0[j] = min(hi[j], max(bound, u_sat[j]))
+            else:                                                # u_0j >= bound
+                relaxed |= bool(bound > u_sat[j] + 1e-12)
+                lo0[j] = max(lo[j], min(bound, u_sat[j]))
+        return lo0, hi0, relaxed
+
     def _box(self):
         lo, hi = self.u_min.copy(), self.u_max.copy()
         if self.du_max is not None:
@@ -240,13 +277,21 @@ class LyapunovNMPC:
         relaxed = False
         ubg = self._ubg.copy()
         u_sat = None
+        lo0, hi0 = lo, hi                                    # the bounds of U_0
         if self.lyap is not None:
             b, u_aux = float(self._b[0]), self._u_aux
             u_sat = np.clip(u_aux, lo, hi)
-            if np.any(np.abs(u_sat - u_aux) > 1e-9) and a @ u_sat > b:
-                b = float(a @ u_sat) + 1e-9 * (1.0 + abs(b))   # keep u_aux (saturated) feasible
-                relaxed = True
-            ubg[-1] = b
+            if self.lyap_form == "per_axis":
+                lo0, hi0, relaxed = self._axis_bounds(a, u_aux, u_sat, lo, hi)
+                ubg[-1] = INF                                # the summed row is not used
+            else:
+                if np.any(np.abs(u_sat - u_aux) > 1e-9) and a @ u_sat > b:
+                    b = float(a @ u_sat) + 1e-9 * (1.0 + abs(b))   # keep u_aux (saturated) feasible
+                    relaxed = True
+                ubg[-1] = b
+        nX = self.layout["n_w"] - 4 * self.N
+        self._lbx_k[nX:nX + 4] = np.maximum(self.u_min, lo0)
+        self._ubx_k[nX:nX + 4] = np.minimum(self.u_max, hi0)
         tic_solve = time.perf_counter()              # the cold guess counts as solver time
         if self._w is None:
             u_ref = params[u_ref_slice(self.layout)].reshape(self.N, 4)
@@ -260,9 +305,9 @@ class LyapunovNMPC:
         solve_time = time.perf_counter() - tic_solve
         u0 = unpack(w, self.layout)[1][0] if w is not None else None
         elapsed = time.perf_counter() - tic
-        ok = u0 is not None and np.all(np.isfinite(w)) and np.all(u0 >= lo - 1e-6) \
-            and np.all(u0 <= hi + 1e-6)
-        if ok and self.lyap is not None:
+        ok = u0 is not None and np.all(np.isfinite(w)) and np.all(u0 >= lo0 - 1e-6) \
+            and np.all(u0 <= hi0 + 1e-6)
+        if ok and self.lyap is not None and self.lyap_form == "sum":
             ok = a @ u0 <= ubg[-1] + 1e-6 * (1.0 + abs(ubg[-1]))
         late = self.deadline == "realtime" and elapsed > self.time_budget
         fallback = not ok or late
@@ -273,16 +318,23 @@ class LyapunovNMPC:
             self._lam_g[:] = 0.0
             self._cold = True
         else:
-            u = np.clip(u0, lo, hi)
+            u = np.clip(u0, lo0, hi0)
             self._w, self._lam_x, self._lam_g = self._shift(w), lam_x, lam_g
             self._cold = False
         # active: the applied input sits on the half-space (to solver tolerance)
-        active = bool(self.lyap is not None and not fallback
-                      and a @ u >= ubg[-1] - 1e-6 * (1.0 + abs(ubg[-1])))
+        n_axes = 0
+        if self.lyap is not None and self.lyap_form == "per_axis":
+            tight = (((hi0 < hi - 1e-9) & (u >= hi0 - 1e-6))
+                     | ((lo0 > lo + 1e-9) & (u <= lo0 + 1e-6)))
+            n_axes = 0 if fallback else int(np.sum(tight))
+            active = n_axes > 0
+        else:
+            active = bool(self.lyap is not None and not fallback
+                          and a @ u >= ubg[-1] - 1e-6 * (1.0 + abs(ubg[-1])))
         status = "failed" if not ok else "over_budget" if fallback else "solved"
         self.diagnostics = {"solve_time_s": solve_time, "iterations": int(iters), "status": status,
                             "fallback": bool(fallback), "late": bool(late),
-                            "lyapunov_active": active,
+                            "lyapunov_active": active, "lyapunov_active_axes": n_axes,
                             "lyapunov_relaxed": relaxed,
                             "input_saturated": bool(np.any(u <= lo + 1e-9) or
                                                     np.any(u >= hi - 1e-9))}
@@ -310,7 +362,7 @@ class LyapunovNMPC:
         return out
 
     def _solve(self, params, ubg, lyap_a):
-        args = dict(x0=self._w, p=params, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=ubg,
+        args = dict(x0=self._w, p=params, lbx=self._lbx_k, ubx=self._ubx_k, lbg=self._lbg, ubg=ubg,
                     lam_x0=self._lam_x, lam_g0=self._lam_g)
         try:
             if self.solver_kind == "ipopt":
@@ -326,7 +378,7 @@ class LyapunovNMPC:
             w, lx, lg = self._w, self._lam_x, self._lam_g
             nX = self.layout["n_w"] - 4 * self.N
             for i in range(n):
-                w_new, lx, lg, ok = self._solver.step(w, params, self._lbx, self._ubx,
+                w_new, lx, lg, ok = self._solver.step(w, params, self._lbx_k, self._ubx_k,
                                                       self._lbg, ubg, lx, lg, lyap_a,
                                                       self.history[0])
                 if not ok:
@@ -380,6 +432,7 @@ class LyapunovSpec(Spec):
     auxiliary: str = required(identifier())
     gamma: np.ndarray = option(vector(4, positive=True), np.ones(4))
     rho: float = option(_rho, 0.0)
+    form: str = option(choice("per_axis", "sum"), "per_axis")
 
 
 @dataclass(frozen=True)
@@ -479,8 +532,8 @@ def synthesize(spec: LyapunovNmpcSpec, ctx: SynthesisContext) -> dict:
             raise RecipeError(f"{key}.lyapunov.auxiliary: '{lyap.auxiliary}' is not a "
                               "dynamic_compensation controller listed before it")
         out["lyapunov"] = {"auxiliary": lyap.auxiliary, "gamma": lyap.gamma.tolist(),
-                           "rho": lyap.rho, "K1": aux["K1"], "K2": aux["K2"], "K3": aux["K3"],
-                           "K4": aux["K4"]}
+                           "rho": lyap.rho, "form": lyap.form, "K1": aux["K1"], "K2": aux["K2"],
+                           "K3": aux["K3"], "K4": aux["K4"]}
         for g in ("K1", "K2", "K3", "K4"):
             checks[f"auxiliary_{g}_positive_definite"] = check(min(aux[g]))
         checks["gamma_positive_definite"] = check(lyap.gamma.min())
@@ -493,7 +546,8 @@ def build(artifact: dict) -> LyapunovNMPC:
     model = VelocityModel.from_dict(artifact["model"], f"controller {artifact['name']}")
     lyap = artifact.get("lyapunov")
     if lyap is not None:
-        lyap = {k: (np.asarray(v, float) if k != "auxiliary" else v) for k, v in lyap.items()}
+        lyap = {k: (np.asarray(v, float) if k not in ("auxiliary", "form") else v)
+                for k, v in lyap.items()}
         lyap["rho"] = float(lyap["rho"])
     return LyapunovNMPC(artifact["name"], model, horizon_s=artifact["horizon_s"],
                         steps=artifact["steps"], Q=artifact["Q"], R=artifact["R"],

@@ -109,6 +109,29 @@ def diagnostics_summary(diags: list[dict]) -> dict:
     return out
 
 
+def chattering(control_t, control_u, input_names, tol: float = 1e-6) -> dict:
+    """Chattering of each input over a run: reversals of the command's step and its travel.
+
+    With du_k = u_{k+1} - u_k, ``sign_changes_per_s`` counts the k where du_k and du_{k-1}
+    have opposite signs (both larger than ``tol`` in magnitude), ``total_variation_per_s`` is
+    sum_k |du_k|; both per second of the run (the span of the control times).
+    """
+    U = np.asarray(control_u, float)
+    t = np.asarray(control_t, float)
+    names = list(input_names)
+    span = float(t[-1] - t[0]) if t.size > 1 else 0.0
+    if U.shape[0] < 3 or span <= 0:
+        zero = {n: 0.0 for n in names}
+        return {"sign_changes_per_s": dict(zero), "total_variation_per_s": dict(zero)}
+    du = np.diff(U, axis=0)
+    big = np.abs(du) > tol
+    flips = (np.sign(du[1:]) * np.sign(du[:-1]) < 0) & big[1:] & big[:-1]
+    with np.errstate(invalid="ignore"):
+        sc, tv = flips.sum(axis=0) / span, np.abs(du).sum(axis=0) / span
+    return {"sign_changes_per_s": {n: float(v) for n, v in zip(names, sc)},
+            "total_variation_per_s": {n: float(v) for n, v in zip(names, tv)}}
+
+
 def run_metrics(result, artifact: dict, plant, steady_after_s: float) -> dict:
     """All metrics of one scenario x controller run of the controller ``artifact``."""
     e = result.error
@@ -138,5 +161,6 @@ def run_metrics(result, artifact: dict, plant, steady_after_s: float) -> dict:
                 result.state_names.index("alpha"), result.state_names.index("beta")]]).max()))
                 if "alpha" in result.state_names else None),
             "diagnostics": diagnostics_summary(result.diagnostics),
+            "chattering": chattering(result.control_t, result.control_u, result.input_names),
         }
     return out

@@ -64,9 +64,9 @@ def test_bounds_and_rate_limits_hold_at_every_step(table2_run):
     # and it tracks: steady-state error on x and y below 2 cm
     e = np.abs(r.error[r.t >= 10])
     assert e[:, 0].max() < 0.02 and e[:, 1].max() < 0.02
-    # the Lyapunov constraint bound on a share of the steps, not on all
-    active = sum(d["lyapunov_active"] for d in r.diagnostics)
-    assert 0 < active < len(r.diagnostics)
+    # the per-axis Lyapunov bounds bind on a share of the axes and steps, not on all
+    active = sum(d["lyapunov_active_axes"] for d in r.diagnostics)
+    assert 0 < active < 4 * len(r.diagnostics)
 
 
 def test_lyapunov_constraint_rejects_the_unconstrained_choice():
@@ -208,3 +208,46 @@ def test_a_slow_clock_changes_nothing_unless_the_deadline_is_realtime(monkeypatc
     assert np.abs(late.X - normal.X).max() > 1e-3        # the deadline did change the flight
     with pytest.raises(ln.RecipeError, match="deadline should be iterations or realtime"):
         nmpc(deadline="soon")
+
+
+def test_per_axis_lyapunov_decrease_holds_axis_by_axis_and_stops_the_chattering():
+    """At every step the applied input makes each axis' share of V decrease at least as fast
+    as the auxiliary input would (numpy laws, independent of the compiled step data), hence
+    the sum too; on the Table 2 run the summed form reverses omega_ref several times a second
+    and the per-axis form does not."""
+    from quadsyn.report.metrics import chattering
+    ctrl = nmpc()
+    x0 = np.array([0, 0, 1, 0, 0, 0, 0, 0.0])
+    checked = []
+
+    class Check:
+        name, level, period = "c", "velocity", ctrl.period
+
+        @property
+        def diagnostics(self):
+            return ctrl.diagnostics
+
+        def reset(self):
+            ctrl.reset()
+
+        def __call__(self, t, x, ref):
+            a, b, u_aux = ctrl._lyapunov(t, x, ref)
+            lo, hi = ctrl._box()
+            u = ctrl(t, x, ref)
+            m, G = MODEL.params[[0, 2, 4, 7]], np.ones(4)
+            mt = -a * m / G
+            vdot_aux = -G * mt * np.tanh(mt)                    # K3 = K4 = I
+            share = a * (u - u_aux)                             # V_dot_j(u) - V_dot_j(u_aux)
+            assert np.all(vdot_aux <= 1e-12)
+            if np.all(np.clip(u_aux, lo, hi) == u_aux):         # u_aux inside: no relaxation
+                assert np.all(share <= 1e-6) and a @ u <= b + 1e-6 * (1 + abs(b))
+                checked.append(t)
+            return u
+    r = simulate(MODEL, Check(), TABLE2, x0, 8.0, 0.01)
+    assert len(checked) > 0.5 * len(r.control_t)
+    summed = simulate(MODEL, nmpc(lyapunov={**AUX, "form": "sum"}), TABLE2, x0, 8.0, 0.01)
+    c_axis = chattering(r.control_t, r.control_u, r.input_names)["sign_changes_per_s"]
+    c_sum = chattering(summed.control_t, summed.control_u,
+                       summed.input_names)["sign_changes_per_s"]
+    name = r.input_names[3]
+    assert c_sum[name] > 1.0 and c_axis[name] < 0.5 * c_sum[name], (c_axis, c_sum)

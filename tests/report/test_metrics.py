@@ -99,3 +99,16 @@ def test_settling_time_never():
     t = np.linspace(0, 1, 5)
     assert settling_time(t, np.array([1.0, 0.5, 0.01, 0.02, 0.5])) is None
     assert settling_time(t, np.zeros(5)) is None
+
+
+def test_chattering_counts_reversals_and_travel_per_second():
+    from quadsyn.report.metrics import chattering
+    t = np.arange(5) * 0.5                                  # a 2 s run
+    U = np.column_stack([[0, 1, 0, 1, 0],                   # du = +1 -1 +1 -1: 3 reversals
+                         [0, 0.1, 0.2, 0.3, 0.4],           # a ramp: none, travel 0.4
+                         [0, 1e-9, 0, 1e-9, 0]])            # noise below tol: not counted
+    c = chattering(t, U, ["a", "b", "c"])
+    assert c["sign_changes_per_s"] == {"a": 1.5, "b": 0.0, "c": 0.0}
+    assert c["total_variation_per_s"]["a"] == pytest.approx(2.0)
+    assert c["total_variation_per_s"]["b"] == pytest.approx(0.2)
+    assert chattering(t[:2], U[:2], ["a", "b", "c"])["sign_changes_per_s"]["a"] == 0.0
