@@ -113,6 +113,22 @@ def _timing_table(metrics):
                        "steps"], rows)
 
 
+def _chattering_table(metrics):
+    """Per controller and input: reversals of the command's step per second, and its total
+    variation per second (``chattering`` of metrics.json)."""
+    names = [n for m in metrics.values() for n in (m.get("chattering") or {}).get(
+        "sign_changes_per_s", {})]
+    names = list(dict.fromkeys(names))
+    if not names:
+        return ""
+    rows = [[name, *[m["chattering"]["sign_changes_per_s"].get(n) for n in names],
+             *[m["chattering"]["total_variation_per_s"].get(n) for n in names]]
+            for name, m in metrics.items() if m.get("chattering")]
+    return "<h3>Chattering of the commands (per second of the run)</h3>" + table_html(
+        ["controller", *[f"reversals {n}" for n in names], *[f"variation {n}" for n in names]],
+        rows)
+
+
 def _diagnostics_table(metrics):
     keys = sorted({k for m in metrics.values() for k in m["diagnostics"]
                    if k.endswith("_steps") or k.startswith("iterations")})
@@ -158,6 +174,7 @@ def validate_report(recipe, artifacts: dict, metrics: dict, runs: dict) -> str:
         sections.append(_metrics_table(entry["controllers"]))
         sections.append("<h3>Controller step time</h3>" + _timing_table(entry["controllers"]))
         sections.append(_diagnostics_table(entry["controllers"]))
+        sections.append(_chattering_table(entry["controllers"]))
         for fig in (_paths(scen, sr), _error_norm(scen, sr), _rmse_bars(scen, entry["controllers"]),
                     _inputs(scen, sr), _step_times(scen, sr)):
             sections.append(figure_html(fig, scen))

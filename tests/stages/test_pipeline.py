@@ -40,7 +40,13 @@ def test_run_writes_every_stage(quickstart_run):
     for a in ("x", "y"):
         assert run["dyn"]["steady_max_abs_error"][a] < run["kin"]["steady_max_abs_error"][a]
     assert (out / "validate" / "traces" / "lissajous__dyn.csv").is_file()
-    assert (out / "validate" / "report.html").read_text().count("data:image/png") >= 5
+    page = (out / "validate" / "report.html").read_text()
+    assert page.count("data:image/png") >= 5
+    # the chattering of every controller's commands, in metrics.json and in the report
+    for c in run.values():
+        assert set(c["chattering"]["sign_changes_per_s"]) == {"u_l_ref", "u_m_ref", "u_n_ref",
+                                                              "omega_ref"}
+    assert "Chattering of the commands" in page and "reversals omega_ref" in page
 
 
 @pytest.fixture
