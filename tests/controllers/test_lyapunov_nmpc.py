@@ -251,3 +251,22 @@ def test_per_axis_lyapunov_decrease_holds_axis_by_axis_and_stops_the_chattering(
                        summed.input_names)["sign_changes_per_s"]
     name = r.input_names[3]
     assert c_sum[name] > 1.0 and c_axis[name] < 0.5 * c_sum[name], (c_axis, c_sum)
+
+
+def test_recipe_keys_deadline_and_lyapunov_form_reach_the_artifact_and_are_checked():
+    from quadsyn.controllers.base import SynthesisContext
+    from quadsyn.controllers.lyapunov_nmpc import build, synthesize
+    from quadsyn.errors import RecipeError
+    dyn = {"type": "dynamic_compensation", "K1": [1] * 4, "K2": [2] * 4, "K3": [1] * 4,
+           "K4": [1] * 4}
+    ctx = SynthesisContext("c", MODEL, {"dyn": dyn})
+    art = synthesize({**_spec(), "lyapunov": {"auxiliary": "dyn"}}, "c", ctx)
+    assert art["deadline"] == "iterations" and art["lyapunov"]["form"] == "per_axis"
+    art = synthesize({**_spec(), "deadline": "realtime", "time_budget_s": 0.02,
+                      "lyapunov": {"auxiliary": "dyn", "form": "sum"}}, "c", ctx)
+    ctrl = build(art)
+    assert ctrl.deadline == "realtime" and ctrl.time_budget == 0.02 and ctrl.lyap_form == "sum"
+    with pytest.raises(RecipeError, match=r"c\.deadline should be one of"):
+        synthesize({**_spec(), "deadline": "soon"}, "c", ctx)
+    with pytest.raises(RecipeError, match=r"c\.lyapunov\.form should be one of"):
+        synthesize({**_spec(), "lyapunov": {"auxiliary": "dyn", "form": "max"}}, "c", ctx)
