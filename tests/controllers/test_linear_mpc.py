@@ -207,7 +207,7 @@ def test_daqp_own_api_gives_the_conic_answers_along_a_closed_loop(artifact):
     states of a closed-loop run: the plans agree within 3e-5 (scaled input) at every step;
     so do they for N = 3 from 5 m away, where both relax the terminal constraint."""
     plant = rb.RigidBodyPlant(rb.ME425)
-    x0 = plant.initial_state({"position": [2, 2, 2], "yaw_deg": 45}, "initial")
+    x0 = initial_state("rigid_body", {"position": [2, 2, 2], "yaw_deg": 45}, "initial")
     X, _, _ = rk4_loop(plant, lm.build(artifact), StepRef([0, 0, 0, 0]), x0, 6.0)
     cases = [(s, int(artifact["N"]), [x[list(rb.SUBSYSTEMS[s][0])] for x in X])
              for s in ("x", "y", "z", "yaw")]

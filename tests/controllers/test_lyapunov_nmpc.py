@@ -254,19 +254,19 @@ def test_per_axis_lyapunov_decrease_holds_axis_by_axis_and_stops_the_chattering(
 
 
 def test_recipe_keys_deadline_and_lyapunov_form_reach_the_artifact_and_are_checked():
-    from quadsyn.controllers.base import SynthesisContext
-    from quadsyn.controllers.lyapunov_nmpc import build, synthesize
+    from quadsyn.controllers.base import synthesize_entry
+    from quadsyn.controllers.lyapunov_nmpc import build
     from quadsyn.errors import RecipeError
     dyn = {"type": "dynamic_compensation", "K1": [1] * 4, "K2": [2] * 4, "K3": [1] * 4,
            "K4": [1] * 4}
-    ctx = SynthesisContext("c", MODEL, {"dyn": dyn})
-    art = synthesize({**_spec(), "lyapunov": {"auxiliary": "dyn"}}, "c", ctx)
+    kw = dict(model=MODEL, artifacts={"dyn": dyn})
+    art = synthesize_entry({**_spec(), "lyapunov": {"auxiliary": "dyn"}}, "c", **kw)
     assert art["deadline"] == "iterations" and art["lyapunov"]["form"] == "per_axis"
-    art = synthesize({**_spec(), "deadline": "realtime", "time_budget_s": 0.02,
-                      "lyapunov": {"auxiliary": "dyn", "form": "sum"}}, "c", ctx)
+    art = synthesize_entry({**_spec(), "deadline": "realtime", "time_budget_s": 0.02,
+                            "lyapunov": {"auxiliary": "dyn", "form": "sum"}}, "c", **kw)
     ctrl = build(art)
     assert ctrl.deadline == "realtime" and ctrl.time_budget == 0.02 and ctrl.lyap_form == "sum"
     with pytest.raises(RecipeError, match=r"c\.deadline should be one of"):
-        synthesize({**_spec(), "deadline": "soon"}, "c", ctx)
+        synthesize_entry({**_spec(), "deadline": "soon"}, "c", **kw)
     with pytest.raises(RecipeError, match=r"c\.lyapunov\.form should be one of"):
-        synthesize({**_spec(), "lyapunov": {"auxiliary": "dyn", "form": "max"}}, "c", ctx)
+        synthesize_entry({**_spec(), "lyapunov": {"auxiliary": "dyn", "form": "max"}}, "c", **kw)

@@ -105,15 +105,16 @@ def test_exported_nmpc_step_data_and_condensing_equal_python(tmp_path):
     """lyapunov_nmpc: the C step data and RTI condensing, on the inputs recorded along a
     closed-loop run, against the same functions evaluated in CasADi's virtual machine (and the
     step data against what the controller's own compiled call produced)."""
+    from quadsyn.controllers.base import synthesize_entry
     from quadsyn.controllers.lyapunov_nmpc import build as build_nmpc
-    from quadsyn.controllers.lyapunov_nmpc import synthesize as synth_nmpc
     from quadsyn.export import nmpc as ex
     arts = {"dyn": {"type": "dynamic_compensation", "K1": [1, 1, 1, 1], "K2": [2, 2, 2, 10],
                     "K3": [1, 1, 1, 1], "K4": [1, 1, 1, 1]}}
-    art = synth_nmpc({"name": "nmpc", "type": "lyapunov_nmpc", "horizon_s": 1.0, "steps": 20,
-                      "Q": [2, 2, 2, 10], "R": [0.1] * 4, "u_min": [-3.5, -3.5, -3, -11.5],
-                      "u_max": [3.5, 3.5, 3, 11.5], "du_max": [0.5, 0.5, 0.5, 2.0],
-                      "lyapunov": {"auxiliary": "dyn"}}, "c", SynthesisContext("c", MODEL, arts))
+    art = synthesize_entry({"name": "nmpc", "type": "lyapunov_nmpc", "horizon_s": 1.0,
+                            "steps": 20, "Q": [2, 2, 2, 10], "R": [0.1] * 4,
+                            "u_min": [-3.5, -3.5, -3, -11.5], "u_max": [3.5, 3.5, 3, 11.5],
+                            "du_max": [0.5, 0.5, 0.5, 2.0], "lyapunov": {"auxiliary": "dyn"}},
+                           "c", model=MODEL, artifacts=arts)
     write_yaml(tmp_path / "nmpc.yaml", art)
     out = tmp_path / "c"
     code, _, err = run_cli("export", tmp_path / "nmpc.yaml", "--out", out)
@@ -142,10 +143,12 @@ def test_exported_linear_mpc_qp_vectors_equal_python(tmp_path):
     inputs of a recorded regulation run from 2 m and 45 deg, against SubsystemMPC.qp_vectors;
     the exported H is the one the Python controller's QP holds, digit for digit."""
     from quadsyn.controllers import linear_mpc as lm
+    from quadsyn.controllers.base import synthesize_entry
     from quadsyn.export import linear_mpc as ex
     from quadsyn.models import rigid_body as rb
+    from quadsyn.sim.plants import initial_state
     from quadsyn.sim.references import Steps
-    art = lm.synthesize({"name": "lmpc", "type": "linear_mpc"}, "c")
+    art = synthesize_entry({"name": "lmpc", "type": "linear_mpc"}, "c")
     write_yaml(tmp_path / "lmpc.yaml", art)
     out = tmp_path / "c"
     code, _, err = run_cli("export", tmp_path / "lmpc.yaml", "--out", out)
@@ -153,7 +156,7 @@ def test_exported_linear_mpc_qp_vectors_equal_python(tmp_path):
     info = json.loads((out / "export.json").read_text())
     ctrl = lm.build(art)
     plant = rb.RigidBodyPlant(rb.ME425)
-    x0 = plant.initial_state({"position": [2, 2, 2], "yaw_deg": 45}, "initial")
+    x0 = initial_state("rigid_body", {"position": [2, 2, 2], "yaw_deg": 45}, "initial")
     rec = Recorder(ctrl, ex.step_inputs)
     simulate(plant, rec, Steps([0.0], [[0.0, 0.0, 0.0, 0.0]]), x0, 6.0, 0.01)
     ref = np.array([ex.python_outputs(ctrl, row) for row in rec.rows_in])
