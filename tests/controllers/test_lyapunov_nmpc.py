@@ -64,9 +64,9 @@ def test_bounds_and_rate_limits_hold_at_every_step(table2_run):
     # and it tracks: steady-state error on x and y below 2 cm
     e = np.abs(r.error[r.t >= 10])
     assert e[:, 0].max() < 0.02 and e[:, 1].max() < 0.02
-    # the Lyapunov constraint bound on a share of the steps, not on all
-    active = sum(d["lyapunov_active"] for d in r.diagnostics)
-    assert 0 < active < len(r.diagnostics)
+    # the per-axis Lyapunov bounds bind on a share of the axes and steps, not on all
+    active = sum(d["lyapunov_active_axes"] for d in r.diagnostics)
+    assert 0 < active < 4 * len(r.diagnostics)
 
 
 def test_lyapunov_constraint_rejects_the_unconstrained_choice():
@@ -187,3 +187,86 @@ def test_synthesize_cli_refuses_offsets_before_writing(tmp_path):
     assert len(lines) == 1 and "synthesize.controllers[1]: lyapunov_nmpc needs " \
         "point-of-interest offsets 0" in lines[0] and "vehicle has dx = 0.1" in lines[0]
     assert not (tmp_path / "syn").exists()
+
+
+def test_a_slow_clock_changes_nothing_unless_the_deadline_is_realtime(monkeypatch):
+    """Every reading of the clock 1 s after the last (a machine far busier than any): with the
+    default iteration budget the trajectory is identical to the one on a normal clock; with
+    ``deadline: realtime`` every solve is late and the saturated auxiliary input is applied."""
+    x0 = np.array([0.3, -0.2, 1, 0.1, 0, 0, 0, 0.0])
+    normal = simulate(MODEL, nmpc(), TABLE2, x0, 2.0, 0.01)
+    import quadsyn.controllers.lyapunov_nmpc as ln
+    clock = iter(range(10 ** 9))
+    monkeypatch.setattr(ln.time, "perf_counter", lambda: float(next(clock)))
+    slow = simulate(MODEL, nmpc(), TABLE2, x0, 2.0, 0.01)
+    np.testing.assert_array_equal(slow.X, normal.X)
+    np.testing.assert_array_equal(slow.control_u, normal.control_u)
+    assert all(d["solve_time_s"] >= 1.0 and not d["late"] for d in slow.diagnostics)
+    rt = nmpc(deadline="realtime", time_budget_s=0.05)
+    late = simulate(MODEL, rt, TABLE2, x0, 2.0, 0.01)
+    assert all(d["late"] and d["fallback"] for d in late.diagnostics)
+    assert np.abs(late.X - normal.X).max() > 1e-3        # the deadline did change the flight
+    with pytest.raises(ln.RecipeError, match="deadline should be iterations or realtime"):
+        nmpc(deadline="soon")
+
+
+def test_per_axis_lyapunov_decrease_holds_axis_by_axis_and_stops_the_chattering():
+    """At every step the applied input makes each axis' share of V decrease at least as fast
+    as the auxiliary input would (numpy laws, independent of the compiled step data), hence
+    the sum too; on the Table 2 run the summed form reverses omega_ref several times a second
+    and the per-axis form does not."""
+    from quadsyn.report.metrics import chattering
+    ctrl = nmpc()
+    x0 = np.array([0, 0, 1, 0, 0, 0, 0, 0.0])
+    checked = []
+
+    class Check:
+        name, level, period = "c", "velocity", ctrl.period
+
+        @property
+        def diagnostics(self):
+            return ctrl.diagnostics
+
+        def reset(self):
+            ctrl.reset()
+
+        def __call__(self, t, x, ref):
+            a, b, u_aux = ctrl._lyapunov(t, x, ref)
+            lo, hi = ctrl._box()
+            u = ctrl(t, x, ref)
+            m, G = MODEL.params[[0, 2, 4, 7]], np.ones(4)
+            mt = -a * m / G
+            vdot_aux = -G * mt * np.tanh(mt)                    # K3 = K4 = I
+            share = a * (u - u_aux)                             # V_dot_j(u) - V_dot_j(u_aux)
+            assert np.all(vdot_aux <= 1e-12)
+            if np.all(np.clip(u_aux, lo, hi) == u_aux):         # u_aux inside: no relaxation
+                assert np.all(share <= 1e-6) and a @ u <= b + 1e-6 * (1 + abs(b))
+                checked.append(t)
+            return u
+    r = simulate(MODEL, Check(), TABLE2, x0, 8.0, 0.01)
+    assert len(checked) > 0.5 * len(r.control_t)
+    summed = simulate(MODEL, nmpc(lyapunov={**AUX, "form": "sum"}), TABLE2, x0, 8.0, 0.01)
+    c_axis = chattering(r.control_t, r.control_u, r.input_names)["sign_changes_per_s"]
+    c_sum = chattering(summed.control_t, summed.control_u,
+                       summed.input_names)["sign_changes_per_s"]
+    name = r.input_names[3]
+    assert c_sum[name] > 1.0 and c_axis[name] < 0.5 * c_sum[name], (c_axis, c_sum)
+
+
+def test_recipe_keys_deadline_and_lyapunov_form_reach_the_artifact_and_are_checked():
+    from quadsyn.controllers.base import synthesize_entry
+    from quadsyn.controllers.lyapunov_nmpc import build
+    from quadsyn.errors import RecipeError
+    dyn = {"type": "dynamic_compensation", "K1": [1] * 4, "K2": [2] * 4, "K3": [1] * 4,
+           "K4": [1] * 4}
+    kw = dict(model=MODEL, artifacts={"dyn": dyn})
+    art = synthesize_entry({**_spec(), "lyapunov": {"auxiliary": "dyn"}}, "c", **kw)
+    assert art["deadline"] == "iterations" and art["lyapunov"]["form"] == "per_axis"
+    art = synthesize_entry({**_spec(), "deadline": "realtime", "time_budget_s": 0.02,
+                            "lyapunov": {"auxiliary": "dyn", "form": "sum"}}, "c", **kw)
+    ctrl = build(art)
+    assert ctrl.deadline == "realtime" and ctrl.time_budget == 0.02 and ctrl.lyap_form == "sum"
+    with pytest.raises(RecipeError, match=r"c\.deadline should be one of"):
+        synthesize_entry({**_spec(), "deadline": "soon"}, "c", **kw)
+    with pytest.raises(RecipeError, match=r"c\.lyapunov\.form should be one of"):
+        synthesize_entry({**_spec(), "lyapunov": {"auxiliary": "dyn", "form": "max"}}, "c", **kw)
