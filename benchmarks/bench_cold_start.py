@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from quadsyn.controllers.lyapunov_nmpc import LyapunovNMPC
+from quadsyn.controllers.lyapunov_nmpc_controller import LyapunovNMPC
 from quadsyn.models.velocity import VelocityModel
 from quadsyn.sim.references import Lissajous
 from quadsyn.synthetic import TRUE_DELAY, TRUE_PARAMS

@@ -24,7 +24,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from quadsyn.controllers.lyapunov_nmpc import LyapunovNMPC
+from quadsyn.controllers.lyapunov_nmpc_controller import LyapunovNMPC
 from quadsyn.logs.flightlog import DataWarning
 from quadsyn.models.velocity import VelocityModel
 from quadsyn.sim.closed_loop import simulate

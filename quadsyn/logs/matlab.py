@@ -25,7 +25,9 @@ _REF = re.compile(r"^\s*([A-Za-z_]\w*)\s*(?:\[\s*(\d+)\s*\])?\s*$")
 
 
 def _loadmat_child(path: str, conn) -> None:
+    import faulthandler
     import scipy.io as sio
+    faulthandler.disable()                # a crash here is expected on corrupt files: no dump
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")   # duplicated 'None' variables in the M100 files

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from quadsyn.controllers.lyapunov_nmpc import LyapunovNMPC, feedforward
+from quadsyn.controllers.lyapunov_nmpc_controller import LyapunovNMPC, feedforward
 from quadsyn.controllers.nmpc_ocp import OcpSpec, simulate_ocp_model
 from quadsyn.models.velocity import VelocityModel
 from quadsyn.sim.closed_loop import simulate
@@ -195,7 +195,7 @@ def test_a_slow_clock_changes_nothing_unless_the_deadline_is_realtime(monkeypatc
     ``deadline: realtime`` every solve is late and the saturated auxiliary input is applied."""
     x0 = np.array([0.3, -0.2, 1, 0.1, 0, 0, 0, 0.0])
     normal = simulate(MODEL, nmpc(), TABLE2, x0, 2.0, 0.01)
-    import quadsyn.controllers.lyapunov_nmpc as ln
+    import quadsyn.controllers.lyapunov_nmpc_controller as ln
     clock = iter(range(10 ** 9))
     monkeypatch.setattr(ln.time, "perf_counter", lambda: float(next(clock)))
     slow = simulate(MODEL, nmpc(), TABLE2, x0, 2.0, 0.01)

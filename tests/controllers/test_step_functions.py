@@ -7,7 +7,7 @@ import pytest
 
 from quadsyn.controllers import laws
 from quadsyn.controllers.baseline import DynamicCompensationController, KinematicController
-from quadsyn.controllers.lyapunov_nmpc import LyapunovNMPC, feedforward
+from quadsyn.controllers.lyapunov_nmpc_controller import LyapunovNMPC, feedforward
 from quadsyn.controllers.nmpc_ocp import pack_params
 from quadsyn.models.velocity import VelocityModel
 from quadsyn.sim.references import Lissajous

@@ -3,7 +3,7 @@
 import numpy as np
 
 from quadsyn.controllers.laws import dynamic_compensation_law, kinematic_law_rate
-from quadsyn.controllers.lyapunov_nmpc import LyapunovNMPC
+from quadsyn.controllers.lyapunov_nmpc_controller import LyapunovNMPC
 from quadsyn.controllers.nmpc_ocp import OcpSpec, simulate_ocp_model
 from quadsyn.controllers.warm_start import AuxiliaryRollout, CompiledRollout
 from quadsyn.models.velocity import VelocityModel

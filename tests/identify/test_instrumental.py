@@ -90,6 +90,7 @@ def test_constant_desired_yaw_keeps_least_squares_with_warning():
 
 
 def test_instrumental_needs_diagonal_structure(tmp_path):
+    (tmp_path / "x.csv").write_text("t\n")          # exists: the error is the structure's
     (tmp_path / "r.yaml").write_text("name: a\nidentify: {logs: [x.csv], estimator: "
                                      "instrumental, structure: second_order}\n")
     code, _, err = run_cli("identify", tmp_path / "r.yaml", "--out", tmp_path / "o")
