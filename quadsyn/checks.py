@@ -82,8 +82,10 @@ def check_keys(mapping: Any, key: str, allowed: Iterable[str], required: Iterabl
 
 
 def check_float(value: Any, key: str, *, positive: bool = False, nonnegative: bool = False,
+                minimum: float | None = None, maximum: float | None = None, why: str = "",
                 error: type[Exception] = RecipeError) -> float:
-    """Return ``value`` as a finite float, optionally > 0 or >= 0."""
+    """Return ``value`` as a finite float, optionally > 0 or >= 0, and within
+    [``minimum``, ``maximum``] (``why`` says where the limit comes from)."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise error(f"{key} should be a number but is {_short(value)}")
     value = float(value)
@@ -93,16 +95,25 @@ def check_float(value: Any, key: str, *, positive: bool = False, nonnegative: bo
         raise error(f"{key} should be positive but is {value:g}")
     if nonnegative and value < 0:
         raise error(f"{key} should be non-negative but is {value:g}")
+    reason = f" ({why})" if why else ""
+    if minimum is not None and value < minimum:
+        raise error(f"{key} should be at least {minimum:g}{reason} but is {value:g}")
+    if maximum is not None and value > maximum:
+        raise error(f"{key} should be at most {maximum:g}{reason} but is {value:g}")
     return value
 
 
 def check_int(value: Any, key: str, *, minimum: int | None = None,
+              maximum: int | None = None, why: str = "",
               error: type[Exception] = RecipeError) -> int:
-    """Return ``value`` as an int, optionally >= ``minimum``."""
+    """Return ``value`` as an int, optionally >= ``minimum`` and <= ``maximum``."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise error(f"{key} should be an integer but is {_short(value)}")
     if minimum is not None and value < minimum:
         raise error(f"{key} should be at least {minimum} but is {value}")
+    if maximum is not None and value > maximum:
+        raise error(f"{key} should be at most {maximum}{f' ({why})' if why else ''} but is "
+                    f"{value}")
     return int(value)
 
 

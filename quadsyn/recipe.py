@@ -15,6 +15,7 @@ from typing import Any
 
 from .checks import check_choice, check_file, check_float, check_keys, check_name
 from .errors import QuadsynError, RecipeError
+from .identify.fit import DELAY_MAX_S
 from .logs.readers import FORMATS
 from .models.velocity import AXES
 from .safe_yaml import load_yaml
@@ -166,7 +167,9 @@ def _identify(d, base: Path) -> IdentifyConfig:
     delay = d.get("delay", "auto")
     if isinstance(delay, dict):
         delay = check_keys(delay, "identify.delay", AXES, required=AXES)
-        delay = {a: check_float(delay[a], f"identify.delay.{a}", nonnegative=True) for a in AXES}
+        delay = {a: check_float(delay[a], f"identify.delay.{a}", nonnegative=True,
+                                maximum=delay_max or DELAY_MAX_S, why="identify.delay_max_s")
+                 for a in AXES}
     else:
         check_choice(delay, "identify.delay", ("auto", "none"))
     columns = d.get("columns") or {}
@@ -177,7 +180,8 @@ def _identify(d, base: Path) -> IdentifyConfig:
     if estimator == "instrumental" and d.get("structure", "diagonal") != "diagonal":
         raise RecipeError("identify.estimator: instrumental is implemented for structure "
                           f"diagonal, not {d.get('structure')}")
-    holdout = check_float(d.get("holdout", 0.25), "identify.holdout", positive=True)
+    holdout = check_float(d.get("holdout", 0.25), "identify.holdout", minimum=0.05,
+                          why="a held-out tail needs samples to validate on")
     if holdout >= 0.9:
         raise RecipeError(f"identify.holdout should be a fraction below 0.9 but is {holdout:g}")
     return IdentifyConfig(
@@ -189,7 +193,9 @@ def _identify(d, base: Path) -> IdentifyConfig:
         time=check_choice(d.get("time", "measured"), "identify.time", ("measured", "nominal")),
         structure=check_choice(d.get("structure", "diagonal"), "identify.structure", STRUCTURES),
         filter_lambda=check_float(d.get("filter_lambda", 1.0), "identify.filter_lambda",
-                                  positive=True),
+                                  positive=True, maximum=100.0,
+                                  why="rad/s: the filter must stay well below a log's sampling "
+                                      "rate"),
         delay=delay,
         refine=check_choice(d.get("refine", "output_error"), "identify.refine",
                             ("output_error", "none")),

@@ -30,13 +30,17 @@ class ValidateContext:
     dt: float = 0.01
 
 
+MAX_STEPS = 2_000_000        # integration steps per run: about a minute of simulation
+
+
 @dataclass(frozen=True)
 class Scenario(Spec):
     """One ``validate.scenarios`` entry. ``steady_after_s`` defaults to a third of the duration;
     ``plant``, ``reference`` and ``initial`` hold their parsed specs after loading."""
 
     name: str = required(identifier())
-    duration_s: float = required(number(positive=True))
+    duration_s: float = required(number(positive=True, maximum=3600.0,
+                                        why="one simulated hour at most"))
     reference: Any = required(mapping())
     initial: Any = required(mapping())
     controllers: tuple = required(names())
@@ -54,6 +58,10 @@ class Scenario(Spec):
         if dur < 2 * dt:
             raise RecipeError(f"{key}.duration_s = {dur:g} is shorter than two steps of "
                               f"dt = {dt:g}")
+        if dur / dt > MAX_STEPS:
+            raise RecipeError(f"{key}: duration_s / dt = {dur / dt:.3g} integration steps is "
+                              f"more than the {MAX_STEPS:.0e} quadsyn simulates in one run "
+                              "(raise validate.dt or shorten the scenario)")
         steady = dur / 3.0 if self.steady_after_s is None else self.steady_after_s
         if steady >= dur:
             raise RecipeError(f"{key}.steady_after_s = {steady:g} is not before the end "
@@ -85,7 +93,8 @@ def _scenarios(value, key):
 class ValidateConfig(Spec):
     """The ``validate`` section: ``dt`` [s] (the integration step) and the scenarios."""
 
-    dt: float = option(number(positive=True), 0.01)
+    dt: float = option(number(positive=True, minimum=1e-5, maximum=0.1,
+                              why="s; the integration step of a flight-control simulation"), 0.01)
     scenarios: tuple = required(_scenarios)
 
     def check(self, key: str, ctx: ValidateContext | None):

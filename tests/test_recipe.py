@@ -263,7 +263,14 @@ CASES = [
     ("validate", patched(VELOCITY, (("validate", "dt"), 0)),
      r"validate\.dt should be positive but is 0"),
     ("validate", patched(VELOCITY, (("validate", "dt"), 3)),
-     r"validate\.scenarios\[0\]\.duration_s = 5 is shorter than two steps of dt = 3"),
+     r"validate\.dt should be at most 0\.1 \(s; the integration step of a flight-control "
+     r"simulation\) but is 3"),
+    ("validate", patched(VELOCITY, (("validate", "scenarios", 0, "duration_s"), 0.015)),
+     r"validate\.scenarios\[0\]\.duration_s = 0\.015 is shorter than two steps of dt = 0\.01"),
+    ("validate", patched(VELOCITY, (("validate", "dt"), 1e-5),
+                         (("validate", "scenarios", 0, "duration_s"), 3600)),
+     r"validate\.scenarios\[0\]: duration_s / dt = 3\.6e\+08 integration steps is more than "
+     r"the 2e\+06 quadsyn simulates in one run"),
     ("validate", patched(VELOCITY, (("validate", "scenarios"), [])),
      r"validate\.scenarios should be a non-empty list of scenarios but is \[\]"),
     ("validate", patched(VELOCITY, (("validate", "step"), 0.01)),

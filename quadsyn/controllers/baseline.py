@@ -31,6 +31,8 @@ from .solver_cache import bind
 from .step_functions import build_baseline_step
 
 DEFAULT_PERIOD = 1.0 / 30.0   # the M100 SDK loop of the paper's flights
+PERIOD = number(positive=True, minimum=1e-3, maximum=10.0,   # a control period
+                why="s; a loop runs at 0.1 Hz to 1 kHz")
 _DIAG = np.arange(4)
 
 
@@ -150,7 +152,7 @@ class KinematicSpec(Spec):
     name: str = required(identifier())
     K1: np.ndarray = required(_gain)
     K2: np.ndarray = required(_gain)
-    period_s: float = option(number(positive=True), DEFAULT_PERIOD)
+    period_s: float = option(PERIOD, DEFAULT_PERIOD)
     delay_compensation: str = option(choice("predict", "none"), "predict")
 
 
@@ -163,7 +165,7 @@ class DynamicSpec(Spec):
     kinematic: str = required(identifier())
     K3: np.ndarray = required(_gain)
     K4: np.ndarray = required(_gain)
-    period_s: float = option(number(positive=True), DEFAULT_PERIOD)
+    period_s: float = option(PERIOD, DEFAULT_PERIOD)
     delay_compensation: str = option(choice("predict", "none"), "predict")
 
     def check(self, key, ctx: LoadContext):

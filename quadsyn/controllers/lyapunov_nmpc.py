@@ -29,6 +29,7 @@ from ..spec import (
     vector,
 )
 from .base import Constraints, Family, LoadContext, SynthesisContext, input_constraints, register
+from .baseline import PERIOD
 from .lyapunov_nmpc_controller import LyapunovNMPC
 
 
@@ -82,8 +83,9 @@ class LyapunovNmpcSpec(Spec):
 
     extra_keys: ClassVar = ("type",)
     name: str = required(identifier())
-    horizon_s: float = required(number(positive=True))
-    steps: int = required(integer(minimum=1))
+    horizon_s: float = required(number(positive=True, maximum=60.0,
+                                       why="s; a prediction horizon of a minute at most"))
+    steps: int = required(integer(minimum=1, maximum=500, why="shooting intervals"))
     Q: np.ndarray = required(vector(4, nonnegative=True))
     R: np.ndarray = required(vector(4, positive=True))
     u_min: np.ndarray = required(vector(4))
@@ -96,7 +98,7 @@ class LyapunovNmpcSpec(Spec):
     time_budget_s: float | None = option(optional(number(positive=True)), None)
     deadline: str = option(choice("iterations", "realtime"), "iterations")
     state_bounds: dict = option(optional(keyed(STATE_NAMES, _bound_pair)), {})
-    period_s: float | None = option(optional(number(positive=True)), None)
+    period_s: float | None = option(optional(PERIOD), None)
 
     def check(self, key: str, ctx: LoadContext | None):
         h = self.horizon_s / self.steps

@@ -151,7 +151,7 @@ class LyapunovNMPC:
     # -- construction ------------------------------------------------------------------------
     def _make_solver(self, nlp):
         if self.solver_kind == "ipopt":
-            return ca.nlpsol(f"{self.name}_ipopt", "ipopt", nlp, {
+            return ca.nlpsol("lyapunov_nmpc_ipopt", "ipopt", nlp, {
                 "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
                 "ipopt.warm_start_init_point": "yes", "ipopt.max_iter": 200,
                 "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6})

@@ -103,8 +103,9 @@ class MotorSpec(Spec):
     extra_keys: ClassVar = ("type",)
     name: str = required(identifier())
     airframe: Any = option(_airframe, "default")
-    Ts: float = option(number(positive=True), 0.2)
-    N: int = option(integer(minimum=1), 20)
+    Ts: float = option(number(positive=True, minimum=1e-3, maximum=10.0,
+                              why="s; a control loop runs at 0.1 Hz to 1 kHz"), 0.2)
+    N: int = option(integer(minimum=1, maximum=500, why="prediction steps"), 20)
 
     @property
     def af(self) -> rb.Airframe:

@@ -26,6 +26,7 @@ _REF = re.compile(r"^\s*([A-Za-z_]\w*)\s*(?:\[\s*(\d+)\s*\])?\s*$")
 
 def _loadmat_child(path: str, conn) -> None:
     import faulthandler
+
     import scipy.io as sio
     faulthandler.disable()                # a crash here is expected on corrupt files: no dump
     try:

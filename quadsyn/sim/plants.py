@@ -20,7 +20,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ..checks import check_file
+from ..checks import check_file, check_vector
 from ..errors import RecipeError
 from ..models import rigid_body as rb
 from ..models import translational as tm
@@ -36,12 +36,19 @@ class PlantSource:
     controller_models: Mapping[str, dict] = field(default_factory=dict)   # name -> model dict
 
 
+def _within(v: np.ndarray, key: str, limit: float) -> np.ndarray:
+    if np.any(np.abs(v) > limit):
+        raise RecipeError(f"{key} = {v.tolist()} is beyond a flight's range (|value| at most "
+                          f"{limit:g})")
+    return v
+
+
 # -- the identified velocity model ------------------------------------------------------------
 @dataclass(frozen=True)
 class VelocityInitial(Spec):
     """``initial: {eta: [x, y, z, psi], mu: [u_l, u_m, u_n, omega]}`` (mu defaults to 0)."""
 
-    eta: np.ndarray = required(vector(4))
+    eta: np.ndarray = required(lambda v, k: _within(check_vector(v, k, 4), k, 1e4))
     mu: np.ndarray = option(vector(4), np.zeros(4))
 
     def state(self, plant=None) -> np.ndarray:

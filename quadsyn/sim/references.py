@@ -103,8 +103,12 @@ class Sampled(Reference):
 def _axis_triplet(value, key):
     """A Lissajous axis: ``[amplitude, angular frequency, offset]``, or a number (the offset)."""
     if isinstance(value, (int, float)) and not isinstance(value, bool):
-        return np.array([0.0, 0.0, float(value)])
-    return check_vector(value, key, 3)
+        value = [0.0, 0.0, value]
+    v = check_vector(value, key, 3)
+    if abs(v[0]) + abs(v[2]) > 1e4 or abs(v[1]) > 100:
+        raise RecipeError(f"{key} = {v.tolist()} is beyond a flight's range (amplitude + offset "
+                          "at most 1e4 m, angular frequency at most 100 rad/s)")
+    return v
 
 
 @dataclass(frozen=True)
