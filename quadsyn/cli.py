@@ -16,6 +16,20 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
 RECIPE = typer.Argument(..., help="The recipe YAML file describing the pipeline.")
 OUT = typer.Option(None, "--out", help="Folder for this stage's artifacts "
                    "(default runs/<recipe name>/<stage>/).")
+RUNS = typer.Option(None, "--runs", min=1, help="Monte Carlo draws per scenario x controller "
+                    "(default: validate.sweep.runs; none without a sweep).")
+BACKEND = typer.Option("local", "--backend", help="Where sweep draws run: local (a process "
+                       "pool), dask (a dask.distributed LocalCluster or --scheduler), serial.")
+SCHEDULER = typer.Option(None, "--scheduler", help="Address of a running Dask scheduler "
+                         "(with --backend dask).")
+
+
+def _sweep_args(backend: str, scheduler: str | None) -> None:
+    from .sim.sweep import BACKENDS
+    if backend not in BACKENDS:
+        raise QuadsynError(f"--backend should be one of {', '.join(BACKENDS)} but is {backend!r}")
+    if scheduler is not None and backend != "dask":
+        raise QuadsynError("--scheduler applies to --backend dask only")
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
@@ -76,12 +90,14 @@ def validate_cmd(recipe: Path = RECIPE,
                  controllers: Path | None = typer.Option(
                      None, "--controllers", help="Folder of synthesized controllers "
                      "(default runs/<recipe name>/synthesize/)."),
-                 out: Path | None = OUT):
+                 out: Path | None = OUT, runs: int | None = RUNS, backend: str = BACKEND,
+                 scheduler: str | None = SCHEDULER):
     """Fly every scenario x controller in closed-loop RK4 simulation; write metrics and report."""
     def stage():
         from .recipe import load_recipe
         from .stages.validate import run_validate
-        target = run_validate(load_recipe(recipe), controllers, out)
+        _sweep_args(backend, scheduler)
+        target = run_validate(load_recipe(recipe), controllers, out, runs, backend, scheduler)
         print(f"validate: wrote {target}/metrics.json, report.html, traces/")
     _guard(stage)
 
@@ -91,12 +107,14 @@ def run_cmd(recipe: Path = RECIPE,
             out: Path | None = typer.Option(None, "--out", help="Folder holding the stage "
                                                "folders (default runs/<recipe name>/)."),
             force: bool = typer.Option(False, "--force", help="Run every stage even if its "
-                                       "artifacts are up to date.")):
+                                       "artifacts are up to date."),
+            runs: int | None = RUNS, backend: str = BACKEND, scheduler: str | None = SCHEDULER):
     """Run identify (if the recipe has it), synthesize and validate in order."""
     def stage():
         from .recipe import load_recipe
         from .stages.run import run_all
-        for line in run_all(load_recipe(recipe), out, force):
+        _sweep_args(backend, scheduler)
+        for line in run_all(load_recipe(recipe), out, force, runs, backend, scheduler):
             print(line)
     _guard(stage)
 

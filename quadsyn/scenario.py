@@ -16,9 +16,10 @@ from pathlib import Path
 from typing import Any
 
 from .errors import RecipeError
-from .sim.plants import PLANTS, parse_plant
+from .sim.plants import parse_plant, plant_initial, plant_level
 from .sim.references import parse_reference
-from .spec import Spec, identifier, internal, mapping, names, number, option, required, short
+from .spec import (Spec, choice, identifier, integer, internal, mapping, names, nested, number,
+                   option, required, short)
 
 
 @dataclass(frozen=True)
@@ -30,6 +31,12 @@ class ValidateContext:
     dt: float = 0.01
 
 
+def _initial(value, key):
+    if value == "from_log":
+        return value
+    return mapping()(value, key)
+
+
 @dataclass(frozen=True)
 class Scenario(Spec):
     """One ``validate.scenarios`` entry. ``steady_after_s`` defaults to a third of the duration;
@@ -38,10 +45,11 @@ class Scenario(Spec):
     name: str = required(identifier())
     duration_s: float = required(number(positive=True))
     reference: Any = required(mapping())
-    initial: Any = required(mapping())
+    initial: Any = required(_initial)
     controllers: tuple = required(names())
     plant: Any = option(lambda v, k: v, "model")
     steady_after_s: float | None = option(number(nonnegative=True), None)
+    compare: str = option(choice("none", "flown"), "none")
     key: str = internal("")
 
     @property
@@ -59,20 +67,34 @@ class Scenario(Spec):
             raise RecipeError(f"{key}.steady_after_s = {steady:g} is not before the end "
                               f"of the scenario ({dur:g} s)")
         plant = parse_plant(self.plant, f"{key}.plant", ctx)
-        kind = PLANTS[plant.kind]
+        level = plant_level(plant)
         reference = parse_reference(self.reference, f"{key}.reference", ctx)
-        initial = kind.initial.parse(self.initial, f"{key}.initial", ctx)
+        logged = getattr(reference, "initial_mapping", None)
+        if (self.initial == "from_log" or self.compare == "flown") and logged is None:
+            what = "initial: from_log" if self.initial == "from_log" else "compare: flown"
+            raise RecipeError(f"{key}: {what} needs a reference of type log (a logged flight)")
+        given = logged(level) if self.initial == "from_log" else self.initial
+        initial = plant_initial(plant).parse(given, f"{key}.initial", ctx)
         for i, c in enumerate(self.controllers):
             if c not in ctx.levels:
                 have = ", ".join(sorted(ctx.levels)) or "none"
                 raise RecipeError(f"{key}.controllers[{i}]: '{c}' is not a controller of "
                                   f"synthesize.controllers (have {have})")
-            if ctx.levels[c] != kind.level:
+            if ctx.levels[c] != level:
                 raise RecipeError(f"{key}.controllers[{i}]: controller '{c}' commands the "
                                   f"{ctx.levels[c]} level but plant '{plant.kind}' takes "
-                                  f"{kind.level} inputs")
+                                  f"{level} inputs")
         return self.replace(plant=plant, reference=reference, initial=initial,
                             steady_after_s=steady, key=key)
+
+
+@dataclass(frozen=True)
+class SweepSpec(Spec):
+    """``validate.sweep: {runs, seed}``: every scenario x controller flown ``runs`` times, draw i
+    seeded from (recipe, scenario, i, seed) (:func:`quadsyn.sim.sweep.draw_seed`)."""
+
+    runs: int = option(integer(minimum=1), 20)
+    seed: int = option(integer(minimum=0), 0)
 
 
 def _scenarios(value, key):
@@ -87,6 +109,7 @@ class ValidateConfig(Spec):
 
     dt: float = option(number(positive=True), 0.01)
     scenarios: tuple = required(_scenarios)
+    sweep: SweepSpec | None = option(nested(SweepSpec), None)
 
     def check(self, key: str, ctx: ValidateContext | None):
         ctx = ValidateContext(getattr(ctx, "base_dir", None), getattr(ctx, "levels", {}),

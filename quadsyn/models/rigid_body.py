@@ -95,7 +95,17 @@ CRAZYFLIE2 = Airframe(name="crazyflie2", mass=0.027,
                       k_F=1.0, k_M=0.005964552, u_min=0.0, u_max=0.1597, configuration="x",
                       source="Foerster 2015, ETH Zurich BSc thesis (Crazyflie 2.0 system id.)")
 
-AIRFRAMES = {"me425": ME425, "crazyflie2": CRAZYFLIE2, "default": ME425}
+# DJI Matrice 100 class: DJI's published figures (take-off mass 2.355 kg with the TB47D battery,
+# 650 mm diagonal wheelbase, X layout, 3.6 kg maximum take-off weight); per-motor maximum thrust
+# 17.6 N (the 3.6 kg take-off weight at a thrust-to-weight ratio of 2); inertia estimated as a
+# centre body (1.4 kg, 0.2 m cube) plus four 0.24 kg motor-arm masses at 0.325 m; yaw moment
+# ratio 0.016 m (13-inch propellers). Estimates, stated as such; override them in the recipe.
+M100 = Airframe(name="m100", mass=2.355, inertia=(0.0290, 0.0290, 0.0600),
+                   arm_length=0.325, k_F=1.0, k_M=0.016, u_min=0.0, u_max=17.6,
+                   configuration="x",
+                   source="DJI Matrice 100 specifications; inertia and motor figures estimated")
+
+AIRFRAMES = {"me425": ME425, "crazyflie2": CRAZYFLIE2, "m100": M100, "default": ME425}
 _AIRFRAME_KEYS = ("base", "mass", "inertia", "arm_length", "k_F", "k_M", "u_min", "u_max",
                   "configuration", "spin", "g")
 

@@ -32,15 +32,7 @@ from . import rigid_body as rb
 from .velocity import INPUT_NAMES
 from .velocity import STATE_NAMES as OBS_NAMES
 
-# DJI Matrice 100 class: DJI's published figures (take-off mass 2.355 kg with the TB47D battery,
-# 650 mm diagonal wheelbase, X layout, 3.6 kg maximum take-off weight); per-motor maximum thrust
-# 17.6 N (the 3.6 kg take-off weight at a thrust-to-weight ratio of 2); inertia estimated as a
-# centre body (1.4 kg, 0.2 m cube) plus four 0.24 kg motor-arm masses at 0.325 m; yaw moment
-# ratio 0.016 m (13-inch propellers). Estimates, stated as such; override them in the recipe.
-M100 = rb.Airframe(name="m100", mass=2.355, inertia=(0.0290, 0.0290, 0.0600),
-                   arm_length=0.325, k_F=1.0, k_M=0.016, u_min=0.0, u_max=17.6,
-                   configuration="x",
-                   source="DJI Matrice 100 specifications; inertia and motor figures estimated")
+M100 = rb.M100       # the M100-class airframe (its sources are stated in rigid_body)
 
 
 @dataclass(frozen=True)
@@ -60,6 +52,41 @@ class InnerLoop:
 
 def _wrap(a):
     return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+def euler_yaw_rate(x: np.ndarray) -> float:
+    """psi' of the rigid-body state from its body rates (Euler-angle kinematics)."""
+    return (np.sin(x[3]) * x[1] + np.cos(x[3]) * x[2]) / np.cos(x[4])
+
+
+def attitude_motors(plant, x: np.ndarray, F: float, a_d: float, b_d: float,
+                    yaw_acc: float) -> np.ndarray:
+    """Motor thrusts of the attitude loop: collective ``F`` [N], roll/pitch set points (tilt
+    clamped to ``tilt_max``), yaw angular acceleration ``yaw_acc`` [rad/s^2]; mixed, clipped."""
+    af, lp = plant.airframe, plant.loop
+    tilt = np.hypot(a_d, b_d)
+    if tilt > lp.tilt_max:
+        a_d, b_d = a_d * lp.tilt_max / tilt, b_d * lp.tilt_max / tilt
+    wn, z = lp.att_wn, lp.att_zeta
+    Jx, Jy, Jz = af.inertia
+    M = np.array([F,
+                  Jx * (wn * wn * _wrap(a_d - x[3]) - 2 * z * wn * x[0]),   # attitude PD
+                  Jy * (wn * wn * _wrap(b_d - x[4]) - 2 * z * wn * x[1]),
+                  Jz * yaw_acc])
+    return np.clip(plant.T_inv @ M, af.u_min, af.u_max)   # u = clip(T^-1 v)
+
+
+def drag_acceleration(plant, x: np.ndarray, wind) -> np.ndarray:
+    """World-frame acceleration of the linear drag on the air-relative velocity (heading frame
+    drag coefficients ``loop.drag`` [N / (m/s)]): -D (v - w) / m."""
+    w = np.zeros(3) if wind is None else np.asarray(wind, float)
+    g = x[5]
+    cg, sg = np.cos(g), np.sin(g)
+    rel = x[6:9] - w
+    rel_h = np.array([cg * rel[0] + sg * rel[1], -sg * rel[0] + cg * rel[1], rel[2]])
+    drag_h = -plant._drag * rel_h / plant.airframe.mass
+    return np.array([cg * drag_h[0] - sg * drag_h[1], sg * drag_h[0] + cg * drag_h[1],
+                     drag_h[2]])
 
 
 @dataclass
@@ -94,7 +121,7 @@ class VelocityLoopPlant:
     def motor_command(self, x: np.ndarray, mu_ref: np.ndarray) -> np.ndarray:
         """The motor thrusts the inner loops command in state ``x`` for ``mu_ref`` (4,)."""
         af, lp = self.airframe, self.loop
-        a, b, g = x[3], x[4], x[5]
+        g = x[5]
         cg, sg = np.cos(g), np.sin(g)
         v = x[6:9]
         v_h = np.array([cg * v[0] + sg * v[1], -sg * v[0] + cg * v[1], v[2]])
@@ -104,18 +131,8 @@ class VelocityLoopPlant:
         norm = np.linalg.norm(f)
         a_d = np.arcsin(np.clip(-f[1] / norm, -1.0, 1.0))  # phi_d
         b_d = np.arctan2(f[0], f[2])                      # theta_d
-        tilt = np.hypot(a_d, b_d)
-        if tilt > lp.tilt_max:
-            a_d, b_d = a_d * lp.tilt_max / tilt, b_d * lp.tilt_max / tilt
-        F = af.mass * norm
-        wn, z = lp.att_wn, lp.att_zeta
-        Jx, Jy, Jz = af.inertia
-        psi_rate = (np.sin(a) * x[1] + np.cos(a) * x[2]) / np.cos(b)
-        M = np.array([F,
-                      Jx * (wn * wn * _wrap(a_d - a) - 2 * z * wn * x[0]),
-                      Jy * (wn * wn * _wrap(b_d - b) - 2 * z * wn * x[1]),
-                      Jz * lp.k_r * (mu_ref[3] - psi_rate)])
-        return np.clip(self.T_inv @ M, af.u_min, af.u_max)   # u = clip(T^-1 v)
+        return attitude_motors(self, x, af.mass * norm, a_d, b_d,
+                               lp.k_r * (mu_ref[3] - euler_yaw_rate(x)))
 
     def f(self, x: np.ndarray, u: np.ndarray, d: np.ndarray | None = None) -> np.ndarray:
         """State derivative for the command ``u`` = μ_ref and wind ``d`` (3, world) [m/s]."""
@@ -125,14 +142,9 @@ class VelocityLoopPlant:
         applied = x[15:19] if lag else cmd
         dx = np.empty_like(x)
         dx[:12] = rb.f(x[:12], applied, self.airframe, self.T)
-        wind = np.zeros(3) if d is None else np.asarray(d, float)
+        dx[6:9] += drag_acceleration(self, x, d)          # m v' = ... - D (v - w)
         g = x[5]
         cg, sg = np.cos(g), np.sin(g)
-        rel = x[6:9] - wind                               # drag on the air-relative velocity,
-        rel_h = np.array([cg * rel[0] + sg * rel[1], -sg * rel[0] + cg * rel[1], rel[2]])
-        drag_h = -self._drag * rel_h / self.airframe.mass  # in the heading frame
-        dx[6:9] += np.array([cg * drag_h[0] - sg * drag_h[1], sg * drag_h[0] + cg * drag_h[1],
-                             drag_h[2]])
         v_h = np.array([cg * x[6] + sg * x[7], -sg * x[6] + cg * x[7], x[8]])
         e = np.asarray(u, float)[:3] - v_h
         xi = x[12:15]
@@ -164,4 +176,74 @@ class VelocityLoopPlant:
         x[2] = mu[3]
         if self.loop.motor_tau > 0:
             x[15:19] = self._hover_thrust
+        return x
+
+
+@dataclass
+class AttitudeLoopPlant:
+    """The rigid body behind an inner attitude loop: (T, φ, θ) in, as the translational model.
+
+    T is the normalised collective thrust [m/s^2] (F = m T), φ, θ the roll and pitch set points
+    of the attitude PD loop shared with :class:`VelocityLoopPlant`; the yaw is held at ``psi`` by
+    a PD on the yaw angle (M_ψ = J_z (K_r (K_ψ (ψ_0 - ψ) - ψ'))). Drag and wind as there. The
+    controller sees :meth:`observe`: (x, y, z, v_x, v_y, v_z), the translational state.
+    """
+
+    airframe: rb.Airframe = M100
+    loop: InnerLoop = field(default_factory=InnerLoop)
+    delay_s: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    psi: float = 0.0
+    k_psi: float = 2.0                    # yaw angle P [1/s]
+    T_limit: float = 2 * 9.81
+    name: str = "rigid_body_thrust_attitude"
+
+    def __post_init__(self):
+        self.T = rb.input_matrix(self.airframe)
+        self.T_inv = np.linalg.inv(self.T)
+        self.delay_s = np.asarray(self.delay_s, float)
+        self.input_names = ("T", "phi", "theta")
+        lag = self.loop.motor_tau > 0
+        self.state_names = rb.STATE_NAMES + \
+            (("u1_applied", "u2_applied", "u3_applied", "u4_applied") if lag else ())
+        self.observed_names = ("x", "y", "z", "vx", "vy", "vz")
+        self.u_hover = np.array([self.airframe.g, 0.0, 0.0])
+        self.u_min = np.array([0.0, -self.loop.tilt_max, -self.loop.tilt_max])
+        self.u_max = np.array([self.T_limit, self.loop.tilt_max, self.loop.tilt_max])
+        self.x_min = self.x_max = None
+        self._hover_thrust = rb.trim(self.airframe)[1]
+        self._drag = np.asarray(self.loop.drag, float)
+
+    def motor_command(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Motor thrusts for the set point u = (T, φ, θ)."""
+        T = float(np.clip(u[0], 0.0, self.T_limit))
+        yaw_acc = self.loop.k_r * (self.k_psi * _wrap(self.psi - x[5]) - euler_yaw_rate(x))
+        return attitude_motors(self, x, self.airframe.mass * T, u[1], u[2], yaw_acc)
+
+    def f(self, x: np.ndarray, u: np.ndarray, d: np.ndarray | None = None) -> np.ndarray:
+        """State derivative for the set point ``u`` = (T, φ, θ) and wind ``d`` (3, world)."""
+        x = np.asarray(x, float)
+        cmd = self.motor_command(x, np.asarray(u, float))
+        lag = self.loop.motor_tau > 0
+        applied = x[12:16] if lag else cmd
+        dx = np.empty_like(x)
+        dx[:12] = rb.f(x[:12], applied, self.airframe, self.T)
+        dx[6:9] += drag_acceleration(self, x, d)
+        if lag:
+            dx[12:16] = (cmd - applied) / self.loop.motor_tau
+        return dx
+
+    def observe(self, x: np.ndarray) -> np.ndarray:
+        """(x, y, z, v_x, v_y, v_z): the translational model's state."""
+        return np.asarray(x, float)[[9, 10, 11, 6, 7, 8]]
+
+    def pose(self, X) -> np.ndarray:
+        X = np.atleast_2d(X)
+        return X[:, [9, 10, 11, 5]]
+
+    def state_from(self, position, velocity) -> np.ndarray:
+        """The level state at ``position`` with world ``velocity``, yaw ``psi``."""
+        x = np.zeros(len(self.state_names))
+        x[9:12], x[6:9], x[5] = position, velocity, self.psi
+        if self.loop.motor_tau > 0:
+            x[12:16] = self._hover_thrust
         return x

@@ -150,6 +150,10 @@ def run_metrics(result, artifact: dict, plant, steady_after_s: float) -> dict:
             "steady_max_abs_error": {**{a: float(v) for a, v in
                                         zip(AXES, np.abs(e[steady]).max(axis=0))},
                                      "position": float(pos[steady].max())},
+            # RMSE over the steady window (from steady_after_s to the end)
+            "steady_rmse": {**{a: float(v) for a, v in
+                               zip(AXES, np.sqrt(np.mean(e[steady] ** 2, axis=0)))},
+                            "position": float(np.sqrt(np.mean(pos[steady] ** 2)))},
             "step_time_ms": _stats_ms(result.step_time_s),
             "solver_failures": int(failures),
             "constraint_violations": constraint_violations(result, stated_constraints(artifact),

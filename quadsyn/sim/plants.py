@@ -24,7 +24,10 @@ from ..checks import check_file
 from ..errors import RecipeError
 from ..models import rigid_body as rb
 from ..models import translational as tm
-from ..spec import Spec, internal, number, option, parse_typed, required, text, vector
+from ..models import velocity_loop as vl
+from ..spec import (Spec, choice, internal, nested, number, option, optional, parse_typed,
+                    required, text, vector)
+from .perturbations import PlantOptions
 
 
 @dataclass(frozen=True)
@@ -34,6 +37,16 @@ class PlantSource:
     key: str = "plant"
     recipe_model: Path | None = None                  # the recipe's ``model:`` file
     controller_models: Mapping[str, dict] = field(default_factory=dict)   # name -> model dict
+    controller_model_paths: Mapping[str, str] = field(default_factory=dict)  # name -> model.yaml
+
+    def design_model_path(self) -> Path | None:
+        """The recipe's model file, else the model.yaml the controllers were synthesized on."""
+        if self.recipe_model is not None:
+            return Path(self.recipe_model)
+        for p in self.controller_model_paths.values():
+            if p and Path(p).is_file():
+                return Path(p)
+        return None
 
 
 # -- the identified velocity model ------------------------------------------------------------
@@ -45,7 +58,10 @@ class VelocityInitial(Spec):
     mu: np.ndarray = option(vector(4), np.zeros(4))
 
     def state(self, plant=None) -> np.ndarray:
-        """The state vector; a second-order model (``plant.j2``) starts without acceleration."""
+        """The state vector; a second-order model (``plant.j2``) starts without acceleration;
+        a high-fidelity plant (``state_from``) builds its own from the pose and velocity."""
+        if hasattr(plant, "state_from"):
+            return plant.state_from(self.eta, self.mu)
         x = np.concatenate([self.eta, self.mu])
         if getattr(plant, "j2", None) is not None:
             return np.concatenate([x, np.zeros(4)])
@@ -53,8 +69,11 @@ class VelocityInitial(Spec):
 
 
 @dataclass(frozen=True)
-class ModelPlantSpec(Spec):
-    """``plant: model`` or ``{type: model, path: model.yaml}`` (relative to the recipe)."""
+class ModelPlantSpec(PlantOptions):
+    """``plant: model`` or ``{type: model, path: model.yaml, <options>}`` (relative to the
+    recipe): any identified model, also of another structure or other logs than the
+    controllers' (model mismatch). Mismatch factors: ``mass`` on the linear axes' M entries,
+    ``inertia`` on the yaw one, ``drag`` on the C entries, ``delay`` on the delays."""
 
     kind: ClassVar = "model"
     extra_keys: ClassVar = ("type",)
@@ -62,6 +81,7 @@ class ModelPlantSpec(Spec):
     resolved: Path | None = internal()
 
     def check(self, key, ctx):
+        self.check_options(key, takes_wind=False, velocity_view=True, stderr=True)
         if self.path is None:
             return None
         path = Path(self.path)
@@ -71,20 +91,38 @@ class ModelPlantSpec(Spec):
         check_file(path, f"{key}.path", "a model.yaml")
         return self.replace(resolved=path)
 
-    def make(self, source: PlantSource):
-        """The model named here, else the recipe's, else the one the scenario's controllers
-        were synthesized for (never a stale identify folder found by its default path)."""
+    def model_doc(self, source: PlantSource) -> tuple[dict, str, dict | None]:
+        """(model dict, its name, the full model.yaml when there is one) of this plant."""
         from ..artifacts import read_yaml
-        from ..models.velocity import VelocityModel
         path = self.resolved or source.recipe_model
         if path is not None:
-            model = VelocityModel.from_dict(read_yaml(path), str(path))
-            model.check_invertible(str(path))
-            return model
+            doc = read_yaml(path)
+            return doc, str(path), doc
         for name, doc in source.controller_models.items():
-            return VelocityModel.from_dict(doc, f"controller {name}")
+            p = source.controller_model_paths.get(name)
+            full = read_yaml(p) if p and Path(p).is_file() else None
+            return doc, f"controller {name}", full
         raise RecipeError(f"{source.key}: plant 'model' needs a velocity model (the scenario's "
                           "path, the recipe's model key, or a velocity controller built on one)")
+
+    def disturbance_block(self, source: PlantSource) -> dict | None:
+        full = self.model_doc(source)[2]
+        return None if full is None else full.get("disturbance")
+
+    def make(self, source: PlantSource, factors: dict | None = None,
+             rng: np.random.Generator | None = None):
+        """The model named here, else the recipe's, else the one the scenario's controllers
+        were synthesized for (never a stale identify folder found by its default path); with
+        the draw's mismatch ``factors`` (or its stderr draw from ``rng``) applied."""
+        from ..models.velocity import VelocityModel
+        doc, name, full = self.model_doc(source)
+        model = VelocityModel.from_dict(doc, name)
+        if self.mismatch is not None and self.mismatch.from_stderr:
+            model = stderr_draw(model, full or doc, self.mismatch.scale, rng, source.key)
+        elif factors:
+            model = scaled_model(model, factors)
+        model.check_invertible(name)
+        return model
 
 
 # -- the translational (thrust/attitude) model ------------------------------------------------
@@ -96,11 +134,13 @@ class TranslationalInitial(Spec):
     velocity: np.ndarray = option(vector(3), np.zeros(3))
 
     def state(self, plant=None) -> np.ndarray:
+        if hasattr(plant, "state_from"):
+            return plant.state_from(self.position, self.velocity)
         return np.concatenate([self.position, self.velocity])
 
 
 @dataclass(frozen=True)
-class TranslationalPlantSpec(Spec):
+class TranslationalPlantSpec(PlantOptions):
     """``plant: {type: translational, psi, T_limit, eps_c_deg, g}``."""
 
     kind: ClassVar = "translational"
@@ -110,7 +150,11 @@ class TranslationalPlantSpec(Spec):
     eps_c_deg: float = option(number(positive=True), 10.0)
     g: float = option(number(positive=True), tm.G)
 
-    def make(self, source: PlantSource) -> tm.TranslationalPlant:
+    def check(self, key, ctx):
+        self.check_options(key, takes_wind=False, velocity_view=False, factors=())
+
+    def make(self, source: PlantSource, factors: dict | None = None,
+             rng=None) -> tm.TranslationalPlant:
         return tm.TranslationalPlant(self.psi, self.T_limit, self.eps_c_deg, self.g)
 
 
@@ -147,31 +191,168 @@ def _airframe(value, key):
 
 
 @dataclass(frozen=True)
-class RigidBodyPlantSpec(Spec):
-    """``plant: rigid_body`` or ``{type: rigid_body, airframe, input_bias: [4] | thrust_bias}``.
+class InnerLoopSpec(Spec):
+    """``inner_loop:`` gains of the rigid body's inner loops (defaults: :class:`InnerLoop`)."""
 
-    ``thrust_bias`` is a fraction of the hover input added to every motor (``-0.1``: the motors
-    give 10 % less than hover thrust for the hover command).
+    k_v: np.ndarray = option(vector(3, positive=True), np.array(vl.InnerLoop.k_v))
+    k_i: np.ndarray = option(vector(3, nonnegative=True), np.array(vl.InnerLoop.k_i))
+    xi_max: float = option(number(positive=True), vl.InnerLoop.xi_max)
+    att_wn: float = option(number(positive=True), vl.InnerLoop.att_wn)
+    att_zeta: float = option(number(positive=True), vl.InnerLoop.att_zeta)
+    k_r: float = option(number(positive=True), vl.InnerLoop.k_r)
+    tilt_max_deg: float = option(number(positive=True), float(np.rad2deg(vl.InnerLoop.tilt_max)))
+    motor_tau: float = option(number(nonnegative=True), 0.0)
+    drag: np.ndarray = option(vector(3, nonnegative=True), np.array(vl.InnerLoop.drag))
+
+    def check(self, key, ctx):
+        if self.tilt_max_deg >= 80:
+            raise RecipeError(f"{key}.tilt_max_deg = {self.tilt_max_deg:g} should be below 80")
+
+    def loop(self, drag_factor: float = 1.0) -> vl.InnerLoop:
+        return vl.InnerLoop(tuple(self.k_v), tuple(self.k_i), self.xi_max, self.att_wn,
+                            self.att_zeta, self.k_r, float(np.deg2rad(self.tilt_max_deg)),
+                            self.motor_tau, tuple(drag_factor * self.drag))
+
+
+INTERFACES = {"velocity": "velocity", "thrust_attitude": "thrust_attitude", "motor": "motor"}
+
+
+@dataclass(frozen=True)
+class RigidBodyPlantSpec(PlantOptions):
+    """``plant: rigid_body`` or ``{type: rigid_body, interface, airframe, <options>}``.
+
+    ``interface: motor`` (the default) flies the 12-state rigid body on four motor thrusts,
+    ``input_bias: [4] | thrust_bias`` a fraction of the hover input added to every motor
+    (``-0.1``: the motors give 10 % less than hover thrust for the hover command).
+    ``interface: velocity`` puts it behind the inner velocity loop of
+    :class:`~quadsyn.models.velocity_loop.VelocityLoopPlant` (airframe default ``m100``, gains
+    ``inner_loop:``, link delay ``delay_s``); ``interface: thrust_attitude`` behind the inner
+    attitude loop of :class:`~quadsyn.models.velocity_loop.AttitudeLoopPlant` ((T, phi, theta)
+    in, yaw held at ``psi``). Mismatch factors scale mass, inertia, drag and delays.
     """
 
     kind: ClassVar = "rigid_body"
     extra_keys: ClassVar = ("type",)
-    airframe: Any = option(_airframe, "default")
+    interface: str = option(choice(*INTERFACES), "motor")
+    airframe: Any = option(_airframe, None)
     input_bias: np.ndarray | None = option(vector(4), None)
     thrust_bias: float | None = option(number(), None)
+    inner_loop: InnerLoopSpec = option(nested(InnerLoopSpec), InnerLoopSpec())
+    delay_s: np.ndarray | None = option(optional(vector(nonnegative=True)), None)
+    psi: float = option(number(), 0.0)
+    T_limit: float = option(number(positive=True), 2 * tm.G)
+
+    @property
+    def level(self) -> str:
+        return INTERFACES[self.interface]
+
+    @property
+    def initial_spec(self) -> type[Spec]:
+        return {"velocity": VelocityInitial, "thrust_attitude": TranslationalInitial,
+                "motor": RigidBodyInitial}[self.interface]
+
+    @property
+    def airframe_value(self):
+        if self.airframe is not None:
+            return self.airframe
+        return "m100" if self.interface != "motor" else "default"
 
     def check(self, key, ctx):
+        loop = self.interface != "motor"
+        self.check_options(key, takes_wind=loop, velocity_view=self.interface == "velocity",
+                           factors=("mass", "inertia", "drag", "delay") if loop else
+                           ("mass", "inertia", "delay"))
         if self.input_bias is not None and self.thrust_bias is not None:
             raise RecipeError(f"{key}: give input_bias or thrust_bias, not both")
-        rb.trim(rb.airframe_from_spec(self.airframe, f"{key}.airframe"), key=f"{key}.airframe")
+        if loop and (self.input_bias is not None or self.thrust_bias is not None):
+            raise RecipeError(f"{key}: input_bias and thrust_bias apply to interface motor")
+        n_in = {"velocity": 4, "thrust_attitude": 3, "motor": 4}[self.interface]
+        if self.delay_s is not None and self.delay_s.shape[0] not in (1, n_in):
+            raise RecipeError(f"{key}.delay_s has {self.delay_s.shape[0]} values but should "
+                              f"have 1 or {n_in} (one per input of interface {self.interface})")
+        rb.trim(rb.airframe_from_spec(self.airframe_value, f"{key}.airframe"),
+                key=f"{key}.airframe")
 
-    def make(self, source: PlantSource) -> rb.RigidBodyPlant:
+    def make(self, source: PlantSource, factors: dict | None = None,
+             rng: np.random.Generator | None = None):
+        from dataclasses import replace
         key = f"{source.key}.airframe"
-        af = rb.airframe_from_spec(self.airframe, key)
-        bias = self.input_bias
-        if self.thrust_bias is not None:
-            bias = self.thrust_bias * rb.trim(af, key=key)[1]
-        return rb.RigidBodyPlant(af, bias, key=key)
+        af = rb.airframe_from_spec(self.airframe_value, key)
+        fac = {"mass": 1.0, "inertia": 1.0, "drag": 1.0, "delay": 1.0, **(factors or {})}
+        if fac["mass"] != 1.0 or fac["inertia"] != 1.0:
+            af = replace(af, mass=af.mass * fac["mass"],
+                         inertia=tuple(fac["inertia"] * np.asarray(af.inertia)))
+        if self.interface == "motor":
+            bias = self.input_bias
+            if self.thrust_bias is not None:
+                bias = self.thrust_bias * rb.trim(af, key=key)[1]
+            plant = rb.RigidBodyPlant(af, bias, key=key)
+            if self.delay_s is not None:
+                plant.delay_s = np.broadcast_to(self.delay_s, (4,)).astype(float)
+        elif self.interface == "velocity":
+            d = vl.VelocityLoopPlant().delay_s if self.delay_s is None else \
+                np.broadcast_to(self.delay_s, (4,)).astype(float)
+            plant = vl.VelocityLoopPlant(af, self.inner_loop.loop(fac["drag"]), d)
+        else:
+            d = np.zeros(3) if self.delay_s is None else \
+                np.broadcast_to(self.delay_s, (3,)).astype(float)
+            plant = vl.AttitudeLoopPlant(af, self.inner_loop.loop(fac["drag"]), d, self.psi,
+                                         T_limit=self.T_limit)
+        plant.delay_s = np.asarray(plant.delay_s, float) * fac["delay"]
+        return plant
+
+    def disturbance_block(self, source: PlantSource) -> dict | None:
+        from ..artifacts import read_yaml
+        path = source.design_model_path()
+        return None if path is None else read_yaml(path).get("disturbance")
+
+
+# -- mismatch of an identified model ----------------------------------------------------------
+M_LINEAR, M_YAW, C_DIAG = (0, 2, 4), 7, (8, 10, 12, 17)     # p1 p3 p5 | p8 | p9 p11 p13 p18
+
+
+def scaled_model(model, factors: dict):
+    """The model with M (linear axes: mass, yaw: inertia), C (drag) and delays scaled."""
+    import dataclasses
+    p = model.params.copy()
+    p[list(M_LINEAR)] *= factors.get("mass", 1.0)
+    p[M_YAW] *= factors.get("inertia", 1.0)
+    p[list(C_DIAG)] *= factors.get("drag", 1.0)
+    return dataclasses.replace(model, params=p,
+                               delay_s=model.delay_s * factors.get("delay", 1.0))
+
+
+def stderr_draw(model, doc: dict, scale: float, rng, key: str):
+    """The model with every parameter and delay that has a standard error drawn from
+    N(value, (scale * stderr)^2) (parameters kept of their sign, delays non-negative)."""
+    import dataclasses
+    stderr, dstd = doc.get("stderr") or {}, doc.get("stderr_delay_s") or {}
+    if not stderr and not dstd:
+        raise RecipeError(f"{key}.mismatch: from: stderr needs a model.yaml with stderr "
+                          "(an identified model); this model has none")
+    p = model.params.copy()
+    for i in range(18):                              # a fixed order: p1 ... p18
+        s = float(stderr.get(f"p{i + 1}", 0.0) or 0.0)
+        z = rng.standard_normal()
+        if s > 0:
+            p[i] = np.copysign(max(abs(p[i] + scale * s * z), 1e-6 * abs(p[i])), p[i])
+    d = model.delay_s.copy()
+    for j, a in enumerate(("u_l", "u_m", "u_n", "omega")):
+        z = rng.standard_normal()
+        d[j] = max(0.0, d[j] + scale * float(dstd.get(a, 0.0) or 0.0) * z)
+    return dataclasses.replace(model, params=p, delay_s=d)
+
+
+def with_latency(plant, latency_s: float):
+    """The plant with ``latency_s`` added to every input delay."""
+    import dataclasses
+    if latency_s <= 0:
+        return plant
+    delay = np.asarray(getattr(plant, "delay_s", np.zeros(len(plant.input_names))), float)
+    if dataclasses.is_dataclass(plant) and getattr(type(plant), "__dataclass_params__").frozen:
+        return dataclasses.replace(plant, delay_s=delay + latency_s)
+    plant.delay_s = delay + latency_s
+    return plant
 
 
 # -- the registry -------------------------------------------------------------------------------
@@ -200,3 +381,13 @@ def initial_state(kind: str, value, key: str, plant=None) -> np.ndarray:
     """The state vector of plant ``kind`` (``plant`` itself when its state size depends on it)
     from an ``initial`` mapping (parsed and checked)."""
     return PLANTS[kind].initial.parse(value, key).state(plant)
+
+
+def plant_level(spec: Spec) -> str:
+    """The controller level a parsed plant spec takes (a rigid body's depends on its interface)."""
+    return getattr(spec, "level", None) or PLANTS[spec.kind].level
+
+
+def plant_initial(spec: Spec) -> type[Spec]:
+    """The initial-state spec of a parsed plant spec."""
+    return getattr(spec, "initial_spec", None) or PLANTS[spec.kind].initial

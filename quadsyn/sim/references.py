@@ -227,12 +227,118 @@ class CsvSpec(Spec):
         return Sampled(*read_reference_csv(self.resolved or Path(self.path), "reference.path"))
 
 
+def _name_map(value, key):
+    if not isinstance(value, dict) or not all(isinstance(k, str) and isinstance(v, str)
+                                              for k, v in value.items()):
+        raise RecipeError(f"{key} should map canonical names to names in the file but is "
+                          f"{short(value)}")
+    return dict(value)
+
+
+@dataclass(frozen=True)
+class LogSpec(Spec):
+    """``type: log``: the desired trajectory (x_d, y_d, z_d, psi_d) of a logged closed-loop
+    flight, read by :mod:`quadsyn.logs` (``variables`` for MATLAB, ``columns`` for CSV); a C2
+    spline through it. ``initial: from_log`` starts from the flight's first pose and velocity
+    and ``compare: flown`` scores the flight's own errors (:meth:`flown_error`)."""
+
+    extra_keys: ClassVar = ("type",)
+    path: str = required(text())
+    format: str = option(lambda v, k: _fmt(v, k), "auto")
+    variables: dict | None = option(_name_map, None)
+    columns: dict | None = option(_name_map, None)
+    time: str = option(lambda v, k: _time(v, k), "measured")
+    resolved: Path | None = internal()
+
+    def check(self, key, ctx):
+        if self.variables is not None and self.columns is not None:
+            raise RecipeError(f"{key}: give variables (MATLAB) or columns (CSV), not both")
+        path = Path(self.path)
+        base = getattr(ctx, "base_dir", None)
+        if base is not None and not path.is_absolute():
+            path = Path(base) / path
+        if not path.is_file():
+            raise RecipeError(f"{key}.path: file {path} does not exist (expected a logged "
+                              "flight with a desired trajectory)")
+        spec = self.replace(resolved=path)
+        spec.log(key)                                  # read and checked at load time
+        return spec
+
+    def log(self, key: str = "reference"):
+        """The flight log (read once per process)."""
+        return _read_log(str(self.resolved or self.path), self.format,
+                         tuple(sorted((self.columns or {}).items())),
+                         tuple(sorted((self.variables or {}).items())), self.time, key)
+
+    def make(self) -> Reference:
+        log = self.log()
+        return Sampled(log.t, _unwrapped(log.desired))
+
+    def flown_error(self, t: np.ndarray) -> np.ndarray:
+        """The logged flight's own error desired - flown (yaw wrapped) at the times ``t``
+        (linear interpolation; NaN beyond the log's end)."""
+        log = self.log()
+        e = log.desired - log.eta
+        e[:, 3] = np.angle(np.exp(1j * e[:, 3]))
+        return np.column_stack([np.interp(t, log.t, e[:, j], right=np.nan) for j in range(4)])
+
+    def initial_mapping(self, level: str) -> dict:
+        """The flight's first pose and velocity as an ``initial`` mapping of ``level``."""
+        log = self.log()
+        eta, mu = log.eta[0], log.mu[0]
+        c, s = np.cos(eta[3]), np.sin(eta[3])
+        v = [c * mu[0] - s * mu[1], s * mu[0] + c * mu[1], mu[2]]
+        if level == "velocity":
+            return {"eta": eta.tolist(), "mu": mu.tolist()}
+        if level == "thrust_attitude":
+            return {"position": eta[:3].tolist(), "velocity": v}
+        return {"position": eta[:3].tolist(), "yaw": float(eta[3]), "velocity": v}
+
+
+def _fmt(v, k):
+    from ..checks import check_choice
+    return check_choice(v, k, ("auto", "csv", "mat", "ulog"))
+
+
+def _time(v, k):
+    from ..checks import check_choice
+    return check_choice(v, k, ("measured", "nominal"))
+
+
+def _unwrapped(p: np.ndarray) -> np.ndarray:
+    p = np.array(p, float)
+    p[:, 3] = np.unwrap(p[:, 3])
+    return p
+
+
+_LOGS: dict = {}
+
+
+def _read_log(path, fmt, columns, variables, time, key):
+    """A logged flight with its desired trajectory, cached by its reading arguments."""
+    from ..errors import QuadsynError
+    from ..logs.readers import read_log
+    k = (path, fmt, columns, variables, time)
+    if k not in _LOGS:
+        try:
+            log = read_log(path, fmt, dict(columns) or None, time,
+                           variables=dict(variables) or None, key=key)
+        except QuadsynError as exc:
+            raise RecipeError(f"{key}.path: {exc}") from None
+        if log.desired is None:
+            raise RecipeError(f"{key}.path: {path} has no desired trajectory (map x_d, y_d, z_d, "
+                              "psi_d with variables or columns)")
+        _LOGS[k] = log
+    return _LOGS[k]
+
+
 REFERENCES: dict[str, type[Spec]] = {
     "lissajous": LissajousSpec,
     "setpoint": SetpointSpec,
     "steps": StepsSpec,
     "figure_eight": FigureEightSpec,
     "csv": CsvSpec,
+    "log": LogSpec,
 }
 
 

@@ -55,8 +55,10 @@ class Manifest:
         tmp.replace(self.path)
 
 
-def run_all(recipe: Recipe, out: Path | None = None, force: bool = False):
-    """Run the stages in order; yield one line per stage."""
+def run_all(recipe: Recipe, out: Path | None = None, force: bool = False,
+            runs: int | None = None, backend: str = "local", scheduler: str | None = None):
+    """Run the stages in order; yield one line per stage (``runs``, ``backend`` and
+    ``scheduler`` as for :func:`run_validate`)."""
     root = check_output(Path(out) if out is not None else Path("runs") / recipe.name, root=True)
     try:
         root.mkdir(parents=True, exist_ok=True)
@@ -81,8 +83,9 @@ def run_all(recipe: Recipe, out: Path | None = None, force: bool = False):
                                        _files([model] if model else []))))
     if recipe.validate is not None:
         stages.append(("validate", root / "validate",
-                       lambda: run_validate(recipe, root / "synthesize", root / "validate"),
-                       lambda: _digest(common, raw.get("validate"), raw.get("model"),
+                       lambda: run_validate(recipe, root / "synthesize", root / "validate",
+                                            runs, backend, scheduler),
+                       lambda: _digest(common, raw.get("validate"), raw.get("model"), runs,
                                        _files([model] if model else []),
                                        _outputs(root / "synthesize")
                                        if (root / "synthesize").is_dir() else {})))

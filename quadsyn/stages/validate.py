@@ -5,13 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..artifacts import check_output, read_yaml, staged_dir, write_json
-from ..controllers import REGISTRY
 from ..errors import QuadsynError, RecipeError
 from ..recipe import Recipe, Scenario
-from ..report.metrics import run_metrics
-from ..sim.closed_loop import simulate
-from ..sim.plants import PlantSource
+from ..sim.sweep import run_draws, summarize
 from .common import stage_dir
+from .fly import SWEEP_METRICS, flown_metrics, fly, fly_task
 
 
 def load_controllers(recipe: Recipe, folder: Path | None, out: Path | None) -> dict[str, dict]:
@@ -34,52 +32,119 @@ def load_controllers(recipe: Recipe, folder: Path | None, out: Path | None) -> d
     return arts
 
 
-def make_plant(scenario: Scenario, recipe: Recipe, artifacts: dict):
-    """The scenario's plant, built from its parsed spec."""
-    models = {n: artifacts[n]["model"] for n in scenario.controllers if "model" in artifacts[n]}
-    return scenario.plant.make(PlantSource(f"{scenario.key}.plant", recipe.model, models))
-
-
-def simulate_scenario(recipe: Recipe, scenario: Scenario, artifacts: dict, dt: float):
-    """Yield (controller name, SimResult, metrics) for every controller of the scenario.
+def simulate_scenario(recipe: Recipe, scenario: Scenario, artifacts: dict, dt: float,
+                      seed: int = 0):
+    """Yield (controller name, SimResult, metrics) for every controller of the scenario, each
+    flown on draw 0 of ``seed`` (the nominal plant when the plant has no random options).
 
     The recipe loader has checked that every controller commands the plant's level.
     """
-    plant = make_plant(scenario, recipe, artifacts)
-    reference = scenario.reference.make()
-    x0 = scenario.initial.state(plant)
     for name in scenario.controllers:
-        art = artifacts[name]
-        controller = REGISTRY[art["type"]].build(art)
-        result = simulate(plant, controller, reference, x0, scenario.duration_s, dt)
-        yield name, result, run_metrics(result, art, plant, scenario.steady_after_s)
+        result, metrics, _ = fly(recipe, scenario, artifacts, name, 0, seed)
+        yield name, result, metrics
 
 
-def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | None = None) -> Path:
-    """Fly every scenario; write metrics.json, traces/*.csv and report.html."""
+def sweep_tasks(recipe: Recipe, folder: Path, runs: int, seed: int) -> list[tuple]:
+    """Every scenario x controller x draw as a picklable task for :func:`fly_task`."""
+    path = str(Path(recipe.path).resolve())
+    return [(path, str(Path(folder).resolve()), s.name, c, i, seed)
+            for s in recipe.validate.scenarios for c in s.controllers for i in range(runs)]
+
+
+def run_sweep(recipe: Recipe, folder: Path, runs: int, seed: int, backend: str = "local",
+              scheduler: str | None = None, workers: int | None = None,
+              show_progress: bool = True):
+    """(draws table, {scenario: {controller: summary}}) of the sweep."""
+    import pandas as pd
+    tasks = sweep_tasks(recipe, folder, runs, seed)
+    with _progress(len(tasks), f"sweep ({backend})", show_progress) as tick:
+        draws = run_draws(fly_task, tasks, backend, scheduler=scheduler, workers=workers,
+                          progress=tick)
+    rows, groups = [], {}
+    for task, d in zip(tasks, draws):
+        _, _, scen, name, i, s = task
+        row = {"scenario": scen, "controller": name, "draw": i, "seed": s, "ok": d["ok"],
+               "error": "" if d["ok"] else f"{d['error']} ({d.get('where', '')})"}
+        for m in SWEEP_METRICS:
+            for axis, v in ((d.get("value") or {}).get(m) or {}).items():
+                row[f"{m}_{axis}"] = v
+        rows.append(row)
+        groups.setdefault(scen, {}).setdefault(name, []).append(d)
+    summary = {scen: {name: summarize(ds, SWEEP_METRICS) for name, ds in by.items()}
+               for scen, by in groups.items()}
+    return pd.DataFrame(rows), summary
+
+
+class _progress:
+    """A rich progress bar on stderr (silent when ``show`` is False or stderr is no terminal
+    and the sweep is short)."""
+
+    def __init__(self, total: int, label: str, show: bool):
+        self.total, self.label, self.show = total, label, show
+
+    def __enter__(self):
+        if not self.show:
+            return lambda done, total: None
+        from rich.console import Console
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+        self.bar = Progress("[progress.description]{task.description}", BarColumn(),
+                            MofNCompleteColumn(), TimeElapsedColumn(),
+                            console=Console(stderr=True), transient=False)
+        self.bar.start()
+        task = self.bar.add_task(self.label, total=self.total)
+        return lambda done, total: self.bar.update(task, completed=done)
+
+    def __exit__(self, *exc):
+        if self.show:
+            self.bar.stop()
+        return False
+
+
+def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | None = None,
+                 runs: int | None = None, backend: str = "local",
+                 scheduler: str | None = None, workers: int | None = None) -> Path:
+    """Fly every scenario; write metrics.json, traces/*.csv and report.html (and, for a sweep
+    of ``runs`` draws per scenario x controller, draws.csv and the metrics' ``sweep`` blocks)."""
     target = check_output(stage_dir(recipe, "validate", out))   # refused before any work
     if recipe.validate is None:
         raise RecipeError(f"{recipe.path}: has no validate section")
-    artifacts = load_controllers(recipe, controllers, out)
+    folder = controllers if controllers is not None else stage_dir(
+        recipe, "synthesize", None if out is None else Path(out).parent / "synthesize")
+    artifacts = load_controllers(recipe, folder, None)
+    sweep = recipe.validate.sweep
+    seed = sweep.seed if sweep is not None else 0
+    if runs is None and sweep is not None:
+        runs = sweep.runs
     metrics = {"scenarios": {}}
-    runs = {}
+    runs_out = {}
     for scenario in recipe.validate.scenarios:
         entry = {"plant": scenario.plant_kind, "duration_s": scenario.duration_s,
                  "steady_after_s": scenario.steady_after_s, "controllers": {}}
         try:
             for name, result, m in simulate_scenario(recipe, scenario, artifacts,
-                                                     recipe.validate.dt):
+                                                     recipe.validate.dt, seed):
                 entry["controllers"][name] = m
-                runs[(scenario.name, name)] = result
+                runs_out[(scenario.name, name)] = result
+            if scenario.compare == "flown":
+                entry["flown"] = flown_metrics(scenario, recipe.validate.dt)
         except QuadsynError as exc:
             raise type(exc)(f"{recipe.path}: {exc}") from None
         metrics["scenarios"][scenario.name] = entry
+    table = None
+    if runs:
+        table, summary = run_sweep(recipe, folder, runs, seed, backend, scheduler, workers)
+        for scen, by in summary.items():
+            for name, block in by.items():
+                metrics["scenarios"][scen]["controllers"][name]["sweep"] = {
+                    "seed": seed, **block}
     from ..report.validate_report import validate_report
-    page = validate_report(recipe, artifacts, metrics, runs)
+    page = validate_report(recipe, artifacts, metrics, runs_out)
     with staged_dir(target) as tmp:
         write_json(tmp / "metrics.json", metrics)
+        if table is not None:
+            table.to_csv(tmp / "draws.csv", index=False, float_format="%.6g")
         (tmp / "traces").mkdir()
-        for (scen, name), result in runs.items():
+        for (scen, name), result in runs_out.items():
             result.to_dataframe().to_csv(tmp / "traces" / f"{scen}__{name}.csv", index=False,
                                          float_format="%.6g")
         (tmp / "report.html").write_text(page)

@@ -1,0 +1,249 @@
+"""Plant options that make a run disagree with the design: disturbance, wind, sensors, latency,
+loop-period jitter and parameter mismatch; each off by default and parsed at load time.
+
+Every plant spec of :mod:`quadsyn.sim.plants` inherits :class:`PlantOptions`. At validate time
+:func:`realize` turns the options of one draw into what :func:`quadsyn.sim.closed_loop.simulate`
+takes (an input disturbance and wind per integration step, a sensor, the sampling instants),
+each element from its own child stream of the draw's :class:`numpy.random.SeedSequence` (see
+:func:`quadsyn.sim.sweep.draw_seed`), so a draw is reproducible element by element.
+
+- ``disturbance: identified`` — the first-order Gauss–Markov process of the model.yaml
+  ``disturbance:`` block (eq. D1 of :mod:`quadsyn.identify.disturbance`) added to the plant's
+  input; an axis fitted as white (``tau_c_s: null``) is white noise held per ``sample_step_s``.
+- ``wind: {mean_mps, direction_deg, turbulence: dryden | none, sigma_mps, height_m}`` — a mean
+  wind plus Dryden gusts (MIL-F-8785C; intensities from :func:`low_altitude_scales` unless
+  ``sigma_mps`` is given), through the drag of the rigid-body plants.
+- ``sensors: {position_std_m, yaw_std_rad, velocity_std_mps, yaw_rate_std_rps, estimator}``
+  — white measurement noise, optionally a Kalman filter (:mod:`quadsyn.sim.sensors`).
+- ``latency_s`` — added to every input delay of the plant.
+- ``period_jitter`` — relative standard deviation of the control interval.
+- ``mismatch: {mass, inertia, drag, delay}`` — factors (a number, or ``[low, high]`` drawn
+  uniformly per draw) on the plant, or ``{from: stderr, scale}``: the identified model's
+  parameters and delays drawn from N(value, (scale * stderr)^2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import RecipeError
+from ..spec import (Spec, check_mapping_keys, choice, nested, number, option, optional, short,
+                    vector)
+from .disturbances import dryden, gauss_markov, low_altitude_scales
+
+STREAMS = ("mismatch", "disturbance", "wind", "sensors", "jitter")
+MISMATCH_FACTORS = ("mass", "inertia", "drag", "delay")
+
+
+@dataclass(frozen=True)
+class WindSpec(Spec):
+    """``wind:``: ``mean_mps`` (one speed along ``direction_deg``, or a world vector of 3)."""
+
+    mean_mps: np.ndarray = option(vector(), np.zeros(1))
+    direction_deg: float = option(number(), 0.0)
+    turbulence: str = option(choice("dryden", "none"), "dryden")
+    sigma_mps: np.ndarray | None = option(optional(vector(nonnegative=True)), None)
+    height_m: float = option(number(positive=True), 5.0)
+
+    def check(self, key, ctx):
+        if self.mean_mps.shape[0] not in (1, 3):
+            raise RecipeError(f"{key}.mean_mps has {self.mean_mps.shape[0]} values but should "
+                              "have 1 (a speed along direction_deg) or 3 (a world vector)")
+        if self.sigma_mps is not None and self.sigma_mps.shape[0] not in (1, 3):
+            raise RecipeError(f"{key}.sigma_mps has {self.sigma_mps.shape[0]} values but should "
+                              "have 1 or 3 (along, across, vertical)")
+
+    @property
+    def mean(self) -> np.ndarray:
+        if self.mean_mps.shape[0] == 3:
+            return self.mean_mps.astype(float)
+        a = np.deg2rad(self.direction_deg)
+        return float(self.mean_mps[0]) * np.array([np.cos(a), np.sin(a), 0.0])
+
+    def sample(self, n: int, dt: float, rng: np.random.Generator) -> np.ndarray:
+        """(n, 3) world wind: the mean plus Dryden gusts along and across it."""
+        mean = self.mean
+        if self.turbulence == "none":
+            return np.tile(mean, (n, 1))
+        speed = float(np.linalg.norm(mean[:2]))
+        sigma, length = low_altitude_scales(self.height_m, max(speed, 0.1))
+        if self.sigma_mps is not None:
+            sigma = np.broadcast_to(self.sigma_mps, (3,)).astype(float)
+        heading = float(np.arctan2(mean[1], mean[0])) if speed > 0 else 0.0
+        return mean + dryden(n, dt, max(speed, 1.0), sigma, length, rng, heading)
+
+
+@dataclass(frozen=True)
+class SensorsSpec(Spec):
+    """``sensors:``: white noise on the controller's view, optionally Kalman-filtered."""
+
+    position_std_m: float = option(number(nonnegative=True), 0.0)
+    yaw_std_rad: float = option(number(nonnegative=True), 0.0)
+    velocity_std_mps: float = option(number(nonnegative=True), 0.0)
+    yaw_rate_std_rps: float | None = option(optional(number(nonnegative=True)), None)
+    estimator: str = option(choice("none", "kalman"), "none")
+    accel_std: float = option(number(positive=True), 1.0)
+
+    def make(self, period: float, rng: np.random.Generator):
+        from .sensors import KalmanEstimator, NoisySensor
+        noisy = NoisySensor(self.position_std_m, self.yaw_std_rad, self.velocity_std_mps, rng,
+                            self.yaw_rate_std_rps)
+        if self.estimator == "none":
+            return noisy
+        kf = KalmanEstimator(period, self.position_std_m, self.yaw_std_rad,
+                             self.velocity_std_mps, self.accel_std, self.yaw_rate_std_rps)
+        return _Chain(noisy, kf)
+
+
+class _Chain:
+    """Measurement noise, then the estimator."""
+
+    def __init__(self, noisy, estimator):
+        self.noisy, self.estimator = noisy, estimator
+
+    def reset(self):
+        self.estimator.reset()
+
+    def __call__(self, y):
+        return self.estimator(self.noisy(y))
+
+
+@dataclass(frozen=True)
+class Mismatch:
+    """Factors (fixed, or (low, high) drawn uniformly) or ``from_stderr`` with a ``scale``."""
+
+    factors: dict
+    from_stderr: bool = False
+    scale: float = 1.0
+
+    def draw(self, rng: np.random.Generator) -> dict:
+        """{factor name: value} for this draw (1.0 for those not given)."""
+        out = {}
+        for name in MISMATCH_FACTORS:               # a fixed order: draws do not depend on keys
+            f = self.factors.get(name, 1.0)
+            out[name] = float(rng.uniform(*f)) if isinstance(f, tuple) else float(f)
+        return out
+
+
+def parse_mismatch(value, key) -> Mismatch:
+    """``{mass, inertia, drag, delay}`` factors or ``{from: stderr, scale}``."""
+    m = check_mapping_keys(value, key, ("from", "scale", *MISMATCH_FACTORS))
+    if "from" in m:
+        if m["from"] != "stderr":
+            raise RecipeError(f"{key}.from should be 'stderr' but is {short(m['from'])}")
+        other = [k for k in m if k not in ("from", "scale")]
+        if other:
+            raise RecipeError(f"{key}: give from: stderr or factors, not both ('{other[0]}')")
+        return Mismatch({}, True, number(positive=True)(m.get("scale", 1.0), f"{key}.scale"))
+    if "scale" in m:
+        raise RecipeError(f"{key}.scale applies to from: stderr only")
+    factors = {}
+    for name, v in m.items():
+        k = f"{key}.{name}"
+        if isinstance(v, list):
+            lo, hi = vector(2, positive=True)(v, k)
+            if lo > hi:
+                raise RecipeError(f"{k} should be [low, high] with low <= high but is {v}")
+            factors[name] = (float(lo), float(hi))
+        else:
+            factors[name] = number(positive=True)(v, k)
+    return Mismatch(factors)
+
+
+@dataclass(frozen=True)
+class PlantOptions(Spec):
+    """The options every plant takes (see the module docstring); all off by default."""
+
+    disturbance: str = option(choice("none", "identified"), "none")
+    wind: WindSpec | None = option(nested(WindSpec), None)
+    sensors: SensorsSpec | None = option(nested(SensorsSpec), None)
+    latency_s: float = option(number(nonnegative=True), 0.0)
+    period_jitter: float = option(number(nonnegative=True), 0.0)
+    mismatch: Mismatch | None = option(parse_mismatch, None)
+
+    def check_options(self, key: str, *, takes_wind: bool, velocity_view: bool,
+                      stderr: bool = False, factors=MISMATCH_FACTORS) -> None:
+        """Refuse options this plant cannot honour, naming the key."""
+        if self.wind is not None and not takes_wind:
+            raise RecipeError(f"{key}.wind: plant '{self.kind}' has no drag for wind to act "
+                              "through (use plant rigid_body with interface velocity or "
+                              "thrust_attitude)")
+        if self.sensors is not None and not velocity_view:
+            raise RecipeError(f"{key}.sensors: sensor noise is modelled on the velocity-level "
+                              f"view (pose and body velocity); plant '{self.kind}' is not one")
+        if self.disturbance == "identified" and not velocity_view:
+            raise RecipeError(f"{key}.disturbance: the identified disturbance acts at a velocity "
+                              f"model's input; plant '{self.kind}' takes other inputs")
+        if self.period_jitter >= 0.3:
+            raise RecipeError(f"{key}.period_jitter = {self.period_jitter:g} should be a "
+                              "relative standard deviation below 0.3")
+        if self.mismatch is not None:
+            if self.mismatch.from_stderr and not stderr:
+                raise RecipeError(f"{key}.mismatch: from: stderr needs an identified model "
+                                  "(plant model)")
+            for name in self.mismatch.factors:
+                if name not in factors:
+                    raise RecipeError(f"{key}.mismatch.{name}: plant '{self.kind}' has no "
+                                      f"{name} to scale (it takes {', '.join(factors)})")
+
+
+def disturbance_samples(block: dict, n: int, dt: float, rng: np.random.Generator,
+                        axes=("u_l", "u_m", "u_n", "omega"), key: str = "disturbance"):
+    """(n, 4) input disturbance on the integration grid from a model.yaml ``disturbance:`` block.
+
+    An axis with a correlation time is the exact Gauss–Markov process (eq. D1); an axis fitted
+    as white at the log's rate is white noise of its sigma held per ``sample_step_s``.
+    """
+    try:
+        h = float(block.get("sample_step_s") or dt)
+        spec = [block["axes"][a] for a in axes]
+        sigma = np.array([float(s["sigma"]) for s in spec])
+    except (KeyError, TypeError, ValueError, AttributeError):
+        raise RecipeError(f"{key}: the model's disturbance block should give axes "
+                          f"{', '.join(axes)} with sigma (and tau_c_s)") from None
+    out = np.zeros((n, len(axes)))
+    gen = rng.spawn(len(axes))
+    for j, s in enumerate(spec):
+        tau = s.get("tau_c_s")
+        if tau:
+            out[:, j] = gauss_markov(n, dt, sigma[j], float(tau), gen[j])[:, 0]
+        else:
+            hold = max(1, int(round(h / dt)))           # white at the log's sample rate
+            w = sigma[j] * gen[j].standard_normal(n // hold + 1)
+            out[:, j] = np.repeat(w, hold)[:n]
+    return out
+
+
+@dataclass
+class Realization:
+    """What one draw adds to a closed-loop run (arguments of ``simulate``)."""
+
+    input_disturbance: np.ndarray | None = None
+    wind: np.ndarray | None = None
+    sensor: object = None
+    samples: np.ndarray | None = None
+    factors: dict | None = None
+
+
+def streams(seq: np.random.SeedSequence) -> dict:
+    """One generator per element (``STREAMS``), children of the draw's seed sequence."""
+    return {name: np.random.default_rng(s) for name, s in zip(STREAMS, seq.spawn(len(STREAMS)))}
+
+
+def realize(options: PlantOptions, rngs: dict, n_steps: int, dt: float, period: float,
+            duration_s: float, disturbance_block: dict | None = None) -> Realization:
+    """The draw's disturbance, wind, sensor and sampling instants (``None`` where off)."""
+    from .closed_loop import sample_times
+    r = Realization()
+    if options.disturbance == "identified":
+        r.input_disturbance = disturbance_samples(disturbance_block or {}, n_steps, dt,
+                                                  rngs["disturbance"])
+    if options.wind is not None:
+        r.wind = options.wind.sample(n_steps, dt, rngs["wind"])
+    if options.sensors is not None:
+        r.sensor = options.sensors.make(period, rngs["sensors"])
+    if options.period_jitter > 0:
+        r.samples = sample_times(period, n_steps * dt, options.period_jitter, rngs["jitter"])
+    return r

@@ -1,0 +1,125 @@
+"""One seeded draw of one scenario x controller: the plant with its mismatch, latency,
+disturbance, wind, sensor and loop jitter, flown in closed loop; and the sweep's task function.
+
+Draw ``index`` of seed ``seed`` takes its random numbers from
+:func:`quadsyn.sim.sweep.draw_seed` (recipe name, scenario name, index, seed), one child stream
+per element (:func:`quadsyn.sim.perturbations.streams`), so every controller of a scenario meets
+the same draw, and the draw is the same on any backend. :func:`fly_task` is what sweep workers
+import: a task carries the recipe path, the controllers folder and names, never live objects.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from ..artifacts import read_yaml
+from ..controllers import REGISTRY
+from ..errors import RecipeError
+from ..report.metrics import run_metrics
+from ..sim.closed_loop import simulate
+from ..sim.perturbations import realize, streams
+from ..sim.plants import PlantSource, with_latency
+from ..sim.sweep import draw_seed
+
+SWEEP_METRICS = ("rmse", "steady_rmse", "max_abs_error", "steady_max_abs_error")
+
+
+def plant_source(scenario, recipe, artifacts: dict) -> PlantSource:
+    """What the scenario's plant may read: the recipe's model and the controllers' models."""
+    names = [n for n in scenario.controllers if "model" in artifacts[n]]
+    return PlantSource(f"{scenario.key}.plant", recipe.model,
+                       {n: artifacts[n]["model"] for n in names},
+                       {n: (artifacts[n].get("model_source") or {}).get("path") for n in names})
+
+
+def make_plant(scenario, recipe, artifacts: dict, rngs: dict | None = None):
+    """The scenario's plant for one draw (mismatch drawn from ``rngs['mismatch']``, latency
+    added); ``rngs`` None: the nominal plant."""
+    spec = scenario.plant
+    source = plant_source(scenario, recipe, artifacts)
+    factors, rng = None, None
+    if rngs is not None and getattr(spec, "mismatch", None) is not None:
+        rng = rngs["mismatch"]
+        factors = None if spec.mismatch.from_stderr else spec.mismatch.draw(rng)
+    plant = spec.make(source, factors, rng)
+    return with_latency(plant, getattr(spec, "latency_s", 0.0)), factors
+
+
+def fly(recipe, scenario, artifacts: dict, name: str, index: int = 0, seed: int = 0):
+    """(SimResult, metrics, plant) of draw ``index`` of ``seed`` for controller ``name``."""
+    rngs = streams(draw_seed(recipe.name, scenario.name, index, seed))
+    plant, factors = make_plant(scenario, recipe, artifacts, rngs)
+    art = artifacts[name]
+    controller = REGISTRY[art["type"]].build(art)
+    dt = recipe.validate.dt
+    n_steps = int(round(scenario.duration_s / dt))
+    spec = scenario.plant
+    block = None
+    if getattr(spec, "disturbance", "none") == "identified":
+        block = spec.disturbance_block(plant_source(scenario, recipe, artifacts))
+        if not block:
+            raise RecipeError(f"{scenario.key}.plant.disturbance: identified, but the model.yaml "
+                              "has no disturbance block (identify with disturbance: "
+                              "gauss_markov)")
+    real = realize(spec, rngs, n_steps, dt, controller.period, scenario.duration_s, block)
+    x0 = scenario.initial.state(plant)
+    result = simulate(plant, controller, scenario.reference.make(), x0, scenario.duration_s, dt,
+                      samples=real.samples, input_disturbance=real.input_disturbance,
+                      wind=real.wind, sensor=real.sensor)
+    metrics = run_metrics(result, art, plant, scenario.steady_after_s)
+    if factors:
+        metrics["mismatch"] = factors
+    return result, metrics, plant
+
+
+@lru_cache(maxsize=8)
+def _loaded(recipe_path: str, controllers_dir: str):
+    from ..recipe import load_recipe
+    recipe = load_recipe(recipe_path)
+    names = sorted({c for s in recipe.validate.scenarios for c in s.controllers})
+    arts = {n: read_yaml(Path(controllers_dir) / f"{n}.yaml") for n in names}
+    return recipe, arts
+
+
+def fly_task(task: tuple) -> dict:
+    """Sweep task ``(recipe path, controllers folder, scenario, controller, index, seed)``:
+    the draw's sweep metrics ({metric: {axis: value}}) plus ``diverged``."""
+    recipe_path, folder, scen, name, index, seed = task
+    recipe, arts = _loaded(str(recipe_path), str(folder))
+    scenario = next(s for s in recipe.validate.scenarios if s.name == scen)
+    _, m, _ = fly(recipe, scenario, arts, name, int(index), int(seed))
+    if m["diverged"]:
+        raise FloatingPointError("the closed loop diverged (non-finite state)")
+    return {k: m[k] for k in SWEEP_METRICS}
+
+
+def flown_metrics(scenario, dt: float) -> dict:
+    """The logged flight's own errors (``compare: flown``) over the simulation's windows."""
+    t = np.arange(int(round(scenario.duration_s / dt)) + 1) * dt
+    e = scenario.reference.flown_error(t)
+    keep = np.all(np.isfinite(e), axis=1)
+    return error_metrics(t[keep], e[keep], scenario.steady_after_s)
+
+
+def error_metrics(t: np.ndarray, e: np.ndarray, steady_after_s: float) -> dict:
+    """rmse, steady_rmse, max_abs_error, steady_max_abs_error per axis and position."""
+    axes = ("x", "y", "z", "psi")
+    pos = np.linalg.norm(e[:, :3], axis=1)
+    steady = t >= steady_after_s - 1e-12
+
+    def block(fn, sel):
+        return {**{a: float(fn(e[sel, j])) for j, a in enumerate(axes)},
+                "position": float(fn(pos[sel]))}
+
+    def rms(v):
+        return np.sqrt(np.mean(v ** 2))
+
+    def mx(v):
+        return np.abs(v).max()
+    everything = np.ones_like(steady)
+    return {"rmse": block(rms, everything), "steady_rmse": block(rms, steady),
+            "max_abs_error": block(mx, everything), "steady_max_abs_error": block(mx, steady),
+            "duration_s": float(t[-1]) if t.size else 0.0}
