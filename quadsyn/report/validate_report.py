@@ -162,8 +162,9 @@ def family_figures(artifacts: dict, traces: dict) -> list[tuple[str, list]]:
     return out
 
 
-def validate_report(recipe, artifacts: dict, metrics: dict, runs: dict) -> str:
-    """HTML for ``validate/report.html``."""
+def validate_report(recipe, artifacts: dict, metrics: dict, runs: dict, draws=None) -> str:
+    """HTML for ``validate/report.html`` (``draws``: the sweep's draws table, if any)."""
+    from .sweep_figures import sweep_section
     sections = [text(f"Recipe {recipe.path} — closed-loop RK4 at dt = {recipe.validate.dt:g} s; "
                      "controllers sample at their own period with zero-order hold.")]
     for scen, entry in metrics["scenarios"].items():
@@ -175,6 +176,7 @@ def validate_report(recipe, artifacts: dict, metrics: dict, runs: dict) -> str:
         sections.append("<h3>Controller step time</h3>" + _timing_table(entry["controllers"]))
         sections.append(_diagnostics_table(entry["controllers"]))
         sections.append(_chattering_table(entry["controllers"]))
+        sections.append(sweep_section(scen, entry, draws))
         for fig in (_paths(scen, sr), _error_norm(scen, sr), _rmse_bars(scen, entry["controllers"]),
                     _inputs(scen, sr), _step_times(scen, sr)):
             sections.append(figure_html(fig, scen))

@@ -138,7 +138,7 @@ def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | No
                 metrics["scenarios"][scen]["controllers"][name]["sweep"] = {
                     "seed": seed, **block}
     from ..report.validate_report import validate_report
-    page = validate_report(recipe, artifacts, metrics, runs_out)
+    page = validate_report(recipe, artifacts, metrics, runs_out, table)
     with staged_dir(target) as tmp:
         write_json(tmp / "metrics.json", metrics)
         if table is not None:

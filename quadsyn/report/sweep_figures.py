@@ -1,0 +1,131 @@
+"""The sweep part of the validation report: per scenario, the distribution of every controller's
+tracking errors over the seeded draws (table of p5 / p50 / p95 and box plots), the draws that
+failed with their seeds, and the logged flight's own errors (``compare: flown``) beside them.
+"""
+
+from __future__ import annotations
+
+import html
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from .html import figure_html, table_html, text
+
+SWEEP_METRICS = ("rmse", "steady_rmse", "max_abs_error", "steady_max_abs_error")
+AXES = ("x", "y", "z", "psi")
+
+
+def _where(value: float, band: dict) -> str:
+    """Where a flown value falls against a sweep's band."""
+    if value is None or band.get("p5") is None:
+        return "–"
+    if value < band["p5"]:
+        return "below p5"
+    if value > band["p95"]:
+        return "above p95"
+    return "inside p5–p95"
+
+
+def sweep_table(entry: dict) -> str:
+    """Rows controller x metric: p5 / p50 / p95 per axis; the flown row under each metric."""
+    rows = []
+    flown = entry.get("flown")
+    for metric in SWEEP_METRICS:
+        for name, m in entry["controllers"].items():
+            s = m.get("sweep")
+            if not s:
+                continue
+            cells = [f"{name} ({s['runs'] - s['failed']}/{s['runs']} draws)", metric]
+            for a in AXES:
+                b = s[metric].get(a) or {}
+                cells.append(None if b.get("p50") is None else
+                             f"{b['p5']:.3g} / {b['p50']:.3g} / {b['p95']:.3g}")
+            rows.append(cells)
+        if flown:
+            rows.append(["flown (the logged flight)", metric,
+                         *[flown[metric][a] for a in AXES]])
+    return table_html(["controller", "metric", *[f"{a} p5 / p50 / p95" for a in AXES]], rows)
+
+
+def flown_table(entry: dict) -> str:
+    """Where the flown steady-window RMSE falls in each controller's sweep distribution."""
+    flown = entry.get("flown")
+    if not flown:
+        return ""
+    rows = []
+    for name, m in entry["controllers"].items():
+        s = m.get("sweep")
+        if not s:
+            continue
+        rows.append([name, *[f"{flown['steady_rmse'][a]:.3g}: "
+                             f"{_where(flown['steady_rmse'][a], s['steady_rmse'].get(a, {}))}"
+                             for a in AXES]])
+    if not rows:
+        return ""
+    return ("<h3>The logged flight against the predicted distribution (steady-window RMSE)"
+            "</h3>" + table_html(["controller", *AXES], rows))
+
+
+def box_plots(scenario: str, draws, entry: dict):
+    """One row of box plots per metric (axes x, y, z, psi), a box per controller; the flown
+    value as a horizontal line."""
+    names = [n for n, m in entry["controllers"].items() if m.get("sweep")]
+    if draws is None or not names:
+        return None
+    sub = draws[(draws["scenario"] == scenario) & draws["ok"]]
+    fig, axs = plt.subplots(len(SWEEP_METRICS), 4, figsize=(13, 2.5 * len(SWEEP_METRICS)),
+                            squeeze=False)
+    flown = entry.get("flown")
+    for i, metric in enumerate(SWEEP_METRICS):
+        for j, a in enumerate(AXES):
+            ax = axs[i, j]
+            col = f"{metric}_{a}"
+            data = [sub.loc[sub["controller"] == n, col].dropna().to_numpy()
+                    if col in sub else np.zeros(0) for n in names]
+            ax.boxplot([d if d.size else [np.nan] for d in data], whis=(5, 95))
+            ax.set_xticks(range(1, len(names) + 1), names, fontsize=7)
+            if flown:
+                ax.axhline(flown[metric][a], color="k", ls="--", lw=1, label="flown")
+            ax.set_title(f"{metric} {a}", fontsize=8)
+            ax.tick_params(labelsize=7)
+    if flown:
+        axs[0, 0].legend(fontsize=7)
+    fig.suptitle(f"{scenario}: distribution over the sweep's draws (whiskers p5–p95)")
+    fig.tight_layout()
+    return fig
+
+
+def failed_draws(scenario: str, draws) -> str:
+    if draws is None:
+        return ""
+    bad = draws[(draws["scenario"] == scenario) & ~draws["ok"]]
+    if bad.empty:
+        return ""
+    rows = [[r.controller, r.draw, r.seed, r.error] for r in bad.itertuples()]
+    return "<h3 class='warn'>Failed draws</h3>" + table_html(
+        ["controller", "draw", "seed", "error"], rows)
+
+
+def sweep_section(scenario: str, entry: dict, draws=None) -> str:
+    """The HTML of a scenario's sweep (empty without one): the table, the flown comparison,
+    box plots from the draws table (``validate/draws.csv`` as a DataFrame) and failed draws."""
+    has_sweep = any(m.get("sweep") for m in entry["controllers"].values())
+    flown = entry.get("flown")
+    if not has_sweep and not flown:
+        return ""
+    parts = [f"<h3>Monte Carlo sweep{' and the logged flight' if flown else ''}</h3>"]
+    if flown and not has_sweep:
+        parts.append(text("The logged flight's own errors over the same windows (no sweep)."))
+        parts.append(table_html(["", "metric", *AXES],
+                                [["flown", m, *[flown[m][a] for a in AXES]]
+                                 for m in SWEEP_METRICS]))
+        return "".join(parts)
+    parts.append(text("Each cell: p5 / p50 / p95 over the seeded draws (see draws.csv)."))
+    parts.append(sweep_table(entry))
+    parts.append(flown_table(entry))
+    fig = box_plots(scenario, draws, entry)
+    if fig is not None:
+        parts.append(figure_html(fig, f"{html.escape(scenario)} sweep"))
+    parts.append(failed_draws(scenario, draws))
+    return "".join(parts)
