@@ -55,6 +55,19 @@ def _guard(fn, *args):
         raise typer.Exit(1) from None
 
 
+@app.command("simulate-log")
+def simulate_log_cmd(recipe: Path = RECIPE,
+                     out: Path | None = typer.Option(None, "--out", help="The CSV log to write "
+                                                     "(default: simulate_log.out).")):
+    """Fly the recipe's scripted excitation on its plant; write a canonical CSV flight log."""
+    def stage():
+        from .recipe import load_recipe
+        from .stages.simulate_log import run_simulate_log
+        target = run_simulate_log(load_recipe(recipe, simulate_log_only=True), out)
+        print(f"simulate-log: wrote {target}")
+    _guard(stage)
+
+
 @app.command("identify")
 def identify_cmd(recipe: Path = RECIPE,
                  log: list[Path] | None = typer.Option(

@@ -21,7 +21,7 @@ from .safe_yaml import load_yaml
 from .scenario import Scenario, ValidateConfig, ValidateContext  # noqa: F401  (re-exported)
 from .spec import short
 
-TOP_KEYS = ("name", "vehicle", "identify", "model", "synthesize", "validate")
+TOP_KEYS = ("name", "vehicle", "simulate_log", "identify", "model", "synthesize", "validate")
 IDENTIFY_KEYS = ("logs", "validation_logs", "holdout", "format", "columns", "variables", "topics",
                  "time", "structure", "filter_lambda", "delay", "delay_max_s", "refine",
                  "disturbance", "estimator")
@@ -86,6 +86,7 @@ class Recipe:
     controllers: tuple[ControllerEntry, ...]
     validate: ValidateConfig | None
     raw: dict = field(default_factory=dict, compare=False, repr=False)   # the YAML as loaded
+    simulate_log: Any = None           # the simulate_log section (stages.simulate_log)
 
     @property
     def base_dir(self) -> Path:
@@ -227,14 +228,18 @@ def _controllers(d, dx: float, dy: float) -> tuple[ControllerEntry, ...]:
     return tuple(out)
 
 
-def load_recipe(path, identify_logs=None) -> Recipe:
+def load_recipe(path, identify_logs=None, simulate_log_only: bool = False) -> Recipe:
     """Read and check a recipe file; every error names the file and the key.
 
     ``identify_logs`` (``quadsyn identify --log``) replaces the recipe's ``identify.logs``
     before it is checked, so the logs that will be read are the ones checked.
+    ``simulate_log_only`` (``quadsyn simulate-log``) checks only what writing the simulated log
+    needs (the other stages may read the log it is about to write).
     """
     path = Path(path)
     data = load_yaml(path, RecipeError)
+    if simulate_log_only and isinstance(data, dict):
+        data = {k: v for k, v in data.items() if k in ("name", "vehicle", "model", "simulate_log")}
     if identify_logs and isinstance(data, dict) and isinstance(data.get("identify"), dict):
         data = {**data, "identify": {**data["identify"],
                                      "logs": [str(Path(p).resolve()) for p in identify_logs]}}
@@ -249,9 +254,10 @@ def _recipe(path: Path, data) -> Recipe:
     data = check_keys(data, "recipe", TOP_KEYS, required=("name",))
     name = data["name"]
     check_name(name, "name")                  # it names the run folder runs/<name>/
-    if not any(data.get(k) is not None for k in ("identify", "synthesize", "validate")):
-        raise RecipeError("recipe: has no identify, synthesize or validate section, so there is "
-                          "nothing to run")
+    if not any(data.get(k) is not None for k in ("simulate_log", "identify", "synthesize",
+                                                   "validate")):
+        raise RecipeError("recipe: has no simulate_log, identify, synthesize or validate section, "
+                          "so there is nothing to run")
     vehicle = check_keys(data.get("vehicle") or {}, "vehicle", ("dx", "dy"))
     base = path.parent
     identify = _identify(data["identify"], base) if data.get("identify") is not None else None
@@ -270,4 +276,10 @@ def _recipe(path: Path, data) -> Recipe:
     validate = ValidateConfig.parse(data["validate"], "validate",
                                     ValidateContext(base, levels)) \
         if data.get("validate") is not None else None
-    return Recipe(path, name, dx, dy, identify, model, controllers, validate, dict(data))
+    simulate_log = None
+    if data.get("simulate_log") is not None:
+        from .stages.simulate_log import SimulateLogConfig
+        simulate_log = SimulateLogConfig.parse(data["simulate_log"], "simulate_log",
+                                               ValidateContext(base, levels))
+    return Recipe(path, name, dx, dy, identify, model, controllers, validate, dict(data),
+                  simulate_log)
