@@ -13,8 +13,11 @@ def test_identify_quickstart_end_to_end(tmp_path):
     assert set(model["delay_s"]) == {"u_l", "u_m", "u_n", "omega"}
     assert model["sources"][0]["sha256"]
     metrics = json.loads((tmp_path / "id" / "metrics.json").read_text())
-    # the quickstart log is simulated with noise of 0.02 m/s: the free run should sit near it
-    assert all(v < 0.04 for v in metrics["validation"]["rmse"].values())
+    # the quickstart log is flown on the rigid body behind a PI velocity loop (quadsyn
+    # simulate-log), which the first-order model approximates: most of the held-out response is
+    # explained (measured 77-97 %), and no axis is fitted below the log's noise of 0.02 m/s
+    assert all(v > 70 for v in metrics["validation"]["fit_percent"].values())
+    assert all(v > 0.015 for v in metrics["validation"]["rmse"].values())
     html = (tmp_path / "id" / "report.html").read_text()
     assert html.count("data:image/png;base64") >= 2 and "Newey" in html
 
