@@ -192,6 +192,11 @@ class VelocityModel:
             return ca.vertcat(J @ mu, mdot, (u - M @ mdot - C @ mu) / ca.DM(self.j2))
         return ca.vertcat(J @ mu, ca.solve(M, u - C @ mu))
 
+    def observe(self, x: np.ndarray) -> np.ndarray:
+        """(eta, mu): what a velocity-level controller sees (a second-order model's
+        accelerations are internal)."""
+        return np.asarray(x)[:8]
+
     def mu_f(self, mu: np.ndarray, u: np.ndarray) -> np.ndarray:
         """The velocity dynamics alone, mu_dot(mu, mu_ref)."""
         return mu_dot(self.params, mu, u, self.dx, self.dy)
