@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+from helpers import M100, ROOT, needs_m100
 
 from quadsyn.errors import RecipeError
 from quadsyn.sim.references import FigureEight, make_reference
@@ -56,3 +57,29 @@ def test_steps_hold_and_zero_derivatives():
 def test_bad_references(spec, message):
     with pytest.raises(RecipeError, match=message):
         make_reference(spec, "r")
+
+
+@needs_m100
+def test_log_reference_replays_the_desired_trajectory_and_scores_the_flight():
+    import scipy.io as sio
+
+    from quadsyn.recipe import load_recipe
+    from quadsyn.stages.fly import flown_metrics
+    recipe = load_recipe(ROOT / "recipes" / "m100_replay.yaml")
+    scen = recipe.validate.scenarios[0]
+    raw = sio.loadmat(M100 / "T_MinNorma_UAV_DinInv_Real_exp1.mat")
+    hd, h, dt = raw["hd"], raw["h"][:, :1801], raw["dt"].ravel()
+    p, _, _ = scen.reference.make().eval(np.array([0.0, 10.0]))
+    np.testing.assert_allclose(p[0], hd[:, 0], atol=1e-9)
+    t_log = np.concatenate([[0.0], np.cumsum(dt)[:-1]])           # measured time
+    k = np.searchsorted(t_log, 10.0)
+    assert p[1, 0] == pytest.approx(np.interp(10.0, t_log, hd[0]), abs=2e-3)
+    assert k > 0
+    # from_log: the flight's first pose
+    np.testing.assert_allclose(scen.initial.eta, h[:, 0], atol=1e-12)
+    # compare: flown, second method: the raw errors on the log's own samples in the window
+    m = flown_metrics(scen, 0.01)
+    e = hd - h
+    keep = (t_log >= scen.steady_after_s) & (t_log <= scen.duration_s)
+    for j, a in enumerate("xyz"):
+        assert m["steady_rmse"][a] == pytest.approx(np.sqrt(np.mean(e[j, keep] ** 2)), rel=0.03)
