@@ -18,8 +18,20 @@ from typing import Any
 from .errors import RecipeError
 from .sim.plants import parse_plant, plant_initial, plant_level
 from .sim.references import parse_reference
-from .spec import (Spec, choice, identifier, integer, internal, mapping, names, nested, number,
-                   option, required, short)
+from .spec import (
+    Spec,
+    choice,
+    identifier,
+    integer,
+    internal,
+    mapping,
+    names,
+    nested,
+    number,
+    option,
+    required,
+    short,
+)
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,8 @@ from helpers import M100, ROOT, needs_m100, run_cli
 
 
 def test_identify_quickstart_end_to_end(tmp_path):
-    code, out, err = run_cli("identify", ROOT / "recipes" / "quickstart.yaml", "--out", tmp_path / "id")
+    code, out, err = run_cli("identify", ROOT / "recipes" / "quickstart.yaml", "--out",
+                             tmp_path / "id")
     assert code == 0, err
     model = yaml.safe_load((tmp_path / "id" / "model.yaml").read_text())
     assert model["kind"] == "velocity" and len(model["params"]) == 18

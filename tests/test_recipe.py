@@ -139,8 +139,8 @@ CASES = [
      r"synthesize\.controllers\[0\]\.output_limits\.z = \[0\.5, 2\] leaves no invariant "
      r"terminal set"),
     ("linear_mpc", patched(MOTOR, ((*C, 0, "airframe"), "boeing747")),
-     r"synthesize\.controllers\[0\]\.airframe should be one of me425, crazyflie2, m100, default but "
-     r"is 'boeing747'"),
+     r"synthesize\.controllers\[0\]\.airframe should be one of me425, crazyflie2, m100, "
+     r"default but is 'boeing747'"),
     ("linear_mpc", patched(MOTOR, ((*C, 0, "airframe"), {"base": "me425", "mass": 100})),
      r"synthesize\.controllers\[0\]\.airframe: airframe me425\+custom: hover needs u = "
      r"8\.758929 per motor"),

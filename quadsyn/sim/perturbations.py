@@ -29,8 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import RecipeError
-from ..spec import (Spec, check_mapping_keys, choice, nested, number, option, optional, short,
-                    vector)
+from ..spec import Spec, check_mapping_keys, choice, nested, number, option, optional, short, vector
 from .disturbances import dryden, gauss_markov, low_altitude_scales
 
 STREAMS = ("mismatch", "disturbance", "wind", "sensors", "jitter")

@@ -25,8 +25,19 @@ from ..errors import RecipeError
 from ..models import rigid_body as rb
 from ..models import translational as tm
 from ..models import velocity_loop as vl
-from ..spec import (Spec, choice, internal, nested, number, option, optional, parse_typed,
-                    required, text, vector)
+from ..spec import (
+    Spec,
+    choice,
+    internal,
+    nested,
+    number,
+    option,
+    optional,
+    parse_typed,
+    required,
+    text,
+    vector,
+)
 from .perturbations import PlantOptions
 
 
@@ -349,7 +360,7 @@ def with_latency(plant, latency_s: float):
     if latency_s <= 0:
         return plant
     delay = np.asarray(getattr(plant, "delay_s", np.zeros(len(plant.input_names))), float)
-    if dataclasses.is_dataclass(plant) and getattr(type(plant), "__dataclass_params__").frozen:
+    if dataclasses.is_dataclass(plant) and type(plant).__dataclass_params__.frozen:
         return dataclasses.replace(plant, delay_s=delay + latency_s)
     plant.delay_s = delay + latency_s
     return plant

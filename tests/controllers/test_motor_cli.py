@@ -35,8 +35,8 @@ BAD = [
     (_recipe("    - {name: l, type: linear_mpc, horizon: 3}\n"),
      r"synthesize\.controllers\[0\]: unknown key 'horizon' \(expected one of: name, type, "),
     (_recipe("    - {name: l, type: linear_mpc, airframe: boeing747}\n"),
-     r"synthesize\.controllers\[0\]\.airframe should be one of me425, crazyflie2, m100, default but is "
-     r"'boeing747'"),
+     r"synthesize\.controllers\[0\]\.airframe should be one of me425, crazyflie2, m100, "
+     r"default but is 'boeing747'"),
     (_recipe("    - {name: l, type: linear_mpc, airframe: {base: me425, mass: 100}}\n"),
      r"synthesize\.controllers\[0\]\.airframe: airframe me425\+custom: hover needs u = 8\.758929 "
      r"per motor .*outside \[u_min, u_max\] = \[0, 1\.5\]"),

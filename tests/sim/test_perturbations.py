@@ -8,10 +8,23 @@ from quadsyn.errors import RecipeError
 from quadsyn.models.velocity import VelocityModel, diagonal_params
 from quadsyn.models.velocity_loop import AttitudeLoopPlant, InnerLoop, VelocityLoopPlant
 from quadsyn.sim.closed_loop import simulate
-from quadsyn.sim.perturbations import (SensorsSpec, WindSpec, disturbance_samples,
-                                       parse_mismatch, realize, streams)
-from quadsyn.sim.plants import (ModelPlantSpec, PlantSource, RigidBodyPlantSpec, parse_plant,
-                                scaled_model, stderr_draw, with_latency)
+from quadsyn.sim.perturbations import (
+    SensorsSpec,
+    WindSpec,
+    disturbance_samples,
+    parse_mismatch,
+    realize,
+    streams,
+)
+from quadsyn.sim.plants import (
+    ModelPlantSpec,
+    PlantSource,
+    RigidBodyPlantSpec,
+    parse_plant,
+    scaled_model,
+    stderr_draw,
+    with_latency,
+)
 from quadsyn.sim.sweep import draw_seed
 
 

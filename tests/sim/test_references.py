@@ -5,8 +5,10 @@ from helpers import M100, ROOT, needs_m100
 from quadsyn.errors import RecipeError
 from quadsyn.sim.references import FigureEight, make_reference
 
+T_CHECK = np.linspace(0.5, 9.5, 7)
 
-def _fd_check(ref, t=np.linspace(0.5, 9.5, 7), h=1e-5):
+
+def _fd_check(ref, t=T_CHECK, h=1e-5):
     p, dp, ddp = ref.eval(t)
     pp, dpp, _ = ref.eval(t + h)
     pm, dpm, _ = ref.eval(t - h)
@@ -52,7 +54,8 @@ def test_steps_hold_and_zero_derivatives():
     ({"type": "setpoint"}, r"r: missing required key 'position'"),
     ({"type": "steps", "times": [0, 0], "positions": [[0, 0, 0], [1, 1, 1]]},
      r"r.times should be a non-empty increasing list"),
-    ({"type": "lissajous", "x": [1, 2], "y": 0, "z": 0}, r"r.x has shape \(2,\) but should be \(3,\)"),
+    ({"type": "lissajous", "x": [1, 2], "y": 0, "z": 0},
+     r"r.x has shape \(2,\) but should be \(3,\)"),
 ])
 def test_bad_references(spec, message):
     with pytest.raises(RecipeError, match=message):
