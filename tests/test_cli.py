@@ -126,6 +126,8 @@ def test_repaired_log_warns_and_succeeds(tmp_path):
 def test_check_passes_every_shipped_recipe(name, tmp_path):
     import yaml as _yaml
     path = ROOT / "recipes" / f"{name}.yaml"
+    if "shared/data" in path.read_text() and not (M100 / "Test2.mat").is_file():
+        pytest.skip("the recipe reads ../shared/data, which is absent here")
     doc = _yaml.safe_load(path.read_text())
     code, out, err = run_cli("check", path, cwd=tmp_path)
     assert code == 0, err
