@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import LogError
-from .flightlog import ETA, MU, MU_REF, MU_WORLD, FlightLog, make_flight_log
+from .flightlog import DESIRED, ETA, MU, MU_REF, MU_WORLD, FlightLog, make_flight_log
 
 FORMATS = ("auto", "csv", "mat", "ulog", "rosbag")
 _SUFFIX = {".csv": "csv", ".mat": "mat", ".ulg": "ulog", ".bag": "rosbag", ".mcap": "rosbag",
@@ -93,7 +93,7 @@ def read_csv(path: Path, columns: dict) -> FlightLog:
         df = pd.read_csv(path)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
         raise LogError(f"{path}: not a readable CSV file ({str(exc).splitlines()[0]})") from None
-    known = ("t", *ETA, *MU, *MU_WORLD, *MU_REF)
+    known = ("t", *ETA, *MU, *MU_WORLD, *MU_REF, *DESIRED)
     for canon, col in columns.items():
         if canon not in known:
             raise LogError(f"{path}: identify.columns maps unknown canonical name '{canon}' "
@@ -122,7 +122,9 @@ def read_csv(path: Path, columns: dict) -> FlightLog:
     if mu is None and vw is None:
         raise LogError(f"{path}: missing velocity columns: needs body-frame "
                        f"{', '.join(MU)} or world-frame {', '.join(MU_WORLD)}")
-    return make_flight_log(str(path), t, eta, mu_ref, mu=mu, v_world=None if mu is not None else vw)
+    desired = cols(DESIRED, required=False)       # a tracking flight's x_d, y_d, z_d, psi_d
+    return make_flight_log(str(path), t, eta, mu_ref, mu=mu,
+                           v_world=None if mu is not None else vw, desired=desired)
 
 
 _SETPOINT_TOPICS = ("trajectory_setpoint", "vehicle_local_position_setpoint")

@@ -86,3 +86,25 @@ def test_log_reference_replays_the_desired_trajectory_and_scores_the_flight():
     keep = (t_log >= scen.steady_after_s) & (t_log <= scen.duration_s)
     for j, a in enumerate("xyz"):
         assert m["steady_rmse"][a] == pytest.approx(np.sqrt(np.mean(e[j, keep] ** 2)), rel=0.03)
+
+
+def test_log_reference_from_a_csv_flight(tmp_path):
+    from quadsyn.scenario import Scenario, ValidateContext
+    t = np.arange(0, 10, 0.05)
+    d = {"t": t, "x": np.sin(t) + 0.1, "y": 0 * t, "z": 1 + 0 * t, "psi": 0 * t,
+         "vx": np.cos(t), "vy": 0 * t, "vz": 0 * t, "psi_rate": 0 * t,
+         "u_l_ref": 0 * t, "u_m_ref": 0 * t, "u_n_ref": 0 * t, "omega_ref": 0 * t,
+         "xd": np.sin(t), "y_d": 0 * t, "z_d": 1 + 0 * t, "psi_d": 0 * t}
+    import pandas as pd
+    pd.DataFrame(d).to_csv(tmp_path / "f.csv", index=False)
+    s = Scenario.parse({"name": "r", "duration_s": 9, "controllers": ["k"], "initial": "from_log",
+                        "compare": "flown", "reference": {"type": "log", "path": "f.csv",
+                                                          "columns": {"x_d": "xd"}}},
+                       "s", ValidateContext(tmp_path, {"k": "velocity"}))
+    np.testing.assert_allclose(s.initial.eta, [0.1, 0, 1, 0])
+    np.testing.assert_allclose(s.initial.mu[0], 1.0)
+    p, dp, _ = s.reference.make().eval(np.array([2.0]))
+    assert p[0, 0] == pytest.approx(np.sin(2.0), abs=1e-4)
+    assert dp[0, 0] == pytest.approx(np.cos(2.0), abs=1e-3)
+    e = s.reference.flown_error(np.array([1.0, 3.0]))
+    np.testing.assert_allclose(e[:, 0], -0.1, atol=1e-12)      # desired - flown
