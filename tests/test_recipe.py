@@ -215,7 +215,7 @@ CASES = [
     # -- references, every type ------------------------------------------------------------------
     ("reference type", patched(VELOCITY, ((*S, "reference", "type"), "lissajou")),
      r"validate\.scenarios\[0\]\.reference\.type should be one of lissajous, setpoint, steps, "
-     r"figure_eight, csv but is lissajou \(did you mean 'lissajous'\?\)"),
+     r"figure_eight, csv, log but is lissajou \(did you mean 'lissajous'\?\)"),
     ("reference type", patched(VELOCITY, ((*S, "reference", "type"), DELETE)),
      r"validate\.scenarios\[0\]\.reference: needs a 'type' \(lissajous, setpoint"),
     ("reference lissajous", patched(VELOCITY, ((*S, "reference", "x"), [1, 2])),
