@@ -46,7 +46,7 @@ def recipe(tmp_path, text):
      r"identify.structure should be one of diagonal, full, second_order but is 'wide'"),
     ("identify: {logs: [x.csv]}\n", r"recipe: missing required key 'name'"),
     ("name: a\n  bad: [\n", r"not valid YAML"),
-    ("name: a\n", r"has no identify, synthesize or validate section"),
+    ("name: a\n", r"has no simulate_log, identify, synthesize or validate section"),
     ("name: ..\nidentify: {logs: [x.csv]}\n", r"name should be a name of 1-64 letters"),
 ])
 def test_bad_recipes_exit_2_with_one_line(tmp_path, text, message):
