@@ -6,15 +6,19 @@ from helpers import M100, ROOT, needs_m100, run_cli
 
 
 def test_identify_quickstart_end_to_end(tmp_path):
-    code, out, err = run_cli("identify", ROOT / "recipes" / "quickstart.yaml", "--out", tmp_path / "id")
+    code, out, err = run_cli("identify", ROOT / "recipes" / "quickstart.yaml", "--out",
+                             tmp_path / "id")
     assert code == 0, err
     model = yaml.safe_load((tmp_path / "id" / "model.yaml").read_text())
     assert model["kind"] == "velocity" and len(model["params"]) == 18
     assert set(model["delay_s"]) == {"u_l", "u_m", "u_n", "omega"}
     assert model["sources"][0]["sha256"]
     metrics = json.loads((tmp_path / "id" / "metrics.json").read_text())
-    # the quickstart log is simulated with noise of 0.02 m/s: the free run should sit near it
-    assert all(v < 0.04 for v in metrics["validation"]["rmse"].values())
+    # the quickstart log is flown on the rigid body behind a PI velocity loop (quadsyn
+    # simulate-log), which the first-order model approximates: most of the held-out response is
+    # explained (measured 77-97 %), and no axis is fitted below the log's noise of 0.02 m/s
+    assert all(v > 70 for v in metrics["validation"]["fit_percent"].values())
+    assert all(v > 0.015 for v in metrics["validation"]["rmse"].values())
     html = (tmp_path / "id" / "report.html").read_text()
     assert html.count("data:image/png;base64") >= 2 and "Newey" in html
 
@@ -42,7 +46,7 @@ def recipe(tmp_path, text):
      r"identify.structure should be one of diagonal, full, second_order but is 'wide'"),
     ("identify: {logs: [x.csv]}\n", r"recipe: missing required key 'name'"),
     ("name: a\n  bad: [\n", r"not valid YAML"),
-    ("name: a\n", r"has no identify, synthesize or validate section"),
+    ("name: a\n", r"has no simulate_log, identify, synthesize or validate section"),
     ("name: ..\nidentify: {logs: [x.csv]}\n", r"name should be a name of 1-64 letters"),
 ])
 def test_bad_recipes_exit_2_with_one_line(tmp_path, text, message):
@@ -122,6 +126,8 @@ def test_repaired_log_warns_and_succeeds(tmp_path):
 def test_check_passes_every_shipped_recipe(name, tmp_path):
     import yaml as _yaml
     path = ROOT / "recipes" / f"{name}.yaml"
+    if "shared/data" in path.read_text() and not (M100 / "Test2.mat").is_file():
+        pytest.skip("the recipe reads ../shared/data, which is absent here")
     doc = _yaml.safe_load(path.read_text())
     code, out, err = run_cli("check", path, cwd=tmp_path)
     assert code == 0, err
@@ -138,5 +144,5 @@ def test_check_refuses_a_bad_recipe_with_exit_2(tmp_path):
     code, out, err = run_cli("check", bad, cwd=tmp_path)
     assert code == 2 and out == ""
     assert err.strip() == (f"error: {bad}: validate.scenarios[0].reference.type should be one of "
-                           "lissajous, setpoint, steps, figure_eight, csv but is setpiont "
+                           "lissajous, setpoint, steps, figure_eight, csv, log but is setpiont "
                            "(did you mean 'setpoint'?)")
