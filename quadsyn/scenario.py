@@ -29,9 +29,70 @@ from .spec import (
     nested,
     number,
     option,
+    optional,
     required,
     short,
+    unknown_key,
 )
+
+# what the validation report may rank controllers by: METRIC or METRIC.AXIS (lower is better)
+RANK_METRICS = ("steady_rmse", "steady_max_abs_error", "rmse", "max_abs_error",
+                "transient_rmse", "transient_max_abs_error")
+RANK_SCALARS = ("settling_time_s",)
+RANK_AXES = ("x", "y", "z", "psi", "position")
+DEFAULT_RANK = "steady_rmse.position"
+
+
+def rank_metric():
+    """``METRIC[.AXIS]`` with METRIC one of :data:`RANK_METRICS` (AXIS of :data:`RANK_AXES`,
+    default ``position``) or ``settling_time_s``; normalised to ``METRIC.AXIS``."""
+    def check(v, k):
+        if not isinstance(v, str) or not v:
+            raise RecipeError(f"{k} should be a metric name such as {DEFAULT_RANK} but is "
+                              f"{short(v)}")
+        metric, _, axis = v.partition(".")
+        if metric in RANK_SCALARS and not axis:
+            return metric
+        if metric not in RANK_METRICS:
+            raise unknown_key(k, metric, RANK_METRICS + RANK_SCALARS)
+        axis = axis or "position"
+        if axis not in RANK_AXES:
+            raise RecipeError(f"{k} = {v}: the axis should be one of {', '.join(RANK_AXES)} "
+                              f"but is {axis!r}")
+        return f"{metric}.{axis}"
+    return check
+
+
+def _published(value, key):
+    """``{source: TEXT, upper_bounds: {controller: {METRIC.AXIS: number}}}``: values a paper
+    publishes for the scenario, shown beside quadsyn's (never used in a computation)."""
+    if not isinstance(value, Mapping):
+        raise RecipeError(f"{key} should be a mapping with source and upper_bounds but is "
+                          f"{short(value)}")
+    for k in value:
+        if k not in ("source", "upper_bounds"):
+            raise unknown_key(key, k, ("source", "upper_bounds"))
+    src = value.get("source")
+    if not isinstance(src, str) or not src:
+        raise RecipeError(f"{key}.source should be a non-empty string (where the values are "
+                          f"published) but is {short(src)}")
+    bounds = value.get("upper_bounds") or {}
+    if not isinstance(bounds, Mapping):
+        raise RecipeError(f"{key}.upper_bounds should be a mapping controller -> "
+                          f"{{METRIC.AXIS: value}} but is {short(bounds)}")
+    check, out = rank_metric(), {}
+    for ctrl, vals in bounds.items():
+        if not isinstance(vals, Mapping):
+            raise RecipeError(f"{key}.upper_bounds.{ctrl} should be a mapping METRIC.AXIS -> "
+                              f"number but is {short(vals)}")
+        out[str(ctrl)] = {}
+        for m, v in vals.items():
+            name = check(m, f"{key}.upper_bounds.{ctrl}.{m}")
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise RecipeError(f"{key}.upper_bounds.{ctrl}.{m} should be a number but is "
+                                  f"{short(v)}")
+            out[str(ctrl)][name] = float(v)
+    return {"source": src, "upper_bounds": out}
 
 
 @dataclass(frozen=True)
@@ -41,6 +102,7 @@ class ValidateContext:
     base_dir: Path | None = None
     levels: Mapping[str, str] = field(default_factory=dict)   # controller name -> its level
     dt: float = 0.01
+    rank_by: str = DEFAULT_RANK
 
 
 MAX_STEPS = 2_000_000        # integration steps per run: about a minute of simulation
@@ -66,6 +128,8 @@ class Scenario(Spec):
     plant: Any = option(lambda v, k: v, "model")
     steady_after_s: float | None = option(number(nonnegative=True), None)
     compare: str = option(choice("none", "flown"), "none")
+    rank_by: str | None = option(optional(rank_metric()), None)   # default: validate.rank_by
+    published: dict | None = option(optional(_published), None)
     key: str = internal("")
 
     @property
@@ -104,8 +168,13 @@ class Scenario(Spec):
                 raise RecipeError(f"{key}.controllers[{i}]: controller '{c}' commands the "
                                   f"{ctx.levels[c]} level but plant '{plant.kind}' takes "
                                   f"{level} inputs")
+        for c in (self.published or {}).get("upper_bounds", {}):
+            if c not in self.controllers:
+                raise RecipeError(f"{key}.published.upper_bounds.{c}: is not a controller of "
+                                  f"this scenario (have {', '.join(self.controllers)})")
         return self.replace(plant=plant, reference=reference, initial=initial,
-                            steady_after_s=steady, key=key)
+                            steady_after_s=steady, key=key,
+                            rank_by=self.rank_by or ctx.rank_by)
 
 
 @dataclass(frozen=True)
@@ -125,16 +194,19 @@ def _scenarios(value, key):
 
 @dataclass(frozen=True, kw_only=True)
 class ValidateConfig(Spec):
-    """The ``validate`` section: ``dt`` [s] (the integration step) and the scenarios."""
+    """The ``validate`` section: ``dt`` [s] (the integration step), the scenarios and
+    ``rank_by``, what the report ranks each scenario's controllers by (a scenario may set its
+    own)."""
 
     dt: float = option(number(positive=True, minimum=1e-5, maximum=0.1,
                               why="s; the integration step of a flight-control simulation"), 0.01)
     scenarios: tuple = required(_scenarios)
     sweep: SweepSpec | None = option(nested(SweepSpec), None)
+    rank_by: str = option(rank_metric(), DEFAULT_RANK)
 
     def check(self, key: str, ctx: ValidateContext | None):
         ctx = ValidateContext(getattr(ctx, "base_dir", None), getattr(ctx, "levels", {}),
-                              self.dt)
+                              self.dt, self.rank_by)
         out, seen = [], {}
         for i, s in enumerate(self.scenarios):
             scenario = Scenario.parse(s, f"{key}.scenarios[{i}]", ctx)

@@ -53,3 +53,10 @@ validate:
       initial: {eta: [0, 0, 1, 0], mu: [0, 0, 0, 0]}
       plant: model
       controllers: [kin, dyn, kin-nodelay, dyn-nodelay, nmpc, nmpc-abs]
+      # the paper's steady-state error bounds as the repository documents them
+      # (benchmarks/paper_baselines.py); shown beside quadsyn's figures, never computed with
+      published:
+        source: "NMPC-vs-baseline paper (Drones 2023), steady-state bounds quoted in benchmarks/paper_baselines.py"
+        upper_bounds:
+          kin: {steady_max_abs_error.x: 0.6, steady_max_abs_error.y: 1.0}
+          dyn: {steady_max_abs_error.x: 0.3, steady_max_abs_error.y: 0.5}

@@ -12,23 +12,19 @@ from __future__ import annotations
 import numpy as np
 
 from ..controllers.base import REGISTRY, Constraints, is_failure
+from . import windows
 
 AXES = ("x", "y", "z", "psi")
 TOL = 1e-6
-SETTLE_FRACTION = 0.05
 
 
 def settling_time(t: np.ndarray, err_norm: np.ndarray) -> float | None:
-    """First time after which ``err_norm`` stays below 5 % of its initial value; None if never."""
-    e0 = err_norm[0]
-    if not np.isfinite(e0) or e0 <= 1e-9:
+    """Time after which ``err_norm`` stays below 5 % of its initial value (never below the band
+    floor of :data:`quadsyn.report.windows.SETTLE_FLOOR`); None if it is outside at the end."""
+    if not np.isfinite(err_norm[0]):
         return None
-    above = np.flatnonzero(~(err_norm < SETTLE_FRACTION * e0))
-    if above.size == 0:
-        return float(t[0])
-    if above[-1] == len(t) - 1:
-        return None
-    return float(t[above[-1] + 1])
+    ts = windows.settling_time(t, err_norm, err_norm[0])
+    return None if ts is None else float(t[0] + ts)
 
 
 def _bounds(constraints: Constraints, plant):
@@ -137,8 +133,7 @@ def run_metrics(result, artifact: dict, plant, steady_after_s: float) -> dict:
     e = result.error
     finite = np.all(np.isfinite(e), axis=1)
     pos = np.linalg.norm(e[:, :3], axis=1)
-    steady = result.t >= steady_after_s - 1e-12
-    yaw_only = pos[0] <= 1e-9
+    win = windows.window_metrics(result, steady_after_s)
     failures = sum(1 for d in result.diagnostics if is_failure(d.get("status")))
     with np.errstate(invalid="ignore"):
         rmse = np.sqrt(np.mean(e ** 2, axis=0))
@@ -147,18 +142,17 @@ def run_metrics(result, artifact: dict, plant, steady_after_s: float) -> dict:
                      "position": float(np.sqrt(np.mean(pos ** 2)))},
             "max_abs_error": {**{a: float(v) for a, v in zip(AXES, np.abs(e).max(axis=0))},
                               "position": float(pos.max())},
-            "steady_max_abs_error": {**{a: float(v) for a, v in
-                                        zip(AXES, np.abs(e[steady]).max(axis=0))},
-                                     "position": float(pos[steady].max())},
-            # RMSE over the steady window (from steady_after_s to the end)
-            "steady_rmse": {**{a: float(v) for a, v in
-                               zip(AXES, np.sqrt(np.mean(e[steady] ** 2, axis=0)))},
-                            "position": float(np.sqrt(np.mean(pos[steady] ** 2)))},
+            # over the steady window of each reference segment (windows.py): for a moving
+            # reference from steady_after_s to the end, for set points each segment's own
+            "steady_max_abs_error": win["steady_max_abs_error"],
+            "steady_rmse": win["steady_rmse"],
             "step_time_ms": _stats_ms(result.step_time_s),
             "solver_failures": int(failures),
             "constraint_violations": constraint_violations(result, stated_constraints(artifact),
                                                            plant),
-            "settling_time_s": settling_time(result.t, np.abs(e[:, 3]) if yaw_only else pos),
+            "settling_time_s": win["settling_time_s"],
+            "windows": win,
+            "control_period_s": windows.control_period(result, artifact),
             "diverged": bool(not finite.all()),
             # over every integration step, not only at the control instants
             "max_tilt_deg": (float(np.rad2deg(np.abs(result.X[:, [

@@ -98,7 +98,7 @@ def test_solver_failures_count_failed_statuses():
 def test_settling_time_never():
     t = np.linspace(0, 1, 5)
     assert settling_time(t, np.array([1.0, 0.5, 0.01, 0.02, 0.5])) is None
-    assert settling_time(t, np.zeros(5)) is None
+    assert settling_time(t, np.zeros(5)) == 0.0     # on the reference from the start: settled
 
 
 def test_chattering_counts_reversals_and_travel_per_second():
