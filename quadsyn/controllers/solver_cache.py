@@ -27,6 +27,8 @@ from pathlib import Path
 
 import casadi as ca
 
+from .. import progress
+
 BUILD_PREFIX = ".build-"
 
 
@@ -56,8 +58,10 @@ def compiled(fn: ca.Function, key: dict, flags: tuple[str, ...] = ("-O2",)) -> c
         _remove_stale_builds(path.parent)
         with open(path.with_suffix(".lock"), "w") as lock:
             fcntl.flock(lock, fcntl.LOCK_EX)        # one compile per library; others wait
-            if not path.is_file() and not _build(fn, name, cc, flags, path):
-                return fn
+            if not path.is_file():
+                with progress.compiling(name):
+                    if not _build(fn, name, cc, flags, path):
+                        return fn
     return ca.external(name, str(path))
 
 

@@ -57,4 +57,22 @@ def certificate_html(name: str, artifact: dict) -> str:
 
 def certificates_section(artifacts: dict) -> str:
     """The report's certificate section: every artifact's block, in the order given."""
-    return "<h2>Certificates</h2>" + "".join(certificate_html(n, a) for n, a in artifacts.items())
+    rule = text("Each check's status is derived here from its signed margin: it passes exactly "
+                "when the margin is finite and >= 0. Where floating point cannot decide a "
+                "condition that holds with equality in exact arithmetic, the check states its "
+                "numerical tolerance and the margin includes it (value >= -tolerance, margin = "
+                "value + tolerance). A failing gating check fails the certificate (red); an "
+                "informative check is shown in grey and does not gate.")
+    blocks, seen = [], {}
+    for n, a in artifacts.items():
+        cert = a.get("certificate")
+        key = repr(cert) if isinstance(cert, dict) else None
+        if key is not None and key in seen:            # a shared certificate is shown once
+            blocks.append(f"<h3>{html.escape(n)} ({html.escape(str(a.get('type', '?')))})</h3>"
+                          + text(f"The same certificate as {seen[key]} above (every check and "
+                                 "margin equal)."))
+            continue
+        if key is not None:
+            seen[key] = n
+        blocks.append(certificate_html(n, a))
+    return "<h2 id='certificates'>Certificates</h2>" + rule + "".join(blocks)

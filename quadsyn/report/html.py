@@ -18,7 +18,15 @@ padding:3px 8px;text-align:right}th{background:#f3f3f3}
 td:first-child,th:first-child{text-align:left}
 .note{color:#555;font-size:.9em}.warn{color:#a40}img{max-width:100%}
 tr.fail td{color:#c00;font-weight:600;background:#fff0f0}tr.info td{color:#777}
-.failtext{color:#c00}.pass{color:#070}"""
+.failtext{color:#c00;font-weight:600}.pass{color:#070}
+td.bad{color:#c00;font-weight:700;background:#fff0f0}
+p.verdict{font-size:1.05em;margin:.9em 0 .3em}.wide{overflow-x:auto;max-width:100%}
+nav.toc{background:#f7f7f7;border:1px solid #ddd;padding:.4em 1em;margin:1em 0}
+nav.toc ol{margin:.3em 0;columns:2}figure{margin:1em 0}
+figcaption{color:#555;font-size:.85em;text-align:center}.defs p{margin:.25em 0}
+.grid{display:grid;grid-template-columns:1fr 1fr;gap:6px 14px;align-items:start}
+.grid figure{margin:.4em 0}.prov table{font-size:.82em}
+.prov td{text-align:left;word-break:break-all}"""
 
 
 def figure_html(fig, alt: str = "") -> str:

@@ -78,9 +78,11 @@ def constraint_violations(result, constraints: Constraints, plant) -> int:
 def _stats_ms(seconds: np.ndarray) -> dict:
     ms = np.asarray(seconds) * 1e3
     if ms.size == 0:
-        return {"mean": None, "median": None, "p95": None, "max": None}
+        return {"mean": None, "median": None, "p95": None, "max": None, "quantiles": []}
     return {"mean": float(ms.mean()), "median": float(np.median(ms)),
-            "p95": float(np.percentile(ms, 95)), "max": float(ms.max())}
+            "p95": float(np.percentile(ms, 95)), "max": float(ms.max()),
+            # the distribution for the report's CDF: every 2.5 % from the minimum to the maximum
+            "quantiles": [float(v) for v in np.percentile(ms, np.linspace(0, 100, 41))]}
 
 
 def diagnostics_summary(diags: list[dict]) -> dict:

@@ -1,4 +1,4 @@
-"""Figures for the thrust/attitude-level NMPCs: terminal sets in the (q, v_q) planes, inputs.
+"""Figures for the thrust/attitude-level NMPCs: terminal sets in the (q, v_q) planes.
 
 :func:`figures` takes the synthesis artifacts (``terminal_region_nmpc`` artifacts give the boxes
 R_delta and B, ``quasi_infinite_nmpc`` artifacts the ellipsoid Omega_alpha, drawn as its exact
@@ -6,7 +6,8 @@ projection onto each (q, v_q) plane: ``{y : y' S^{-1} y <= alpha}`` with S the 2
 ``P^{-1}``) and the closed-loop traces (one DataFrame per (scenario, controller) with columns
 ``t, x, y, z, vx, vy, vz, T, phi, theta`` as :meth:`SimResult.to_dataframe` writes them; errors are
 taken against ``x_ref, y_ref, z_ref`` when present, the reference velocity being zero for a
-setpoint). Figures are built with :class:`matplotlib.figure.Figure`, no pyplot state.
+setpoint); colours are the report's per controller (:mod:`quadsyn.report.style`). Figures are built
+with :class:`matplotlib.figure.Figure`, no pyplot state.
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
+
+from . import style
 
 AXES = ("x", "y", "z")
 
@@ -38,10 +41,13 @@ def _sets_on(ax, artifacts: dict, k: int) -> None:
     for name, a in artifacts.items():
         if a.get("type") == "terminal_region_nmpc":
             X, V, Xt, Vt = a["X"][k], a["V"][k], a["X_tilde"][k], a["V_tilde"][k]
-            ax.add_patch(Rectangle((-Xt, -Vt), 2 * Xt, 2 * Vt, fill=False, ls="--", lw=1.2,
-                                   color="0.45", label=f"B ({name})", zorder=3))
+            same = math.isclose(X, Xt, rel_tol=1e-6) and math.isclose(V, Vt, rel_tol=1e-6)
+            if not same:                   # B drawn only where it differs from R_delta
+                ax.add_patch(Rectangle((-Xt, -Vt), 2 * Xt, 2 * Vt, fill=False, ls="--",
+                                       lw=1.2, color="0.45", label=f"B ({name})", zorder=3))
             ax.add_patch(Rectangle((-X, -V), 2 * X, 2 * V, fill=False, lw=2.0, color="k",
-                                   label=f"R_delta ({name})", zorder=3))
+                                   label=f"R_delta = B ({name})" if same
+                                   else f"R_delta ({name})", zorder=3))
         elif a.get("type") == "quasi_infinite_nmpc":
             e = ellipse_projection(a["P"], a["alpha"], k, k + 3)
             ax.plot(e[:, 0], e[:, 1], color="k", ls="-.", lw=1.6, zorder=3,
@@ -62,10 +68,14 @@ def set_projections(artifacts: dict, traces: dict) -> Figure:
         for row in (0, 1):
             ax = axs[row, k]
             _sets_on(ax, artifacts, k)
+            scens = list(dict.fromkeys(s for s, _ in traces))
             for (scen, ctrl), df in traces.items():
                 e, v = _errors(df, q)
-                ax.plot(e, v, lw=1.0, label=f"{scen} / {ctrl}")
-                ax.plot(e[:1], v[:1], "o", ms=3, color=ax.lines[-1].get_color())
+                ls = style.VARIANT_STYLES[scens.index(scen) % len(style.VARIANT_STYLES)] \
+                    if scens.index(scen) else "-"
+                ax.plot(e, v, lw=1.0, ls=ls, color=style.colour(ctrl),
+                        label=f"{scen} / {ctrl}")
+                ax.plot(e[:1], v[:1], "o", ms=3, color=style.colour(ctrl))
             ax.set_xlabel(f"{q} - {q}_ref [m]")
             ax.set_ylabel(f"v{q} [m/s]")
             ax.grid(alpha=0.3)
@@ -74,39 +84,16 @@ def set_projections(artifacts: dict, traces: dict) -> Figure:
         axs[1, k].set_ylim(-1.6 * vt, 1.6 * vt)
         axs[0, k].set_title(f"axis {q}")
         axs[1, k].set_title(f"axis {q}: zoom on R_delta and B")
+    fig.suptitle("terminal sets in the (q − q_ref, v_q) planes with every run "
+                 "(colour: controller, line style: scenario; dot: start)")
     handles, labels = axs[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=8)
-    return fig
-
-
-def inputs_over_time(artifacts: dict, traces: dict) -> Figure:
-    """T, phi and theta of every run, with the input bounds of the first artifact."""
-    fig = Figure(figsize=(11, 7), constrained_layout=True)
-    axs = fig.subplots(3, 1, sharex=True)
-    first = next(iter(artifacts.values()), None)
-    for (scen, ctrl), df in traces.items():
-        for ax, col in zip(axs, ("T", "phi", "theta")):
-            y = df[col].to_numpy()
-            ax.plot(df["t"], np.degrees(y) if col != "T" else y, lw=1.0, label=f"{scen} / {ctrl}")
-    if first is not None:
-        eps = first["eps_c_deg"]
-        for lim in (0.0, first["T_limit"]):
-            axs[0].axhline(lim, color="k", ls=":", lw=0.8)
-        for ax in axs[1:]:
-            for lim in (-eps, eps):
-                ax.axhline(lim, color="k", ls=":", lw=0.8)
-    axs[0].set_ylabel("T [m/s^2]")
-    axs[1].set_ylabel("phi [deg]")
-    axs[2].set_ylabel("theta [deg]")
-    axs[2].set_xlabel("t [s]")
-    for ax in axs:
-        ax.grid(alpha=0.3)
-    axs[0].legend(fontsize=7, ncol=2)
+    fig.legend(handles, labels, loc="outside lower center", ncol=3, frameon=False)
     return fig
 
 
 def figures(artifacts: dict, traces: dict) -> list[tuple[str, Figure]]:
-    """``[(name, figure), ...]``: the terminal-set projections with trajectories and the inputs.
+    """``[(name, figure)]``: the terminal-set projections with every trajectory (the commands
+    with their bounds are drawn per scenario by the validation report itself).
 
     Artifacts of other types and traces without the translational columns are skipped.
     """
@@ -116,5 +103,4 @@ def figures(artifacts: dict, traces: dict) -> list[tuple[str, Figure]]:
     tr = {k: df for k, df in traces.items() if cols <= set(df.columns) and k[1] in arts}
     if not arts:
         return []
-    return [("terminal_sets_qv", set_projections(arts, tr)),
-            ("thrust_attitude_inputs", inputs_over_time(arts, tr))]
+    return [("terminal_sets_qv", set_projections(arts, tr))]

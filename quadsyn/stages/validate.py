@@ -2,8 +2,13 @@
 
 from __future__ import annotations
 
+import datetime
+import io
 from pathlib import Path
 
+import pandas as pd
+
+from .. import progress
 from ..artifacts import check_output, read_yaml, staged_dir, write_json
 from ..errors import QuadsynError, RecipeError
 from ..recipe import Recipe, Scenario
@@ -33,15 +38,22 @@ def load_controllers(recipe: Recipe, folder: Path | None, out: Path | None) -> d
 
 
 def simulate_scenario(recipe: Recipe, scenario: Scenario, artifacts: dict, dt: float,
-                      seed: int = 0):
+                      seed: int = 0, step=lambda label, done=False: None):
     """Yield (controller name, SimResult, metrics) for every controller of the scenario, each
     flown on draw 0 of ``seed`` (the nominal plant when the plant has no random options).
 
     The recipe loader has checked that every controller commands the plant's level.
     """
     for name in scenario.controllers:
+        step(f"{scenario.name} × {name}")              # progress: the run being flown
         result, metrics, _ = fly(recipe, scenario, artifacts, name, 0, seed)
+        step(f"{scenario.name} × {name}", done=True)
         yield name, result, metrics
+
+
+def report_date() -> str:
+    """The date line of a report (the one wall-clock value of a page besides its timings)."""
+    return datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
 
 
 def sweep_tasks(recipe: Recipe, folder: Path, runs: int, seed: int) -> list[tuple]:
@@ -115,21 +127,27 @@ def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | No
     seed = sweep.seed if sweep is not None else 0
     if runs is None and sweep is not None:
         runs = sweep.runs
-    metrics = {"scenarios": {}}
+    from ..provenance import provenance
+    metrics = {"provenance": provenance(recipe, artifacts), "scenarios": {}}
     runs_out = {}
-    for scenario in recipe.validate.scenarios:
-        entry = {"plant": scenario.plant_kind, "duration_s": scenario.duration_s,
-                 "steady_after_s": scenario.steady_after_s, "controllers": {}}
-        try:
-            for name, result, m in simulate_scenario(recipe, scenario, artifacts,
-                                                     recipe.validate.dt, seed):
-                entry["controllers"][name] = m
-                runs_out[(scenario.name, name)] = result
-            if scenario.compare == "flown":
-                entry["flown"] = flown_metrics(scenario, recipe.validate.dt)
-        except QuadsynError as exc:
-            raise type(exc)(f"{recipe.path}: {exc}") from None
-        metrics["scenarios"][scenario.name] = entry
+    total = sum(len(s.controllers) for s in recipe.validate.scenarios)
+    with progress.task("validate", total) as step:
+        for scenario in recipe.validate.scenarios:
+            entry = {"plant": scenario.plant_kind, "duration_s": scenario.duration_s,
+                     "steady_after_s": scenario.steady_after_s, "rank_by": scenario.rank_by,
+                     "controllers": {}}
+            if scenario.published:
+                entry["published"] = scenario.published
+            try:
+                for name, result, m in simulate_scenario(recipe, scenario, artifacts,
+                                                         recipe.validate.dt, seed, step):
+                    entry["controllers"][name] = m
+                    runs_out[(scenario.name, name)] = result
+                if scenario.compare == "flown":
+                    entry["flown"] = flown_metrics(scenario, recipe.validate.dt)
+            except QuadsynError as exc:
+                raise type(exc)(f"{recipe.path}: {exc}") from None
+            metrics["scenarios"][scenario.name] = entry
     table = None
     if runs:
         table, summary = run_sweep(recipe, folder, runs, seed, backend, scheduler, workers)
@@ -138,14 +156,17 @@ def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | No
                 metrics["scenarios"][scen]["controllers"][name]["sweep"] = {
                     "seed": seed, **block}
     from ..report.validate_report import validate_report
-    page = validate_report(recipe, artifacts, metrics, runs_out, table)
+    # the page is drawn from the traces as written, so quadsyn report rebuilds it exactly
+    csv = {k: r.to_dataframe().to_csv(index=False, float_format="%.6g")
+           for k, r in runs_out.items()}
+    traces = {k: pd.read_csv(io.StringIO(text)) for k, text in csv.items()}
+    page = validate_report(metrics, artifacts, traces, report_date(), draws=table)
     with staged_dir(target) as tmp:
         write_json(tmp / "metrics.json", metrics)
         if table is not None:
             table.to_csv(tmp / "draws.csv", index=False, float_format="%.6g")
         (tmp / "traces").mkdir()
-        for (scen, name), result in runs_out.items():
-            result.to_dataframe().to_csv(tmp / "traces" / f"{scen}__{name}.csv", index=False,
-                                         float_format="%.6g")
+        for (scen, name), text in csv.items():
+            (tmp / "traces" / f"{scen}__{name}.csv").write_text(text)
         (tmp / "report.html").write_text(page)
     return target

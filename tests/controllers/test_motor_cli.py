@@ -133,7 +133,7 @@ def test_artifact_holds_every_subsystem_and_a_passed_certificate(quick_run):
 def test_report_shows_the_terminal_sets_and_certificates(quick_run):
     html = (quick_run / "validate" / "report.html").read_text()
     assert 'alt="lmpc: terminal sets" src="data:image/png;base64,' in html
-    assert 'alt="regulate / lmpc" src="data:image/png;base64,' in html
+    assert 'alt="regulate: commands with their bounds" src="data:image/png;base64,' in html
     assert "<td>x.invariance_lp</td>" in html and "<td>motor_limits</td>" in html
 
 

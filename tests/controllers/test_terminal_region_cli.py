@@ -135,7 +135,7 @@ def test_run_closed_loops_meet_the_terminal_constraint(small_run):
         assert m["settling_time_s"] is not None and m["settling_time_s"] < 3.0, (s, c)
         assert m["step_time_ms"]["median"] < 50, (s, c)
     html = (root / "validate" / "report.html").read_text()
-    for alt in ("terminal_sets_qv", "thrust_attitude_inputs"):
+    for alt in ("terminal_sets_qv",):
         assert re.search(rf'<img alt="{alt}" src="data:image/png;base64,', html), alt
     assert "C2_returning_zoh" in html and "C2_invariance_zoh" in html       # certificate tables
     assert (root / "validate" / "traces" / "far-moving__trn.csv").is_file()

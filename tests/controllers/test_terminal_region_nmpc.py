@@ -186,5 +186,5 @@ def test_figures(trn_art, qih_art):
     import pandas as pd
     figs = figures({"trn": trn_art, "qih": qih_art, "other": {"type": "kinematic"}},
                    {("s", "trn"): pd.DataFrame(df), ("s", "qih"): pd.DataFrame(df)})
-    assert [n for n, _ in figs] == ["terminal_sets_qv", "thrust_attitude_inputs"]
+    assert [n for n, _ in figs] == ["terminal_sets_qv"]
     assert len(figs[0][1].axes) == 6

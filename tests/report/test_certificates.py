@@ -42,6 +42,15 @@ def test_every_artifact_gets_its_block():
     arts = {"a": {"type": "t", "certificate": certificate({"k": check(1.0)}, "ga")},
             "b": {"type": "u"}}
     html = certificates_section(arts)
-    assert html.startswith("<h2>Certificates</h2>")
+    assert html.startswith("<h2 id='certificates'>Certificates</h2>")
+    assert "passes exactly when the margin is finite and &gt;= 0" in html    # the rule, stated
     assert "a (t): certificate <span class='pass'>passed</span>" in html
     assert "b (u)</h3><p class='warn'>no certificate</p>" in html
+
+
+def test_a_shared_certificate_is_shown_once():
+    cert = certificate({"k": check(1.0)}, "ga")
+    html = certificates_section({"a": {"type": "t", "certificate": cert},
+                                 "a-variant": {"type": "t", "certificate": dict(cert)}})
+    assert html.count("<table class='cert'>") == 1
+    assert "a-variant (t)</h3><p class='note'>The same certificate as a above" in html

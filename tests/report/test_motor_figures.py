@@ -23,10 +23,15 @@ def test_figures_cover_terminal_sets_and_traces(art):
     out = figures({"lmpc": art, "other": {"level": "velocity"}},
                   {("step", "lmpc"): df, ("step", "other"): df})
     titles = [t for t, _ in out]
-    assert titles == ["lmpc: terminal sets", "step / lmpc"]
+    assert titles == ["lmpc: terminal sets"]          # traces are drawn by the page itself
     ts_fig = out[0][1]
     assert len(ts_fig.axes) == 6
-    # the x-subsystem (pitch, v_x) projection is a closed polygon inside the 1.8 deg bound
+    # the x-subsystem (pitch, v_x) projection is a closed polygon inside the 1.8 deg bound,
+    # drawn in degrees
     patch = ts_fig.axes[0].patches[0].get_xy()
-    assert np.abs(patch[:, 0]).max() <= np.deg2rad(1.8) + 1e-9
-    assert len(out[1][1].axes) == 3
+    assert np.abs(patch[:, 0]).max() <= 1.8 + 1e-7
+    assert np.abs(patch[:, 0]).max() > 0.5                # degrees, not radians (0.031)
+    # a second artifact with the same sets shares the figure
+    twin = {**art, "name": "twin"}
+    out = figures({"lmpc": art, "twin": twin}, {})
+    assert [t for t, _ in out] == ["lmpc, twin: terminal sets"]

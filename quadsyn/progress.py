@@ -1,0 +1,91 @@
+"""Progress of the long steps (compiling solvers, flying runs, sweeping), reported to stderr.
+
+Library code announces what it does through :func:`task` and :func:`compiling`; by default
+nothing is shown (tests, scripts, a notebook). The command line installs a :class:`Reporter`
+(rich progress bars on a terminal, one plain line per event otherwise) unless ``--quiet``.
+Progress never reaches an artifact: it is written to stderr only.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from contextlib import contextmanager
+
+_reporter = None
+
+
+class Reporter:
+    """Shows tasks and compiles on stderr: rich bars on a terminal, plain lines otherwise."""
+
+    def __init__(self, stream=None):
+        from rich.console import Console
+        self.console = Console(file=stream or sys.stderr, highlight=False)
+        self.live = self.console.is_terminal
+        self._progress = None
+
+    @contextmanager
+    def task(self, description: str, total: int):
+        if self.live:
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeElapsedColumn,
+            )
+            with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                          TimeElapsedColumn(), console=self.console, transient=False) as prog:
+                tid = prog.add_task(description, total=total)
+                self._progress = prog
+
+                def advance(label: str, done: bool = False):
+                    prog.update(tid, description=f"{description}: {label}",
+                                advance=1 if done else 0)
+                try:
+                    yield advance
+                finally:
+                    prog.update(tid, description=description)
+                    self._progress = None
+        else:
+            count = [0]
+
+            def advance(label: str, done: bool = False):
+                if done:
+                    count[0] += 1
+                else:
+                    self.console.print(f"{description}: {label} ({count[0] + 1}/{total})")
+            yield advance
+
+    @contextmanager
+    def compiling(self, name: str):
+        t0 = time.perf_counter()
+        self.console.print(f"compiling {name} (generated C, cached for later runs) ...")
+        yield
+        self.console.print(f"compiled {name} in {time.perf_counter() - t0:.1f} s")
+
+
+def install(reporter: Reporter | None) -> None:
+    """Use ``reporter`` from now on (None: silent)."""
+    global _reporter
+    _reporter = reporter
+
+
+@contextmanager
+def task(description: str, total: int):
+    """``with task("validate", n) as step: step("label"); ...; step("label", done=True)``."""
+    if _reporter is None:
+        yield lambda label, done=False: None
+    else:
+        with _reporter.task(description, total) as advance:
+            yield advance
+
+
+@contextmanager
+def compiling(name: str):
+    """Around a compile that may take tens of seconds."""
+    if _reporter is None:
+        yield
+    else:
+        with _reporter.compiling(name):
+            yield
