@@ -30,15 +30,27 @@ def _sweep_args(backend: str, scheduler: str | None) -> None:
         raise QuadsynError(f"--backend should be one of {', '.join(BACKENDS)} but is {backend!r}")
     if scheduler is not None and backend != "dask":
         raise QuadsynError("--scheduler applies to --backend dask only")
+QUIET = typer.Option(False, "--quiet", "-q", help="No progress on stderr (for scripts); the "
+                     "result lines and errors are still printed.")
+_options = {"quiet": False}
+
+
+@app.callback()
+def _main_options(quiet: bool = QUIET):
+    """quadsyn: flight logs -> identified model -> controllers -> validation."""
+    _options["quiet"] = quiet
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
     print(f"warning: {message}", file=sys.stderr)
 
 
-def _guard(fn, *args):
-    """Run a stage: bad input -> exit 2 with one line; anything else -> exit 1."""
+def _guard(fn, *args, quiet: bool = False):
+    """Run a stage: bad input -> exit 2 with one line; anything else -> exit 1. Progress goes
+    to stderr unless ``--quiet`` (before or after the command)."""
     warnings.showwarning = _show_warning
+    from . import progress
+    progress.install(None if (quiet or _options["quiet"]) else progress.Reporter())
     try:
         return fn(*args)
     except QuadsynError as exc:
@@ -73,14 +85,14 @@ def identify_cmd(recipe: Path = RECIPE,
                  log: list[Path] | None = typer.Option(
                      None, "--log", help="A training log to use instead of the recipe's "
                      "identify.logs (repeat for several)."),
-                 out: Path | None = OUT):
+                 out: Path | None = OUT, quiet: bool = QUIET):
     """Fit the velocity-input model (eq. 20, with input delays) to flight logs."""
     def stage():
         from .recipe import load_recipe
         from .stages.identify import run_identify
         target = run_identify(load_recipe(recipe, log), log, out)
-        print(f"identify: wrote {target}/model.yaml, metrics.json, report.html")
-    _guard(stage)
+        print(f"identify: wrote model.yaml, metrics.json and {target / 'report.html'}")
+    _guard(stage, quiet=quiet)
 
 
 @app.command("synthesize")
@@ -88,14 +100,15 @@ def synthesize_cmd(recipe: Path = RECIPE,
                    model: Path | None = typer.Option(
                        None, "--model", help="model.yaml to build velocity-level controllers on "
                        "(default: the recipe's model key, else identify's output)."),
-                   out: Path | None = OUT):
+                   out: Path | None = OUT, quiet: bool = QUIET):
     """Build every controller of the recipe and certify it; one YAML per controller."""
     def stage():
         from .recipe import load_recipe
+        from .stages.run import stage_summary
         from .stages.synthesize import run_synthesize
         target = run_synthesize(load_recipe(recipe), model, out)
-        print(f"synthesize: wrote {target}")
-    _guard(stage)
+        print(f"synthesize: wrote {stage_summary('synthesize', target)}")
+    _guard(stage, quiet=quiet)
 
 
 @app.command("validate")
@@ -104,15 +117,15 @@ def validate_cmd(recipe: Path = RECIPE,
                      None, "--controllers", help="Folder of synthesized controllers "
                      "(default runs/<recipe name>/synthesize/)."),
                  out: Path | None = OUT, runs: int | None = RUNS, backend: str = BACKEND,
-                 scheduler: str | None = SCHEDULER):
+                 scheduler: str | None = SCHEDULER, quiet: bool = QUIET):
     """Fly every scenario x controller in closed-loop RK4 simulation; write metrics and report."""
     def stage():
         from .recipe import load_recipe
         from .stages.validate import run_validate
         _sweep_args(backend, scheduler)
         target = run_validate(load_recipe(recipe), controllers, out, runs, backend, scheduler)
-        print(f"validate: wrote {target}/metrics.json, report.html, traces/")
-    _guard(stage)
+        print(f"validate: wrote metrics.json, traces/ and {target / 'report.html'}")
+    _guard(stage, quiet=quiet)
 
 
 @app.command("run")
@@ -121,15 +134,34 @@ def run_cmd(recipe: Path = RECIPE,
                                                "folders (default runs/<recipe name>/)."),
             force: bool = typer.Option(False, "--force", help="Run every stage even if its "
                                        "artifacts are up to date."),
-            runs: int | None = RUNS, backend: str = BACKEND, scheduler: str | None = SCHEDULER):
+            runs: int | None = RUNS, backend: str = BACKEND, scheduler: str | None = SCHEDULER,
+            quiet: bool = QUIET):
     """Run identify (if the recipe has it), synthesize and validate in order."""
     def stage():
         from .recipe import load_recipe
         from .stages.run import run_all
         _sweep_args(backend, scheduler)
         for line in run_all(load_recipe(recipe), out, force, runs, backend, scheduler):
-            print(line)
-    _guard(stage)
+            print(line, flush=True)
+    _guard(stage, quiet=quiet)
+
+
+@app.command("report")
+def report_cmd(run_dirs: list[Path] = typer.Argument(..., help="Run folders (runs/<name>/ or "
+                                                     "their validate/ folder)."),
+               out: Path = typer.Option(Path("report-compare.html"), "--out", help="The "
+                                        "side-by-side page, when several runs are given."),
+               quiet: bool = QUIET):
+    """Rebuild each run's validate/report.html from its artifacts; compare runs side by side."""
+    def stage():
+        from .report.rebuild import compare, rebuild
+        from .stages.validate import report_date
+        date = report_date()
+        for d in run_dirs:
+            print(f"report: wrote {rebuild(d, date)}", flush=True)
+        if len(run_dirs) > 1:
+            print(f"report: wrote {compare(run_dirs, out, date)}")
+    _guard(stage, quiet=quiet)
 
 
 @app.command("check")

@@ -89,7 +89,9 @@ def identify_report(result, metrics: dict, train, train_sims, val, val_sims, not
     if header:
         sections.append(table_html(["", ""], [
             ["recipe", f"{header['recipe']} ({header['recipe_path']})"],
-            ["quadsyn", header["quadsyn"]], ["date", header["date"]],
+            ["recipe sha256", header.get("recipe_sha256")],
+            ["quadsyn", f"{header['quadsyn']}, commit {header.get('git_commit') or 'unknown'}"],
+            ["date", header["date"]],
             *[[f"log {i + 1}", f"{s['path']}  sha256 {s['sha256']}"]
               for i, s in enumerate(header["sources"])]]))
     sections.append(text(f"structure: {structure}"

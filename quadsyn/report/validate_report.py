@@ -206,11 +206,12 @@ def scenario_tables(entry: dict) -> str:
     chat_keys = list(dict.fromkeys(i for m in cs.values() for i in (
         (m.get("chattering") or {}).get("sign_changes_per_s") or {})))
     chat = _transposed(
-        "Chattering of the commands: reversals of the command's step per second (r) and its "
-        "total variation per second (v)", cs,
-        [f"r {i}" for i in chat_keys] + [f"v {i}" for i in chat_keys],
+        "Chattering of the commands: reversals of the command's step per second and its total "
+        "variation per second", cs,
+        [f"reversals {i}" for i in chat_keys] + [f"variation {i}" for i in chat_keys],
         lambda m, k: ((m.get("chattering") or {}).get(
-            "sign_changes_per_s" if k[0] == "r" else "total_variation_per_s") or {}).get(k[2:]))
+            "sign_changes_per_s" if k.startswith("reversals") else "total_variation_per_s")
+            or {}).get(k.split(" ", 1)[1]))
     return ("<h3>Steady state (the steady windows)</h3>" + steady
             + "<h3>Transient (the transient windows)</h3>" + trans + segs
             + "<h3>Controller step time (wall clock on this machine)</h3>" + timing

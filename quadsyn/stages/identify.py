@@ -89,7 +89,9 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
                              "validation": correlations(val, val_sims)},
                "closed_loop": feedback, "estimator": cfg.estimator,
                "delay_search": model_doc["delay_search"]}
+    from ..provenance import file_sha256, git_commit
     header = {"recipe": recipe.name, "recipe_path": str(recipe.path), "quadsyn": __version__,
+              "recipe_sha256": file_sha256(recipe.path), "git_commit": git_commit(),
               "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
               "sources": sources}
     from ..report.identify_report import identify_report

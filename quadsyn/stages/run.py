@@ -92,8 +92,16 @@ def run_all(recipe: Recipe, out: Path | None = None, force: bool = False,
     for stage, folder, run, inputs in stages:
         key = inputs()
         if not force and manifest.up_to_date(stage, key, folder):
-            yield f"{stage}: up to date ({folder})"
+            yield f"{stage}: up to date ({stage_summary(stage, folder)})"
             continue
         target = run()
         manifest.record(stage, key, folder)
-        yield f"{stage}: wrote {target}"
+        yield f"{stage}: wrote {stage_summary(stage, target)}"
+
+
+def stage_summary(stage: str, folder: Path) -> str:
+    """What a stage's line names: its report file when it writes one, else its folder."""
+    if stage in ("identify", "validate"):
+        return str(Path(folder) / "report.html")
+    names = sorted(p.stem for p in Path(folder).glob("*.yaml"))
+    return f"{folder} ({', '.join(names)})" if names else str(folder)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .. import progress
 from ..artifacts import check_output, sha256, staged_dir, write_yaml
 from ..controllers import REGISTRY, SynthesisContext
 from ..errors import QuadsynError, RecipeError
@@ -25,16 +26,19 @@ def synthesize_all(recipe: Recipe, model_path: Path | None = None,
                           "first_order.yaml identify wrote beside it (its stated first-order "
                           "reduction) or use identify.structure: diagonal")
     artifacts: dict[str, dict] = {}
-    for entry in recipe.controllers:
-        family = REGISTRY[entry.type]
-        context = SynthesisContext(entry.key, model, artifacts)
-        try:
-            artifact = family.synthesize(entry.spec, context)
-        except QuadsynError as exc:
-            raise type(exc)(f"{recipe.path}: {exc}") from None
-        if family.needs_model and source is not None:
-            artifact["model_source"] = {"path": str(source), "sha256": sha256(source)}
-        artifacts[entry.name] = artifact
+    with progress.task("synthesize", len(recipe.controllers)) as step:
+        for entry in recipe.controllers:
+            family = REGISTRY[entry.type]
+            context = SynthesisContext(entry.key, model, artifacts)
+            step(f"{entry.name} ({entry.type})")
+            try:
+                artifact = family.synthesize(entry.spec, context)
+            except QuadsynError as exc:
+                raise type(exc)(f"{recipe.path}: {exc}") from None
+            step(f"{entry.name} ({entry.type})", done=True)
+            if family.needs_model and source is not None:
+                artifact["model_source"] = {"path": str(source), "sha256": sha256(source)}
+            artifacts[entry.name] = artifact
     return artifacts
 
 

@@ -35,13 +35,21 @@ def test_run_writes_every_stage(quickstart_run):
     assert set(run) == {"kin", "dyn"}
     for c in run.values():
         assert set(c["rmse"]) == {"x", "y", "z", "psi", "position"}
-        assert set(c["step_time_ms"]) == {"mean", "median", "p95", "max"}
+        assert {"mean", "median", "p95", "max"} <= set(c["step_time_ms"])
+        # the baselines ask for 1/30 s and the simulator samples them at exactly that period
+        assert c["control_period_s"]["requested"] == pytest.approx(1 / 30)
+        assert c["control_period_s"]["actual"] == pytest.approx(1 / 30, rel=1e-9)
     # with delay compensation, dynamic compensation beats the kinematic law in steady state
     for a in ("x", "y"):
         assert run["dyn"]["steady_max_abs_error"][a] < run["kin"]["steady_max_abs_error"][a]
     assert (out / "validate" / "traces" / "lissajous__dyn.csv").is_file()
     page = (out / "validate" / "report.html").read_text()
-    assert page.count("data:image/png") >= 5
+    assert page.count("data:image/png") == 4     # errors, commands, path, step-time CDF
+    # the verdict ranks by the steady-state RMSE: dyn, although its whole-run RMSE is larger
+    assert run["dyn"]["rmse"]["position"] > run["kin"]["rmse"]["position"]
+    assert "lissajous: <b>dyn</b> wins on steady-state RMSE of position" in page
+    assert m["scenarios"]["lissajous"]["rank_by"] == "steady_rmse.position"
+    assert m["provenance"]["recipe"] == "quickstart"
     # the chattering of every controller's commands, in metrics.json and in the report
     for c in run.values():
         assert set(c["chattering"]["sign_changes_per_s"]) == {"u_l_ref", "u_m_ref", "u_n_ref",

@@ -1,0 +1,139 @@
+"""``quadsyn report``: validation pages rebuilt from artifacts, and runs compared side by side.
+
+A run folder is ``runs/<recipe name>/`` (holding ``validate/``) or a ``validate/`` folder itself.
+Its page is drawn again from ``metrics.json``, ``traces/*.csv`` and the synthesized artifacts in
+the sibling ``synthesize/`` (without them the page has no bounds, family figures or
+certificates), exactly as the validate stage draws it. Several runs give one more page: per
+scenario, each controller's ranking criterion and flags in every run, side by side.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import pandas as pd
+import yaml
+
+from ..errors import OutputError, RecipeError
+from . import verdict
+from .html import page, text
+
+
+def validate_folder(run_dir: Path) -> Path:
+    """The ``validate/`` folder of a run folder (or the folder itself)."""
+    run_dir = Path(run_dir)
+    for cand in (run_dir / "validate", run_dir):
+        if (cand / "metrics.json").is_file():
+            return cand
+    raise RecipeError(f"{run_dir}: is not a run folder (no validate/metrics.json and no "
+                      "metrics.json in it)")
+
+
+def load_run(run_dir: Path) -> tuple[Path, dict, dict, dict]:
+    """``(validate folder, metrics, artifacts, traces)`` of a run folder."""
+    folder = validate_folder(run_dir)
+    try:
+        metrics = json.loads((folder / "metrics.json").read_text())
+    except ValueError as exc:
+        raise RecipeError(f"{folder / 'metrics.json'}: is not valid JSON ({exc})") from None
+    if not isinstance(metrics.get("scenarios"), dict):
+        raise RecipeError(f"{folder / 'metrics.json'}: has no scenarios mapping")
+    synth = folder.parent / "synthesize"
+    artifacts, traces = {}, {}
+    for scen, entry in metrics["scenarios"].items():
+        for ctrl in entry["controllers"]:
+            csv = folder / "traces" / f"{scen}__{ctrl}.csv"
+            if not csv.is_file():
+                raise RecipeError(f"{csv}: is missing (the trace of {scen} × {ctrl})")
+            traces[(scen, ctrl)] = pd.read_csv(csv)
+            art = synth / f"{ctrl}.yaml"
+            if ctrl not in artifacts and art.is_file():
+                artifacts[ctrl] = yaml.safe_load(art.read_text())
+    return folder, metrics, dict(sorted(artifacts.items())), traces   # the stage's order
+
+
+def _write(path: Path, content: str) -> Path:
+    path = Path(path)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".report-", dir=path.parent)
+        with os.fdopen(fd, "w") as f:
+            f.write(content)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot write ({exc.strerror})") from None
+    return path
+
+
+def rebuild(run_dir: Path, date: str | None = None) -> Path:
+    """Draw ``validate/report.html`` of a run again from its artifacts; returns the page."""
+    from .validate_report import validate_report
+    folder, metrics, artifacts, traces = load_run(run_dir)
+    return _write(folder / "report.html", validate_report(metrics, artifacts, traces, date))
+
+
+def compare_html(runs: list[tuple[str, dict, str]], date: str | None = None) -> str:
+    """A page comparing runs ``[(label, metrics, link to its page)]``: per scenario, each
+    controller's ranking criterion in every run (best of each run in bold, flags in red), and
+    each run's verdict."""
+    sections = []
+    prov_rows = []
+    for label, m, link in runs:
+        p = m.get("provenance", {})
+        prov_rows.append(f"<tr><td>{html.escape(label)}</td><td>{html.escape(str(p.get('recipe')))}"
+                         f"</td><td>{html.escape(str(p.get('recipe_sha256'))[:16])}</td>"
+                         f"<td>{html.escape(str(p.get('git_commit')))}</td>"
+                         f"<td><a href='{html.escape(link)}'>report</a></td></tr>")
+    prov_rows = "".join(prov_rows)
+    sections.append("<table><tr><th>run</th><th>recipe</th><th>recipe sha256</th>"
+                    f"<th>commit</th><th></th></tr>{prov_rows}</table>")
+    if date:
+        sections.append(text(f"date {date}"))
+    scenarios = list(dict.fromkeys(s for _, m, _ in runs for s in m["scenarios"]))
+    for scen in scenarios:
+        present = [(label, m["scenarios"][scen]) for label, m, _ in runs
+                   if scen in m["scenarios"]]
+        keys = {e.get("rank_by", "steady_rmse.position") for _, e in present}
+        key = sorted(keys)[0]
+        sections.append(f"<h2>Scenario {html.escape(scen)}</h2>"
+                        + text(f"Criterion: {verdict.describe(key)} (lower is better)."
+                               + ("" if len(keys) == 1 else
+                                  " The runs rank by different criteria; shown is " + key)))
+        ctrls = list(dict.fromkeys(c for _, e in present for c in e["controllers"]))
+        head = "".join(f"<th>{html.escape(lab)}</th>" for lab, _ in present)
+        rows = []
+        for c in ctrls:
+            cells = []
+            for _, e in present:
+                m = e["controllers"].get(c)
+                if m is None:
+                    cells.append("<td>–</td>")
+                    continue
+                best = verdict.ranking(e["controllers"], key)[0][0] == c
+                v = html.escape(verdict.shown(key, verdict.value(m, key)))
+                f = verdict.flags(m)
+                cls = " class='bad'" if f else ""
+                v = f"<b>{v}</b>" if best else v
+                cells.append(f"<td{cls}>{v}{' (' + html.escape(', '.join(f)) + ')' if f else ''}"
+                             "</td>")
+            rows.append(f"<tr><td>{html.escape(c)}</td>{''.join(cells)}</tr>")
+        sections.append(f"<table><tr><th>controller</th>{head}</tr>{''.join(rows)}</table>")
+        sections.extend(f"<p class='note'><b>{html.escape(lab)}</b>: "
+                        f"{html.escape(verdict.sentence(scen, e['controllers'], key))}</p>"
+                        for lab, e in present)
+    return page("quadsyn report — runs side by side", sections)
+
+
+def compare(run_dirs: list[Path], out: Path, date: str | None = None) -> Path:
+    """Write the side-by-side page of several runs to ``out``."""
+    runs = []
+    out = Path(out)
+    for d in run_dirs:
+        folder = validate_folder(d)
+        link = os.path.relpath(folder / "report.html", out.resolve().parent)
+        runs.append((str(Path(d)), json.loads((folder / "metrics.json").read_text()), link))
+    return _write(out, compare_html(runs, date))
