@@ -65,6 +65,12 @@ class Reporter:
         self.console.print(f"compiled {name} in {time.perf_counter() - t0:.1f} s")
 
 
+def note(message: str) -> None:
+    """One line of progress (a step without a count), e.g. the start of an identification."""
+    if _reporter is not None:
+        _reporter.console.print(message)
+
+
 def install(reporter: Reporter | None) -> None:
     """Use ``reporter`` from now on (None: silent)."""
     global _reporter

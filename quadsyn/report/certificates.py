@@ -24,7 +24,9 @@ def _row(name: str, c: dict) -> str:
     stated = c.get("passed")
     if stated is not None and bool(stated) != passed:
         verdict += f" (the artifact says passed: {bool(stated)})"
-    cls = "fail" if gating and not passed else ("info" if not gating else "")
+    # a failed gating check in red, a failed informative one in amber, a met informative grey
+    cls = "fail" if gating and not passed else ("notmet" if not passed else
+                                                ("info" if not gating else ""))
     cells = [name, fmt(c.get("margin")), fmt(c.get("value")), fmt(c.get("tolerance")),
              verdict, role]
     tds = "".join(f"<td>{v if i in (1, 2, 3) else html.escape(str(v))}</td>"
@@ -62,7 +64,7 @@ def certificates_section(artifacts: dict) -> str:
                 "condition that holds with equality in exact arithmetic, the check states its "
                 "numerical tolerance and the margin includes it (value >= -tolerance, margin = "
                 "value + tolerance). A failing gating check fails the certificate (red); an "
-                "informative check is shown in grey and does not gate.")
+                "informative check does not gate: amber when it is not met, grey when it is.")
     blocks, seen = [], {}
     for n, a in artifacts.items():
         cert = a.get("certificate")

@@ -18,6 +18,7 @@ padding:3px 8px;text-align:right}th{background:#f3f3f3}
 td:first-child,th:first-child{text-align:left}
 .note{color:#555;font-size:.9em}.warn{color:#a40}img{max-width:100%}
 tr.fail td{color:#c00;font-weight:600;background:#fff0f0}tr.info td{color:#777}
+tr.notmet td{color:#8a5a00;background:#fff6e0}
 .failtext{color:#c00;font-weight:600}.pass{color:#070}
 td.bad{color:#c00;font-weight:700;background:#fff0f0}
 p.verdict{font-size:1.05em;margin:.9em 0 .3em}.wide{overflow-x:auto;max-width:100%}

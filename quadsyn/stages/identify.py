@@ -7,7 +7,7 @@ import hashlib
 import warnings
 from pathlib import Path
 
-from .. import __version__
+from .. import __version__, progress
 from ..artifacts import check_output, sha256, staged_dir, write_json, write_yaml
 from ..errors import LogError, ModelError, RecipeError
 from ..identify.baselines import baselines
@@ -34,6 +34,8 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
     else:
         entries = list(cfg.log_entries)
     paths = [e.path for e in entries]
+    progress.note(f"identify: reading and fitting {len(paths)} log(s) "
+                  f"({', '.join(Path(p).name for p in paths)})")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", DataWarning)
         train = [read_entry(e) for e in entries]

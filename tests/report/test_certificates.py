@@ -19,7 +19,7 @@ def test_a_failing_gating_check_is_red_and_fails_the_certificate():
     rows = {re.search(r"<td>(\w+)</td>", r[2]).group(1): r for r in _rows(html)[1:]}
     assert rows["bad"][1] == "fail" and "FAILED" in rows["bad"][2] and "-0.25" in rows["bad"][2]
     assert rows["ok"][1] == "" and "passed" in rows["ok"][2]
-    assert rows["info"][1] == "info" and "not met" in rows["info"][2]
+    assert rows["info"][1] == "notmet" and "not met" in rows["info"][2]   # amber, not grey
     assert "informative (does not gate)" in rows["info"][2]
     # margin = value + tolerance = 9.99e-10 >= 0: passed; value and tolerance shown beside it
     assert rows["tight"][1] == "" and "<td>1e-09</td>" in rows["tight"][2]
