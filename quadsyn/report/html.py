@@ -26,7 +26,7 @@ nav.toc{background:#f7f7f7;border:1px solid #ddd;padding:.4em 1em;margin:1em 0}
 nav.toc ol{margin:.3em 0;columns:2}figure{margin:1em 0}
 figcaption{color:#555;font-size:.85em;text-align:center}.defs p{margin:.25em 0}
 .grid{display:grid;grid-template-columns:1fr 1fr;gap:6px 14px;align-items:start}
-.grid figure{margin:.4em 0}.prov table{font-size:.82em}
+.grid figure{margin:.4em 0}details{margin:.8em 0}summary{cursor:pointer}.prov table{font-size:.82em}
 .prov td{text-align:left;word-break:break-all}"""
 
 

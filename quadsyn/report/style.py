@@ -100,23 +100,26 @@ def label(name: str, what: str | None = None) -> str:
     return f"{what or name} [{u}]" if u else (what or name)
 
 
-def clamp_noise(ax, unit_name: str) -> None:
+def clamp_noise(ax, unit_name: str, axis: str = "y") -> bool:
     """An axis whose data span less than the unit's noise floor shows +- the floor around the
-    data instead of magnifying rounding noise (no x1e-16 axes)."""
+    data instead of magnifying rounding noise (no x1e-16 axes); True when it was clamped."""
     floor = NOISE_FLOOR.get(unit_name)
     if floor is None:
-        return
-    ys = [np.asarray(ln.get_ydata(), float) for ln in ax.get_lines() if len(ln.get_ydata())]
-    ys = [y[np.isfinite(y)] for y in ys]
-    ys = [y for y in ys if y.size]
-    if not ys:
-        return
-    lo, hi = min(y.min() for y in ys), max(y.max() for y in ys)
-    if hi - lo < floor:
-        mid = 0.5 * (hi + lo)
-        if abs(mid) < floor:
-            mid = 0.0
-        ax.set_ylim(mid - floor, mid + floor)
+        return False
+    get = (lambda ln: ln.get_ydata()) if axis == "y" else (lambda ln: ln.get_xdata())
+    vals = [np.asarray(get(ln), float) for ln in ax.get_lines() if len(get(ln))]
+    vals = [v[np.isfinite(v)] for v in vals]
+    vals = [v for v in vals if v.size]
+    if not vals:
+        return False
+    lo, hi = min(v.min() for v in vals), max(v.max() for v in vals)
+    if hi - lo >= floor:
+        return False
+    mid = 0.5 * (hi + lo)
+    if abs(mid) < floor:
+        mid = 0.0
+    (ax.set_ylim if axis == "y" else ax.set_xlim)(mid - floor, mid + floor)
+    return True
 
 
 def legend_outside(fig, axes, ncol: int | None = None) -> None:

@@ -32,7 +32,9 @@ def paths(scen: str, traces: dict):
         ax.set_xlabel(style.label(i))
         ax.set_ylabel(style.label(j))
         ax.set_title(f"path, {i}–{j} plane")
-        ax.set_aspect("equal", adjustable="datalim")
+        clamped = style.clamp_noise(ax, "m", "x") | style.clamp_noise(ax, "m", "y")
+        if not clamped:                    # equal scales, unless one axis is only noise
+            ax.set_aspect("equal", adjustable="datalim")
     style.legend_outside(fig, axs)
     return fig
 

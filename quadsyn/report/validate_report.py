@@ -158,12 +158,16 @@ def _readable(key: str) -> str:
 
 
 def _transposed(title: str, controllers: dict, keys: list, get) -> str:
+    """A table with one column per controller, folded (``<details>``) when it is long."""
     if not keys:
         return ""
     names = list(controllers)
     rows = [[_readable(k), *[get(controllers[n], k) for n in names]] for k in keys]
-    return f"<h3>{html.escape(title)}</h3><div class='wide'>" + table_html(
-        ["", *names], rows) + "</div>"
+    table = "<div class='wide'>" + table_html(["", *names], rows) + "</div>"
+    if len(keys) <= 8:
+        return f"<h3>{html.escape(title)}</h3>" + table
+    return (f"<details><summary><b>{html.escape(title)}</b> ({len(keys)} rows; click to "
+            f"open)</summary>{table}</details>")
 
 
 def scenario_tables(entry: dict) -> str:
