@@ -32,13 +32,16 @@ def _sweep_args(backend: str, scheduler: str | None) -> None:
         raise QuadsynError("--scheduler applies to --backend dask only")
 QUIET = typer.Option(False, "--quiet", "-q", help="No progress on stderr (for scripts); the "
                      "result lines and errors are still printed.")
-_options = {"quiet": False}
+_options = {"quiet": False, "progress": False}
 
 
 @app.callback()
-def _main_options(quiet: bool = QUIET):
+def _main_options(quiet: bool = QUIET,
+                  show: bool = typer.Option(False, "--progress", help="Progress as plain lines "
+                                            "on stderr even when it is not a terminal (on a "
+                                            "terminal it is shown as bars anyway).")):
     """quadsyn: flight logs -> identified model -> controllers -> validation."""
-    _options["quiet"] = quiet
+    _options["quiet"], _options["progress"] = quiet, show
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
@@ -47,10 +50,12 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
 
 def _guard(fn, *args, quiet: bool = False):
     """Run a stage: bad input -> exit 2 with one line; anything else -> exit 1. Progress goes
-    to stderr unless ``--quiet`` (before or after the command)."""
+    to stderr when it is a terminal (or with ``--progress``), never with ``--quiet``; a script
+    reading stderr sees only warnings and the one error line."""
     warnings.showwarning = _show_warning
     from . import progress
-    progress.install(None if (quiet or _options["quiet"]) else progress.Reporter())
+    show = not (quiet or _options["quiet"]) and (_options["progress"] or sys.stderr.isatty())
+    progress.install(progress.Reporter() if show else None)
     try:
         return fn(*args)
     except QuadsynError as exc:

@@ -34,7 +34,7 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
     else:
         entries = list(cfg.log_entries)
     paths = [e.path for e in entries]
-    progress.note(f"identify: reading and fitting {len(paths)} log(s) "
+    progress.note(f"identify: fitting the model to {len(paths)} log(s) "
                   f"({', '.join(Path(p).name for p in paths)})")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", DataWarning)
