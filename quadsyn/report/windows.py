@@ -8,7 +8,8 @@ eight, CSV) is one segment. Each segment has
   stays inside the band ``max(SETTLE_FRACTION * change, SETTLE_FLOOR)``, where ``change`` is the
   size of the reference change that opens the segment (for the first segment, the initial error)
   and the error is the position error norm (the yaw error in a scenario whose position reference
-  never moves and starts on the plant); ``None`` when the error leaves the band at the end;
+  never moves and starts on the plant while the yaw does not); ``None`` when the error is outside
+  the band at the end (a disturbance that opens a steady offset never settles);
 - a *steady window*: for a single-segment reference, from the scenario's ``steady_after_s`` to
   the end; for a segmented one, the last two thirds of each segment (its first third is its
   transient), so a later set-point change never counts as a steady-state error.
@@ -88,7 +89,8 @@ def window_metrics(result, steady_after_s: float) -> dict:
     starts = segments(t, result.ref, result.ref_rate)
     ends = [*starts[1:], len(t)]
     moves = np.ptp(result.ref[:, :3], axis=0).max() > JUMP_TOL if len(t) else False
-    yaw_only = not moves and pos[0] <= 1e-9
+    # a yaw-only scenario: the position reference stays put and the run starts on it, off in yaw
+    yaw_only = bool(not moves and pos[0] <= 1e-9 and abs(e[0, 3]) > 1e-9) if len(t) else False
     err = np.abs(e[:, 3]) if yaw_only else pos
     floor = SETTLE_FLOOR[1] if yaw_only else SETTLE_FLOOR[0]
     steady = np.zeros(len(t), bool)

@@ -75,3 +75,19 @@ def test_control_period_requested_and_actual():
     p = control_period(r, {"period_s": 1 / 30})
     assert p["requested"] == pytest.approx(1 / 30) and p["actual"] == pytest.approx(1 / 30)
     assert control_period(r, {"horizon_s": 1.0, "steps": 20})["requested"] == 0.05
+
+
+def test_a_disturbance_from_rest_is_judged_on_position_not_yaw():
+    """Starting on the set point, an input bias opens a 0.2 m offset in z: never settles (the
+    1 mm floor), while a pure yaw turn from the set point is judged on the yaw error."""
+    t = np.linspace(0, 10, 1001)
+    ref = np.zeros((t.size, 4))
+    pose = np.zeros((t.size, 4))
+    pose[:, 2] = -0.2 * (1 - np.exp(-t))
+    w = window_metrics(_run(t, ref, pose), steady_after_s=4.0)
+    assert w["error"] == "position" and w["settling_time_s"] is None
+    ref[:, 3] = 1.0
+    pose[:, 2] = 0.0
+    pose[:, 3] = 1.0 - np.exp(-t)                    # yaw error e^{-t} from 1 rad
+    w = window_metrics(_run(t, ref, pose), steady_after_s=4.0)
+    assert w["error"] == "yaw" and w["settling_time_s"] == pytest.approx(3.0)
