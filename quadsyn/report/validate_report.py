@@ -157,12 +157,12 @@ def _readable(key: str) -> str:
     return key.replace("_", " ")
 
 
-def _transposed(title: str, controllers: dict, keys: list, get) -> str:
+def _transposed(title: str, controllers: dict, keys: list, get, readable=_readable) -> str:
     """A table with one column per controller, folded (``<details>``) when it is long."""
     if not keys:
         return ""
     names = list(controllers)
-    rows = [[_readable(k), *[get(controllers[n], k) for n in names]] for k in keys]
+    rows = [[readable(k), *[get(controllers[n], k) for n in names]] for k in keys]
     table = "<div class='wide'>" + table_html(["", *names], rows) + "</div>"
     if len(keys) <= 8:
         return f"<h3>{html.escape(title)}</h3>" + table
@@ -215,7 +215,7 @@ def scenario_tables(entry: dict) -> str:
         [f"reversals {i}" for i in chat_keys] + [f"variation {i}" for i in chat_keys],
         lambda m, k: ((m.get("chattering") or {}).get(
             "sign_changes_per_s" if k.startswith("reversals") else "total_variation_per_s")
-            or {}).get(k.split(" ", 1)[1]))
+            or {}).get(k.split(" ", 1)[1]), readable=str)     # input names as the plant has them
     return ("<h3>Steady state (the steady windows)</h3>" + steady
             + "<h3>Transient (the transient windows)</h3>" + trans + segs
             + "<h3>Controller step time (wall clock on this machine)</h3>" + timing
