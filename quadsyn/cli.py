@@ -30,6 +30,8 @@ def _sweep_args(backend: str, scheduler: str | None) -> None:
         raise QuadsynError(f"--backend should be one of {', '.join(BACKENDS)} but is {backend!r}")
     if scheduler is not None and backend != "dask":
         raise QuadsynError("--scheduler applies to --backend dask only")
+
+
 QUIET = typer.Option(False, "--quiet", "-q", help="No progress on stderr (for scripts); the "
                      "result lines and errors are still printed.")
 _options = {"quiet": False, "progress": False}
