@@ -22,8 +22,9 @@ def test_report_rebuilds_the_page_the_stage_wrote(quickstart_pages, tmp_path):
 
 def test_runs_side_by_side(quickstart_pages, tmp_path):
     folder, metrics, artifacts, traces = load_run(quickstart_pages)
-    assert set(artifacts) == {"kin", "dyn"} and set(traces) == {("lissajous", "kin"),
-                                                                ("lissajous", "dyn")}
+    runs = {(s, c) for s, e in metrics["scenarios"].items() for c in e["controllers"]}
+    assert set(artifacts) == {"kin", "dyn"} and set(traces) == runs
+    assert ("lissajous", "dyn") in runs
     worse = json.loads(json.dumps(metrics))
     worse["scenarios"]["lissajous"]["controllers"]["dyn"]["constraint_violations"] = 3
     html = compare_html([("a", metrics, "a.html"), ("b", worse, "b.html")])

@@ -44,7 +44,8 @@ def test_run_writes_every_stage(quickstart_run):
         assert run["dyn"]["steady_max_abs_error"][a] < run["kin"]["steady_max_abs_error"][a]
     assert (out / "validate" / "traces" / "lissajous__dyn.csv").is_file()
     page = (out / "validate" / "report.html").read_text()
-    assert page.count("data:image/png") == 4     # errors, commands, path, step-time CDF
+    # per scenario: errors, commands, path, step-time CDF
+    assert page.count("data:image/png") == 4 * len(m["scenarios"])
     # the verdict ranks by the steady-state RMSE: dyn, although its whole-run RMSE is larger
     assert run["dyn"]["rmse"]["position"] > run["kin"]["rmse"]["position"]
     assert "lissajous: <b>dyn</b> wins on steady-state RMSE of position" in page
