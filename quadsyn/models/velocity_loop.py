@@ -76,6 +76,20 @@ def attitude_motors(plant, x: np.ndarray, F: float, a_d: float, b_d: float,
     return np.clip(plant.T_inv @ M, af.u_min, af.u_max)   # u = clip(T^-1 v)
 
 
+def rigid_body_rhs(plant, x: np.ndarray, cmd: np.ndarray, lag_at: int, d) -> np.ndarray:
+    """The rigid body under the motor command ``cmd`` with drag against the wind ``d``; with
+    motor lag the applied thrusts are the states from ``lag_at`` on (u_a' = (u - u_a) / tau_m).
+    The inner loop's own states (integrators) are left for the caller to fill."""
+    lag = plant.loop.motor_tau > 0
+    applied = x[lag_at:lag_at + 4] if lag else cmd
+    dx = np.zeros_like(x)
+    dx[:12] = rb.f(x[:12], applied, plant.airframe, plant.T)
+    dx[6:9] += drag_acceleration(plant, x, d)              # m v' = ... - D (v - w)
+    if lag:
+        dx[lag_at:lag_at + 4] = (cmd - applied) / plant.loop.motor_tau
+    return dx
+
+
 def drag_acceleration(plant, x: np.ndarray, wind) -> np.ndarray:
     """World-frame acceleration of the linear drag on the air-relative velocity (heading frame
     drag coefficients ``loop.drag`` [N / (m/s)]): -D (v - w) / m."""
@@ -137,12 +151,7 @@ class VelocityLoopPlant:
     def f(self, x: np.ndarray, u: np.ndarray, d: np.ndarray | None = None) -> np.ndarray:
         """State derivative for the command ``u`` = μ_ref and wind ``d`` (3, world) [m/s]."""
         x = np.asarray(x, float)
-        cmd = self.motor_command(x, np.asarray(u, float))
-        lag = self.loop.motor_tau > 0
-        applied = x[15:19] if lag else cmd
-        dx = np.empty_like(x)
-        dx[:12] = rb.f(x[:12], applied, self.airframe, self.T)
-        dx[6:9] += drag_acceleration(self, x, d)          # m v' = ... - D (v - w)
+        dx = rigid_body_rhs(self, x, self.motor_command(x, np.asarray(u, float)), 15, d)
         g = x[5]
         cg, sg = np.cos(g), np.sin(g)
         v_h = np.array([cg * x[6] + sg * x[7], -sg * x[6] + cg * x[7], x[8]])
@@ -150,8 +159,6 @@ class VelocityLoopPlant:
         xi = x[12:15]
         lim = self.loop.xi_max                            # clamped integrator (anti-windup)
         dx[12:15] = np.where((np.abs(xi) >= lim) & (np.sign(e) == np.sign(xi)), 0.0, e)
-        if lag:
-            dx[15:19] = (cmd - applied) / self.loop.motor_tau   # u_a' = (u - u_a) / tau_m
         return dx
 
     # -- what the controller and the metrics see ---------------------------------------------
@@ -222,15 +229,7 @@ class AttitudeLoopPlant:
     def f(self, x: np.ndarray, u: np.ndarray, d: np.ndarray | None = None) -> np.ndarray:
         """State derivative for the set point ``u`` = (T, φ, θ) and wind ``d`` (3, world)."""
         x = np.asarray(x, float)
-        cmd = self.motor_command(x, np.asarray(u, float))
-        lag = self.loop.motor_tau > 0
-        applied = x[12:16] if lag else cmd
-        dx = np.empty_like(x)
-        dx[:12] = rb.f(x[:12], applied, self.airframe, self.T)
-        dx[6:9] += drag_acceleration(self, x, d)
-        if lag:
-            dx[12:16] = (cmd - applied) / self.loop.motor_tau
-        return dx
+        return rigid_body_rhs(self, x, self.motor_command(x, np.asarray(u, float)), 12, d)
 
     def observe(self, x: np.ndarray) -> np.ndarray:
         """(x, y, z, v_x, v_y, v_z): the translational model's state."""

@@ -101,19 +101,23 @@ def test_mat_encodings_are_refused_or_read_faithfully(tmp_path, variable, encodi
         assert log is None, f"{encoding} {variable} was accepted"
 
 
+def _damaged(raw: bytes, data, flips: int) -> bytes:
+    """Up to ``flips`` random bytes overwritten, then perhaps truncated."""
+    raw = bytearray(raw)
+    for _ in range(data.draw(st.integers(1, flips))):
+        raw[data.draw(st.integers(0, len(raw) - 1))] = data.draw(st.integers(0, 255))
+    if data.draw(st.booleans()):
+        raw = raw[: data.draw(st.integers(0, len(raw)))]
+    return bytes(raw)
+
+
 @FUZZ
 @given(data=st.data())
 def test_corrupted_mat_bytes(tmp_path, data):
     path = tmp_path / "base.mat"
     sio.savemat(path, _m100_mat(120))
-    raw = bytearray(path.read_bytes())
-    for _ in range(data.draw(st.integers(1, 20))):
-        i = data.draw(st.integers(0, len(raw) - 1))
-        raw[i] = data.draw(st.integers(0, 255))
-    if data.draw(st.booleans()):
-        raw = raw[: data.draw(st.integers(0, len(raw)))]
     bad = tmp_path / "log.mat"
-    bad.write_bytes(bytes(raw))
+    bad.write_bytes(_damaged(path.read_bytes(), data, 20))
     _read_or_refuse(bad)
 
 
@@ -121,12 +125,6 @@ def test_corrupted_mat_bytes(tmp_path, data):
 @FUZZ
 @given(data=st.data())
 def test_corrupted_ulog_bytes(tmp_path, data):
-    raw = bytearray(PX4.read_bytes())
-    for _ in range(data.draw(st.integers(1, 30))):
-        i = data.draw(st.integers(0, len(raw) - 1))
-        raw[i] = data.draw(st.integers(0, 255))
-    if data.draw(st.booleans()):
-        raw = raw[: data.draw(st.integers(0, len(raw)))]
     bad = tmp_path / "log.ulg"
-    bad.write_bytes(bytes(raw))
+    bad.write_bytes(_damaged(PX4.read_bytes(), data, 30))
     _read_or_refuse(bad)
