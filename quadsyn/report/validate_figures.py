@@ -19,6 +19,14 @@ W = 5.8      # figure width [in]: two figures side by side on the page
 ERRORS = (("e_x", "x error"), ("e_y", "y error"), ("e_z", "z error"), ("e_psi", "yaw error"))
 
 
+
+def _stacked(fig, axs, title: str):
+    """Finish a column of time panels: the title on top, time below, the legend outside."""
+    axs[0].set_title(title)
+    axs[-1].set_xlabel("t [s]")
+    style.legend_outside(fig, axs)
+    return fig
+
 def paths(scen: str, traces: dict):
     """The path in the x-y and x-z planes with the reference."""
     fig, axs = plt.subplots(1, 2, figsize=(W, 3.4), layout="constrained")
@@ -60,10 +68,7 @@ def tracking_errors(scen: str, traces: dict, metrics: dict):
         ax.axhline(0.0, color="k", lw=0.6)
         ax.set_ylabel(style.label(col, what))
         style.clamp_noise(ax, style.unit(col))
-    axs[0].set_title("tracking error (reference − actual); grey: transient window")
-    axs[-1].set_xlabel("t [s]")
-    style.legend_outside(fig, axs)
-    return fig
+    return _stacked(fig, axs, "tracking error (reference − actual); grey: transient window")
 
 
 def _bound_lines(ax, name: str, values, scale, shared: bool) -> None:
@@ -110,10 +115,7 @@ def inputs(scen: str, traces: dict, inputs_of: list, constraints: dict):
         _draw_bounds(ax, constraints, names, i, lambda v, c=col: style.display(c, v))
         ax.set_ylabel(style.label(col))
         style.clamp_noise(ax, style.unit(col))
-    axs[0].set_title("commands sent, with the stated input bounds (dashed)")
-    axs[-1].set_xlabel("t [s]")
-    style.legend_outside(fig, axs)
-    return fig
+    return _stacked(fig, axs, "commands sent, with the stated input bounds (dashed)")
 
 
 def control_samples(df, period: float | None):
@@ -158,10 +160,7 @@ def input_rates(scen: str, traces: dict, inputs_of: list, constraints: dict, met
         u = style.unit(col)
         ax.set_ylabel(f"Δ{col} [{u}]" if u else f"Δ{col}")
         style.clamp_noise(ax, u)
-    axs[0].set_title("change of the command per control step, with the rate limits")
-    axs[-1].set_xlabel("t [s]")
-    style.legend_outside(fig, axs)
-    return fig
+    return _stacked(fig, axs, "change of the command per control step, with the rate limits")
 
 
 def bounded_states(scen: str, traces: dict, constraints: dict):
@@ -192,10 +191,7 @@ def bounded_states(scen: str, traces: dict, constraints: dict):
                                ls=(0, (6, 3)), label="state bound")
         ax.set_ylabel(style.label(col))
         style.clamp_noise(ax, style.unit(col))
-    axs[0].set_title("states the controllers bound, with their bounds")
-    axs[-1].set_xlabel("t [s]")
-    style.legend_outside(fig, axs)
-    return fig
+    return _stacked(fig, axs, "states the controllers bound, with their bounds")
 
 
 def solve_time_cdf(scen: str, metrics: dict):
