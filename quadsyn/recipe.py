@@ -63,7 +63,7 @@ class IdentifyConfig:
     validation_entries: tuple[LogEntry, ...] = ()
     variables: dict = field(default_factory=dict)
     delay_max_s: float | None = None           # None: adaptive (see identify.delays)
-    disturbance: str = "gauss_markov"          # gauss_markov | none
+    disturbance: str = "gauss_markov"          # gauss_markov | spectral | none
     topics: dict = field(default_factory=dict)
     estimator: str = "least_squares"           # least_squares | instrumental
     instances: dict = field(default_factory=dict)   # ulog: topic name -> multi_id
@@ -233,7 +233,7 @@ def _identify(d, base: Path) -> IdentifyConfig:
         variables=_name_map(d.get("variables"), "identify.variables"),
         delay_max_s=delay_max,
         disturbance=check_choice(d.get("disturbance", "gauss_markov"), "identify.disturbance",
-                                 ("gauss_markov", "none")),
+                                 ("gauss_markov", "spectral", "none")),
         topics=_topic_map(d.get("topics"), "identify.topics"),
         estimator=estimator, instances=instances)
 

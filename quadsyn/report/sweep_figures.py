@@ -48,23 +48,73 @@ def sweep_table(entry: dict) -> str:
     return table_html(["controller", "metric", *[f"{a} p5 / p50 / p95" for a in AXES]], rows)
 
 
+def flown_band(sweep: dict) -> tuple[str, dict]:
+    """(metric, {axis: band}) the flown steady-window RMSE is compared with: the error of the
+    pose the controller saw (``logged_steady_rmse``, what a log records) when the plant has a
+    sensor, else the true pose's."""
+    if sweep.get("logged_steady_rmse"):
+        return "logged_steady_rmse", sweep["logged_steady_rmse"]
+    return "steady_rmse", sweep["steady_rmse"]
+
+
+def calibration(flown: dict, sweep: dict) -> dict:
+    """Per axis: the flown value, the band, where it falls, the sharpness p95 / p5 and the
+    ratio of the flown value to the band's median."""
+    metric, band = flown_band(sweep)
+    out = {"metric": metric, "draws": sweep["runs"] - sweep["failed"], "axes": {}}
+    for a in AXES:
+        b, v = band.get(a) or {}, flown["steady_rmse"].get(a)
+        if v is None or b.get("p5") is None:
+            continue
+        out["axes"][a] = {"flown": v, "p5": b["p5"], "p50": b["p50"], "p95": b["p95"],
+                          "where": _where(v, b),
+                          "sharpness": b["p95"] / b["p5"] if b["p5"] > 0 else None,
+                          "flown_over_median": v / b["p50"] if b["p50"] > 0 else None}
+    out["inside"] = sum(1 for c in out["axes"].values() if c["where"].startswith("inside"))
+    return out
+
+
+def verdict_sentence(name: str, cal: dict) -> str:
+    """A plain sentence on how far to trust the prediction of controller ``name``."""
+    outside = [(a, c) for a, c in cal["axes"].items() if not c["where"].startswith("inside")]
+    n = len(cal["axes"])
+    if not outside:
+        return (f"{name}: the real flight falls inside the predicted p5–p95 band on all {n} "
+                f"axes ({cal['draws']} draws).")
+    parts = []
+    for a, c in outside:
+        r = c["flown_over_median"]
+        if c["where"] == "above p95":
+            parts.append(f"{r:.2g}× worse on {a} than predicted (median): unmodelled "
+                         "error (a bias, a disturbance or a model error the draws lack)")
+        else:
+            parts.append(f"{1 / r:.2g}× better on {a} than predicted (median): the model's "
+                         "disturbance or sensing is too large there")
+    return (f"{name}: the real flight falls outside the predicted band on "
+            f"{len(outside)} of {n} axes ({cal['draws']} draws) — the real flight was "
+            + "; ".join(parts) + ".")
+
+
 def flown_table(entry: dict) -> str:
-    """Where the flown steady-window RMSE falls in each controller's sweep distribution."""
+    """Where the flown steady-window RMSE falls in each controller's sweep distribution, with
+    the band's sharpness and a sentence per controller."""
     flown = entry.get("flown")
     if not flown:
         return ""
-    rows = []
+    rows, sentences = [], []
     for name, m in entry["controllers"].items():
         s = m.get("sweep")
         if not s:
             continue
-        rows.append([name, *[f"{flown['steady_rmse'][a]:.3g}: "
-                             f"{_where(flown['steady_rmse'][a], s['steady_rmse'].get(a, {}))}"
-                             for a in AXES]])
+        cal = calibration(flown, s)
+        rows.append([name, cal["metric"], *[
+            f"{c['flown']:.3g} in [{c['p5']:.3g}, {c['p95']:.3g}]: {c['where']}; p95/p5 "
+            f"{c['sharpness']:.2f}" if (c := cal["axes"].get(a)) else "–" for a in AXES]])
+        sentences.append(text(verdict_sentence(name, cal)))
     if not rows:
         return ""
     return ("<h3>The logged flight against the predicted distribution (steady-window RMSE)"
-            "</h3>" + table_html(["controller", *AXES], rows))
+            "</h3>" + table_html(["controller", "band of", *AXES], rows) + "".join(sentences))
 
 
 def box_plots(scenario: str, draws, entry: dict):

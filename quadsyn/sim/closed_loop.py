@@ -84,6 +84,7 @@ def simulate(plant, controller, reference, x0, duration_s: float, dt: float = 0.
         u_before = getattr(plant, "u_hover", np.zeros(nu))
     n_ctrl = samples.shape[0]
     cmd_t, cmd_u = np.empty(n_ctrl), np.empty((n_ctrl, nu))
+    seen = np.empty((n_ctrl, 4)) if sensor is not None else None
     X = np.empty((n_steps + 1, nx))
     U = np.empty((n_steps + 1, nu))
     X[0] = x
@@ -110,6 +111,7 @@ def simulate(plant, controller, reference, x0, duration_s: float, dt: float = 0.
             y = x if observe is None else observe(x)
             if sensor is not None:
                 y = sensor(y)
+                seen[k_ctrl] = y[:4]          # sensors act on the velocity-level view
             tic = time.perf_counter()
             u = np.asarray(controller(ts, y, reference), float)
             step_time[k_ctrl] = time.perf_counter() - tic
@@ -131,7 +133,8 @@ def simulate(plant, controller, reference, x0, duration_s: float, dt: float = 0.
     return SimResult(t=t_grid, X=X, U=U, ref=p, ref_rate=dp, pose=plant.pose(X),
                      state_names=tuple(plant.state_names), input_names=tuple(plant.input_names),
                      control_t=cmd_t[:k_ctrl], control_u=cmd_u[:k_ctrl],
-                     step_time_s=step_time[:k_ctrl], diagnostics=diags)
+                     step_time_s=step_time[:k_ctrl], diagnostics=diags,
+                     control_pose=None if seen is None else seen[:k_ctrl])
 
 
 def _step_rhs(plant, k: int, input_disturbance, wind) -> Callable:

@@ -15,6 +15,10 @@ each element from its own child stream of the draw's :class:`numpy.random.SeedSe
   ``sigma_mps`` is given), through the drag of the rigid-body plants.
 - ``sensors: {position_std_m, yaw_std_rad, velocity_std_mps, yaw_rate_std_rps, estimator}``
   — white measurement noise, optionally a Kalman filter (:mod:`quadsyn.sim.sensors`).
+- ``sensing: identified`` — the model.yaml ``sensing:`` block (``identify.disturbance:
+  spectral``): white position noise plus a Gauss–Markov-rate drift, white velocity noise, on
+  the controller's view (:class:`quadsyn.sim.sensors.DriftingSensor`); metrics then also score
+  the pose the controller saw (``logged_*``), what a flight log records.
 - ``latency_s`` — added to every input delay of the plant.
 - ``period_jitter`` — relative standard deviation of the control interval.
 - ``mismatch: {mass, inertia, drag, delay}`` — factors (a number, or ``[low, high]`` drawn
@@ -32,7 +36,7 @@ from ..errors import RecipeError
 from ..spec import Spec, check_mapping_keys, choice, nested, number, option, optional, short, vector
 from .disturbances import dryden, gauss_markov, low_altitude_scales
 
-STREAMS = ("mismatch", "disturbance", "wind", "sensors", "jitter")
+STREAMS = ("mismatch", "disturbance", "wind", "sensors", "jitter", "sensing")   # append only
 MISMATCH_FACTORS = ("mass", "inertia", "drag", "delay")
 
 
@@ -156,6 +160,7 @@ class PlantOptions(Spec):
     """The options every plant takes (see the module docstring); all off by default."""
 
     disturbance: str = option(choice("none", "identified"), "none")
+    sensing: str = option(choice("none", "identified"), "none")
     wind: WindSpec | None = option(nested(WindSpec), None)
     sensors: SensorsSpec | None = option(nested(SensorsSpec), None)
     latency_s: float = option(number(nonnegative=True), 0.0)
@@ -172,6 +177,12 @@ class PlantOptions(Spec):
         if self.sensors is not None and not velocity_view:
             raise RecipeError(f"{key}.sensors: sensor noise is modelled on the velocity-level "
                               f"view (pose and body velocity); plant '{self.kind}' is not one")
+        if self.sensing == "identified" and not velocity_view:
+            raise RecipeError(f"{key}.sensing: the identified sensing errors act on the "
+                              f"velocity-level view; plant '{self.kind}' is not one")
+        if self.sensing == "identified" and self.sensors is not None:
+            raise RecipeError(f"{key}: give sensors (stated noise) or sensing: identified "
+                              "(the model.yaml sensing block), not both")
         if self.disturbance == "identified" and not velocity_view:
             raise RecipeError(f"{key}.disturbance: the identified disturbance acts at a velocity "
                               f"model's input; plant '{self.kind}' takes other inputs")
@@ -192,26 +203,35 @@ def disturbance_samples(block: dict, n: int, dt: float, rng: np.random.Generator
                         axes=("u_l", "u_m", "u_n", "omega"), key: str = "disturbance"):
     """(n, 4) input disturbance on the integration grid from a model.yaml ``disturbance:`` block.
 
-    An axis with a correlation time is the exact Gauss–Markov process (eq. D1); an axis fitted
-    as white at the log's rate is white noise of its sigma held per ``sample_step_s``.
+    An axis with ``components`` (``identify.disturbance: spectral``) is the sum of its exact
+    Gauss–Markov processes (eq. S1 of :mod:`quadsyn.identify.spectral`); an axis with a
+    ``sigma`` and a correlation time is one such process (eq. D1); an axis fitted as white at
+    the log's rate is white noise of its sigma held per ``sample_step_s``.
     """
     try:
         h = float(block.get("sample_step_s") or dt)
         spec = [block["axes"][a] for a in axes]
-        sigma = np.array([float(s["sigma"]) for s in spec])
+        comps = [[(float(c["sigma"]), float(c["tau_c_s"])) for c in s["components"]]
+                 if "components" in s else [(float(s["sigma"]), s.get("tau_c_s"))]
+                 for s in spec]
     except (KeyError, TypeError, ValueError, AttributeError):
         raise RecipeError(f"{key}: the model's disturbance block should give axes "
-                          f"{', '.join(axes)} with sigma (and tau_c_s)") from None
+                          f"{', '.join(axes)} with components (or sigma and tau_c_s)") from None
+    for c in comps:
+        if not all(np.isfinite(sg) and sg >= 0 and (tau is None or (np.isfinite(float(tau))
+                   and float(tau) > 0)) for sg, tau in c):
+            raise RecipeError(f"{key}: the model's disturbance block should give finite, "
+                              "non-negative sigma and positive tau_c_s")
     out = np.zeros((n, len(axes)))
     gen = rng.spawn(len(axes))
-    for j, s in enumerate(spec):
-        tau = s.get("tau_c_s")
-        if tau:
-            out[:, j] = gauss_markov(n, dt, sigma[j], float(tau), gen[j])[:, 0]
-        else:
-            hold = max(1, int(round(h / dt)))           # white at the log's sample rate
-            w = sigma[j] * gen[j].standard_normal(n // hold + 1)
-            out[:, j] = np.repeat(w, hold)[:n]
+    for j, cs in enumerate(comps):
+        for sigma, tau in cs:
+            if tau:
+                out[:, j] += gauss_markov(n, dt, sigma, float(tau), gen[j])[:, 0]
+            else:
+                hold = max(1, int(round(h / dt)))           # white at the log's sample rate
+                w = sigma * gen[j].standard_normal(n // hold + 1)
+                out[:, j] += np.repeat(w, hold)[:n]
     return out
 
 
@@ -232,7 +252,8 @@ def streams(seq: np.random.SeedSequence) -> dict:
 
 
 def realize(options: PlantOptions, rngs: dict, n_steps: int, dt: float, period: float,
-            duration_s: float, disturbance_block: dict | None = None) -> Realization:
+            duration_s: float, disturbance_block: dict | None = None,
+            sensing_block: dict | None = None) -> Realization:
     """The draw's disturbance, wind, sensor and sampling instants (``None`` where off)."""
     from .closed_loop import sample_times
     r = Realization()
@@ -243,6 +264,14 @@ def realize(options: PlantOptions, rngs: dict, n_steps: int, dt: float, period: 
         r.wind = options.wind.sample(n_steps, dt, rngs["wind"])
     if options.sensors is not None:
         r.sensor = options.sensors.make(period, rngs["sensors"])
+    if options.sensing == "identified":
+        from .sensors import DriftingSensor
+        try:
+            r.sensor = DriftingSensor(sensing_block or {}, period, rngs["sensing"])
+        except (KeyError, TypeError, ValueError, AttributeError):
+            raise RecipeError("plant.sensing: identified, but the model.yaml sensing block "
+                              "should give position.{x,y,z,psi}.{white_std, drift_rate} and "
+                              "velocity_std (identify with disturbance: spectral)") from None
     if options.period_jitter > 0:
         r.samples = sample_times(period, n_steps * dt, options.period_jitter, rngs["jitter"])
     return r

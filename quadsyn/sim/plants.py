@@ -130,9 +130,10 @@ class ModelPlantSpec(PlantOptions):
         raise RecipeError(f"{source.key}: plant 'model' needs a velocity model (the scenario's "
                           "path, the recipe's model key, or a velocity controller built on one)")
 
-    def disturbance_block(self, source: PlantSource) -> dict | None:
+    def disturbance_block(self, source: PlantSource, name: str = "disturbance") -> dict | None:
+        """The model.yaml block ``name`` (``disturbance`` or ``sensing``) of this plant."""
         full = self.model_doc(source)[2]
-        return None if full is None else full.get("disturbance")
+        return None if full is None else full.get(name)
 
     def make(self, source: PlantSource, factors: dict | None = None,
              rng: np.random.Generator | None = None):
@@ -326,10 +327,11 @@ class RigidBodyPlantSpec(PlantOptions):
         plant.delay_s = np.asarray(plant.delay_s, float) * fac["delay"]
         return plant
 
-    def disturbance_block(self, source: PlantSource) -> dict | None:
+    def disturbance_block(self, source: PlantSource, name: str = "disturbance") -> dict | None:
+        """The design model.yaml's block ``name`` (``disturbance`` or ``sensing``)."""
         from ..artifacts import read_yaml
         path = source.design_model_path()
-        return None if path is None else read_yaml(path).get("disturbance")
+        return None if path is None else read_yaml(path).get(name)
 
 
 # -- mismatch of an identified model ----------------------------------------------------------

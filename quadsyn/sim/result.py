@@ -21,7 +21,8 @@ class SimResult:
 
     ``X``, ``U`` (the command being sent, before any plant delay), ``pose`` (x, y, z, psi of the
     plant) and ``ref`` (the reference pose) are sampled at ``t``; ``control_t``, ``control_u``,
-    ``step_time_s`` and ``diagnostics`` at the controller's samples.
+    ``step_time_s`` and ``diagnostics`` at the controller's samples; with a sensor,
+    ``control_pose`` is the pose it reported there (what a flight log records).
     """
 
     t: np.ndarray
@@ -36,6 +37,7 @@ class SimResult:
     control_u: np.ndarray
     step_time_s: np.ndarray
     diagnostics: list = field(default_factory=list)
+    control_pose: np.ndarray | None = None   # the pose the controller saw (a sensor's output)
 
     @property
     def error(self) -> np.ndarray:

@@ -86,3 +86,41 @@ class KalmanEstimator:
         e = kf.x
         pose = e[[0, 2, 4, 6]]
         return np.concatenate([pose, world_to_body(pose[3], e[[1, 3, 5, 7]])])
+
+
+class DriftingSensor:
+    """The identified sensing errors of a velocity-level view (model.yaml ``sensing:``).
+
+    At each call (one per control period ``h``) the pose reads p + n + b, with n white of std
+    ``white_std`` and b a drift whose rate is a sum of first-order Gauss-Markov processes,
+    advanced exactly: r+ = a r + sigma sqrt(1 - a^2) w, a = e^{-h/T}, then b+ = b + h r
+    (eq. S2 of :mod:`quadsyn.identify.spectral`); the body velocity reads mu + white noise.
+    b starts at 0 (a log's local frame is set at its first sample), r stationary.
+    """
+
+    def __init__(self, block: dict, period: float, rng: np.random.Generator):
+        self.h, self.rng = float(period), rng
+        pos = block["position"]
+        names = ("x", "y", "z", "psi")
+        self.white = np.array([float(pos[a]["white_std"]) for a in names])
+        comps = [(j, float(c["sigma"]), float(c["tau_c_s"])) for j, a in enumerate(names)
+                 for c in pos[a]["drift_rate"]]
+        self.axis = np.array([c[0] for c in comps], int)
+        self.sigma = np.array([c[1] for c in comps])
+        self.a = np.exp(-self.h / np.array([c[2] for c in comps]))
+        vel = block["velocity_std"]
+        self.vel = np.array([float(vel[a]) for a in ("u_l", "u_m", "u_n", "omega")])
+        self.reset()
+
+    def reset(self) -> None:
+        self.b = np.zeros(4)
+        self.r = self.sigma * self.rng.standard_normal(self.sigma.shape[0])
+
+    def __call__(self, y: np.ndarray) -> np.ndarray:
+        w = self.rng.standard_normal(self.sigma.shape[0] + 8)
+        out = np.array(y, float)
+        out[:4] += self.b + self.white * w[:4]
+        out[4:8] += self.vel * w[4:8]
+        self.b += self.h * np.bincount(self.axis, self.r, minlength=4)          # b+ = b + h r
+        self.r = self.a * self.r + self.sigma * np.sqrt(1 - self.a ** 2) * w[8:]
+        return out

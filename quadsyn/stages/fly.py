@@ -25,7 +25,8 @@ from ..sim.plants import PlantSource, with_latency
 from ..sim.sweep import draw_seed
 from .common import read_controller
 
-SWEEP_METRICS = ("rmse", "steady_rmse", "max_abs_error", "steady_max_abs_error")
+SWEEP_METRICS = ("rmse", "steady_rmse", "max_abs_error", "steady_max_abs_error",
+                 "logged_rmse", "logged_steady_rmse")     # logged_*: with a sensor only
 
 
 def plant_source(scenario, recipe, artifacts: dict) -> PlantSource:
@@ -95,12 +96,21 @@ def fly(recipe, scenario, artifacts: dict, name: str, index: int = 0, seed: int 
             raise RecipeError(f"{scenario.key}.plant.disturbance: identified, but the model.yaml "
                               "has no disturbance block (identify with disturbance: "
                               "gauss_markov)")
-    real = realize(spec, rngs, n_steps, dt, controller.period, scenario.duration_s, block)
+    sensing = None
+    if getattr(spec, "sensing", "none") == "identified":
+        sensing = spec.disturbance_block(plant_source(scenario, recipe, artifacts), "sensing")
+        if not sensing:
+            raise RecipeError(f"{scenario.key}.plant.sensing: identified, but the model.yaml "
+                              "has no sensing block (identify with disturbance: spectral)")
+    real = realize(spec, rngs, n_steps, dt, controller.period, scenario.duration_s, block,
+                   sensing)
     x0 = scenario.initial.state(plant)
     result = simulate(plant, controller, scenario.reference.make(), x0, scenario.duration_s, dt,
                       samples=real.samples, input_disturbance=real.input_disturbance,
                       wind=real.wind, sensor=real.sensor)
     metrics = run_metrics(result, art, plant, scenario.steady_after_s)
+    if result.control_pose is not None:
+        metrics.update(logged_metrics(result, scenario.steady_after_s))
     if factors:
         metrics["mismatch"] = factors
     return result, metrics, plant
@@ -124,7 +134,7 @@ def fly_task(task: tuple) -> dict:
     _, m, _ = fly(recipe, scenario, arts, name, int(index), int(seed))
     if m["diverged"]:
         raise FloatingPointError("the closed loop diverged (non-finite state)")
-    return {k: m[k] for k in SWEEP_METRICS}
+    return {k: m[k] for k in SWEEP_METRICS if k in m}
 
 
 def flown_metrics(scenario, dt: float) -> dict:
@@ -133,6 +143,23 @@ def flown_metrics(scenario, dt: float) -> dict:
     e = scenario.reference.flown_error(t)
     keep = np.all(np.isfinite(e), axis=1)
     return error_metrics(t[keep], e[keep], scenario.steady_after_s)
+
+
+def logged_metrics(result, steady_after_s: float) -> dict:
+    """``logged_rmse`` and ``logged_steady_rmse``: the error of the pose the controller saw at
+    its samples (what a flight log records: the estimate, drift and noise included)."""
+    p, _, _ = result_reference(result)
+    e = p - result.control_pose
+    e[:, 3] = np.angle(np.exp(1j * e[:, 3]))
+    m = error_metrics(result.control_t, e, steady_after_s)
+    return {"logged_rmse": m["rmse"], "logged_steady_rmse": m["steady_rmse"]}
+
+
+def result_reference(result):
+    """The reference pose at the control instants, interpolated from the integration grid."""
+    ref = np.column_stack([np.interp(result.control_t, result.t, result.ref[:, j])
+                           for j in range(4)])
+    return ref, None, None
 
 
 def error_metrics(t: np.ndarray, e: np.ndarray, steady_after_s: float) -> dict:

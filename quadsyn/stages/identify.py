@@ -14,6 +14,7 @@ from ..errors import LogError, ModelError, RecipeError
 from ..identify.baselines import baselines
 from ..identify.closed_loop import detect
 from ..identify.disturbance import gauss_markov
+from ..identify.spectral import spectral_blocks
 from ..identify.fit import DELAY_STEP_S, IdentifyOptions, hold_out, identify
 from ..identify.freerun import pooled_metrics
 from ..identify.residuals import correlations
@@ -83,8 +84,10 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
     model_doc["delay_search"] = {"mode": cfg.delay if isinstance(cfg.delay, str) else "fixed",
                                  "min_s": 0.0, "max_s": opts.delay_max_s,
                                  "grid_step_s": DELAY_STEP_S}
-    if cfg.disturbance != "none":
+    if cfg.disturbance == "gauss_markov":
         model_doc["disturbance"] = gauss_markov(result.model, train)
+    elif cfg.disturbance == "spectral":
+        model_doc["disturbance"], model_doc["sensing"] = spectral_blocks(result.model, train)
     model_doc["sources"] = sources
     metrics = {"train": train_m, "validation": val_m,
                "identifiability": result.identifiability, "warnings": notes,

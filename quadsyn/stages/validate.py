@@ -87,7 +87,9 @@ def run_sweep(recipe: Recipe, folder: Path, runs: int, seed: int, backend: str =
                 row[f"{m}_{axis}"] = v
         rows.append(row)
         groups.setdefault(scen, {}).setdefault(name, []).append(d)
-    summary = {scen: {name: summarize(ds, SWEEP_METRICS) for name, ds in by.items()}
+    def present(ds):                     # logged_* only where the plant has a sensor
+        return [m for m in SWEEP_METRICS if any(m in (d.get("value") or {}) for d in ds)]
+    summary = {scen: {name: summarize(ds, present(ds)) for name, ds in by.items()}
                for scen, by in groups.items()}
     return pd.DataFrame(rows), summary
 

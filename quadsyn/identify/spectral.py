@@ -1,0 +1,257 @@
+"""Disturbance and sensing models fitted to residual spectra by the Whittle likelihood.
+
+Two residuals of the open-loop flights carry what the model does not explain:
+
+- the **free-run velocity residual** e = mu - mu_sim (the model driven by the logged commands
+  alone), per body axis. Read as an input disturbance d through the axis' first-order lag
+  G(s) = 1 / (m s + c) plus white velocity-measurement noise of variance s_v^2, its spectrum is::
+
+      S_e(w) = |G(jw)|^2 S_d(w) + s_v^2 h,   S_d(w) = sum_i 2 sigma_i^2 T_i / (1 + w^2 T_i^2)   (eq. S1)
+
+  a sum of first-order Gauss-Markov processes (sigma_i, correlation time T_i): a fast one for
+  gusts and unmodelled dynamics, a slow one (T_i of the flight's length) for what looks constant
+  over a minute;
+- the **position-against-velocity residual** b = p - (p_0 + int J(psi) mu dt), per world axis
+  (x, y, z, psi): what the position estimate says beyond the integrated velocity. A GNSS or
+  vision estimate has white noise n (std s_p) and a slow drift whose rate r is a Gauss-Markov
+  process (sigma_r, T_r); the sample increments db_k = b_{k+1} - b_k then have the spectrum::
+
+      S_db(w) = 2 s_p^2 (1 - cos w) + h^2 sigma_r^2 (1 - a^2) / |1 - a e^{-jw}|^2,  a = e^{-h/T_r}
+                                                                                          (eq. S2)
+
+Each spectrum is fitted to the periodograms I_k of all training flights (resampled to the
+median step h, mean removed) by minimising the Whittle negative log-likelihood
+sum_k [log S(w_k) + I_k / S(w_k)] (Whittle 1953), an exact large-sample likelihood for a
+Gaussian stationary process. For eq. S1 the number of components (0, 1 or 2) is chosen by BIC
+(2 NLL + p ln n over the n frequencies); components are ordered fast to slow.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import cumulative_trapezoid
+from scipy.optimize import minimize
+
+from ..logs.flightlog import FlightLog
+from ..models.velocity import AXES, VelocityModel
+
+POSE = ("x", "y", "z", "psi")
+PAIRS = ((0, 8), (2, 10), (4, 12), (7, 17))     # (m, c) of each axis in p1..p18
+T_MIN_S, T_MAX_FACTOR = 0.05, 5.0                # correlation times: 50 ms .. 5 flight lengths
+F_MAX_HZ = 1.0     # eq. S2 is fitted below this: above it the position and velocity estimates'
+                   # relative timing (a sample of lag), not the drift, shapes the increments
+
+
+def uniform(t: np.ndarray, x: np.ndarray, h: float) -> np.ndarray:
+    """``x`` (N, ...) resampled to the uniform grid t[0] + k h by linear interpolation."""
+    tu = np.arange(t[0], t[-1] + 1e-12, h)
+    return np.column_stack([np.interp(tu, t, x[:, j]) for j in range(x.shape[1])])
+
+
+def periodogram(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(w_k, I_k) for k = 1 .. n/2: I = |sum x e^{-jwk}|^2 / n of the demeaned series (rad/sample)."""
+    x = x - x.mean()
+    n = x.shape[0]
+    X = np.fft.rfft(x)
+    k = np.arange(1, n // 2 + 1)
+    return 2 * np.pi * k / n, np.abs(X[k]) ** 2 / n
+
+
+def _whittle(spec, ws, Is, theta) -> float:
+    total = 0.0
+    for w, I in zip(ws, Is):
+        S = spec(theta, w)
+        if not np.all(np.isfinite(S)) or np.any(S <= 0):
+            return 1e300
+        total += float(np.sum(np.log(S) + I / S))
+    return total
+
+
+def _fit(spec, ws, Is, starts):
+    best = None
+    for x0 in starts:
+        r = minimize(lambda th: _whittle(spec, ws, Is, th), x0, method="Nelder-Mead",
+                     options={"xatol": 1e-6, "fatol": 1e-9, "maxiter": 4000, "maxfev": 8000})
+        if best is None or r.fun < best.fun:
+            best = r
+    return best
+
+
+# -- eq. S1: input disturbance + velocity noise from the free-run residual ------------------
+def _s1(m: float, c: float, h: float, K: int, T_max: float):
+    def spec(th, w):
+        om = w / h                                        # rad/s
+        S = np.full_like(w, np.exp(2 * th[0]) * h)        # white velocity noise s_v^2 h ... per sample
+        G2 = 1.0 / (m ** 2 * om ** 2 + c ** 2)
+        for i in range(K):
+            sig, T = np.exp(th[1 + 2 * i]), _tau(th[2 + 2 * i], T_max)
+            S = S + G2 * 2 * sig ** 2 * T / (1 + (om * T) ** 2)      # eq. S1
+        return S / h                                      # density per rad/sample
+    return spec
+
+
+def _tau(z: float, T_max: float) -> float:
+    """A correlation time in (T_MIN_S, T_max) from an unbounded parameter."""
+    return T_MIN_S + (T_max - T_MIN_S) / (1.0 + np.exp(-z))
+
+
+def _untau(T: float, T_max: float) -> float:
+    f = np.clip((T - T_MIN_S) / (T_max - T_MIN_S), 1e-6, 1 - 1e-6)
+    return float(np.log(f / (1 - f)))
+
+
+def velocity_residuals(model: VelocityModel, logs: list[FlightLog], h: float) -> list:
+    """Free-run residuals mu - mu_sim of every log, each resampled to step ``h`` (n_k, 4)."""
+    from .freerun import free_run
+    return [uniform(log.t, log.mu - free_run(model, log), h) for log in logs]
+
+
+def fit_input_disturbance(model: VelocityModel, logs: list[FlightLog], h: float,
+                          max_components: int = 2) -> dict:
+    """Per axis: the components of eq. S1 chosen by BIC and the velocity noise std."""
+    model = model.first_order()
+    res = velocity_residuals(model, logs, h)
+    T_max = T_MAX_FACTOR * max(log.t[-1] - log.t[0] for log in logs)
+    axes = {}
+    for j, a in enumerate(AXES):
+        pg = [periodogram(r[:, j]) for r in res]
+        ws, Is = [p[0] for p in pg], [p[1] for p in pg]
+        n = sum(w.shape[0] for w in ws)
+        m, c = model.params[PAIRS[j][0]], model.params[PAIRS[j][1]]
+        var = float(np.mean(np.concatenate([r[:, j] for r in res]) ** 2))
+        fits = []
+        for K in range(max_components + 1):
+            spec = _s1(m, c, h, K, T_max)
+            starts = []
+            for taus in ([0.3], [2.0], [10.0])[:3] if K == 1 else \
+                    ([[]] if K == 0 else [[0.3, 10.0], [0.1, 3.0], [1.0, 30.0]]):
+                taus = list(np.atleast_1d(taus))
+                x0 = [0.5 * np.log(var / 4)]
+                for T in taus:
+                    x0 += [0.5 * np.log(var * c ** 2 / max(K, 1)), _untau(T, T_max)]
+                starts.append(np.array(x0, float))
+            r = _fit(spec, ws, Is, starts)
+            fits.append((2 * r.fun + len(r.x) * np.log(n), K, r.x, r.fun))
+        bic, K, th, nll = min(fits, key=lambda f: f[0])
+        comps = sorted(({"sigma": float(np.exp(th[1 + 2 * i])),
+                         "tau_c_s": float(_tau(th[2 + 2 * i], T_max))} for i in range(K)),
+                       key=lambda d: d["tau_c_s"])
+        axes[a] = {"components": comps, "velocity_noise_std": float(np.exp(th[0])),
+                   "bic": {str(f[1]): float(f[0]) for f in fits}, "n_frequencies": int(n)}
+    return axes
+
+
+# -- eq. S2: position noise and drift from position against integrated velocity -------------
+LAG_GRID_S = np.arange(-0.1, 0.1001, 0.005)    # relative timing of position and velocity
+
+
+def position_residuals(logs: list[FlightLog], h: float) -> tuple[list, np.ndarray]:
+    """b = p - (p_0 + int J(psi) mu(t - delta) dt) per world axis (x, y, z, psi), resampled
+    to ``h``, and the lags delta (logs x 4) that make the increments of b smallest: the two
+    estimates' relative timing, which is not drift."""
+    out, lags = [], []
+    for log in logs:
+        psi = log.eta[:, 3]
+        c, s = np.cos(psi), np.sin(psi)
+        mu = log.mu
+        v = np.column_stack([c * mu[:, 0] - s * mu[:, 1], s * mu[:, 0] + c * mu[:, 1],
+                             mu[:, 2], mu[:, 3]])
+        cols, best = [], []
+        for j in range(4):
+            cands = []
+            for d in LAG_GRID_S:
+                vj = np.interp(log.t - d, log.t, v[:, j])
+                b = log.eta[:, j] - (log.eta[0, j] + cumulative_trapezoid(vj, log.t,
+                                                                          initial=0.0))
+                cands.append((float(np.sum(np.diff(b) ** 2)), float(d), b))
+            _, d, b = min(cands, key=lambda c: c[0])
+            cols.append(b)
+            best.append(d)
+        out.append(uniform(log.t, np.column_stack(cols), h))
+        lags.append(best)
+    return out, np.array(lags)
+
+
+def _s2(h: float, T_max: float, K: int):
+    def spec(th, w):
+        S = 2 * np.exp(2 * th[0]) * (1 - np.cos(w))                             # eq. S2
+        for i in range(K):
+            sr, T = np.exp(th[1 + 2 * i]), _tau(th[2 + 2 * i], T_max)
+            a = np.exp(-h / T)
+            S = S + h ** 2 * sr ** 2 * (1 - a * a) / np.abs(1 - a * np.exp(-1j * w)) ** 2
+        return S
+    return spec
+
+
+def _s2_fit(ws, Is, h, T_max, K, guesses, white=None):
+    """Whittle fit of eq. S2 with K rate components (white std fixed when given)."""
+    spec = _s2(h, T_max, K)
+    if white is not None:
+        lw = np.log(white)
+        full = lambda th: np.concatenate([[lw], th])                      # noqa: E731
+        r = _fit(lambda th, w: spec(full(th), w), ws, Is, [g[1:] for g in guesses])
+        r.x = full(r.x)
+        return r
+    return _fit(spec, ws, Is, guesses)
+
+
+def fit_position_sensing(logs: list[FlightLog], h: float, max_components: int = 2) -> dict:
+    """Per pose axis: white position noise std and the drift rate's components (sigma_r, T_r)
+    of eq. S2. The white noise is what the whole band says (it alone is flat in db up to the
+    Nyquist frequency); the drift rate is fitted below ``F_MAX_HZ`` with the white noise fixed,
+    its number of components (1 or 2) chosen by BIC."""
+    res, lags = position_residuals(logs, h)
+    length = max(log.t[-1] - log.t[0] for log in logs)
+    T_max = T_MAX_FACTOR * length
+    axes = {}
+    for j, a in enumerate(POSE):
+        pg = [periodogram(np.diff(r[:, j])) for r in res]
+        inc = np.concatenate([np.diff(r[:, j]) for r in res])
+        slow = float(np.sqrt(np.mean([(r[-1, j] - r[0, j]) ** 2 for r in res])) / length + 1e-6)
+        fast = float(np.std(inc) / h + 1e-9)
+
+        def starts(K):
+            guesses = ([(fast, 0.3)], [(slow, 20.0)], [(fast, 1.0)]) if K == 1 else \
+                ([(fast, 0.2), (slow, 30.0)], [(fast, 0.5), (slow, 100.0)])
+            return [np.array([np.log(np.std(inc) / 2 + 1e-9),
+                              *[v for sg, T in g for v in (np.log(sg), _untau(T, T_max))]])
+                    for g in guesses]
+        ws, Is = [p[0] for p in pg], [p[1] for p in pg]
+        white = float(np.exp(_s2_fit(ws, Is, h, T_max, 2, starts(2)).x[0]))
+        keep = [w <= 2 * np.pi * F_MAX_HZ * h for w in ws]       # below the sensors' timing
+        ws, Is = [w[k] for w, k in zip(ws, keep)], [i[k] for i, k in zip(Is, keep)]
+        n = sum(w.shape[0] for w in ws)
+        fits = []
+        for K in range(1, max_components + 1):
+            r = _s2_fit(ws, Is, h, T_max, K, starts(K), white)
+            fits.append((2 * r.fun + (len(r.x) - 1) * np.log(n), K, r.x))
+        _, K, th = min(fits, key=lambda f: f[0])
+        comps = sorted(({"sigma": float(np.exp(th[1 + 2 * i])),
+                         "tau_c_s": float(_tau(th[2 + 2 * i], T_max))} for i in range(K)),
+                       key=lambda d: d["tau_c_s"])
+        axes[a] = {"white_std": white, "drift_rate": comps,
+                   "velocity_lag_s": [float(v) for v in lags[:, j]],
+                   "bic": {str(f[1]): float(f[0]) for f in fits}}
+    return axes
+
+
+def spectral_blocks(model: VelocityModel, logs: list[FlightLog]) -> tuple[dict, dict]:
+    """The model.yaml ``disturbance:`` (eq. S1 per body axis) and ``sensing:`` (eq. S2 per pose
+    axis, plus the white velocity noise of eq. S1) blocks, from the training logs."""
+    h = float(np.median(np.concatenate([np.diff(log.t) for log in logs])))
+    vel = fit_input_disturbance(model, logs, h)
+    pos = fit_position_sensing(logs, h)
+    disturbance = {
+        "method": "sum of first-order Gauss-Markov processes at the model input (eq. S1 of "
+                  "quadsyn.identify.spectral), fitted to the free-run velocity residual's "
+                  "periodogram by the Whittle likelihood, components chosen by BIC",
+        "sample_step_s": h,
+        "axes": {a: {"components": v["components"], "bic": v["bic"]} for a, v in vel.items()}}
+    sensing = {
+        "method": "position: white noise plus a drift whose rate is a sum of first-order "
+                  "Gauss-Markov processes (eq. S2), fitted to the position against the "
+                  "integrated velocity; velocity: white noise (eq. S1)",
+        "sample_step_s": h,
+        "position": pos,
+        "velocity_std": {a: v["velocity_noise_std"] for a, v in vel.items()}}
+    return disturbance, sensing
