@@ -143,6 +143,7 @@ def fit_input_disturbance(model: VelocityModel, logs: list[FlightLog], h: float,
 
 # -- eq. S2: position noise and drift from position against integrated velocity -------------
 LAG_GRID_S = np.arange(-0.1, 0.1001, 0.005)    # relative timing of position and velocity
+LAG_GAIN = 0.05    # a lag is kept when it removes at least this share of the increments' power
 
 
 def position_residuals(logs: list[FlightLog], h: float) -> tuple[list, np.ndarray]:
@@ -164,7 +165,10 @@ def position_residuals(logs: list[FlightLog], h: float) -> tuple[list, np.ndarra
                 b = log.eta[:, j] - (log.eta[0, j] + cumulative_trapezoid(vj, log.t,
                                                                           initial=0.0))
                 cands.append((float(np.sum(np.diff(b) ** 2)), float(d), b))
-            _, d, b = min(cands, key=lambda c: c[0])
+            zero = next(c for c in cands if abs(c[1]) < 1e-12)
+            best_c = min(cands, key=lambda c: c[0])
+            # a lag only where it clearly explains the increments (not noise-level gains)
+            _, d, b = best_c if best_c[0] < (1 - LAG_GAIN) * zero[0] else zero
             cols.append(b)
             best.append(d)
         out.append(uniform(log.t, np.column_stack(cols), h))

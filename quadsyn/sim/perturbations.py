@@ -150,8 +150,8 @@ def parse_mismatch(value, key) -> Mismatch:
             if lo > hi:
                 raise RecipeError(f"{k} should be [low, high] with low <= high but is {v}")
             factors[name] = (float(lo), float(hi))
-        else:
-            factors[name] = number(positive=True)(v, k)
+        else:                                    # delays may be zeroed (a delay-free plant)
+            factors[name] = number(positive=name != "delay", nonnegative=True)(v, k)
     return Mismatch(factors)
 
 
