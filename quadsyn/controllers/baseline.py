@@ -23,10 +23,15 @@ from ..certificates import certificate, check
 from ..checks import check_vector
 from ..errors import RecipeError
 from ..models.velocity import VelocityModel
-from ..spec import Spec, choice, identifier, number, option, required
+from ..spec import Spec, choice, identifier, nested, number, option, optional, required
 from .base import Family, LoadContext, SynthesisContext, closed_form_diagnostics, register
 from .delay import DelayPredictor
-from .laws import dynamic_compensation_law, kinematic_law, kinematic_law_rate
+from .laws import (
+    backward_difference,
+    dynamic_compensation_law,
+    kinematic_law,
+    kinematic_law_rate,
+)
 from .solver_cache import bind
 from .step_functions import build_baseline_step
 
@@ -42,7 +47,7 @@ class _Baseline:
     level = "velocity"
 
     def __init__(self, name: str, model: VelocityModel, period: float, predict: bool,
-                 gains: tuple):
+                 gains: tuple, law: Mapping | None = None):
         self.name, self.model, self.period = name, model, float(period)
         self.predict = predict and bool(np.any(model.delay_s > 0))
         self.predictor = DelayPredictor(model, self.period) if self.predict else None
@@ -52,12 +57,21 @@ class _Baseline:
         self.history = np.zeros((self.predictor.K if self.predictor else 1, 4))
         self._step = self.step_function = None
         if model.dx == 0 and model.dy == 0:
-            fn = build_baseline_step(model, self.predictor, self.history.shape[0], *gains)
+            fn = build_baseline_step(model, self.predictor, self.history.shape[0], *gains,
+                                     **(law or {}))
             self.step_function = fn                 # kept for C export (quadsyn.export)
             self._x, self._u = np.zeros(8), np.zeros(4)
             self._ref = [np.zeros((4, 4)) for _ in range(3)]
-            self._step = bind(fn, [self._x, self.history, *self._ref], [self._u])
+            ins, outs = self._law_buffers()
+            self._step = bind(fn, [self._x, self.history, *self._ref, *ins], [self._u, *outs])
         self.reset()
+
+    def _law_buffers(self) -> tuple[list, list]:
+        """Extra (inputs, outputs) of the compiled step beyond x, hist, P, dP, ddP -> u."""
+        return [], []
+
+    def _stepped(self) -> None:
+        """After a compiled step: keep what the next step reads (the law's own state)."""
 
     def reset(self) -> None:
         self.history[:] = 0.0             # row 0: the last command sent (in place: bound)
@@ -72,6 +86,7 @@ class _Baseline:
         self._x[:] = x
         if self._step():
             raise RuntimeError(f"{self.name}: the step function failed")
+        self._stepped()
         return self._sent(self._u.copy())
 
     def _targets(self, t: float, x: np.ndarray, ref):
@@ -112,24 +127,68 @@ class DynamicCompensationController(_Baseline):
     mu_c is the kinematic law of eq. 25 and mu_c_dot its exact derivative: the chain rule through
     J^-1(psi) (psi_dot = omega) and tanh, with eta_tilde_dot = eta_d_dot - J mu from the measured
     (or predicted) velocity and eta_d_ddot from the reference — no finite difference.
+
+    Three options reproduce laws flown in practice (the M100 flight code, see
+    :mod:`quadsyn.identify.law_recovery`): ``damping="commanded"`` damps the commanded velocity
+    (C mu_c instead of C mu); ``law_model=(M, C)`` gives the diagonals the law uses instead of the
+    identified model's (the identified model still predicts over the delays);
+    ``command_derivative="backward_difference"`` takes mu_c_dot = (mu_c_k - mu_c_{k-1}) / period,
+    0 at the first step after :meth:`reset`. The defaults are eq. 29-30 as printed.
     """
 
-    def __init__(self, name, model, K1, K2, K3, K4, period=DEFAULT_PERIOD, predict=True):
+    def __init__(self, name, model, K1, K2, K3, K4, period=DEFAULT_PERIOD, predict=True,
+                 damping: str = "measured", law_model=None, command_derivative: str = "exact"):
         self.K1, self.K2 = np.asarray(K1, float), np.asarray(K2, float)
         self.K3, self.K4 = np.asarray(K3, float), np.asarray(K4, float)
-        if model.dx == 0 and model.dy == 0:
+        self.damping, self.command_derivative = damping, command_derivative
+        self.law_model = None if law_model is None else tuple(
+            np.asarray(v, float) for v in law_model)
+        if self.law_model is not None:
+            self._M, self._C = self.law_model
+        elif model.dx == 0 and model.dy == 0:
             self._M, self._C = model.M_diagonal, model.C_diagonal
         else:
             self._M = np.vectorize(model.M, signature="()->(n,n)")
             self._C = np.vectorize(model.C, signature="()->(n,n)")
-        super().__init__(name, model, period, predict, (self.K1, self.K2, self.K3, self.K4))
+        self._backward = command_derivative == "backward_difference"
+        self._mu_c_prev, self._mu_c_now = np.zeros(4), np.zeros(4)    # compiled step's state
+        self._started = np.zeros(1)
+        self._mu_c_rows: np.ndarray | None = None                     # numpy law's state
+        law = {"damping": damping, "command_derivative": command_derivative,
+               "period": float(period)}
+        if self.law_model is not None:
+            law.update(M=self.law_model[0], C=self.law_model[1])
+        super().__init__(name, model, period, predict, (self.K1, self.K2, self.K3, self.K4),
+                         law)
+
+    def _law_buffers(self):
+        if not self._backward:
+            return [], []
+        return [self._mu_c_prev, self._started], [self._mu_c_now]
+
+    def _stepped(self):
+        if self._backward:
+            self._mu_c_prev[:] = self._mu_c_now          # in place: bound to the step
+            self._started[0] = 1.0
+
+    def reset(self) -> None:
+        super().reset()
+        self._mu_c_prev[:] = 0.0
+        self._started[0] = 0.0                           # the first step's derivative is 0
+        self._mu_c_rows = None
 
     def _numpy_law(self, t, x, ref):
         X, p, dp, ddp = self._targets(t, x, ref)
         mu = X[:, 4:]
         mu_c, dmu_c = kinematic_law_rate(X[:, :4], mu, p, dp, ddp, self.K1, self.K2,
                                          *self._offsets)
-        U = dynamic_compensation_law(mu, mu_c, dmu_c, self.K3, self.K4, self._M, self._C)
+        if self._backward:
+            started = self._mu_c_rows is not None
+            prev = self._mu_c_rows if started else np.zeros_like(mu_c)
+            dmu_c = backward_difference(mu_c, prev, self.period, float(started))
+            self._mu_c_rows = mu_c
+        U = dynamic_compensation_law(mu, mu_c, dmu_c, self.K3, self.K4, self._M, self._C,
+                                     damping=self.damping)
         return self._pick(U)
 
 
@@ -156,9 +215,41 @@ class KinematicSpec(Spec):
     delay_compensation: str = option(choice("predict", "none"), "predict")
 
 
+def _positive(value, key):
+    v = check_vector(value, key, 4)
+    if np.any(v <= 0):
+        raise RecipeError(f"{key} should be 4 positive numbers (a diagonal of the model) but is "
+                          f"{v.tolist()}")
+    return v
+
+
+@dataclass(frozen=True)
+class LawModelSpec(Spec):
+    """``model: {M: [4], C: [4]}``: the diagonal model a flight computer's law uses (eq. 29-30)
+    instead of the identified model's diagonals (p1, p3, p5, p8 and p9, p11, p13, p18)."""
+
+    M: np.ndarray = required(_positive)
+    C: np.ndarray = required(_positive)
+
+    def to_dict(self) -> dict:
+        return {"M": self.M.tolist(), "C": self.C.tolist()}
+
+
+DAMPING = ("measured", "commanded")
+COMMAND_DERIVATIVES = ("exact", "backward_difference")
+
+
 @dataclass(frozen=True)
 class DynamicSpec(Spec):
-    """``type: dynamic_compensation``: eq. 29-30 around a kinematic controller listed before."""
+    """``type: dynamic_compensation``: eq. 29-30 around a kinematic controller listed before.
+
+    ``damping``: the C term damps the measured velocity (``measured``, eq. 29-30 as printed) or
+    the commanded one (``commanded``: C mu_c). ``model``: ``{M, C}`` diagonals the law uses
+    instead of the identified model's (delay prediction keeps the identified model).
+    ``command_derivative``: mu_c_dot ``exact`` (chain rule) or ``backward_difference``
+    ((mu_c_k - mu_c_{k-1}) / period_s, 0 at the first step). An artifact without these keys
+    has the defaults.
+    """
 
     extra_keys: ClassVar = ("type",)
     name: str = required(identifier())
@@ -167,6 +258,9 @@ class DynamicSpec(Spec):
     K4: np.ndarray = required(_gain)
     period_s: float = option(PERIOD, DEFAULT_PERIOD)
     delay_compensation: str = option(choice("predict", "none"), "predict")
+    damping: str = option(choice(*DAMPING), "measured")
+    model: LawModelSpec | None = option(optional(nested(LawModelSpec)), None)
+    command_derivative: str = option(choice(*COMMAND_DERIVATIVES), "exact")
 
     def check(self, key, ctx: LoadContext):
         if ctx is not None and ctx.earlier.get(self.kinematic) != "kinematic":
@@ -197,6 +291,44 @@ def synthesize_kinematic(spec: KinematicSpec, context: SynthesisContext) -> dict
                 "(eq. 26-27); tanh bounds the command by |eta_d_dot| + K2.")}
 
 
+def law_options(damping: str, law_model: dict | None, command_derivative: str) -> dict:
+    """The artifact keys of the dynamic compensation's law options (law_model: {M, C} or None)."""
+    return {"damping": damping, "law_model": law_model, "command_derivative": command_derivative}
+
+
+def law_statement(damping: str, law_model, command_derivative: str = "exact") -> str:
+    """What eq. 31-33 guarantee for the law as configured."""
+    extra = (" - mu_tilde' M^-1 C mu_tilde" if damping == "commanded" else "")
+    why = ("; damping the commanded velocity (C mu_c) adds the C/M term"
+           if damping == "commanded" else "")
+    text = ("With the identified model exact and no delay, V = 1/2 mu_tilde' mu_tilde "
+            f"decreases: V_dot = -mu_tilde' K4 tanh(K4^-1 K3 mu_tilde){extra} < 0 (eq. 31-33"
+            f"{why}), so mu -> mu_c and the kinematic loop's argument applies (cascade).")
+    if command_derivative == "backward_difference":
+        text += (" mu_c_dot is the backward difference over one period (an O(T) error in "
+                 "sigma that the argument neglects).")
+    if law_model is not None:
+        text += (" The law uses its own model {M, C}, not the identified one: the argument "
+                 "holds only as far as they agree (see the law_model_* checks).")
+    return text
+
+
+def law_model_checks(law_model, model: VelocityModel) -> dict:
+    """Informative checks: the law's own diagonals against the identified model's (ratios)."""
+    if law_model is None:
+        return {}
+    out = {}
+    for k, ident in (("M", model.M_diagonal), ("C", model.C_diagonal)):
+        ratio = np.asarray(law_model[k], float) / ident
+        out[f"law_model_{k}_positive"] = check(np.min(law_model[k]))
+        # margin >= 0 when every ratio lies within [1/2, 2]
+        out[f"law_model_{k}_over_identified"] = check(
+            np.log(2.0) - np.max(np.abs(np.log(ratio))), gating=False, ratio=ratio.tolist(),
+            requirement="within a factor 2 of the identified diagonal (margin: log 2 - "
+                        "max |log ratio|)")
+    return out
+
+
 def synthesize_dynamic(spec: DynamicSpec, context: SynthesisContext) -> dict:
     m = _model(context)
     kin = context.artifacts.get(spec.kinematic)
@@ -204,17 +336,19 @@ def synthesize_dynamic(spec: DynamicSpec, context: SynthesisContext) -> dict:
         raise RecipeError(f"{context.key}.kinematic: '{spec.kinematic}' is not a kinematic "
                           "controller listed before it in synthesize.controllers")
     Mbar = m.M_diagonal
+    law_model = None if spec.model is None else spec.model.to_dict()
+    cert = certificate(
+        {**{f"{k}_positive_definite": check(np.min(v)) for k, v in {
+            "K1": np.asarray(kin["K1"]), "K2": np.asarray(kin["K2"]), "K3": spec.K3,
+            "K4": spec.K4, "M_bar_diagonal": Mbar}.items()},
+         **law_model_checks(law_model, m)},
+        law_statement(spec.damping, law_model, spec.command_derivative))
     return {"name": spec.name, "type": "dynamic_compensation", "level": "velocity",
             "period_s": spec.period_s, "delay_compensation": spec.delay_compensation,
             "kinematic": spec.kinematic, "K1": kin["K1"], "K2": kin["K2"],
             "K3": spec.K3.tolist(), "K4": spec.K4.tolist(),
-            "M_diagonal": Mbar.tolist(), "model": m.to_dict(),
-            "certificate": _certificate(
-                {"K1": np.asarray(kin["K1"]), "K2": np.asarray(kin["K2"]), "K3": spec.K3,
-                 "K4": spec.K4, "M_bar_diagonal": Mbar},
-                "With the identified model exact and no delay, V = 1/2 mu_tilde' mu_tilde "
-                "decreases: V_dot = -mu_tilde' K4 tanh(K4^-1 K3 mu_tilde) < 0 (eq. 31-33), so "
-                "mu -> mu_c and the kinematic loop's argument applies (cascade).")}
+            **law_options(spec.damping, law_model, spec.command_derivative),
+            "M_diagonal": Mbar.tolist(), "model": m.to_dict(), "certificate": cert}
 
 
 def _model_of(artifact):
@@ -227,11 +361,28 @@ def build_kinematic(artifact):
                                artifact["delay_compensation"] == "predict")
 
 
+def artifact_law_options(artifact) -> dict:
+    """The law options of a dynamic-compensation artifact, checked (absent keys: defaults)."""
+    from ..checks import check_choice
+    where = f"controller {artifact.get('name')}"
+    lm = artifact.get("law_model")
+    if lm is not None:
+        lm = LawModelSpec.parse(lm, f"{where}.law_model")
+        lm = (lm.M, lm.C)
+    return {"damping": check_choice(artifact.get("damping", "measured"), f"{where}.damping",
+                                    DAMPING),
+            "law_model": lm,
+            "command_derivative": check_choice(artifact.get("command_derivative", "exact"),
+                                               f"{where}.command_derivative",
+                                               COMMAND_DERIVATIVES)}
+
+
 def build_dynamic(artifact):
     return DynamicCompensationController(artifact["name"], _model_of(artifact), artifact["K1"],
                                          artifact["K2"], artifact["K3"], artifact["K4"],
                                          artifact["period_s"],
-                                         artifact["delay_compensation"] == "predict")
+                                         artifact["delay_compensation"] == "predict",
+                                         **artifact_law_options(artifact))
 
 
 register(Family("kinematic", "velocity", KinematicSpec, synthesize_kinematic, build_kinematic,

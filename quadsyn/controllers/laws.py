@@ -107,22 +107,39 @@ def kinematic_law_rate(eta, mu, eta_d, deta_d, ddeta_d, K1, K2, dx: float = 0.0,
     return _join(_inv_jacobian(c, s, v, dx, dy), lib), _join(rate, lib)
 
 
-def dynamic_compensation_law(mu, mu_c, dmu_c, K3, K4, M, C, lib=np):
+def dynamic_compensation_law(mu, mu_c, dmu_c, K3, K4, M, C, lib=np,
+                             damping: str = "measured"):
     """Eq. 29-30: mu_ref = M sigma + C mu, sigma = mu_c_dot + K4 tanh(K4^-1 K3 mu_tilde).
 
     ``M`` and ``C`` are the diagonals (4,) of the decoupled model, applied per axis, or (numpy
-    only) callables of omega returning (..., 4, 4) for a model with point-of-interest offsets.
+    only) callables of omega returning (..., 4, 4) for a model with point-of-interest offsets
+    (evaluated at the measured yaw rate). ``damping`` chooses the velocity the C term damps:
+    ``"measured"`` (eq. 29-30 as printed, C mu) or ``"commanded"`` (C mu_c, as the M100 flight
+    code flew it).
     """
+    damped = mu if damping == "measured" else mu_c
     if callable(M):
         sigma = dmu_c + K4 * np.tanh(K3 * (mu_c - mu) / K4)
         w = mu[..., 3]
         Mw, Cw = M(w), C(w)
-        return np.einsum("...ij,...j->...i", Mw, sigma) + np.einsum("...ij,...j->...i", Cw, mu)
+        return np.einsum("...ij,...j->...i", Mw, sigma) + np.einsum("...ij,...j->...i", Cw,
+                                                                    damped)
     k3, k4, m, c = (_gain(g, lib) for g in (K3, K4, M, C))
-    mu, mu_c, dmu_c = _parts(mu, lib), _parts(mu_c, lib), _parts(dmu_c, lib)
+    mu, mu_c, dmu_c, d = (_parts(a, lib) for a in (mu, mu_c, dmu_c, damped))
     tk = [lib.tanh(k3[j] * (mu_c[j] - mu[j]) / k4[j]) for j in range(4)]
-    return _join([m[j] * (dmu_c[j] + k4[j] * tk[j]) + c[j] * mu[j]               # eq. 29-30
+    return _join([m[j] * (dmu_c[j] + k4[j] * tk[j]) + c[j] * d[j]               # eq. 29-30
                   for j in range(4)], lib)
+
+
+def backward_difference(mu_c, mu_c_prev, period: float, started, lib=np):
+    """mu_c_dot ~ (mu_c_k - mu_c_{k-1}) / T, and 0 at the first step (``started`` = 0).
+
+    The derivative the M100 flight code fed eq. 29 instead of the exact rate: ``started`` is 1
+    once a previous ``mu_c`` exists (0 right after a reset, as the flight code began with
+    vcp_0 = 0); ``period`` the control period T [s].
+    """
+    a, b = _parts(mu_c, lib), _parts(mu_c_prev, lib)
+    return _join([started * (a[j] - b[j]) / period for j in range(4)], lib)   # (mu_c - prev) / T
 
 
 def feedforward(M, C, p, dp, ddp, lib=np):

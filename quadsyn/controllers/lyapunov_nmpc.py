@@ -180,6 +180,15 @@ def synthesize(spec: LyapunovNmpcSpec, ctx: SynthesisContext) -> dict:
         if aux is None or aux.get("type") != "dynamic_compensation":
             raise RecipeError(f"{key}.lyapunov.auxiliary: '{lyap.auxiliary}' is not a "
                               "dynamic_compensation controller listed before it")
+        flown = {k: aux[k] for k, default in (("damping", "measured"), ("law_model", None),
+                                              ("command_derivative", "exact"))
+                 if aux.get(k, default) != default}
+        if flown:
+            k = next(iter(flown))
+            raise RecipeError(f"{key}.lyapunov.auxiliary: '{lyap.auxiliary}' has {k}: "
+                              f"{flown[k]!r}; the Lyapunov half-space is derived for eq. 29-30 "
+                              "as printed (damping measured, no law_model, command_derivative "
+                              "exact)")
         out["lyapunov"] = {"auxiliary": lyap.auxiliary, "gamma": lyap.gamma.tolist(),
                            "rho": lyap.rho, "form": lyap.form, "K1": aux["K1"], "K2": aux["K2"],
                            "K3": aux["K3"], "K4": aux["K4"]}

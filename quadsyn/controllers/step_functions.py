@@ -24,7 +24,13 @@ import numpy as np
 
 from ..models.velocity import VelocityModel
 from .delay import DelayPredictor
-from .laws import dynamic_compensation_law, feedforward, kinematic_law_rate, lyapunov_halfspace
+from .laws import (
+    backward_difference,
+    dynamic_compensation_law,
+    feedforward,
+    kinematic_law_rate,
+    lyapunov_halfspace,
+)
 
 
 def sample_times(node_dt: np.ndarray, input_dt: np.ndarray, delay: np.ndarray) -> np.ndarray:
@@ -71,17 +77,38 @@ def _laws_on_predictions(X, Ps, K1, K2):
 
 
 def build_baseline_step(model: VelocityModel, predictor: DelayPredictor | None, n_rows: int,
-                        K1, K2, K3=None, K4=None) -> ca.Function:
+                        K1, K2, K3=None, K4=None, *, damping: str = "measured", M=None, C=None,
+                        command_derivative: str = "exact",
+                        period: float | None = None) -> ca.Function:
     """(x, hist, P, dP, ddP) -> u: the kinematic law (K3 = K4 = None) or the dynamic
-    compensation, axis j evaluated on the state predicted at t + tau_j (row j of P, dP, ddP)."""
+    compensation, axis j evaluated on the state predicted at t + tau_j (row j of P, dP, ddP).
+
+    The dynamic compensation's options (:class:`quadsyn.controllers.baseline.DynamicSpec`):
+    ``damping`` (``measured``: C mu; ``commanded``: C mu_c), ``M``/``C`` the diagonals the law
+    uses (default: the model's), ``command_derivative`` (``exact``: the chain rule;
+    ``backward_difference``: (mu_c - mu_c_prev) / ``period``). With the backward difference the
+    function takes two more inputs, ``mu_c_prev`` (4: the mu_c of the previous step) and
+    ``started`` (1: 0 at the first step after a reset, when the derivative is 0), and returns
+    ``mu_c`` (4) beside ``u`` for the caller to keep.
+    """
     x = ca.SX.sym("x", 8)
     hist_t = ca.SX.sym("hist", 4, n_rows)
     Ps = [ca.SX.sym(s, 4, 4) for s in ("P", "dP", "ddP")]
     mu, mc, dmc = _laws_on_predictions(_predict(predictor, x, hist_t.T), Ps, K1, K2)
-    u = (ca.vertcat(*mc) if K3 is None else
-         dynamic_compensation_law(mu, mc, dmc, K3, K4, model.M_diagonal, model.C_diagonal, ca))
-    return ca.Function("baseline_step", [x, hist_t, *Ps], [u],
-                       ["x", "hist", "P", "dP", "ddP"], ["u"])
+    ins, names_in = [x, hist_t, *Ps], ["x", "hist", "P", "dP", "ddP"]
+    outs, names_out = [], ["u"]
+    if K3 is None:
+        u = ca.vertcat(*mc)
+    else:
+        m = model.M_diagonal if M is None else np.asarray(M, float)
+        c = model.C_diagonal if C is None else np.asarray(C, float)
+        if command_derivative == "backward_difference":
+            prev, started = ca.SX.sym("mu_c_prev", 4), ca.SX.sym("started", 1)
+            dmc = backward_difference(ca.vertcat(*mc), prev, float(period), started, ca)
+            ins, names_in = ins + [prev, started], names_in + ["mu_c_prev", "started"]
+            outs, names_out = [ca.vertcat(*mc)], names_out + ["mu_c"]
+        u = dynamic_compensation_law(mu, mc, dmc, K3, K4, m, c, ca, damping=damping)
+    return ca.Function("baseline_step", ins, [u, *outs], names_in, names_out)
 
 
 def build_step_data(model: VelocityModel, predictor: DelayPredictor | None, *, N: int,

@@ -163,3 +163,139 @@ def test_prediction_at_a_period_that_is_not_a_whole_number_of_integration_steps(
     # integration steps; sampling every round(period / dt) steps instead put mu(t + tau) off
     # by 0.21 m/s
     test_prediction_of_the_delayed_state_in_closed_loop(KinematicController, 1 / 30)
+
+
+# -- the law options of dynamic_compensation: damping, model, command_derivative ---------------
+M_F = np.array([0.326, 0.379, 0.414, 0.230])       # the M100 flight computer's own model
+C_F = np.array([0.762, 0.828, 0.844, 1.039])
+FLOWN = {"damping": "commanded", "law_model": (M_F, C_F),
+         "command_derivative": "backward_difference"}
+
+
+def test_commanded_damping_hand_value():
+    # mu = (1, 0, 0, 0), mu_c = (0.5, 0, 0, 0), mu_c_dot = 0, gains 1, m = 0.3, c = 0.8:
+    # measured: 0.3 tanh(-0.5) + 0.8 * 1; commanded: 0.3 tanh(-0.5) + 0.8 * 0.5
+    from quadsyn.controllers.laws import dynamic_compensation_law
+    mu, mc = np.array([1.0, 0, 0, 0]), np.array([0.5, 0, 0, 0])
+    args = (mu, mc, np.zeros(4), np.ones(4), np.ones(4), np.full(4, 0.3), np.full(4, 0.8))
+    assert dynamic_compensation_law(*args)[0] == pytest.approx(0.3 * math.tanh(-0.5) + 0.8)
+    assert dynamic_compensation_law(*args, damping="commanded")[0] == pytest.approx(
+        0.3 * math.tanh(-0.5) + 0.4)
+
+
+def test_flown_options_hand_value_over_two_steps():
+    # no delay, psi = 0, on a still set point 1 m ahead in x: mu_c = (2 tanh(1/2), 0, 0, 0) at
+    # both steps. Step 0 (after reset): mu_c_dot = 0; step 1 at x = 0.9:
+    # mu_c_dot_l = (2 tanh(0.55) - 2 tanh(0.5)) / T; u_l = m (mu_c_dot + tanh(mu_c - u_l)) + c mu_c
+    # with the flight computer's m, c (not the identified p1, p9)
+    model = VelocityModel(TRUE_PARAMS)
+    T = 1 / 30
+    ctrl = DynamicCompensationController("d", model, K1, [2, 2, 1, 1], np.ones(4), np.ones(4),
+                                         period=T, predict=False, **FLOWN)
+    ref = Steps([0.0], [[1.0, 0.0, 1.0, 0.0]])
+    x = np.array([0.0, 0, 1, 0, 0.2, 0, 0, 0])
+    mc0 = 2 * math.tanh(0.5)
+    u0 = ctrl(0.0, x, ref)
+    assert u0[0] == pytest.approx(M_F[0] * math.tanh(mc0 - 0.2) + C_F[0] * mc0, rel=1e-14)
+    x[0] = 0.1
+    mc1 = 2 * math.tanh(0.45)
+    u1 = ctrl(T, x, ref)
+    assert u1[0] == pytest.approx(M_F[0] * ((mc1 - mc0) / T + math.tanh(mc1 - 0.2))
+                                  + C_F[0] * mc1, rel=1e-13)
+    ctrl.reset()                                            # the first step again: derivative 0
+    assert ctrl(0.0, x, ref)[0] == pytest.approx(M_F[0] * math.tanh(mc1 - 0.2) + C_F[0] * mc1,
+                                                 rel=1e-14)
+
+
+@pytest.mark.parametrize("delay", [np.zeros(4), np.array([0.2, 0.22, 0.15, 0.09])])
+@pytest.mark.parametrize("options", [{}, FLOWN, {"damping": "commanded"},
+                                     {"command_derivative": "backward_difference"}])
+def test_numpy_law_equals_the_compiled_step(delay, options):
+    # the numpy path (models with offsets take it) honours the options as the CasADi step does
+    model = VelocityModel(TRUE_PARAMS, delay)
+    a = DynamicCompensationController("a", model, K1, K2, np.ones(4), np.ones(4), **options)
+    b = DynamicCompensationController("b", model, K1, K2, np.ones(4), np.ones(4), **options)
+    b._step = None                                          # force the numpy law
+    ra = simulate(model, a, TABLE2, np.array([0, 0, 1, 0, 0.3, 0, 0, 0.0]), 4.0, 0.01)
+    rb = simulate(model, b, TABLE2, np.array([0, 0, 1, 0, 0.3, 0, 0, 0.0]), 4.0, 0.01)
+    assert np.abs(ra.control_u).max() > 0.5
+    np.testing.assert_allclose(rb.control_u, ra.control_u, rtol=0, atol=1e-11)
+
+
+def test_offsets_model_with_the_flight_computers_model():
+    # offsets: the numpy path; with law_model the diagonals replace M(omega), C(omega):
+    # at zero error on a still reference, mu = (0.5, 0, 0, 0): mu_c = 0, first step mu_c_dot = 0,
+    # u_l = m tanh(-0.5) + c mu_c = m tanh(-0.5) (commanded damping: C mu_c = 0)
+    model = VelocityModel(TRUE_PARAMS, dx=0.1, dy=0.05)
+    ctrl = DynamicCompensationController("d", model, K1, K2, np.ones(4), np.ones(4),
+                                         predict=False, **FLOWN)
+    assert ctrl.step_function is None
+    ref = Steps([0.0], [[0.0, 0.0, 1.0, 0.0]])
+    u = ctrl(0.0, np.array([0, 0, 1, 0, 0.5, 0, 0, 0]), ref)
+    np.testing.assert_allclose(u, [M_F[0] * math.tanh(-0.5), 0, 0, 0], atol=1e-15)
+
+
+def _dyn_entry(**extra):
+    return {"name": "dyn", "type": "dynamic_compensation", "kinematic": "kin",
+            "K3": [1, 1, 1, 1], "K4": [1, 1, 1, 1], **extra}
+
+
+@pytest.mark.parametrize("extra, match", [
+    ({"damping": "measure"}, r"d\.damping should be one of measured, commanded"),
+    ({"command_derivative": "forward"},
+     r"d\.command_derivative should be one of exact, backward_difference"),
+    ({"model": {"M": [0.3] * 4}}, r"d\.model: missing required key 'C'"),
+    ({"model": {"M": [0.3] * 4, "C": [0.8, 0.8, -0.8, 0.8]}},
+     r"d\.model\.C should be 4 positive numbers"),
+    ({"model": {"M": [0.3] * 3, "C": [0.8] * 4}}, r"d\.model\.M"),
+    ({"model": {"M": [0.3] * 4, "C": [0.8] * 4, "K": 1}}, r"d\.model: unknown key 'K'"),
+])
+def test_law_option_keys_are_checked(extra, match):
+    from quadsyn.controllers.baseline import DynamicSpec
+    from quadsyn.controllers.base import LoadContext
+    from quadsyn.errors import RecipeError
+    with pytest.raises(RecipeError, match=match):
+        DynamicSpec.parse(_dyn_entry(**extra), "d", LoadContext(earlier={"kin": "kinematic"}))
+
+
+def test_artifact_keys_and_their_absence():
+    from quadsyn.controllers import REGISTRY
+    from quadsyn.controllers.base import synthesize_entry
+    model = VelocityModel(TRUE_PARAMS, [0.2, 0.22, 0.15, 0.09])
+    arts = {"kin": synthesize_entry({"name": "kin", "type": "kinematic", "K1": K1, "K2": K2},
+                                    "k", model=model)}
+    dflt = synthesize_entry(_dyn_entry(), "d", model=model, artifacts=arts)
+    assert (dflt["damping"], dflt["law_model"], dflt["command_derivative"]) == \
+        ("measured", None, "exact")
+    flown = synthesize_entry(_dyn_entry(damping="commanded", command_derivative=
+                                        "backward_difference",
+                                        model={"M": M_F.tolist(), "C": C_F.tolist()}),
+                             "d", model=model, artifacts=arts)
+    assert flown["law_model"] == {"M": M_F.tolist(), "C": C_F.tolist()}
+    assert flown["certificate"]["passed"] and "C mu_c" in flown["certificate"]["guarantee"]
+    # an artifact written before the keys existed builds the default law
+    old = {k: v for k, v in dflt.items() if k not in ("damping", "law_model",
+                                                       "command_derivative")}
+    runs = [simulate(model, REGISTRY["dynamic_compensation"].build(a), TABLE2,
+                     np.array([0, 0, 1, 0, 0, 0, 0, 0.0]), 3.0, 0.01).control_u
+            for a in (old, dflt, flown)]
+    np.testing.assert_array_equal(runs[0], runs[1])
+    assert np.abs(runs[2] - runs[1]).max() > 0.05
+    from quadsyn.errors import RecipeError
+    with pytest.raises(RecipeError, match=r"controller dyn\.damping should be one of"):
+        REGISTRY["dynamic_compensation"].build(dict(dflt, damping="sideways"))
+
+
+def test_lyapunov_nmpc_refuses_a_flown_auxiliary():
+    from quadsyn.controllers.base import synthesize_entry
+    from quadsyn.errors import RecipeError
+    model = VelocityModel(TRUE_PARAMS)
+    arts = {"kin": synthesize_entry({"name": "kin", "type": "kinematic", "K1": K1, "K2": K2},
+                                    "k", model=model)}
+    arts["dyn"] = synthesize_entry(_dyn_entry(damping="commanded"), "d", model=model,
+                                   artifacts=arts)
+    with pytest.raises(RecipeError, match=r"n\.lyapunov\.auxiliary: 'dyn' has damping"):
+        synthesize_entry({"name": "nmpc", "type": "lyapunov_nmpc", "horizon_s": 1.0,
+                          "steps": 20, "Q": [1] * 4, "R": [0.1] * 4, "u_min": [-3] * 4,
+                          "u_max": [3] * 4, "lyapunov": {"auxiliary": "dyn"}}, "n",
+                         model=model, artifacts=arts)

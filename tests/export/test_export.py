@@ -38,6 +38,16 @@ def baselines(tmp_path_factory):
         {"name": "dyn", "type": "dynamic_compensation", "kinematic": "kin",
          "K3": [1, 1, 1, 1], "K4": [1, 1, 1, 1]}, "d"), SynthesisContext("d", MODEL, arts))
     arts["dyn.nodelay"] = dict(arts["dyn"], name="dyn.nodelay", delay_compensation="none")
+    # the law as the M100 flight code flew it: C mu_c, its own diagonal model, mu_c_dot by
+    # backward difference (the C state keeps the previous mu_c)
+    arts["dyn.flown"] = REGISTRY["dynamic_compensation"].synthesize(DynamicSpec.parse(
+        {"name": "dyn.flown", "type": "dynamic_compensation", "kinematic": "kin",
+         "K3": [1, 1, 1, 1], "K4": [1, 1, 1, 1], "damping": "commanded",
+         "command_derivative": "backward_difference",
+         "model": {"M": [0.326, 0.379, 0.414, 0.230], "C": [0.762, 0.828, 0.844, 1.039]}},
+        "d"), SynthesisContext("d", MODEL, arts))
+    arts["dyn.flown.nodelay"] = dict(arts["dyn.flown"], name="dyn.flown.nodelay",
+                                     delay_compensation="none")
     for name, art in arts.items():
         write_yaml(folder / f"{name}.yaml", art)
     return folder, arts
@@ -57,7 +67,7 @@ def build_and_replay(folder, rec):
 
 
 @needs_cc
-@pytest.mark.parametrize("name", ["kin", "dyn", "dyn.nodelay"])
+@pytest.mark.parametrize("name", ["kin", "dyn", "dyn.nodelay", "dyn.flown", "dyn.flown.nodelay"])
 def test_exported_baseline_step_equals_python_on_a_closed_loop_run(baselines, tmp_path, name):
     folder, arts = baselines
     out = tmp_path / "c"
@@ -78,6 +88,13 @@ def test_exported_baseline_step_equals_python_on_a_closed_loop_run(baselines, tm
     diff = replay_report(name, rec, C, U, line)
     assert diff <= 1e-9
     assert np.abs(U).max() > 0.5                             # the run does move
+    if name.startswith("dyn.flown"):
+        assert info["law"]["command_derivative"] == "backward_difference"
+        assert "mu_c_prev[4]" in header and "C mu_c," in header
+        # the flown options change the command (the check above is not vacuous for them)
+        base = REGISTRY["dynamic_compensation"].build(
+            dict(arts[name], damping="measured", law_model=None, command_derivative="exact"))
+        assert np.abs(simulate(MODEL, base, TABLE2, X0, 10.0, 0.01).control_u - U).max() > 0.05
 
 
 def test_export_refusals(baselines, tmp_path):
