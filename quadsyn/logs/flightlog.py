@@ -20,6 +20,11 @@ MU = ("u_l", "u_m", "u_n", "omega")
 MU_WORLD = ("vx", "vy", "vz", "psi_rate")
 MU_REF = ("u_l_ref", "u_m_ref", "u_n_ref", "omega_ref")
 DESIRED = ("x_d", "y_d", "z_d", "psi_d")   # optional: the desired trajectory of a tracking flight
+DESIRED_RATE = ("x_d_dot", "y_d_dot", "z_d_dot", "psi_d_dot")   # optional: its rate (world frame)
+MU_CMD = ("u_l_c", "u_m_c", "u_n_c", "omega_c")   # optional: a kinematic law's output (body frame)
+OPTIONAL = {"desired": (DESIRED, "desired trajectory"),
+            "desired_rate": (DESIRED_RATE, "desired velocity"),
+            "mu_c": (MU_CMD, "kinematic command")}   # FlightLog field -> (names, what)
 
 MIN_SAMPLES = 50
 MIN_DURATION_S = 5.0
@@ -59,6 +64,12 @@ class FlightLog:
         cut from a longer one keeps the last second before the cut); empty for a whole log.
     desired : ndarray, shape (N, 4), or None
         The desired trajectory x_d, y_d, z_d, psi_d of a tracking flight, when logged.
+    desired_rate : ndarray, shape (N, 4), or None
+        Its time derivative x_d_dot, y_d_dot, z_d_dot, psi_d_dot (world frame) as the flight
+        code had it, when logged.
+    mu_c : ndarray, shape (N, 4), or None
+        The kinematic command u_l_c, u_m_c, u_n_c, omega_c (body frame) of a cascaded tracking
+        law (the output of eq. 25 before the dynamic compensation), when logged.
     """
 
     source: str
@@ -70,6 +81,8 @@ class FlightLog:
     pre_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
     pre_mu_ref: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
     desired: np.ndarray | None = None
+    desired_rate: np.ndarray | None = None
+    mu_c: np.ndarray | None = None
 
     @property
     def name(self) -> str:
@@ -89,9 +102,10 @@ class FlightLog:
         sl = np.s_[start:stop]
         t = self.t[sl]
         pre = (self.t < t[0]) & (self.t >= t[0] - PRE_HISTORY_S)
+        opt = {k: None if getattr(self, k) is None else getattr(self, k)[sl] for k in OPTIONAL}
         return FlightLog(self.source + suffix, t - t[0], self.eta[sl], self.mu[sl],
                          self.mu_ref[sl], self.notes, self.t[pre] - t[0], self.mu_ref[pre],
-                         None if self.desired is None else self.desired[sl])
+                         **opt)
 
 
 def world_to_body(psi: np.ndarray, v_world: np.ndarray) -> np.ndarray:
@@ -113,7 +127,8 @@ def _as_columns(name: str, value, n: int | None, source: str) -> np.ndarray:
 
 
 def make_flight_log(source: str, t, eta, mu_ref, mu=None, v_world=None,
-                    notes: tuple[str, ...] = (), desired=None) -> FlightLog:
+                    notes: tuple[str, ...] = (), desired=None, desired_rate=None,
+                    mu_c=None) -> FlightLog:
     """Check, clean and canonicalize one flight.
 
     Parameters
@@ -131,6 +146,9 @@ def make_flight_log(source: str, t, eta, mu_ref, mu=None, v_world=None,
         (``v_world``: vx, vy, vz, psi_rate), which is rotated with the same sample's yaw.
     desired : array_like, shape (N, 4), optional
         The desired trajectory (x_d, y_d, z_d, psi_d) of a tracking flight.
+    desired_rate, mu_c : array_like, shape (N, 4), optional
+        Its rate (world frame) and the kinematic command (body frame), as the flight code had
+        them; kept, cut and cleaned with the other signals (never rotated or unwrapped).
 
     Returns
     -------
@@ -151,7 +169,8 @@ def make_flight_log(source: str, t, eta, mu_ref, mu=None, v_world=None,
         raise LogError(f"{source}: needs measured velocity either in the body frame "
                        f"({', '.join(MU)}) or in the world frame ({', '.join(MU_WORLD)})")
     vel = _as_columns("velocity", mu if mu is not None else v_world, n, source)
-    des = None if desired is None else _as_columns("desired trajectory", desired, n, source)
+    opt = {k: None if v is None else _as_columns(OPTIONAL[k][1], v, n, source)
+           for k, v in (("desired", desired), ("desired_rate", desired_rate), ("mu_c", mu_c))}
 
     # non-finite rows: dropped (time is kept, so the step across them is simply longer)
     finite = np.isfinite(t) & np.all(np.isfinite(eta), 1) & np.all(np.isfinite(mu_ref), 1) \
@@ -165,7 +184,7 @@ def make_flight_log(source: str, t, eta, mu_ref, mu=None, v_world=None,
         _note(notes, source,
               f"dropped {bad} sample(s) with NaN or inf values (first at index {first})")
         t, eta, mu_ref, vel = t[finite], eta[finite], mu_ref[finite], vel[finite]
-        des = None if des is None else des[finite]
+        opt = {k: None if v is None else v[finite] for k, v in opt.items()}
 
     dt = np.diff(t)
     if np.any(dt < 0):
@@ -178,7 +197,7 @@ def make_flight_log(source: str, t, eta, mu_ref, mu=None, v_world=None,
         _note(notes, source, f"dropped {int(dup.sum())} sample(s) with a duplicated timestamp "
                              f"(first at t = {t[1:][dup][0]:.6g} s), keeping the first of each")
         t, eta, mu_ref, vel = t[keep], eta[keep], mu_ref[keep], vel[keep]
-        des = None if des is None else des[keep]
+        opt = {k: None if v is None else v[keep] for k, v in opt.items()}
         dt = np.diff(t)
 
     if t.shape[0] < MIN_SAMPLES or (t.shape[0] and t[-1] - t[0] < MIN_DURATION_S):
@@ -202,10 +221,54 @@ def make_flight_log(source: str, t, eta, mu_ref, mu=None, v_world=None,
     eta[:, 3] = np.unwrap(eta[:, 3])
     mu = vel if mu is not None else world_to_body(eta[:, 3], vel)
     _check_velocity(source, t, eta, mu)
-    if des is not None:
-        des = des.copy()
-        des[:, 3] = np.unwrap(des[:, 3])
-    return FlightLog(source, t - t[0], eta, mu, mu_ref.copy(), tuple(notes), desired=des)
+    opt = {k: None if v is None else v.copy() for k, v in opt.items()}
+    if opt["desired"] is not None:
+        opt["desired"][:, 3] = np.unwrap(opt["desired"][:, 3])
+    return FlightLog(source, t - t[0], eta, mu, mu_ref.copy(), tuple(notes), **opt)
+
+
+def optional_groups(source, given, key: str) -> dict:
+    """FlightLog field -> its four names, for the optional rate and command groups mapped;
+    a group mapped in part is a LogError naming the first name missing."""
+    out = {}
+    for field in ("desired_rate", "mu_c"):
+        names, what = OPTIONAL[field]
+        have = [c for c in names if c in given]
+        if have and len(have) < 4:
+            missing = next(c for c in names if c not in given)
+            raise LogError(f"{source}: {key} has {have[0]} but not '{missing}' ({what}: needs "
+                           f"{', '.join(names)})")
+        if have:
+            out[field] = names
+    return out
+
+
+def _read_m100(path: Path, d: dict, time: str) -> FlightLog:
+    """MATLAB files laid out like the M100 flights: t, dt, h, hp, ul_ref, um_ref, un_ref, w_ref."""
+    needed = ("h", "hp", "ul_ref", "um_ref", "un_ref", "w_ref")
+    missing = [k for k in needed if k not in d]
+    if missing:
+        raise LogError(f"{path}: missing variable '{missing[0]}' (an M100-style .mat needs "
+                       f"{', '.join(needed)} and t or dt; map other layouts with variables:)")
+    h, hp = numeric(path, "h", d["h"]), numeric(path, "hp", d["hp"])
+    refs = [numeric(path, k, d[k]).ravel() for k in needed[2:]]
+    n = refs[0].shape[0]
+    if any(r.shape[0] != n for r in refs):
+        raise LogError(f"{path}: ul_ref, um_ref, un_ref, w_ref have different lengths "
+                       f"{[r.shape[0] for r in refs]}")
+    for name, arr in (("h", h), ("hp", hp)):
+        if arr.ndim != 2 or arr.shape[0] != 4 or arr.shape[1] < n:
+            raise LogError(f"{path}: {name} has shape {arr.shape} but should be (4, {n})")
+    if time == "measured" and "dt" in d:
+        dt = numeric(path, "dt", d["dt"]).ravel()[:n]
+        if dt.shape[0] < n:
+            raise LogError(f"{path}: dt has {dt.shape[0]} samples but the commands have {n}")
+        t = np.concatenate([[0.0], np.cumsum(dt[:-1])])   # dt[k] is the period from k to k+1
+    elif "t" in d:
+        t = numeric(path, "t", d["t"]).ravel()[:n]
+    else:
+        raise LogError(f"{path}: missing variable 't' or 'dt' (time)")
+    return make_flight_log(str(path), t, h[:, :n].T, np.column_stack(refs), v_world=hp[:, :n].T)
 
 
 def _check_time_unit(source: str, med: float) -> None:

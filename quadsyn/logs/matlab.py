@@ -2,10 +2,11 @@
 
 ``variables`` maps canonical signals (``t`` or ``dt``; ``x, y, z, psi``; body ``u_l, u_m, u_n,
 omega`` or world ``vx, vy, vz, psi_rate``; ``u_l_ref ... omega_ref``; optionally the desired
-trajectory ``x_d, y_d, z_d, psi_d``) to variable names, with a row index where the variable is
-a matrix (``"h[0]"``). A matrix is indexed along its shorter dimension (MATLAB logs keep one
-signal per row). ``dt`` is a variable of sample periods: time is their running sum, dt[k] being
-the period from sample k to k+1. Signals of unequal length are cut to the shortest, with a
+trajectory ``x_d, y_d, z_d, psi_d``, its rate ``x_d_dot ... psi_d_dot`` (world frame) and a
+kinematic law's command ``u_l_c, u_m_c, u_n_c, omega_c`` (body frame)) to variable names, with
+a row index where the variable is a matrix (``"h[0]"``). A matrix is indexed along its shorter
+dimension (MATLAB logs keep one signal per row). ``dt`` is a variable of sample periods: time is
+their running sum, dt[k] being the period from sample k to k+1. Signals of unequal length are cut to the shortest, with a
 warning that names them.
 """
 
@@ -18,9 +19,21 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import LogError
-from .flightlog import DESIRED, ETA, MU, MU_REF, MU_WORLD, DataWarning, FlightLog, make_flight_log
+from .flightlog import (
+    DESIRED,
+    DESIRED_RATE,
+    ETA,
+    MU,
+    MU_CMD,
+    MU_REF,
+    MU_WORLD,
+    DataWarning,
+    FlightLog,
+    make_flight_log,
+    optional_groups,
+)
 
-SIGNALS = ("t", "dt", *ETA, *MU, *MU_WORLD, *MU_REF, *DESIRED)
+SIGNALS = ("t", "dt", *ETA, *MU, *MU_WORLD, *MU_REF, *DESIRED, *DESIRED_RATE, *MU_CMD)
 _REF = re.compile(r"^\s*([A-Za-z_]\w*)\s*(?:\[\s*(\d+)\s*\])?\s*$")
 
 
@@ -148,7 +161,8 @@ def _read_mapped(path: Path, d: dict, variables: dict, time: str, key: str) -> F
         tkey = "dt"
     vel = MU if body else MU_WORLD
     desired = DESIRED if all(c in sig for c in DESIRED) else ()
-    used = (tkey, *ETA, *vel, *MU_REF, *desired)
+    extra = optional_groups(path, sig, key)
+    used = (tkey, *ETA, *vel, *MU_REF, *desired, *(c for g in extra.values() for c in g))
     lengths = {c: sig[c].shape[0] for c in used}
     n = min(lengths.values())
     notes = []
@@ -164,6 +178,7 @@ def _read_mapped(path: Path, d: dict, variables: dict, time: str, key: str) -> F
         t = sig["t"][:n]
     col = lambda names: np.column_stack([sig[c][:n] for c in names])  # noqa: E731
     kw = {"mu": col(MU)} if body else {"v_world": col(MU_WORLD)}
+    kw.update({field: col(names) for field, names in extra.items()})
     return make_flight_log(str(path), t, col(ETA), col(MU_REF), notes=tuple(notes),
                            desired=col(DESIRED) if desired else None, **kw)
 

@@ -8,7 +8,18 @@ import numpy as np
 import pandas as pd
 
 from ..errors import LogError
-from .flightlog import DESIRED, ETA, MU, MU_REF, MU_WORLD, FlightLog, make_flight_log
+from .flightlog import (
+    DESIRED,
+    DESIRED_RATE,
+    ETA,
+    MU,
+    MU_CMD,
+    MU_REF,
+    MU_WORLD,
+    FlightLog,
+    make_flight_log,
+    optional_groups,
+)
 
 FORMATS = ("auto", "csv", "mat", "ulog", "rosbag")
 _SUFFIX = {".csv": "csv", ".mat": "mat", ".ulg": "ulog", ".bag": "rosbag", ".mcap": "rosbag",
@@ -114,7 +125,7 @@ def read_csv(path: Path, columns: dict) -> FlightLog:
         df = pd.read_csv(path)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
         raise LogError(f"{path}: not a readable CSV file ({str(exc).splitlines()[0]})") from None
-    known = ("t", *ETA, *MU, *MU_WORLD, *MU_REF, *DESIRED)
+    known = ("t", *ETA, *MU, *MU_WORLD, *MU_REF, *DESIRED, *DESIRED_RATE, *MU_CMD)
     for canon, col in columns.items():
         if canon not in known:
             raise LogError(f"{path}: identify.columns maps unknown canonical name '{canon}' "
@@ -144,8 +155,10 @@ def read_csv(path: Path, columns: dict) -> FlightLog:
         raise LogError(f"{path}: missing velocity columns: needs body-frame "
                        f"{', '.join(MU)} or world-frame {', '.join(MU_WORLD)}")
     desired = cols(DESIRED, required=False)       # a tracking flight's x_d, y_d, z_d, psi_d
+    extra = {field: cols(names) for field, names in
+             optional_groups(path, set(df.columns), "identify.columns").items()}
     return make_flight_log(str(path), t, eta, mu_ref, mu=mu,
-                           v_world=None if mu is not None else vw, desired=desired)
+                           v_world=None if mu is not None else vw, desired=desired, **extra)
 
 
 _SETPOINT_TOPICS = ("trajectory_setpoint", "vehicle_local_position_setpoint")

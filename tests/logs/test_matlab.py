@@ -64,3 +64,42 @@ def test_a_mapping_for_another_format_is_refused(tmp_path):
     with pytest.raises(LogError, match=r"identify.logs\[0\].columns applies to csv logs but "
                                        r"this log is mat"):
         read_entry(e)
+
+
+def test_kinematic_command_and_desired_rate_are_carried_mat_and_csv(tmp_path):
+    # the optional groups: u_l_c .. omega_c (body) and x_d_dot .. psi_d_dot (world), kept as
+    # logged (cut with the other signals, never rotated) in .mat and CSV alike
+    n = write_pair(tmp_path)
+    d = sio.loadmat(tmp_path / "f.mat")
+    rng = np.random.default_rng(1)
+    vc, hdp = rng.normal(size=(4, n)), rng.normal(size=(4, n))
+    sio.savemat(tmp_path / "g.mat", {**{k: v for k, v in d.items() if not k.startswith("__")},
+                                     "vc": vc, "hdp": hdp})
+    names = ("u_l_c", "u_m_c", "u_n_c", "omega_c"), ("x_d_dot", "y_d_dot", "z_d_dot",
+                                                     "psi_d_dot")
+    v = {**VARS, **{c: f"vc[{i}]" for i, c in enumerate(names[0])},
+         **{c: f"hdp[{i}]" for i, c in enumerate(names[1])}}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DataWarning)
+        m = read_log(tmp_path / "g.mat", variables=v)
+        plain = read_log(tmp_path / "f.mat", variables=VARS)
+    np.testing.assert_array_equal(m.mu_c, vc.T)
+    np.testing.assert_array_equal(m.desired_rate, hdp.T)
+    assert plain.mu_c is None and plain.desired_rate is None
+    assert m.slice(5).mu_c.shape == (n - 5, 4)
+    import pandas as pd
+    frame = pd.read_csv(tmp_path / "f.csv")
+    for i, c in enumerate(names[0]):
+        frame[c] = vc[i]
+    frame["xd1"] = hdp[0]
+    for i, c in enumerate(names[1][1:], start=1):
+        frame[c] = hdp[i]
+    frame.to_csv(tmp_path / "g.csv", index=False)
+    c = read_log(tmp_path / "g.csv", columns={"x_d_dot": "xd1"})
+    np.testing.assert_array_equal(c.mu_c, vc.T)
+    np.testing.assert_array_equal(c.desired_rate, hdp.T)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DataWarning)
+        with pytest.raises(LogError, match=r"variables has u_l_c but not 'u_m_c' \(kinematic "
+                                           r"command: needs u_l_c, u_m_c, u_n_c, omega_c\)"):
+            read_log(tmp_path / "g.mat", variables={**VARS, "u_l_c": "vc[0]"})
