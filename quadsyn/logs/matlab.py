@@ -6,8 +6,8 @@ trajectory ``x_d, y_d, z_d, psi_d``, its rate ``x_d_dot ... psi_d_dot`` (world f
 kinematic law's command ``u_l_c, u_m_c, u_n_c, omega_c`` (body frame)) to variable names, with
 a row index where the variable is a matrix (``"h[0]"``). A matrix is indexed along its shorter
 dimension (MATLAB logs keep one signal per row). ``dt`` is a variable of sample periods: time is
-their running sum, dt[k] being the period from sample k to k+1. Signals of unequal length are cut to the shortest, with a
-warning that names them.
+their running sum, dt[k] being the period from sample k to k+1. Signals of unequal length are
+cut to the shortest, with a warning that names them.
 """
 
 from __future__ import annotations
