@@ -208,6 +208,27 @@ def check_cmd(recipe: Path = RECIPE):
     _guard(stage)
 
 
+@app.command("recover-law")
+def recover_law_cmd(recipe: Path = RECIPE,
+                    name: str | None = typer.Option(None, "--name", help="The flown_law "
+                                                    "controller to recover (default: all).")):
+    """Recover the law of each flown_law controller's log and print it; write nothing (exit
+    code 2 when a law is not recovered)."""
+    def stage():
+        from .controllers.flown_law import recover
+        from .recipe import load_recipe
+        r = load_recipe(recipe)
+        entries = [c for c in r.controllers if c.type == "flown_law"
+                   and (name is None or c.name == name)]
+        if not entries:
+            raise QuadsynError(f"{recipe}: has no flown_law controller"
+                               + (f" named '{name}'" if name else ""))
+        for entry in entries:
+            for line in recover(entry.spec, entry.key, print_lines=True):
+                print(line, flush=True)
+    _guard(stage)
+
+
 @app.command("export")
 def export_cmd(controller: Path = typer.Argument(..., help="A synthesized controller YAML."),
                out: Path = typer.Option(..., "--out", help="Folder for the C library (created; "

@@ -238,7 +238,8 @@ def _identify(d, base: Path) -> IdentifyConfig:
         estimator=estimator, instances=instances)
 
 
-def _controllers(d, dx: float, dy: float) -> tuple[ControllerEntry, ...]:
+def _controllers(d, dx: float, dy: float, base: Path | None = None
+                 ) -> tuple[ControllerEntry, ...]:
     from .controllers import REGISTRY, LoadContext  # registers every family
     d = check_keys(d, "synthesize", ("controllers",), required=("controllers",))
     entries = d["controllers"]
@@ -257,7 +258,7 @@ def _controllers(d, dx: float, dy: float) -> tuple[ControllerEntry, ...]:
         if name in earlier:
             raise RecipeError(f"{key}.name: controller name '{name}' is used twice")
         family = REGISTRY[check_choice(c["type"], f"{key}.type", sorted(REGISTRY))]
-        spec = family.spec.parse(c, key, LoadContext(dx, dy, dict(earlier)))
+        spec = family.spec.parse(c, key, LoadContext(dx, dy, dict(earlier), base))
         earlier[name] = family.type
         out.append(ControllerEntry(name, family.type, key, spec))
     return tuple(out)
@@ -305,7 +306,7 @@ def _recipe(path: Path, data) -> Recipe:
         check_file(model, "model", "a model.yaml")
     dx = check_float(vehicle.get("dx", 0.0), "vehicle.dx")
     dy = check_float(vehicle.get("dy", 0.0), "vehicle.dy")
-    controllers = _controllers(data["synthesize"], dx, dy) \
+    controllers = _controllers(data["synthesize"], dx, dy, base) \
         if data.get("synthesize") is not None else ()
     levels = {c.name: REGISTRY[c.type].level for c in controllers}
     validate = ValidateConfig.parse(data["validate"], "validate",

@@ -78,6 +78,7 @@ class LoadContext:
     dx: float = 0.0                                  # the vehicle's point-of-interest offsets
     dy: float = 0.0
     earlier: Mapping[str, str] = field(default_factory=dict)   # controllers before: name -> type
+    base_dir: Any = None                             # the recipe's folder: relative paths
 
 
 @dataclass(frozen=True)
@@ -87,6 +88,7 @@ class SynthesisContext:
     key: str = "controller"           # the entry's recipe path, for error messages
     model: Any = None                 # VelocityModel or None
     artifacts: Mapping[str, dict] = field(default_factory=dict)   # earlier artifacts by name
+    folder: Any = None                # where the artifact will be written (paths inside it)
 
 
 @dataclass(frozen=True)
@@ -139,19 +141,20 @@ REGISTRY: dict[str, Family] = {}
 
 def synthesize_entry(entry: Mapping, key: str = "controller", *, model: Any = None,
                      artifacts: Mapping[str, dict] | None = None, dx: float = 0.0,
-                     dy: float = 0.0) -> dict:
+                     dy: float = 0.0, base_dir=None, folder=None) -> dict:
     """One recipe entry parsed by its family's spec and synthesized, as the stages do it.
 
     ``artifacts`` are the earlier controllers (their types are what the spec's cross-reference
-    checks see). For scripts and tests; the recipe loader and the synthesize stage do the same
-    in two steps.
+    checks see); ``base_dir`` resolves the entry's relative paths, ``folder`` is where the
+    artifact would be written (paths inside it are relative to it). For scripts and tests; the
+    recipe loader and the synthesize stage do the same in two steps.
     """
     from ..checks import check_choice
     artifacts = dict(artifacts or {})
     family = REGISTRY[check_choice(entry.get("type"), f"{key}.type", sorted(REGISTRY))]
     earlier = {n: a["type"] for n, a in artifacts.items()}
-    spec = family.spec.parse(entry, key, LoadContext(dx, dy, earlier))
-    return family.synthesize(spec, SynthesisContext(key, model, artifacts))
+    spec = family.spec.parse(entry, key, LoadContext(dx, dy, earlier, base_dir))
+    return family.synthesize(spec, SynthesisContext(key, model, artifacts, folder))
 
 
 def register(family: Family) -> Family:

@@ -5,7 +5,8 @@ The folder holds the controller's header (input/output layout and units), its C 
 ``lib<prefix>.a`` and ``harness`` (replays recorded step inputs, prints the outputs and the step
 time) and ``export.json`` (what was exported, the layout, and what was not). Families:
 
-- ``kinematic``, ``dynamic_compensation``: the whole step (prediction over the delays + law).
+- ``kinematic``, ``dynamic_compensation``, ``flown_law``: the whole step (prediction over the
+  delays + law).
 - ``lyapunov_nmpc``: see :mod:`quadsyn.export.nmpc`.
 - ``linear_mpc``: see :mod:`quadsyn.export.linear_mpc`.
 """
@@ -18,7 +19,7 @@ from ..artifacts import check_output, read_yaml, staged_dir, write_json
 from ..controllers import REGISTRY
 from ..errors import QuadsynError, RecipeError
 
-EXPORTERS = ("kinematic", "dynamic_compensation", "lyapunov_nmpc", "linear_mpc")
+EXPORTERS = ("kinematic", "dynamic_compensation", "flown_law", "lyapunov_nmpc", "linear_mpc")
 
 
 def _build(art: dict, path: Path):
@@ -51,7 +52,7 @@ def export_controller(path: Path, out: Path) -> tuple[Path, dict]:
     art = read_yaml(path, error=RecipeError)
     ctrl = _build(art, path)
     with staged_dir(target) as tmp:
-        if art["type"] in ("kinematic", "dynamic_compensation"):
+        if art["type"] in ("kinematic", "dynamic_compensation", "flown_law"):
             from .baseline import export_baseline
             info = export_baseline(art, ctrl, tmp)
         elif art["type"] == "lyapunov_nmpc":

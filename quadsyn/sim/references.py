@@ -16,7 +16,7 @@ from typing import ClassVar
 
 import numpy as np
 import pandas as pd
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
 from ..checks import check_file, check_matrix, check_vector
 from ..errors import RecipeError
@@ -97,6 +97,31 @@ class Sampled(Reference):
         tc = np.clip(t, self.t0, self.t1)
         inside = ((t >= self.t0) & (t <= self.t1))[:, None]
         return (self.spline(tc), self.spline(tc, 1) * inside, self.spline(tc, 2) * inside)
+
+
+class SampledWithRate(Reference):
+    """A trajectory logged with its rate: the C1 cubic Hermite spline through the samples and
+    their logged derivatives (so p and dp equal the logged values at the samples; ddp is the
+    spline's)."""
+
+    def __init__(self, t, p, dp):
+        self.spline = CubicHermiteSpline(t, p, dp, axis=0)
+        self.t0, self.t1 = float(t[0]), float(t[-1])
+
+    def _eval(self, t):
+        tc = np.clip(t, self.t0, self.t1)
+        inside = ((t >= self.t0) & (t <= self.t1))[:, None]
+        return (self.spline(tc), self.spline(tc, 1) * inside, self.spline(tc, 2) * inside)
+
+
+def desired_reference(log) -> Reference:
+    """The desired trajectory of a logged tracking flight as a reference: through the logged
+    desired velocity where the log carries it (:class:`SampledWithRate`), else a C2 spline of
+    the desired poses (:class:`Sampled`)."""
+    p = _unwrapped(log.desired)
+    if log.desired_rate is not None:
+        return SampledWithRate(log.t, p, log.desired_rate)
+    return Sampled(log.t, p)
 
 
 # -- specs: one class per recipe ``type`` and one registry line ------------------------------
@@ -243,7 +268,8 @@ def _name_map(value, key):
 class LogSpec(Spec):
     """``type: log``: the desired trajectory (x_d, y_d, z_d, psi_d) of a logged closed-loop
     flight, read by :mod:`quadsyn.logs` (``variables`` for MATLAB, ``columns`` for CSV); a C2
-    spline through it. ``initial: from_log`` starts from the flight's first pose and velocity
+    spline through it, or the Hermite spline through it and its logged rate when the log maps
+    ``x_d_dot .. psi_d_dot`` (:func:`desired_reference`). ``initial: from_log`` starts from the flight's first pose and velocity
     and ``compare: flown`` scores the flight's own errors (:meth:`flown_error`)."""
 
     extra_keys: ClassVar = ("type",)
@@ -275,8 +301,7 @@ class LogSpec(Spec):
                          tuple(sorted((self.variables or {}).items())), self.time, key)
 
     def make(self) -> Reference:
-        log = self.log()
-        return Sampled(log.t, _unwrapped(log.desired))
+        return desired_reference(self.log())
 
     def flown_error(self, t: np.ndarray) -> np.ndarray:
         """The logged flight's own error desired - flown (yaw wrapped) at the times ``t``

@@ -36,7 +36,7 @@ def synthesize_all(recipe: Recipe, model_path: Path | None = None,
     with progress.task("synthesize", len(recipe.controllers)) as step:
         for entry in recipe.controllers:
             family = REGISTRY[entry.type]
-            context = SynthesisContext(entry.key, model, artifacts)
+            context = SynthesisContext(entry.key, model, artifacts, folder)
             step(f"{entry.name} ({entry.type})")
             try:
                 artifact = family.synthesize(entry.spec, context)
