@@ -269,8 +269,9 @@ class LogSpec(Spec):
     """``type: log``: the desired trajectory (x_d, y_d, z_d, psi_d) of a logged closed-loop
     flight, read by :mod:`quadsyn.logs` (``variables`` for MATLAB, ``columns`` for CSV); a C2
     spline through it, or the Hermite spline through it and its logged rate when the log maps
-    ``x_d_dot .. psi_d_dot`` (:func:`desired_reference`). ``initial: from_log`` starts from the flight's first pose and velocity
-    and ``compare: flown`` scores the flight's own errors (:meth:`flown_error`)."""
+    ``x_d_dot .. psi_d_dot`` (:func:`desired_reference`). ``initial: from_log`` starts from
+    the flight's first pose and velocity and ``compare: flown`` scores the flight's own errors
+    (:meth:`flown_error`)."""
 
     extra_keys: ClassVar = ("type",)
     path: str = required(text())
