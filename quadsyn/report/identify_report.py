@@ -167,11 +167,29 @@ def identify_report(result, metrics: dict, train, train_sims, val, val_sims, not
                          "ARX(2, 2): least squares on the one-step equation error, then free "
                          "run on the sample index."))
     dist = model_doc.get("disturbance")
-    if dist:
+    if dist and all("components" in v for v in dist["axes"].values()):
+        sections.append("<h2>Input disturbance model</h2>" + text(dist["method"]) + table_html(
+            ["axis", "components: sigma @ correlation time [s]", "BIC by number of components"],
+            [[a, "; ".join(f"{c['sigma']:.3g} @ {c['tau_c_s']:.3g}" for c in v["components"])
+              or "none (white velocity noise only)",
+              ", ".join(f"{k}: {b:.1f}" for k, b in v["bic"].items())]
+             for a, v in dist["axes"].items()]))
+    elif dist:
         sections.append("<h2>Input disturbance model</h2>" + text(dist["method"]) + table_html(
             ["axis", "sigma", "correlation time [s]", "white fraction of the equation error"],
             [[a, v["sigma"], v.get("tau_c_s"), v.get("white_fraction")]
              for a, v in dist["axes"].items()]))
+    sens = model_doc.get("sensing")
+    if sens:
+        sections.append("<h2>Sensing model</h2>" + text(sens["method"]) + table_html(
+            ["axis", "white std", "drift rate: sigma @ correlation time [s]",
+             "velocity lag per log [s]"],
+            [[a, v["white_std"], "; ".join(f"{c['sigma']:.3g} @ {c['tau_c_s']:.3g}"
+                                           for c in v["drift_rate"]),
+              ", ".join(f"{x:.3f}" for x in v["velocity_lag_s"])]
+             for a, v in sens["position"].items()])
+            + table_html(["axis", "velocity noise std"],
+                         [[a, v] for a, v in sens["velocity_std"].items()]))
     res = metrics.get("residuals", {})
     sections.append("<h2>Residual tests</h2>")
     for part, logs in (("train", train), ("validation", val)):
