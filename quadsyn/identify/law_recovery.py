@@ -53,6 +53,7 @@ LINEAR_TANH = 0.1           # |argument| p99 below this: tanh(a) within 0.3 % of
 WEAK_TANH = 0.3             # below this the saturation rests on tanh's curvature alone (noted)
 REL_SE_MAX = 0.1            # relative standard error above this: not identifiable
 GROSS = 20.0                # residuals beyond 20 robust sigmas of a start: left out of pass 1
+JOINT_NFEV = 300            # per pass of a 24-parameter fit (converging ones take < 150)
 LOG_BOUND = 12.0            # every parameter within e^-12 .. e^12 (the fit works on logs)
 WORLD_AXES = ("x", "y", "z", "psi")
 BODY_AXES = ("u_l", "u_m", "u_n", "omega")
@@ -95,7 +96,7 @@ def _robust_scale(r: np.ndarray, floor: float) -> float:
     return max(1.4826 * float(np.median(np.abs(r - np.median(r)))), floor)
 
 
-def _fit(fun, starts, floor: float):
+def _fit(fun, starts, floor: float, max_nfev: int = 2000):
     """Robust least squares of ``fun(theta) -> residuals`` from each start (log-parameters).
 
     Two passes: the ``soft_l1`` loss (convex near the start) on the samples within ``GROSS``
@@ -104,6 +105,8 @@ def _fit(fun, starts, floor: float):
     redescending loss: samples far off, a start-up transient or a glitch, stop pulling at all;
     soft_l1 alone still lets a few residuals of 1e3 sigmas drag the fit).
     The start with the lowest Cauchy cost at a common scale wins; returns (theta, scale).
+    ``max_nfev`` caps each pass (a fit stopped by it keeps its residual, which the rule then
+    judges: an unconverged fit can only fail to recover a law, never pass one falsely).
     """
     sols = []
     for x0 in starts:
@@ -113,7 +116,7 @@ def _fit(fun, starts, floor: float):
         keep = np.abs(r0) <= GROSS * scale          # pass 1 without the gross outliers
         for loss, f in (("soft_l1", lambda th: fun(th)[keep]), ("cauchy", fun)):
             sol = least_squares(f, x, loss=loss, f_scale=scale, x_scale="jac",
-                                max_nfev=2000, bounds=(-LOG_BOUND, LOG_BOUND))
+                                max_nfev=max_nfev, bounds=(-LOG_BOUND, LOG_BOUND))
             x = sol.x
             scale = _robust_scale(fun(x), floor)
         sols.append((x, scale, fun(x)))
@@ -405,7 +408,7 @@ def fit_joint(log: FlightLog, desired, period_s: float, threshold: float,
                                            y[:, j])[0] for j in range(4)]
                 M0, C0, K30, K40 = (np.array([q[i] for q in init]) for i in range(4))
                 x0 = np.log(np.concatenate([K1, K2, K30, K40, M0, C0]))
-                theta, scale = _fit(fun, [x0], floor)
+                theta, scale = _fit(fun, [x0], floor, max_nfev=JOINT_NFEV)
                 u, mu_c = _joint_model(theta, eta, mu, p, dp, ddp, period_s, damping, deriv)
                 stats = residual_stats(y - u, y, threshold)
                 name = f"{which}:{damping}/{deriv}"
