@@ -2,6 +2,7 @@ import math
 
 import numpy as np
 import pytest
+from helpers import M100
 
 from quadsyn.controllers.baseline import DynamicCompensationController, KinematicController
 from quadsyn.controllers.delay import DelayPredictor
@@ -299,3 +300,157 @@ def test_lyapunov_nmpc_refuses_a_flown_auxiliary():
                           "steps": 20, "Q": [1] * 4, "R": [0.1] * 4, "u_min": [-3] * 4,
                           "u_max": [3] * 4, "lyapunov": {"auxiliary": "dyn"}}, "n",
                          model=model, artifacts=arts)
+
+
+# -- flown_law: the law recovered from a closed-loop log, flown ---------------------------------
+EXP1 = M100 / "T_MinNorma_UAV_DinInv_Real_exp1.mat"
+
+
+def _flown_entry(path, **extra):
+    return {"name": "flown", "type": "flown_law", "log": {"path": str(path), **extra}}
+
+
+def _model_yaml(tmp_path):
+    import yaml
+    (tmp_path / "model.yaml").write_text(yaml.safe_dump(VelocityModel(TRUE_PARAMS).to_dict()))
+    return tmp_path / "model.yaml"
+
+
+def _open_loop(ctrl, log):
+    """The controller evaluated at the logged samples on the log's own states and desired
+    trajectory (no simulation): what it would have sent where the flight was."""
+    from quadsyn.sim.references import desired_reference
+    ref = desired_reference(log)
+    ctrl.reset()
+    return np.array([ctrl(log.t[k], np.concatenate([log.eta[k], log.mu[k]]), ref)
+                     for k in range(log.n)])
+
+
+@pytest.mark.parametrize("log, match", [
+    ({"path": "nope.csv"}, r"c\.log\.path: file .*nope\.csv does not exist"),
+    ({"path": "f.csv", "colums": {}}, r"c\.log: unknown key 'colums' \(did you mean 'columns'"),
+    ({"path": "f.csv", "time": "nominal"}, r"c\.log\.path: .*nominal"),
+])
+def test_flown_law_log_block_is_checked_at_load(tmp_path, log, match):
+    from helpers import law_flight, write_law_csv
+
+    from quadsyn.controllers.base import LoadContext
+    from quadsyn.controllers.flown_law import FlownLawSpec
+    from quadsyn.errors import RecipeError
+    write_law_csv(tmp_path / "f.csv", law_flight(duration=8.0))
+    with pytest.raises(RecipeError, match=match):
+        FlownLawSpec.parse({"name": "flown", "type": "flown_law", "log": log}, "c",
+                           LoadContext(base_dir=tmp_path))
+    with pytest.raises(RecipeError, match=r"c\.period_s should be"):
+        FlownLawSpec.parse({"name": "flown", "type": "flown_law", "log": {"path": "f.csv"},
+                            "period_s": -1}, "c", LoadContext(base_dir=tmp_path))
+
+
+def test_flown_law_synthesized_from_a_log_replays_its_commands(tmp_path):
+    # a clean flight of a known law (sensor noise, no command noise): the recipe's flown_law
+    # recovers it, the artifact states it, and the controller built from the artifact alone
+    # sends the logged commands at the logged states
+    import yaml
+    from helpers import LAW_C, LAW_M, law_flight, run_cli, write_law_csv
+
+    from quadsyn.artifacts import sha256
+    from quadsyn.controllers import REGISTRY
+    from quadsyn.logs.readers import read_log
+    d = law_flight(command_noise=0.0, transient=False, duration=30.0)
+    (tmp_path / "logs").mkdir()
+    csv = write_law_csv(tmp_path / "logs" / "flight.csv", d)
+    recipe = tmp_path / "r.yaml"
+    recipe.write_text(yaml.safe_dump({"name": "flown", "model": str(_model_yaml(tmp_path)),
+                                      "synthesize": {"controllers": [
+                                          _flown_entry("logs/flight.csv")]}}))
+    code, out, err = run_cli("synthesize", recipe, "--out", tmp_path / "s")
+    assert code == 0, err
+    art = yaml.safe_load((tmp_path / "s" / "flown.yaml").read_text())
+    assert (art["type"], art["law"], art["delay_compensation"]) == \
+        ("flown_law", "dynamic_compensation", "none")
+    assert (art["damping"], art["command_derivative"]) == ("commanded", "backward_difference")
+    np.testing.assert_allclose(art["law_model"]["M"], LAW_M, rtol=1e-3)
+    np.testing.assert_allclose(art["law_model"]["C"], LAW_C, rtol=1e-3)
+    assert art["period_s"] == pytest.approx(1 / 30, rel=1e-9)
+    rec = art["recovery"]
+    assert rec["log"] == {"path": "../logs/flight.csv", "sha256": sha256(csv)}
+    assert rec["recovered"] and rec["threshold"] == 0.05 and "5 %" in rec["rule"]
+    assert art["certificate"]["passed"] and "model_source" in art
+    assert art["certificate"]["checks"]["compensation_recovered"]["margin"] > 0.04
+    ctrl = REGISTRY["flown_law"].build(art)
+    assert isinstance(ctrl, DynamicCompensationController) and ctrl.law_model is not None
+    log = read_log(csv)
+    U = _open_loop(ctrl, log)
+    assert np.abs(U).max() > 1.0
+    assert np.abs(U - log.mu_ref).max(axis=0).max() < 1e-3
+    # quadsyn recover-law prints the same recovery and writes nothing
+    code, out, err = run_cli("recover-law", recipe, cwd=tmp_path)
+    assert code == 0, err
+    assert "dynamic_compensation law, recovered" in out and "damping commanded" in out
+
+
+def test_flown_law_refuses_a_log_that_follows_no_law(tmp_path):
+    import yaml
+    from helpers import law_flight, run_cli, write_law_csv
+    d = law_flight(duration=20.0)
+    d["mu_ref"] = np.random.default_rng(3).uniform(-1, 1, d["mu_ref"].shape)
+    write_law_csv(tmp_path / "random.csv", d)
+    recipe = tmp_path / "r.yaml"
+    recipe.write_text(yaml.safe_dump({"name": "flown", "model": str(_model_yaml(tmp_path)),
+                                      "synthesize": {"controllers": [
+                                          _flown_entry("random.csv")]}}))
+    code, out, err = run_cli("synthesize", recipe, "--out", tmp_path / "s")
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert "synthesize.controllers[0].log: the compensation law is not recovered from " \
+           "random.csv: on axis" in err and "above the threshold of 5 %" in err
+    assert not (tmp_path / "s").exists()
+    code, out, err = run_cli("recover-law", recipe)
+    assert code == 2 and "NOT recovered" in out and "not recovered from random.csv" in err
+
+
+def test_flown_law_of_a_pure_kinematic_flight_builds_the_kinematic_controller(tmp_path):
+    from helpers import law_flight, write_law_csv
+
+    from quadsyn.controllers import REGISTRY
+    from quadsyn.controllers.base import synthesize_entry
+    write_law_csv(tmp_path / "k.csv", law_flight(kind="kinematic", duration=20.0))
+    art = synthesize_entry(_flown_entry("k.csv"), "c", model=VelocityModel(TRUE_PARAMS),
+                           base_dir=tmp_path, folder=tmp_path / "s")
+    assert art["law"] == "kinematic" and "K3" not in art
+    assert "pure kinematic" in art["recovery"]["compensation"]["skipped"]
+    assert isinstance(REGISTRY["flown_law"].build(art), KinematicController)
+
+
+@pytest.mark.skipif(not EXP1.is_file(), reason="real M100 logs not found in ../shared/data")
+def test_flown_law_of_the_real_m100_flight_replays_its_commands(tmp_path):
+    # open-loop evaluation at the logged samples on the log's own states: the recovered law
+    # gives the logged vref within 1e-3 on every axis (in fact within the file's single
+    # precision)
+    import warnings
+
+    from quadsyn.controllers import REGISTRY
+    from quadsyn.controllers.base import synthesize_entry
+    from quadsyn.controllers.flown_law import FlownLogSpec
+    axes = ("u_l", "u_m", "u_n", "omega")
+    pose = ("x", "y", "z", "psi")
+    variables = {"dt": "dt", "t": "t", **{c: f"h[{i}]" for i, c in enumerate(pose)},
+                 **{c: f"v[{i}]" for i, c in enumerate(axes)},
+                 **{f"{c}_ref": f"vref[{i}]" for i, c in enumerate(axes)},
+                 **{f"{c}_c": f"vc[{i}]" for i, c in enumerate(axes)},
+                 **{f"{c}_d": f"hd[{i}]" for i, c in enumerate(pose)},
+                 **{f"{c}_d_dot": f"hd_p[{i}]" for i, c in enumerate(pose)}}
+    block = {"path": str(EXP1), "time": "nominal", "variables": variables}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")                  # h and v are one sample longer
+        art = synthesize_entry({"name": "flown", "type": "flown_law", "log": block}, "c",
+                               model=VelocityModel(TRUE_PARAMS), folder=tmp_path)
+        log = FlownLogSpec.parse(block, "l").log()
+    np.testing.assert_allclose(art["K1"], 1.0, rtol=1e-4)
+    np.testing.assert_allclose(art["K2"], 1.0, rtol=1e-4)
+    # M_F, C_F are the flight computer's model rounded to 3 digits
+    np.testing.assert_allclose(art["law_model"]["M"], M_F, atol=5e-4)
+    np.testing.assert_allclose(art["law_model"]["C"], C_F, atol=5e-4)
+    ctrl = REGISTRY["flown_law"].build(art)
+    err = np.abs(_open_loop(ctrl, log) - log.mu_ref).max(axis=0)
+    assert np.all(err < 1e-3), err
+    assert err.max() < 1e-5                              # float32 vc, vref in the file

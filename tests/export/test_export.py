@@ -48,6 +48,13 @@ def baselines(tmp_path_factory):
         "d"), SynthesisContext("d", MODEL, arts))
     arts["dyn.flown.nodelay"] = dict(arts["dyn.flown"], name="dyn.flown.nodelay",
                                      delay_compensation="none")
+    # type flown_law: the law recovered from a (synthetic) closed-loop log
+    from helpers import law_flight, write_law_csv
+    from quadsyn.controllers.base import synthesize_entry
+    write_law_csv(folder / "flight.csv", law_flight(duration=20.0, transient=False))
+    arts["flown"] = synthesize_entry({"name": "flown", "type": "flown_law",
+                                      "log": {"path": "flight.csv"}}, "f", model=MODEL,
+                                     base_dir=folder, folder=folder)
     for name, art in arts.items():
         write_yaml(folder / f"{name}.yaml", art)
     return folder, arts
@@ -67,7 +74,8 @@ def build_and_replay(folder, rec):
 
 
 @needs_cc
-@pytest.mark.parametrize("name", ["kin", "dyn", "dyn.nodelay", "dyn.flown", "dyn.flown.nodelay"])
+@pytest.mark.parametrize("name", ["kin", "dyn", "dyn.nodelay", "dyn.flown", "dyn.flown.nodelay",
+                                  "flown"])
 def test_exported_baseline_step_equals_python_on_a_closed_loop_run(baselines, tmp_path, name):
     folder, arts = baselines
     out = tmp_path / "c"
@@ -88,11 +96,11 @@ def test_exported_baseline_step_equals_python_on_a_closed_loop_run(baselines, tm
     diff = replay_report(name, rec, C, U, line)
     assert diff <= 1e-9
     assert np.abs(U).max() > 0.5                             # the run does move
-    if name.startswith("dyn.flown"):
+    if "flown" in name:
         assert info["law"]["command_derivative"] == "backward_difference"
         assert "mu_c_prev[4]" in header and "C mu_c," in header
         # the flown options change the command (the check above is not vacuous for them)
-        base = REGISTRY["dynamic_compensation"].build(
+        base = REGISTRY[arts[name]["type"]].build(
             dict(arts[name], damping="measured", law_model=None, command_derivative="exact"))
         assert np.abs(simulate(MODEL, base, TABLE2, X0, 10.0, 0.01).control_u - U).max() > 0.05
 
