@@ -81,9 +81,11 @@ def _refusal(key: str, result: dict) -> RecipeError:
     """One line: the stage not recovered, its worst axis' residual against the threshold."""
     stage = next(s for s in STAGES if not result[s]["recovered"])
     part = result[stage]
+    if part.get("residual") is None:             # no logged mu_c: one fit against mu_ref
+        stage, part = "kinematic + compensation (fitted together against mu_ref)", \
+            result["compensation"]
     axis = part["worst_axis"]
-    res = part.get("residual") or result["compensation"]["residual"]
-    a = res[axis]
+    a = part["residual"][axis]
     return RecipeError(
         f"{key}.log: the {stage} law is not recovered from {Path(result['source']).name}: on "
         f"axis {axis} the p99 |residual| {a['p99']:.3g} is {100 * a['p99_ratio']:.3g} % of the "

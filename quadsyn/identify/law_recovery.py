@@ -39,11 +39,11 @@ alone: it is kept when its standard error allows (a noise-free log), with a note
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from ..controllers.laws import jacobian_apply, kinematic_law, kinematic_law_rate, pose_error
 from ..errors import LogError
 from ..logs.flightlog import FlightLog
+from .robust_fit import robust_fit, robust_stderr, std_errors, trimmed_lstsq
 
 THRESHOLD = 0.05            # p99 |residual| <= 5 % of p99 |logged signal| on every axis
 RULE = ("recovered when, on every axis, the 99th percentile of |residual| is at most "
@@ -52,9 +52,7 @@ RULE = ("recovered when, on every axis, the 99th percentile of |residual| is at 
 LINEAR_TANH = 0.1           # |argument| p99 below this: tanh(a) within 0.3 % of a (linear)
 WEAK_TANH = 0.3             # below this the saturation rests on tanh's curvature alone (noted)
 REL_SE_MAX = 0.1            # relative standard error above this: not identifiable
-GROSS = 20.0                # residuals beyond 20 robust sigmas of a start: left out of pass 1
 JOINT_NFEV = 300            # per pass of a 24-parameter fit (converging ones take < 150)
-LOG_BOUND = 12.0            # every parameter within e^-12 .. e^12 (the fit works on logs)
 WORLD_AXES = ("x", "y", "z", "psi")
 BODY_AXES = ("u_l", "u_m", "u_n", "omega")
 DAMPING = ("measured", "commanded")
@@ -88,87 +86,6 @@ def _score(stats: dict) -> float:
     """One number to rank candidates (structures, state samples): the mean over the axes of the
     rule's statistic, p99 |residual| / p99 |logged| (robust to a few glitches, as the rule)."""
     return float(np.mean([v["p99_ratio"] for v in stats["axes"].values()]))
-
-
-# -- robust fitting -----------------------------------------------------------------------
-def _robust_scale(r: np.ndarray, floor: float) -> float:
-    """1.4826 MAD: the residual scale of the inliers (the robust loss's f_scale)."""
-    return max(1.4826 * float(np.median(np.abs(r - np.median(r)))), floor)
-
-
-def _fit(fun, starts, floor: float, max_nfev: int = 2000):
-    """Robust least squares of ``fun(theta) -> residuals`` from each start (log-parameters).
-
-    Two passes: the ``soft_l1`` loss (convex near the start) on the samples within ``GROSS``
-    robust sigmas of the start's residual, then the ``cauchy`` loss on all samples from its
-    solution, each with ``f_scale`` the robust scale of the residuals it starts from (a
-    redescending loss: samples far off, a start-up transient or a glitch, stop pulling at all;
-    soft_l1 alone still lets a few residuals of 1e3 sigmas drag the fit).
-    The start with the lowest Cauchy cost at a common scale wins; returns (theta, scale).
-    ``max_nfev`` caps each pass (a fit stopped by it keeps its residual, which the rule then
-    judges: an unconverged fit can only fail to recover a law, never pass one falsely).
-    """
-    sols = []
-    for x0 in starts:
-        x = np.clip(x0, -LOG_BOUND + 1e-9, LOG_BOUND - 1e-9)
-        r0 = fun(x)
-        scale = _robust_scale(r0, floor)
-        keep = np.abs(r0) <= GROSS * scale          # pass 1 without the gross outliers
-        for loss, f in (("soft_l1", lambda th: fun(th)[keep]), ("cauchy", fun)):
-            sol = least_squares(f, x, loss=loss, f_scale=scale, x_scale="jac",
-                                max_nfev=max_nfev, bounds=(-LOG_BOUND, LOG_BOUND))
-            x = sol.x
-            scale = _robust_scale(fun(x), floor)
-        sols.append((x, scale, fun(x)))
-    common = min(sc for _, sc, _ in sols)
-    costs = [float(np.sum(np.log1p((r / common) ** 2))) for _, _, r in sols]   # Cauchy rho
-    x, scale, _ = sols[int(np.argmin(costs))]
-    return x, scale
-
-
-def _trimmed_lstsq(A: np.ndarray, y: np.ndarray, passes: int = 3) -> np.ndarray:
-    """Least squares refitted on the samples within 3 robust sigmas, regressor rows beyond
-    ``GROSS`` robust sigmas of their column left out (a first guess that a few far-off samples,
-    residuals or leverage points, do not steer)."""
-    med = np.median(A, axis=0)
-    spread = np.array([_robust_scale(A[:, i], 1e-12) for i in range(A.shape[1])])
-    keep = np.all(np.abs(A - med) <= GROSS * spread, axis=1)
-    if keep.sum() <= A.shape[1]:
-        keep = np.ones(y.shape[0], bool)
-    coef = np.zeros(A.shape[1])
-    for _ in range(passes):
-        coef = np.linalg.lstsq(A[keep], y[keep], rcond=None)[0]
-        r = y - A @ coef
-        keep = np.abs(r) <= 3 * _robust_scale(r[keep], 1e-12)
-        if keep.sum() <= A.shape[1]:
-            break
-    return coef
-
-
-def _stderr(fun, theta: np.ndarray, scale: float) -> np.ndarray:
-    """Covariance of the log-parameters: s^2 (J'J)^-1 on the inliers (|r| <= 3 scale), J by
-    central differences; inf where J'J is singular."""
-    r = fun(theta)
-    keep = np.abs(r) <= 3 * scale
-    J = np.empty((r.shape[0], theta.shape[0]))
-    for i in range(theta.shape[0]):
-        h = 1e-6 * max(1.0, abs(theta[i]))
-        e = np.zeros_like(theta)
-        e[i] = h
-        J[:, i] = (fun(theta + e) - fun(theta - e)) / (2 * h)
-    J, rk = J[keep], r[keep]
-    dof = max(rk.shape[0] - theta.shape[0], 1)
-    s2 = float(rk @ rk) / dof
-    try:
-        cov = s2 * np.linalg.inv(J.T @ J)
-    except np.linalg.LinAlgError:
-        cov = np.full((theta.shape[0],) * 2, np.inf)
-    return cov
-
-
-def _se(values: np.ndarray, cov: np.ndarray) -> np.ndarray:
-    """Standard errors of exp(theta) from the covariance of theta (delta method)."""
-    return np.abs(values) * np.sqrt(np.maximum(np.diag(cov), 0.0))
 
 
 def _p99(a) -> float:
@@ -218,12 +135,12 @@ def _kinematic_axis(e: np.ndarray, y: np.ndarray):
     floor = 1e-9 + 1e-6 * float(np.sqrt(np.mean(y ** 2)))
     fun = lambda th: np.exp(th[1]) * np.tanh(np.exp(th[0] - th[1]) * e) - y   # eq. 25, axis i
     small = np.abs(e) <= np.percentile(np.abs(e), 50)        # where tanh is nearly linear
-    k1 = float(_trimmed_lstsq(e[small, None], y[small])[0]) if np.any(e[small]) else 1.0
+    k1 = float(trimmed_lstsq(e[small, None], y[small])[0]) if np.any(e[small]) else 1.0
     k1 = k1 if k1 > 0 else 1.0
     top = max(_p99(y), 1e-6)
     starts = [np.log([k1, f * top]) for f in (1.5, 5.0, 50.0)]
-    theta, scale = _fit(fun, starts, floor)
-    return np.exp(theta), _stderr(fun, theta, scale)
+    theta, scale = robust_fit(fun, starts, floor)
+    return np.exp(theta), robust_stderr(fun, theta, scale)
 
 
 def kinematic_command(eta, eta_d, deta_d, K1, K2) -> np.ndarray:
@@ -249,7 +166,7 @@ def fit_kinematic(log: FlightLog, target: np.ndarray, desired, threshold: float,
         fits[which] = (K1, K2, covs, stats, e)
     which = min(candidates, key=candidates.get)
     K1, K2, covs, stats, e = fits[which]
-    se = np.array([_se(np.array([K1[i], K2[i]]), covs[i]) for i in range(4)])
+    se = np.array([std_errors(np.array([K1[i], K2[i]]), covs[i]) for i in range(4)])
     arg = np.array([_p99(K1[i] * e[:, i] / K2[i]) for i in range(4)])
     ident_k2 = [bool(se[i, 1] <= REL_SE_MAX * K2[i] and arg[i] >= LINEAR_TANH)
                 for i in range(4)]
@@ -290,21 +207,21 @@ def _compensation_axis(mu, mu_c, dmu, d, y):
         return m * (dmu + k4 * np.tanh(k3 * e / k4)) + c * d - y               # eq. 29-30
 
     A = np.column_stack([dmu, e, d])                 # linear regime: M, M K3, C
-    coef = _trimmed_lstsq(A, y)
+    coef = trimmed_lstsq(A, y)
     m0 = coef[0] if coef[0] > 0 else 0.3
     k30 = coef[1] / m0 if coef[1] > 0 else 1.0
     c0 = coef[2] if coef[2] > 0 else 1.0
     top = max(_p99(k30 * e), 1e-6)
     starts = [np.log([m0, c0, k30, f * top]) for f in (0.5, 2.0, 20.0)]
-    theta, scale = _fit(fun, starts, floor)
-    return np.exp(theta), _stderr(fun, theta, scale)
+    theta, scale = robust_fit(fun, starts, floor)
+    return np.exp(theta), robust_stderr(fun, theta, scale)
 
 
 def _compensation_summary(params, covs, e, stats) -> dict:
     """Gains, model, standard errors and identifiability of eq. 29-30 per axis; ``params[j]``
     and ``covs[j]`` in the order (M, C, K3, K4) (the covariance of their logs)."""
     M, C, K3, K4 = (np.array([p[i] for p in params]) for i in range(4))
-    se = np.array([_se(params[j], covs[j]) for j in range(4)])        # (axis, [M, C, K3, K4])
+    se = np.array([std_errors(params[j], covs[j]) for j in range(4)])  # axis x (M, C, K3, K4)
     mk3_se = [abs(M[j] * K3[j]) * float(np.sqrt(max(covs[j][0, 0] + covs[j][2, 2]
                                                     + 2 * covs[j][0, 2], 0.0)))
               for j in range(4)]
@@ -408,7 +325,7 @@ def fit_joint(log: FlightLog, desired, period_s: float, threshold: float,
                                            y[:, j])[0] for j in range(4)]
                 M0, C0, K30, K40 = (np.array([q[i] for q in init]) for i in range(4))
                 x0 = np.log(np.concatenate([K1, K2, K30, K40, M0, C0]))
-                theta, scale = _fit(fun, [x0], floor, max_nfev=JOINT_NFEV)
+                theta, scale = robust_fit(fun, [x0], floor, max_nfev=JOINT_NFEV)
                 u, mu_c = _joint_model(theta, eta, mu, p, dp, ddp, period_s, damping, deriv)
                 stats = residual_stats(y - u, y, threshold)
                 name = f"{which}:{damping}/{deriv}"
@@ -418,28 +335,33 @@ def fit_joint(log: FlightLog, desired, period_s: float, threshold: float,
                     best = (table[name]["score_mean_p99_ratio"], which, damping, deriv,
                             theta, scale, fun, stats, mu_c - mu, eta, p)
     _, which, damping, deriv, theta, scale, fun, stats, e_mu, eta, p = best
-    cov = _stderr(fun, theta, scale)
+    cov = robust_stderr(fun, theta, scale)
     vals = np.exp(theta)
-    se = _se(vals, cov).reshape(6, 4)
+    se = std_errors(vals, cov).reshape(6, 4)
     K1, K2, K3, K4, M, C = vals.reshape(6, 4)
     e = pose_error(p, eta)
     arg = np.array([_p99(K1[i] * e[:, i] / K2[i]) for i in range(4)])
+    ident_k2 = [bool(se[1, i] <= REL_SE_MAX * K2[i] and arg[i] >= LINEAR_TANH)
+                for i in range(4)]
     kin = {"fitted_against": "mu_ref (the kinematic command is not logged: only mu_ref can be "
                              "fitted; K1, K2 are identified through the compensation)",
            "state_sample": which, "K1": K1.tolist(), "K2": K2.tolist(),
            "stderr": {"K1": se[0].tolist(), "K2": se[1].tolist()},
            "identifiable": {"K1": [bool(se[0, i] <= REL_SE_MAX * K1[i]) for i in range(4)],
-                            "K2": [bool(se[1, i] <= REL_SE_MAX * K2[i] and arg[i] >= LINEAR_TANH)
-                                   for i in range(4)]},
-           "tanh_argument_p99": arg.tolist(), "notes": [],
+                            "K2": ident_k2},
+           "tanh_argument_p99": arg.tolist(),
+           "notes": _saturation_notes("K2", WORLD_AXES, ident_k2, arg, se[1] / K2,
+                                      "|K1 e / K2|", lambda i: f"K1 = {K1[i]:.4g} (the slope)"),
            "residual": None, "worst_axis": stats["worst_axis"],
            "worst_p99_ratio": stats["worst_p99_ratio"], "recovered": stats["recovered"]}
     covs = [cov[np.ix_([16 + j, 20 + j, 8 + j, 12 + j], [16 + j, 20 + j, 8 + j, 12 + j])]
             for j in range(4)]
     params = [np.array([M[j], C[j], K3[j], K4[j]]) for j in range(4)]
     comp = {"fitted_against": "mu_ref", "damping": damping, "command_derivative": deriv,
-            "structures": table}
+            "state_sample": which, "structures": table,
+            **_ranking(table, f"{which}:{damping}/{deriv}")}
     comp.update(_compensation_summary(params, covs, e_mu, stats))
+    comp["notes"] = comp["notes"] + comp.pop("ranking_notes")
     return kin, comp
 
 

@@ -148,6 +148,9 @@ def test_commands_that_follow_no_law_are_not_recovered():
     assert r["compensation"]["worst_p99_ratio"] > 0.5
     text = "\n".join(summary(r))
     assert "NOT recovered" in text and "above the threshold" in text
+    from quadsyn.controllers.flown_law import _refusal
+    assert "c.log: the kinematic + compensation (fitted together against mu_ref) law is not " \
+           "recovered from random: on axis" in str(_refusal("c", r))
 
 
 # -- the real M100 closed-loop flight -------------------------------------------------------
