@@ -31,6 +31,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import cumulative_trapezoid
 from scipy.optimize import minimize
+from scipy.special import expit
 
 from ..logs.flightlog import FlightLog
 from ..models.velocity import AXES, VelocityModel
@@ -38,6 +39,10 @@ from ..models.velocity import AXES, VelocityModel
 POSE = ("x", "y", "z", "psi")
 PAIRS = ((0, 8), (2, 10), (4, 12), (7, 17))     # (m, c) of each axis in p1..p18
 T_MIN_S, T_MAX_FACTOR = 0.05, 5.0                # correlation times: 50 ms .. 5 flight lengths
+BANDS_PER_OCTAVE = 3
+NOISE_FLOOR_HZ = 5.0   # above this the residual is taken as velocity-measurement noise
+Z_CUT = 6.0           # a drawn flight's log-intensity is cut at this many spreads
+SCALE_BAND_HZ = 1.0    # the flights' intensity spread is measured where a closed loop feels it
 F_MAX_HZ = 1.0     # eq. S2 is fitted below this: above it the position and velocity estimates'
                    # relative timing (a sample of lag), not the drift, shapes the increments
 
@@ -78,26 +83,10 @@ def _fit(spec, ws, Is, starts):
 
 
 # -- eq. S1: input disturbance + velocity noise from the free-run residual ------------------
-def _s1(m: float, c: float, h: float, K: int, T_max: float):
-    def spec(th, w):
-        om = w / h                                        # rad/s
-        S = np.full_like(w, np.exp(2 * th[0]) * h)        # white velocity noise s_v^2 h ... per sample
-        G2 = 1.0 / (m ** 2 * om ** 2 + c ** 2)
-        for i in range(K):
-            sig, T = np.exp(th[1 + 2 * i]), _tau(th[2 + 2 * i], T_max)
-            S = S + G2 * 2 * sig ** 2 * T / (1 + (om * T) ** 2)      # eq. S1
-        return S / h                                      # density per rad/sample
-    return spec
-
-
-def _tau(z: float, T_max: float) -> float:
-    """A correlation time in (T_MIN_S, T_max) from an unbounded parameter."""
-    return T_MIN_S + (T_max - T_MIN_S) / (1.0 + np.exp(-z))
-
-
-def _untau(T: float, T_max: float) -> float:
-    f = np.clip((T - T_MIN_S) / (T_max - T_MIN_S), 1e-6, 1 - 1e-6)
-    return float(np.log(f / (1 - f)))
+def band_edges(f_min: float, f_max: float) -> np.ndarray:
+    """Log-spaced band edges, ``BANDS_PER_OCTAVE`` a doubling, from f_min to f_max [Hz]."""
+    n = max(1, int(np.ceil(BANDS_PER_OCTAVE * np.log2(f_max / f_min))))
+    return f_min * (f_max / f_min) ** (np.arange(n + 1) / n)
 
 
 def velocity_residuals(model: VelocityModel, logs: list[FlightLog], h: float) -> list:
@@ -106,39 +95,89 @@ def velocity_residuals(model: VelocityModel, logs: list[FlightLog], h: float) ->
     return [uniform(log.t, log.mu - free_run(model, log), h) for log in logs]
 
 
-def fit_input_disturbance(model: VelocityModel, logs: list[FlightLog], h: float,
-                          max_components: int = 2) -> dict:
-    """Per axis: the components of eq. S1 chosen by BIC and the velocity noise std."""
+def flight_scale_log_std(ratios: list[np.ndarray]) -> float:
+    """The spread between flights of the log power ratio measured / model (one mean ratio per
+    flight over its bins): the flight-to-flight variation of the process' intensity that one
+    stationary spectrum cannot show (sample std, n - 1 dof; 0 for a single flight)."""
+    logs = np.log([max(float(np.mean(r)), 1e-12) for r in ratios if r.size])
+    return float(np.std(logs, ddof=1)) if logs.shape[0] > 1 else 0.0
+
+
+def fit_input_disturbance(model: VelocityModel, logs: list[FlightLog], h: float) -> dict:
+    """Per axis: the input disturbance's one-sided density G_d(f) in log-spaced bands (eq. S1
+    inverted), the white velocity-noise floor and the flights' intensity spread.
+
+    With the pooled periodogram I_k of the residual (E I = S_e / h in rad/sample units, so the
+    one-sided density is G_e = 2 h I), the noise floor G_n is the lowest band mean above
+    ``NOISE_FLOOR_HZ`` and, per band, G_d = mean((G_e - G_n) / |G(j 2 pi f)|^2) (eq. S1 solved
+    for S_d; |G|^2 = 1 / ((2 pi f m)^2 + c^2)).
+    """
     model = model.first_order()
     res = velocity_residuals(model, logs, h)
-    T_max = T_MAX_FACTOR * max(log.t[-1] - log.t[0] for log in logs)
+    f_min = 1.0 / max(log.t[-1] - log.t[0] for log in logs)
+    edges = band_edges(f_min, 0.5 / h)
     axes = {}
     for j, a in enumerate(AXES):
-        pg = [periodogram(r[:, j]) for r in res]
-        ws, Is = [p[0] for p in pg], [p[1] for p in pg]
-        n = sum(w.shape[0] for w in ws)
         m, c = model.params[PAIRS[j][0]], model.params[PAIRS[j][1]]
-        var = float(np.mean(np.concatenate([r[:, j] for r in res]) ** 2))
-        fits = []
-        for K in range(max_components + 1):
-            spec = _s1(m, c, h, K, T_max)
-            starts = []
-            for taus in ([0.3], [2.0], [10.0])[:3] if K == 1 else \
-                    ([[]] if K == 0 else [[0.3, 10.0], [0.1, 3.0], [1.0, 30.0]]):
-                taus = list(np.atleast_1d(taus))
-                x0 = [0.5 * np.log(var / 4)]
-                for T in taus:
-                    x0 += [0.5 * np.log(var * c ** 2 / max(K, 1)), _untau(T, T_max)]
-                starts.append(np.array(x0, float))
-            r = _fit(spec, ws, Is, starts)
-            fits.append((2 * r.fun + len(r.x) * np.log(n), K, r.x, r.fun))
-        bic, K, th, nll = min(fits, key=lambda f: f[0])
-        comps = sorted(({"sigma": float(np.exp(th[1 + 2 * i])),
-                         "tau_c_s": float(_tau(th[2 + 2 * i], T_max))} for i in range(K)),
-                       key=lambda d: d["tau_c_s"])
-        axes[a] = {"components": comps, "velocity_noise_std": float(np.exp(th[0])),
-                   "bic": {str(f[1]): float(f[0]) for f in fits}, "n_frequencies": int(n)}
+        pg = [periodogram(r[:, j]) for r in res]
+        f = np.concatenate([w for w, _ in pg]) / (2 * np.pi * h)
+        Ge = 2 * h * np.concatenate([i for _, i in pg])
+        band = np.digitize(f, edges) - 1
+        means = np.array([Ge[band == b].mean() if np.any(band == b) else np.nan
+                          for b in range(edges.shape[0] - 1)])
+        centre = np.sqrt(edges[:-1] * edges[1:])
+        hi = (centre >= NOISE_FLOOR_HZ) & np.isfinite(means)
+        Gn = float(np.nanmin(means[hi])) if np.any(hi) else 0.0
+        inv_G2 = (2 * np.pi * f * m) ** 2 + c ** 2
+        Gd = np.array([np.mean(np.maximum(Ge[band == b] - Gn, 0.0) * inv_G2[band == b])
+                       if np.any(band == b) else np.nan for b in range(edges.shape[0] - 1)])
+        ok = np.isfinite(Gd)
+        centre, Gd = centre[ok], Gd[ok]
+        ratios = []
+        for w, i in pg:                            # each flight against the pooled density
+            fk = w / (2 * np.pi * h)
+            low = fk <= SCALE_BAND_HZ
+            model_Ge = density_at(centre, Gd, fk[low]) / inv_G2_at(fk[low], m, c) + Gn
+            ratios.append(2 * h * i[low] / model_Ge)
+        axes[a] = {"frequency_hz": centre.tolist(), "density": Gd.tolist(),
+                   "velocity_noise_std": float(np.sqrt(Gn / (2 * h))),
+                   "flight_log_std": flight_scale_log_std(ratios)}
     return axes
+
+
+def inv_G2_at(f, m, c):
+    return (2 * np.pi * np.asarray(f) * m) ** 2 + c ** 2
+
+
+def density_at(centre, density, f) -> np.ndarray:
+    """A band density at frequencies ``f``: linear in log-log between band centres, held
+    beyond the first and last (the lowest band stands for everything slower)."""
+    lc = np.log(np.asarray(centre, float))
+    ld = np.log(np.maximum(np.asarray(density, float), 1e-30))
+    lf = np.log(np.clip(np.asarray(f, float), np.exp(lc[0]), np.exp(lc[-1])))
+    return np.exp(np.interp(lf, lc, ld))
+
+
+def synthesize(centre, density, n: int, h: float, rng: np.random.Generator) -> np.ndarray:
+    """``n`` samples at step ``h`` of a stationary Gaussian process of one-sided density
+    G(f) (spectral synthesis): X_k = W_k sqrt(G(f_k) / (2 h)), W = rfft(white), x = irfft(X).
+    The record is generated twice as long and cut, so it carries no period of its own."""
+    N = 2 * n
+    W = np.fft.rfft(rng.standard_normal(N))
+    f = np.fft.rfftfreq(N, h)
+    G = density_at(centre, density, np.maximum(f, f[1]))
+    G[0] = 0.0                                     # zero mean: the slowest band covers drift
+    return np.fft.irfft(W * np.sqrt(G / (2 * h)), n=N)[:n]
+
+
+def _tau(z: float, T_max: float) -> float:
+    """A correlation time in (T_MIN_S, T_max) from an unbounded parameter."""
+    return T_MIN_S + (T_max - T_MIN_S) * float(expit(z))
+
+
+def _untau(T: float, T_max: float) -> float:
+    f = np.clip((T - T_MIN_S) / (T_max - T_MIN_S), 1e-6, 1 - 1e-6)
+    return float(np.log(f / (1 - f)))
 
 
 # -- eq. S2: position noise and drift from position against integrated velocity -------------
@@ -233,7 +272,9 @@ def fit_position_sensing(logs: list[FlightLog], h: float, max_components: int = 
         comps = sorted(({"sigma": float(np.exp(th[1 + 2 * i])),
                          "tau_c_s": float(_tau(th[2 + 2 * i], T_max))} for i in range(K)),
                        key=lambda d: d["tau_c_s"])
-        axes[a] = {"white_std": white, "drift_rate": comps,
+        spec = _s2(h, T_max, K)
+        spread = flight_scale_log_std([i / spec(th, w) for w, i in zip(ws, Is)])
+        axes[a] = {"white_std": white, "drift_rate": comps, "flight_log_std": spread,
                    "velocity_lag_s": [float(v) for v in lags[:, j]],
                    "bic": {str(f[1]): float(f[0]) for f in fits}}
     return axes
@@ -246,16 +287,48 @@ def spectral_blocks(model: VelocityModel, logs: list[FlightLog]) -> tuple[dict, 
     vel = fit_input_disturbance(model, logs, h)
     pos = fit_position_sensing(logs, h)
     disturbance = {
-        "method": "sum of first-order Gauss-Markov processes at the model input (eq. S1 of "
-                  "quadsyn.identify.spectral), fitted to the free-run velocity residual's "
-                  "periodogram by the Whittle likelihood, components chosen by BIC",
+        "method": "input disturbance with the one-sided density (per log-spaced band) that "
+                  "the free-run velocity residual's periodogram gives through the axis' lag "
+                  "(eq. S1 of quadsyn.identify.spectral), intensity varying between flights "
+                  "(log-power spread flight_log_std over the training flights; a draw is a new "
+                  "flight: predictive Student t)",
         "sample_step_s": h,
-        "axes": {a: {"components": v["components"], "bic": v["bic"]} for a, v in vel.items()}}
+        "flights": len(logs),
+        "axes": {a: {"frequency_hz": v["frequency_hz"], "density": v["density"],
+                     "flight_log_std": v["flight_log_std"]} for a, v in vel.items()}}
     sensing = {
         "method": "position: white noise plus a drift whose rate is a sum of first-order "
                   "Gauss-Markov processes (eq. S2), fitted to the position against the "
                   "integrated velocity; velocity: white noise (eq. S1)",
         "sample_step_s": h,
+        "flights": len(logs),
         "position": pos,
         "velocity_std": {a: v["velocity_noise_std"] for a, v in vel.items()}}
     return disturbance, sensing
+
+
+def residual_density(log_residuals: list[np.ndarray], h: float, edges: np.ndarray):
+    """(band centres, pooled one-sided density 2 h mean(I)) of residual series at step h."""
+    pg = [periodogram(r) for r in log_residuals]
+    f = np.concatenate([w for w, _ in pg]) / (2 * np.pi * h)
+    G = 2 * h * np.concatenate([i for _, i in pg])
+    band = np.digitize(f, edges) - 1
+    idx = [b for b in range(edges.shape[0] - 1) if np.any(band == b)]
+    return (np.array([np.sqrt(edges[b] * edges[b + 1]) for b in idx]),
+            np.array([G[band == b].mean() for b in idx]))
+
+
+def flight_z(flights: int, rng: np.random.Generator) -> float:
+    """A new flight's standardized log-intensity: the predictive Student t of a sample of
+    ``flights`` flights, t_{n-1} sqrt(1 + 1/n) (the spread itself is estimated from n), cut
+    at +-Z_CUT; 0 from a single flight (no spread known)."""
+    n = int(flights)
+    if n < 2:
+        return 0.0
+    return float(np.clip(rng.standard_t(n - 1) * np.sqrt(1 + 1 / n), -Z_CUT, Z_CUT))
+
+
+def flight_factor(log_std: float, z: float) -> float:
+    """A draw's power factor: exp(s z - s^2 / 2), s the flights' log-std, z from
+    :func:`flight_z` (for z normal, mean 1: the pooled density is the flights' mean)."""
+    return float(np.exp(log_std * z - 0.5 * log_std ** 2))

@@ -75,6 +75,33 @@ def _correlation_figure(corr: dict, title: str):
     return fig
 
 
+def _spectrum_figure(model, logs, sims, dist: dict, sensing: dict | None):
+    """Per axis: the free-run residual's one-sided density (pooled periodogram, log bands)
+    against the model's: the input disturbance through the axis' lag plus the noise floor."""
+    from ..identify import spectral as sp
+    h = float(dist["sample_step_s"])
+    fo = model.first_order()
+    edges = sp.band_edges(1.0 / max(g.t[-1] - g.t[0] for g in logs), 0.5 / h)
+    fig, axs = plt.subplots(1, 4, figsize=(13, 3.0))
+    for j, (ax, a) in enumerate(zip(axs, AXES)):
+        res = [sp.uniform(g.t, (g.mu - s)[:, [j]], h)[:, 0] for g, s in zip(logs, sims)]
+        f, G = sp.residual_density(res, h, edges)
+        m, c = fo.params[sp.PAIRS[j][0]], fo.params[sp.PAIRS[j][1]]
+        d = dist["axes"][a]
+        through = sp.density_at(d["frequency_hz"], d["density"], f) / sp.inv_G2_at(f, m, c)
+        noise = 2 * h * (sensing["velocity_std"][a] if sensing else 0.0) ** 2
+        ax.loglog(f, G, "k.", label="residual (training logs)")
+        ax.loglog(f, through, "C0-", label="input disturbance through the lag")
+        ax.loglog(f, np.full_like(f, noise), "C1--", label="velocity noise floor")
+        ax.loglog(f, through + noise, "C3-", lw=0.8, label="model total")
+        ax.set_title(a)
+        ax.set_xlabel("frequency [Hz]")
+    axs[0].set_ylabel("one-sided density [unit²/Hz]")
+    axs[0].legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
 def _window(log) -> str:
     return f"t = {log.t[0]:.1f}–{log.t[-1]:.1f} s"
 
@@ -167,13 +194,14 @@ def identify_report(result, metrics: dict, train, train_sims, val, val_sims, not
                          "ARX(2, 2): least squares on the one-step equation error, then free "
                          "run on the sample index."))
     dist = model_doc.get("disturbance")
-    if dist and all("components" in v for v in dist["axes"].values()):
-        sections.append("<h2>Input disturbance model</h2>" + text(dist["method"]) + table_html(
-            ["axis", "components: sigma @ correlation time [s]", "BIC by number of components"],
-            [[a, "; ".join(f"{c['sigma']:.3g} @ {c['tau_c_s']:.3g}" for c in v["components"])
-              or "none (white velocity noise only)",
-              ", ".join(f"{k}: {b:.1f}" for k, b in v["bic"].items())]
-             for a, v in dist["axes"].items()]))
+    if dist and all("density" in v for v in dist["axes"].values()):
+        sections.append("<h2>Input disturbance model</h2>" + text(dist["method"])
+                        + figure_html(_spectrum_figure(result.model, train, train_sims, dist,
+                                                       model_doc.get("sensing")),
+                                      "residual spectra and the fitted components")
+                        + table_html(["axis", "flight-to-flight log-std of the power"],
+                                     [[a, v["flight_log_std"]]
+                                      for a, v in dist["axes"].items()]))
     elif dist:
         sections.append("<h2>Input disturbance model</h2>" + text(dist["method"]) + table_html(
             ["axis", "sigma", "correlation time [s]", "white fraction of the equation error"],
@@ -183,10 +211,10 @@ def identify_report(result, metrics: dict, train, train_sims, val, val_sims, not
     if sens:
         sections.append("<h2>Sensing model</h2>" + text(sens["method"]) + table_html(
             ["axis", "white std", "drift rate: sigma @ correlation time [s]",
-             "velocity lag per log [s]"],
+             "flight-to-flight log-std", "velocity lag per log [s]"],
             [[a, v["white_std"], "; ".join(f"{c['sigma']:.3g} @ {c['tau_c_s']:.3g}"
                                            for c in v["drift_rate"]),
-              ", ".join(f"{x:.3f}" for x in v["velocity_lag_s"])]
+              v.get("flight_log_std"), ", ".join(f"{x:.3f}" for x in v["velocity_lag_s"])]
              for a, v in sens["position"].items()])
             + table_html(["axis", "velocity noise std"],
                          [[a, v] for a, v in sens["velocity_std"].items()]))

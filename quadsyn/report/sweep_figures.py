@@ -117,6 +117,57 @@ def flown_table(entry: dict) -> str:
             "</h3>" + table_html(["controller", "band of", *AXES], rows) + "".join(sentences))
 
 
+def replay_figures(entry: dict) -> list:
+    """The flown error drawn over each controller's band of simulated error traces (p5-p95
+    shaded, p50 dashed), and the flown error density over the band of the draws' densities
+    (steady window); yaw in degrees. Empty without a flown trace or a band."""
+    flown = entry.get("flown") or {}
+    bands = {n: m["sweep"]["band"] for n, m in entry["controllers"].items()
+             if (m.get("sweep") or {}).get("band")}
+    if "trace" not in flown or not bands:
+        return []
+    unit = [1.0, 1.0, 1.0, float(np.rad2deg(1.0))]
+    ylab = ["x error [m]", "y error [m]", "z error [m]", "yaw error [deg]"]
+    figs = []
+    fig, axs = plt.subplots(4, 1, figsize=(12, 9), sharex=True)
+    ft = np.asarray(flown["trace"])
+    for i, (name, b) in enumerate(bands.items()):
+        tg = np.arange(len(b["trace"]["p50"])) * b["trace_step_s"]
+        for j, ax in enumerate(axs):
+            lo, mid, hi = (np.asarray(b["trace"][k])[:, j] * unit[j] for k in ("p5", "p50", "p95"))
+            ax.fill_between(tg, lo, hi, color=f"C{i}", alpha=0.2, lw=0,
+                            label=f"{name}: p5–p95 of {b['draws']} draws")
+            ax.plot(tg, mid, color=f"C{i}", ls="--", lw=0.8)
+    tf = np.arange(ft.shape[0]) * bands[next(iter(bands))]["trace_step_s"]
+    for j, ax in enumerate(axs):
+        ax.plot(tf, ft[:, j] * unit[j], "k", lw=1.0, label="the logged flight")
+        ax.set_ylabel(ylab[j])
+        ax.axvline(entry.get("steady_after_s", 0.0), color="grey", lw=0.5)
+    axs[0].legend(fontsize=7, ncol=3)
+    axs[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    figs.append((fig, "error traces: the flight over the predicted band"))
+    if "spectrum" in flown:
+        fig, axs = plt.subplots(1, 4, figsize=(13, 3.2))
+        fs = np.asarray(flown["spectrum"])
+        for i, (name, b) in enumerate(bands.items()):
+            f = np.asarray(b["frequency_hz"])
+            for j, ax in enumerate(axs):
+                lo, mid, hi = (np.asarray(b["spectrum"][k])[:, j] * unit[j] ** 2
+                               for k in ("p5", "p50", "p95"))
+                ax.fill_between(f, lo, hi, color=f"C{i}", alpha=0.2, lw=0, label=name)
+                ax.plot(f, mid, color=f"C{i}", ls="--", lw=0.8)
+        for j, ax in enumerate(axs):
+            ax.loglog(f[:fs.shape[0]], fs[:, j] * unit[j] ** 2, "k", lw=1.0, label="the logged flight")
+            ax.set_title(AXES[j])
+            ax.set_xlabel("frequency [Hz]")
+        axs[0].set_ylabel("error density (steady window) [unit²/Hz]")
+        axs[0].legend(fontsize=7)
+        fig.tight_layout()
+        figs.append((fig, "error spectra: the flight over the predicted band"))
+    return figs
+
+
 def box_plots(scenario: str, draws, entry: dict):
     """One row of box plots per metric (axes x, y, z, psi), a box per controller; the flown
     value as a horizontal line."""
@@ -174,6 +225,8 @@ def sweep_section(scenario: str, entry: dict, draws=None) -> str:
     parts.append(text("Each cell: p5 / p50 / p95 over the seeded draws (see draws.csv)."))
     parts.append(sweep_table(entry))
     parts.append(flown_table(entry))
+    for fig, what in replay_figures(entry):
+        parts.append(figure_html(fig, f"{html.escape(scenario)} {what}"))
     fig = box_plots(scenario, draws, entry)
     if fig is not None:
         parts.append(figure_html(fig, f"{html.escape(scenario)} sweep"))

@@ -211,12 +211,16 @@ def disturbance_samples(block: dict, n: int, dt: float, rng: np.random.Generator
     try:
         h = float(block.get("sample_step_s") or dt)
         spec = [block["axes"][a] for a in axes]
+        if all("density" in s for s in spec):
+            return _band_disturbance(spec, n, dt, h, rng, key,
+                                     int(block.get("flights", 1)))
         comps = [[(float(c["sigma"]), float(c["tau_c_s"])) for c in s["components"]]
                  if "components" in s else [(float(s["sigma"]), s.get("tau_c_s"))]
                  for s in spec]
     except (KeyError, TypeError, ValueError, AttributeError):
         raise RecipeError(f"{key}: the model's disturbance block should give axes "
-                          f"{', '.join(axes)} with components (or sigma and tau_c_s)") from None
+                          f"{', '.join(axes)} with sigma and tau_c_s (or frequency_hz and "
+                          "density)") from None
     for c in comps:
         if not all(np.isfinite(sg) and sg >= 0 and (tau is None or (np.isfinite(float(tau))
                    and float(tau) > 0)) for sg, tau in c):
@@ -232,6 +236,32 @@ def disturbance_samples(block: dict, n: int, dt: float, rng: np.random.Generator
                 hold = max(1, int(round(h / dt)))           # white at the log's sample rate
                 w = sigma * gen[j].standard_normal(n // hold + 1)
                 out[:, j] += np.repeat(w, hold)[:n]
+    return out
+
+
+def _band_disturbance(spec, n: int, dt: float, h: float, rng, key: str,
+                      flights: int = 1) -> np.ndarray:
+    """The band-density disturbance (``identify.disturbance: spectral``): per axis a record
+    synthesized at the log's step ``h`` and held per step onto the integration grid, its power
+    scaled by the draw's flight factor (one z shared by the axes: one flight)."""
+    from ..identify.spectral import flight_factor, flight_z, synthesize
+    cf = [(np.asarray(s["frequency_hz"], float), np.asarray(s["density"], float),
+           float(s.get("flight_log_std", 0.0))) for s in spec]
+    for f, d, ls in cf:
+        if (f.ndim != 1 or f.shape != d.shape or f.shape[0] < 1 or not np.all(np.isfinite(f))
+                or not np.all(np.isfinite(d)) or np.any(f <= 0) or np.any(np.diff(f) <= 0)
+                or np.any(d < 0) or not (np.isfinite(ls) and 0 <= ls <= 5)):
+            raise RecipeError(f"{key}: the model's disturbance block should give increasing "
+                              "positive frequency_hz, as many non-negative densities and "
+                              "flight_log_std in [0, 5]")
+    gen = rng.spawn(len(spec) + 1)
+    z = flight_z(flights, gen[-1])
+    hold = max(1, int(round(h / dt)))
+    m = n // hold + 2
+    out = np.zeros((n, len(spec)))
+    for j, (f, d, ls) in enumerate(cf):
+        x = synthesize(f, d * flight_factor(ls, z), m, h, gen[j])
+        out[:, j] = np.repeat(x, hold)[:n]
     return out
 
 

@@ -95,16 +95,23 @@ class DriftingSensor:
     ``white_std`` and b a drift whose rate is a sum of first-order Gauss-Markov processes,
     advanced exactly: r+ = a r + sigma sqrt(1 - a^2) w, a = e^{-h/T}, then b+ = b + h r
     (eq. S2 of :mod:`quadsyn.identify.spectral`); the body velocity reads mu + white noise.
-    b starts at 0 (a log's local frame is set at its first sample), r stationary.
+    b starts at 0 (a log's local frame is set at its first sample), r stationary. The drift's
+    power is scaled per draw by a flight factor (``flight_log_std``, the predictive t of
+    :func:`quadsyn.identify.spectral.flight_z`; one draw shared by the axes), the
+    flight-to-flight spread of its intensity.
     """
 
     def __init__(self, block: dict, period: float, rng: np.random.Generator):
+        from ..identify.spectral import flight_factor, flight_z
         self.h, self.rng = float(period), rng
         pos = block["position"]
+        z = flight_z(int(block.get("flights", 1)), rng)   # one flight: one z for the axes
         names = ("x", "y", "z", "psi")
         self.white = np.array([float(pos[a]["white_std"]) for a in names])
-        comps = [(j, float(c["sigma"]), float(c["tau_c_s"])) for j, a in enumerate(names)
-                 for c in pos[a]["drift_rate"]]
+        scale = [np.sqrt(flight_factor(float(pos[a].get("flight_log_std", 0.0)), z))
+                 for a in names]
+        comps = [(j, scale[j] * float(c["sigma"]), float(c["tau_c_s"]))
+                 for j, a in enumerate(names) for c in pos[a]["drift_rate"]]
         self.axis = np.array([c[0] for c in comps], int)
         self.sigma = np.array([c[1] for c in comps])
         self.a = np.exp(-self.h / np.array([c[2] for c in comps]))

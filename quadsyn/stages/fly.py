@@ -131,10 +131,15 @@ def fly_task(task: tuple) -> dict:
     recipe_path, folder, scen, name, index, seed = task
     recipe, arts = _loaded(str(recipe_path), str(folder))
     scenario = next(s for s in recipe.validate.scenarios if s.name == scen)
-    _, m, _ = fly(recipe, scenario, arts, name, int(index), int(seed))
+    result, m, _ = fly(recipe, scenario, arts, name, int(index), int(seed))
     if m["diverged"]:
         raise FloatingPointError("the closed loop diverged (non-finite state)")
-    return {k: m[k] for k in SWEEP_METRICS if k in m}
+    out = {k: m[k] for k in SWEEP_METRICS if k in m}
+    if scenario.compare == "flown":              # the band the flight is drawn against
+        from ..sim.replay_band import draw_record
+        t, e = logged_error(result)
+        out["band"] = draw_record(t, e, scenario.duration_s, scenario.steady_after_s)
+    return out
 
 
 def flown_metrics(scenario, dt: float) -> dict:
@@ -142,17 +147,31 @@ def flown_metrics(scenario, dt: float) -> dict:
     t = np.arange(int(round(scenario.duration_s / dt)) + 1) * dt
     e = scenario.reference.flown_error(t)
     keep = np.all(np.isfinite(e), axis=1)
-    return error_metrics(t[keep], e[keep], scenario.steady_after_s)
+    from ..sim.replay_band import draw_record
+    out = error_metrics(t[keep], e[keep], scenario.steady_after_s)
+    rec = draw_record(t[keep], e[keep], scenario.duration_s, scenario.steady_after_s)
+    out["trace"] = rec["trace"].astype(float).tolist()
+    out["spectrum"] = rec["spectrum"].tolist()
+    return out
 
 
 def logged_metrics(result, steady_after_s: float) -> dict:
     """``logged_rmse`` and ``logged_steady_rmse``: the error of the pose the controller saw at
     its samples (what a flight log records: the estimate, drift and noise included)."""
+    t, e = logged_error(result)
+    m = error_metrics(t, e, steady_after_s)
+    return {"logged_rmse": m["rmse"], "logged_steady_rmse": m["steady_rmse"]}
+
+
+def logged_error(result) -> tuple[np.ndarray, np.ndarray]:
+    """(control instants, reference - seen pose): the error a log records (the true pose's
+    error where the run had no sensor)."""
+    if result.control_pose is None:
+        return result.t, result.error
     p, _, _ = result_reference(result)
     e = p - result.control_pose
     e[:, 3] = np.angle(np.exp(1j * e[:, 3]))
-    m = error_metrics(result.control_t, e, steady_after_s)
-    return {"logged_rmse": m["rmse"], "logged_steady_rmse": m["steady_rmse"]}
+    return result.control_t, e
 
 
 def result_reference(result):

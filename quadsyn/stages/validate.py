@@ -91,6 +91,13 @@ def run_sweep(recipe: Recipe, folder: Path, runs: int, seed: int, backend: str =
         return [m for m in SWEEP_METRICS if any(m in (d.get("value") or {}) for d in ds)]
     summary = {scen: {name: summarize(ds, present(ds)) for name, ds in by.items()}
                for scen, by in groups.items()}
+    from ..sim.replay_band import summarize_band
+    for scenario in recipe.validate.scenarios:       # compare: flown: the band of traces
+        for name, ds in groups.get(scenario.name, {}).items():
+            recs = [d["value"]["band"] for d in ds if d["ok"] and "band" in d["value"]]
+            if recs:
+                summary[scenario.name][name]["band"] = summarize_band(
+                    recs, scenario.duration_s, scenario.steady_after_s)
     return pd.DataFrame(rows), summary
 
 
@@ -162,6 +169,12 @@ def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | No
             for name, block in by.items():
                 metrics["scenarios"][scen]["controllers"][name]["sweep"] = {
                     "seed": seed, **block}
+        from ..report.sweep_figures import calibration
+        for entry in metrics["scenarios"].values():
+            if entry.get("flown"):
+                entry["calibration"] = {n: calibration(entry["flown"], c["sweep"])
+                                        for n, c in entry["controllers"].items()
+                                        if c.get("sweep")}
     from ..report.validate_report import validate_report
     # the page is drawn from the traces as written, so quadsyn report rebuilds it exactly
     csv = {k: r.to_dataframe().to_csv(index=False, float_format="%.6g")

@@ -56,51 +56,63 @@ def test_position_drift_recovered():
         assert np.max(np.abs(fit[a]["velocity_lag_s"])) <= 0.02      # no lag generated
 
 
-def test_input_disturbance_recovered():
-    """mu of a first-order axis driven by a known GM input disturbance plus white noise."""
+def _velocity_model(m=0.3, c=0.9):
     from quadsyn.models.velocity import VelocityModel
-    m, c = 0.3, 0.9
     p = np.zeros(18)
     p[[0, 2, 4, 7]] = m
     p[[8, 10, 12, 17]] = c
-    model = VelocityModel(params=p, delay_s=np.zeros(4))
-    rng = np.random.default_rng(3)
-    n = int(200 / H)
+    return VelocityModel(params=p, delay_s=np.zeros(4))
+
+
+def _disturbed_logs(powers, sigma=0.1, tau=1.5, noise=0.01, T=200.0, seed=3, m=0.3, c=0.9):
+    """Logs of first-order axes driven by square-wave commands plus a GM input disturbance of
+    std sigma * sqrt(power) (one power per log), measured with white noise; exact ZOH steps."""
+    rng = np.random.default_rng(seed)
+    n = int(T / H)
     t = np.arange(n) * H
     logs = []
-    for _ in range(3):
+    for pw in powers:
         u = np.repeat(rng.uniform(-0.5, 0.5, (n // 60 + 1, 4)), 60, axis=0)[:n]
-        d = np.column_stack([gauss_markov(n, H, 0.1, 1.5, rng)[:, 0] for _ in range(4)])
+        d = np.column_stack([gauss_markov(n, H, sigma * np.sqrt(pw), tau, rng)[:, 0]
+                             for _ in range(4)])
         a = np.exp(-c * H / m)
         mu = np.zeros((n, 4))
-        for k in range(n - 1):                   # exact zero-order hold of u + d
+        for k in range(n - 1):
             mu[k + 1] = a * mu[k] + (1 - a) * (u[k] + d[k]) / c
-        meas = mu + 0.01 * rng.standard_normal(mu.shape)
-        logs.append(_log(t, np.zeros((n, 4)), meas, u))
-    fit = sp.fit_input_disturbance(model, logs, H)
+        logs.append(_log(t, np.zeros((n, 4)), mu + noise * rng.standard_normal(mu.shape), u))
+    return logs
+
+
+def test_input_disturbance_density_recovered():
+    """The band density against the GM's one-sided density 4 sigma^2 tau / (1 + (2 pi f tau)^2)
+    (closed form), and the noise floor against the generated noise."""
+    fit = sp.fit_input_disturbance(_velocity_model(), _disturbed_logs([1, 1, 1]), H)
     for a in ("u_l", "u_m"):
-        comps = fit[a]["components"]
-        assert len(comps) >= 1
-        main = max(comps, key=lambda q: q["sigma"])
-        assert main["sigma"] == pytest.approx(0.1, rel=0.3)
-        assert main["tau_c_s"] == pytest.approx(1.5, rel=0.5)
-        assert fit[a]["velocity_noise_std"] == pytest.approx(0.01, rel=0.3)
+        f, G = np.array(fit[a]["frequency_hz"]), np.array(fit[a]["density"])
+        keep = (f > 0.03) & (f < 2.0)
+        true = 4 * 0.1 ** 2 * 1.5 / (1 + (2 * np.pi * f[keep] * 1.5) ** 2)
+        ratio = np.log(G[keep] / true)
+        assert abs(np.mean(ratio)) < 0.15                   # no bias across the bands
+        wide = f[keep] > 0.1          # bands of 10+ periodogram bins (few-bin bands scatter)
+        assert np.max(np.abs(ratio[wide])) < 0.7            # each band within a factor 2
+        assert fit[a]["velocity_noise_std"] == pytest.approx(0.01, rel=0.35)
+        assert fit[a]["flight_log_std"] < 0.2               # three alike flights
 
 
-def test_white_only_residual_selects_no_component():
-    from quadsyn.models.velocity import VelocityModel
-    p = np.zeros(18)
-    p[[0, 2, 4, 7]] = 0.3
-    p[[8, 10, 12, 17]] = 0.9
-    model = VelocityModel(params=p, delay_s=np.zeros(4))
-    rng = np.random.default_rng(5)
-    n = int(120 / H)
-    t = np.arange(n) * H
-    logs = [_log(t, np.zeros((n, 4)), 0.02 * rng.standard_normal((n, 4)), np.zeros((n, 4)))
-            for _ in range(2)]
-    fit = sp.fit_input_disturbance(model, logs, H)
-    assert all(fit[a]["components"] == [] for a in fit)
-    assert fit["u_l"]["velocity_noise_std"] == pytest.approx(0.02, rel=0.1)
+def test_flight_spread_measured():
+    """Flights at 1, 4 and 1/4 of the power: log-std of the power ratios std(log 4^{0,1,-1})."""
+    fit = sp.fit_input_disturbance(_velocity_model(), _disturbed_logs([1, 4, 0.25]), H)
+    want = np.std(np.log([1, 4, 0.25]), ddof=1)
+    assert fit["u_l"]["flight_log_std"] == pytest.approx(want, rel=0.3)
+
+
+def test_synthesized_process_has_the_density():
+    """Variance of the synthesized record = int G df (for a GM density: sigma^2)."""
+    f = sp.band_edges(0.005, 0.5 / H)
+    G = 4 * 0.2 ** 2 * 1.0 / (1 + (2 * np.pi * f * 1.0) ** 2)
+    x = np.concatenate([sp.synthesize(f, G, 6000, H, np.random.default_rng(s))
+                        for s in range(20)])
+    assert np.var(x) == pytest.approx(0.2 ** 2, rel=0.1)
 
 
 def test_drifting_sensor_statistics():
@@ -128,3 +140,26 @@ def test_bad_sensing_block_is_a_recipe_error():
     with pytest.raises(RecipeError, match="sensing block should give"):
         realize(opts, streams(np.random.SeedSequence(0)), 10, 0.01, H, 0.1, None,
                 {"position": {}})
+
+
+def test_new_flight_is_predictive_t():
+    """From 3 flights a new flight's z is t_2 sqrt(4/3): its 95 % quantile is
+    2.920 * 1.1547 = 3.372 (tables); from one flight it is 0."""
+    rng = np.random.default_rng(0)
+    z = np.array([sp.flight_z(3, rng) for _ in range(40000)])
+    assert np.quantile(z, 0.95) == pytest.approx(2.920 * np.sqrt(4 / 3), rel=0.05)
+    assert sp.flight_z(1, rng) == 0.0
+    assert sp.flight_factor(0.5, 0.0) == pytest.approx(np.exp(-0.125))
+
+
+def test_band_disturbance_block_checked():
+    from quadsyn.errors import RecipeError
+    from quadsyn.sim.perturbations import disturbance_samples
+    ax = {"frequency_hz": [0.1, 1.0], "density": [1e-3, 1e-4], "flight_log_std": 0.2}
+    good = {"sample_step_s": H, "flights": 3, "axes": {a: dict(ax) for a in
+                                                      ("u_l", "u_m", "u_n", "omega")}}
+    x = disturbance_samples(good, 500, 0.01, np.random.default_rng(0))
+    assert x.shape == (500, 4) and np.all(np.isfinite(x))
+    bad = {**good, "axes": {**good["axes"], "u_n": {**ax, "density": [1e-3, float("nan")]}}}
+    with pytest.raises(RecipeError, match="non-negative densities"):
+        disturbance_samples(bad, 500, 0.01, np.random.default_rng(0))
