@@ -71,13 +71,15 @@ def test_log_reference_replays_the_desired_trajectory_and_scores_the_flight():
     recipe = load_recipe(ROOT / "recipes" / "m100_replay.yaml")
     scen = recipe.validate.scenarios[0]
     raw = sio.loadmat(M100 / "T_MinNorma_UAV_DinInv_Real_exp1.mat")
-    hd, h, dt = raw["hd"], raw["h"][:, :1801], raw["dt"].ravel()
-    p, _, _ = scen.reference.make().eval(np.array([0.0, 10.0]))
+    hd, h = raw["hd"], raw["h"][:, :1801]
+    p, dp, _ = scen.reference.make().eval(np.array([0.0, 10.0]))
     np.testing.assert_allclose(p[0], hd[:, 0], atol=1e-9)
-    t_log = np.concatenate([[0.0], np.cumsum(dt)[:-1]])           # measured time
-    k = np.searchsorted(t_log, 10.0)
-    assert p[1, 0] == pytest.approx(np.interp(10.0, t_log, hd[0]), abs=2e-3)
-    assert k > 0
+    # time: nominal: the desired trajectory on the grid it was generated on, t_k = k / 30,
+    # its rate the logged desired velocity hd_p
+    t_log = raw["t"].ravel()
+    assert t_log[300] == pytest.approx(10.0)
+    np.testing.assert_allclose(p[1], hd[:, 300], atol=1e-6)
+    np.testing.assert_allclose(dp[1, :3], raw["hd_p"][:3, 300], atol=1e-6)
     # from_log: the flight's first pose
     np.testing.assert_allclose(scen.initial.eta, h[:, 0], atol=1e-12)
     # compare: flown, second method: the raw errors on the log's own samples in the window
