@@ -86,7 +86,7 @@ def main() -> None:
                     "--out", str(out / "validate"))
         wall = time.perf_counter() - tic
         m = json.loads((out / "validate" / "metrics.json").read_text())
-        for scen, entry in m["scenarios"].items():
+        for entry in m["scenarios"].values():
             for ctrl, cm in entry["controllers"].items():
                 cal = calibration(entry["flown"], cm["sweep"])
                 rows.append((name, ctrl, cal, wall))

@@ -39,7 +39,7 @@ def robust_fit(fun, starts, floor: float, max_nfev: int = 2000):
         r0 = fun(x)
         scale = _robust_scale(r0, floor)
         keep = np.abs(r0) <= GROSS * scale          # pass 1 without the gross outliers
-        for loss, f in (("soft_l1", lambda th: fun(th)[keep]), ("cauchy", fun)):
+        for loss, f in (("soft_l1", lambda th, keep=keep: fun(th)[keep]), ("cauchy", fun)):
             sol = least_squares(f, x, loss=loss, f_scale=scale, x_scale="jac",
                                 max_nfev=max_nfev, bounds=(-LOG_BOUND, LOG_BOUND))
             x = sol.x

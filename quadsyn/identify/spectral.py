@@ -1,29 +1,32 @@
-"""Disturbance and sensing models fitted to residual spectra by the Whittle likelihood.
+"""Disturbance and sensing models fitted to residual spectra, with the spread between flights.
 
 Two residuals of the open-loop flights carry what the model does not explain:
 
 - the **free-run velocity residual** e = mu - mu_sim (the model driven by the logged commands
   alone), per body axis. Read as an input disturbance d through the axis' first-order lag
-  G(s) = 1 / (m s + c) plus white velocity-measurement noise of variance s_v^2, its spectrum is::
+  G(s) = 1 / (m s + c) above white velocity-measurement noise (one-sided densities)::
 
-      S_e(w) = |G(jw)|^2 S_d(w) + s_v^2 h,   S_d(w) = sum_i 2 sigma_i^2 T_i / (1 + w^2 T_i^2)   (eq. S1)
+      G_e(f) = |G(j 2 pi f)|^2 G_d(f) + G_n,  so  G_d = (G_e - G_n) ((2 pi f m)^2 + c^2)  (eq. S1)
 
-  a sum of first-order Gauss-Markov processes (sigma_i, correlation time T_i): a fast one for
-  gusts and unmodelled dynamics, a slow one (T_i of the flight's length) for what looks constant
-  over a minute;
+  estimated per log-spaced band (``BANDS_PER_OCTAVE``) from the pooled periodogram: a density of
+  any shape, the slow part (a drift over a minute) and the fast one alike, whatever the residual
+  shows; G_n is the floor above ``NOISE_FLOOR_HZ``. A draw synthesizes d from G_d
+  (:func:`synthesize`);
 - the **position-against-velocity residual** b = p - (p_0 + int J(psi) mu dt), per world axis
   (x, y, z, psi): what the position estimate says beyond the integrated velocity. A GNSS or
-  vision estimate has white noise n (std s_p) and a slow drift whose rate r is a Gauss-Markov
-  process (sigma_r, T_r); the sample increments db_k = b_{k+1} - b_k then have the spectrum::
+  vision estimate has white noise n (std s_p) and a slow drift whose rate r is a sum of
+  Gauss-Markov processes (sigma_r, T_r); the sample increments db_k = b_{k+1} - b_k then have::
 
-      S_db(w) = 2 s_p^2 (1 - cos w) + h^2 sigma_r^2 (1 - a^2) / |1 - a e^{-jw}|^2,  a = e^{-h/T_r}
-                                                                                          (eq. S2)
+      S_db(w) = 2 s_p^2 (1 - cos w) + sum h^2 sigma_r^2 (1 - a^2) / |1 - a e^{-jw}|^2,
+      a = e^{-h/T_r}                                                                       (eq. S2)
 
-Each spectrum is fitted to the periodograms I_k of all training flights (resampled to the
-median step h, mean removed) by minimising the Whittle negative log-likelihood
-sum_k [log S(w_k) + I_k / S(w_k)] (Whittle 1953), an exact large-sample likelihood for a
-Gaussian stationary process. For eq. S1 the number of components (0, 1 or 2) is chosen by BIC
-(2 NLL + p ln n over the n frequencies); components are ordered fast to slow.
+  fitted to the periodograms by the Whittle likelihood sum_k [log S(w_k) + I_k / S(w_k)]
+  (Whittle 1953), the number of rate components (1 or 2) chosen by BIC.
+
+One spectrum pooled over flights hides that flights differ (wind, battery, payload): each
+process also carries ``flight_log_std``, the spread across the training flights of the log of
+their power against the pooled model, and a simulated draw is a new flight whose log-intensity
+is the predictive Student t of that sample (:func:`flight_z`).
 """
 
 from __future__ import annotations
@@ -54,7 +57,8 @@ def uniform(t: np.ndarray, x: np.ndarray, h: float) -> np.ndarray:
 
 
 def periodogram(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(w_k, I_k) for k = 1 .. n/2: I = |sum x e^{-jwk}|^2 / n of the demeaned series (rad/sample)."""
+    """(w_k, I_k), k = 1 .. n/2: I = |sum x e^{-jwk}|^2 / n of the demeaned series (w in
+    rad/sample)."""
     x = x - x.mean()
     n = x.shape[0]
     X = np.fft.rfft(x)
@@ -253,7 +257,7 @@ def fit_position_sensing(logs: list[FlightLog], h: float, max_components: int = 
         slow = float(np.sqrt(np.mean([(r[-1, j] - r[0, j]) ** 2 for r in res])) / length + 1e-6)
         fast = float(np.std(inc) / h + 1e-9)
 
-        def starts(K):
+        def starts(K, fast=fast, slow=slow, inc=inc):
             guesses = ([(fast, 0.3)], [(slow, 20.0)], [(fast, 1.0)]) if K == 1 else \
                 ([(fast, 0.2), (slow, 30.0)], [(fast, 0.5), (slow, 100.0)])
             return [np.array([np.log(np.std(inc) / 2 + 1e-9),

@@ -231,44 +231,16 @@ def optional_groups(source, given, key: str) -> dict:
     """FlightLog field -> its four names, for the optional rate and command groups mapped;
     a group mapped in part is a LogError naming the first name missing."""
     out = {}
-    for field in ("desired_rate", "mu_c"):
-        names, what = OPTIONAL[field]
+    for group in ("desired_rate", "mu_c"):
+        names, what = OPTIONAL[group]
         have = [c for c in names if c in given]
         if have and len(have) < 4:
             missing = next(c for c in names if c not in given)
             raise LogError(f"{source}: {key} has {have[0]} but not '{missing}' ({what}: needs "
                            f"{', '.join(names)})")
         if have:
-            out[field] = names
+            out[group] = names
     return out
-
-
-def _read_m100(path: Path, d: dict, time: str) -> FlightLog:
-    """MATLAB files laid out like the M100 flights: t, dt, h, hp, ul_ref, um_ref, un_ref, w_ref."""
-    needed = ("h", "hp", "ul_ref", "um_ref", "un_ref", "w_ref")
-    missing = [k for k in needed if k not in d]
-    if missing:
-        raise LogError(f"{path}: missing variable '{missing[0]}' (an M100-style .mat needs "
-                       f"{', '.join(needed)} and t or dt; map other layouts with variables:)")
-    h, hp = numeric(path, "h", d["h"]), numeric(path, "hp", d["hp"])
-    refs = [numeric(path, k, d[k]).ravel() for k in needed[2:]]
-    n = refs[0].shape[0]
-    if any(r.shape[0] != n for r in refs):
-        raise LogError(f"{path}: ul_ref, um_ref, un_ref, w_ref have different lengths "
-                       f"{[r.shape[0] for r in refs]}")
-    for name, arr in (("h", h), ("hp", hp)):
-        if arr.ndim != 2 or arr.shape[0] != 4 or arr.shape[1] < n:
-            raise LogError(f"{path}: {name} has shape {arr.shape} but should be (4, {n})")
-    if time == "measured" and "dt" in d:
-        dt = numeric(path, "dt", d["dt"]).ravel()[:n]
-        if dt.shape[0] < n:
-            raise LogError(f"{path}: dt has {dt.shape[0]} samples but the commands have {n}")
-        t = np.concatenate([[0.0], np.cumsum(dt[:-1])])   # dt[k] is the period from k to k+1
-    elif "t" in d:
-        t = numeric(path, "t", d["t"]).ravel()[:n]
-    else:
-        raise LogError(f"{path}: missing variable 't' or 'dt' (time)")
-    return make_flight_log(str(path), t, h[:, :n].T, np.column_stack(refs), v_world=hp[:, :n].T)
 
 
 def _check_time_unit(source: str, med: float) -> None:

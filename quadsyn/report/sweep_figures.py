@@ -134,7 +134,8 @@ def replay_figures(entry: dict) -> list:
     for i, (name, b) in enumerate(bands.items()):
         tg = np.arange(len(b["trace"]["p50"])) * b["trace_step_s"]
         for j, ax in enumerate(axs):
-            lo, mid, hi = (np.asarray(b["trace"][k])[:, j] * unit[j] for k in ("p5", "p50", "p95"))
+            lo, mid, hi = (np.asarray(b["trace"][k])[:, j] * unit[j]
+                           for k in ("p5", "p50", "p95"))
             ax.fill_between(tg, lo, hi, color=f"C{i}", alpha=0.2, lw=0,
                             label=f"{name}: p5–p95 of {b['draws']} draws")
             ax.plot(tg, mid, color=f"C{i}", ls="--", lw=0.8)
@@ -158,7 +159,8 @@ def replay_figures(entry: dict) -> list:
                 ax.fill_between(f, lo, hi, color=f"C{i}", alpha=0.2, lw=0, label=name)
                 ax.plot(f, mid, color=f"C{i}", ls="--", lw=0.8)
         for j, ax in enumerate(axs):
-            ax.loglog(f[:fs.shape[0]], fs[:, j] * unit[j] ** 2, "k", lw=1.0, label="the logged flight")
+            ax.loglog(f[:fs.shape[0]], fs[:, j] * unit[j] ** 2, "k", lw=1.0,
+                      label="the logged flight")
             ax.set_title(AXES[j])
             ax.set_xlabel("frequency [Hz]")
         axs[0].set_ylabel("error density (steady window) [unit²/Hz]")

@@ -14,10 +14,10 @@ from ..errors import LogError, ModelError, RecipeError
 from ..identify.baselines import baselines
 from ..identify.closed_loop import detect
 from ..identify.disturbance import gauss_markov
-from ..identify.spectral import spectral_blocks
 from ..identify.fit import DELAY_STEP_S, IdentifyOptions, hold_out, identify
 from ..identify.freerun import pooled_metrics
 from ..identify.residuals import correlations
+from ..identify.spectral import spectral_blocks
 from ..logs.flightlog import DataWarning
 from ..logs.readers import read_entry
 from ..recipe import LogEntry, Recipe

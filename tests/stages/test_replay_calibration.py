@@ -10,7 +10,6 @@ import json
 
 import pytest
 import yaml
-
 from helpers import ROOT, needs_m100, run_cli
 
 pytestmark = needs_m100
