@@ -23,7 +23,17 @@ from ..certificates import certificate, check
 from ..checks import check_vector
 from ..errors import RecipeError
 from ..models.velocity import VelocityModel
-from ..spec import Spec, choice, identifier, nested, number, option, optional, required
+from ..spec import (
+    Spec,
+    choice,
+    identifier,
+    nested,
+    number,
+    option,
+    optional,
+    required,
+    vector,
+)
 from .base import Family, LoadContext, SynthesisContext, closed_form_diagnostics, register
 from .delay import DelayPredictor
 from .laws import (
@@ -215,21 +225,13 @@ class KinematicSpec(Spec):
     delay_compensation: str = option(choice("predict", "none"), "predict")
 
 
-def _positive(value, key):
-    v = check_vector(value, key, 4)
-    if np.any(v <= 0):
-        raise RecipeError(f"{key} should be 4 positive numbers (a diagonal of the model) but is "
-                          f"{v.tolist()}")
-    return v
-
-
 @dataclass(frozen=True)
 class LawModelSpec(Spec):
     """``model: {M: [4], C: [4]}``: the diagonal model a flight computer's law uses (eq. 29-30)
     instead of the identified model's diagonals (p1, p3, p5, p8 and p9, p11, p13, p18)."""
 
-    M: np.ndarray = required(_positive)
-    C: np.ndarray = required(_positive)
+    M: np.ndarray = required(vector(4, positive=True))
+    C: np.ndarray = required(vector(4, positive=True))
 
     def to_dict(self) -> dict:
         return {"M": self.M.tolist(), "C": self.C.tolist()}

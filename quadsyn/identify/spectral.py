@@ -40,7 +40,6 @@ from ..logs.flightlog import FlightLog
 from ..models.velocity import AXES, VelocityModel
 
 POSE = ("x", "y", "z", "psi")
-PAIRS = ((0, 8), (2, 10), (4, 12), (7, 17))     # (m, c) of each axis in p1..p18
 T_MIN_S, T_MAX_FACTOR = 0.05, 5.0                # correlation times: 50 ms .. 5 flight lengths
 BANDS_PER_OCTAVE = 3
 NOISE_FLOOR_HZ = 5.0   # above this the residual is taken as velocity-measurement noise
@@ -107,6 +106,19 @@ def flight_scale_log_std(ratios: list[np.ndarray]) -> float:
     return float(np.std(logs, ddof=1)) if logs.shape[0] > 1 else 0.0
 
 
+def band_means(f: np.ndarray, x: np.ndarray, edges: np.ndarray):
+    """(band centres, mean of x per band) over the bands of ``edges`` that hold a frequency."""
+    band = np.digitize(f, edges) - 1
+    idx = [b for b in range(edges.shape[0] - 1) if np.any(band == b)]
+    return (np.array([np.sqrt(edges[b] * edges[b + 1]) for b in idx]),
+            np.array([x[band == b].mean() for b in idx]))
+
+
+def inv_G2_at(f, m, c):
+    """1 / |G(j 2 pi f)|^2 = (2 pi f m)^2 + c^2 of an axis m mu_dot + c mu = u."""
+    return (2 * np.pi * np.asarray(f) * m) ** 2 + c ** 2
+
+
 def fit_input_disturbance(model: VelocityModel, logs: list[FlightLog], h: float) -> dict:
     """Per axis: the input disturbance's one-sided density G_d(f) in log-spaced bands (eq. S1
     inverted), the white velocity-noise floor and the flights' intensity spread.
@@ -114,43 +126,30 @@ def fit_input_disturbance(model: VelocityModel, logs: list[FlightLog], h: float)
     With the pooled periodogram I_k of the residual (E I = S_e / h in rad/sample units, so the
     one-sided density is G_e = 2 h I), the noise floor G_n is the lowest band mean above
     ``NOISE_FLOOR_HZ`` and, per band, G_d = mean((G_e - G_n) / |G(j 2 pi f)|^2) (eq. S1 solved
-    for S_d; |G|^2 = 1 / ((2 pi f m)^2 + c^2)).
+    for S_d).
     """
     model = model.first_order()
     res = velocity_residuals(model, logs, h)
-    f_min = 1.0 / max(log.t[-1] - log.t[0] for log in logs)
-    edges = band_edges(f_min, 0.5 / h)
+    edges = band_edges(1.0 / max(log.t[-1] - log.t[0] for log in logs), 0.5 / h)
     axes = {}
     for j, a in enumerate(AXES):
-        m, c = model.params[PAIRS[j][0]], model.params[PAIRS[j][1]]
+        m, c = model.M_diagonal[j], model.C_diagonal[j]
         pg = [periodogram(r[:, j]) for r in res]
         f = np.concatenate([w for w, _ in pg]) / (2 * np.pi * h)
         Ge = 2 * h * np.concatenate([i for _, i in pg])
-        band = np.digitize(f, edges) - 1
-        means = np.array([Ge[band == b].mean() if np.any(band == b) else np.nan
-                          for b in range(edges.shape[0] - 1)])
-        centre = np.sqrt(edges[:-1] * edges[1:])
-        hi = (centre >= NOISE_FLOOR_HZ) & np.isfinite(means)
-        Gn = float(np.nanmin(means[hi])) if np.any(hi) else 0.0
-        inv_G2 = (2 * np.pi * f * m) ** 2 + c ** 2
-        Gd = np.array([np.mean(np.maximum(Ge[band == b] - Gn, 0.0) * inv_G2[band == b])
-                       if np.any(band == b) else np.nan for b in range(edges.shape[0] - 1)])
-        ok = np.isfinite(Gd)
-        centre, Gd = centre[ok], Gd[ok]
+        centre, means = band_means(f, Ge, edges)
+        hi = centre >= NOISE_FLOOR_HZ
+        Gn = float(means[hi].min()) if np.any(hi) else 0.0
+        centre, Gd = band_means(f, np.maximum(Ge - Gn, 0.0) * inv_G2_at(f, m, c), edges)
         ratios = []
         for w, i in pg:                            # each flight against the pooled density
-            fk = w / (2 * np.pi * h)
-            low = fk <= SCALE_BAND_HZ
-            model_Ge = density_at(centre, Gd, fk[low]) / inv_G2_at(fk[low], m, c) + Gn
-            ratios.append(2 * h * i[low] / model_Ge)
+            fk = w[w <= 2 * np.pi * h * SCALE_BAND_HZ] / (2 * np.pi * h)
+            model_Ge = density_at(centre, Gd, fk) / inv_G2_at(fk, m, c) + Gn
+            ratios.append(2 * h * i[:fk.shape[0]] / model_Ge)
         axes[a] = {"frequency_hz": centre.tolist(), "density": Gd.tolist(),
                    "velocity_noise_std": float(np.sqrt(Gn / (2 * h))),
                    "flight_log_std": flight_scale_log_std(ratios)}
     return axes
-
-
-def inv_G2_at(f, m, c):
-    return (2 * np.pi * np.asarray(f) * m) ** 2 + c ** 2
 
 
 def density_at(centre, density, f) -> np.ndarray:
@@ -314,12 +313,8 @@ def spectral_blocks(model: VelocityModel, logs: list[FlightLog]) -> tuple[dict, 
 def residual_density(log_residuals: list[np.ndarray], h: float, edges: np.ndarray):
     """(band centres, pooled one-sided density 2 h mean(I)) of residual series at step h."""
     pg = [periodogram(r) for r in log_residuals]
-    f = np.concatenate([w for w, _ in pg]) / (2 * np.pi * h)
-    G = 2 * h * np.concatenate([i for _, i in pg])
-    band = np.digitize(f, edges) - 1
-    idx = [b for b in range(edges.shape[0] - 1) if np.any(band == b)]
-    return (np.array([np.sqrt(edges[b] * edges[b + 1]) for b in idx]),
-            np.array([G[band == b].mean() for b in idx]))
+    return band_means(np.concatenate([w for w, _ in pg]) / (2 * np.pi * h),
+                      2 * h * np.concatenate([i for _, i in pg]), edges)
 
 
 def flight_z(flights: int, rng: np.random.Generator) -> float:

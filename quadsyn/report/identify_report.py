@@ -86,7 +86,7 @@ def _spectrum_figure(model, logs, sims, dist: dict, sensing: dict | None):
     for j, (ax, a) in enumerate(zip(axs, AXES)):
         res = [sp.uniform(g.t, (g.mu - s)[:, [j]], h)[:, 0] for g, s in zip(logs, sims)]
         f, G = sp.residual_density(res, h, edges)
-        m, c = fo.params[sp.PAIRS[j][0]], fo.params[sp.PAIRS[j][1]]
+        m, c = fo.M_diagonal[j], fo.C_diagonal[j]
         d = dist["axes"][a]
         through = sp.density_at(d["frequency_hz"], d["density"], f) / sp.inv_G2_at(f, m, c)
         noise = 2 * h * (sensing["velocity_std"][a] if sensing else 0.0) ** 2

@@ -117,6 +117,10 @@ class DriftingSensor:
         self.a = np.exp(-self.h / np.array([c[2] for c in comps]))
         vel = block["velocity_std"]
         self.vel = np.array([float(vel[a]) for a in ("u_l", "u_m", "u_n", "omega")])
+        taus = np.array([c[2] for c in comps])
+        if not all(np.all(np.isfinite(v)) and np.all(np.asarray(v) >= 0)
+                   for v in (self.white, self.sigma, self.vel, scale)) or np.any(taus <= 0):
+            raise ValueError("sensing: stds and sigmas should be finite and >= 0, tau_c_s > 0")
         self.reset()
 
     def reset(self) -> None:

@@ -80,6 +80,18 @@ def build_controller(name: str, art: dict, where: str | None = None):
     return controller
 
 
+def _identified_block(scenario, recipe, artifacts: dict, name: str, how: str) -> dict | None:
+    """The model.yaml block ``name`` a plant option ``name: identified`` reads (None when off)."""
+    spec = scenario.plant
+    if getattr(spec, name, "none") != "identified":
+        return None
+    block = spec.disturbance_block(plant_source(scenario, recipe, artifacts), name)
+    if not block:
+        raise RecipeError(f"{scenario.key}.plant.{name}: identified, but the model.yaml has no "
+                          f"{name} block (identify with disturbance: {how})")
+    return block
+
+
 def fly(recipe, scenario, artifacts: dict, name: str, index: int = 0, seed: int = 0):
     """(SimResult, metrics, plant) of draw ``index`` of ``seed`` for controller ``name``."""
     rngs = streams(draw_seed(recipe.name, scenario.name, index, seed))
@@ -89,19 +101,9 @@ def fly(recipe, scenario, artifacts: dict, name: str, index: int = 0, seed: int 
     dt = recipe.validate.dt
     n_steps = int(round(scenario.duration_s / dt))
     spec = scenario.plant
-    block = None
-    if getattr(spec, "disturbance", "none") == "identified":
-        block = spec.disturbance_block(plant_source(scenario, recipe, artifacts))
-        if not block:
-            raise RecipeError(f"{scenario.key}.plant.disturbance: identified, but the model.yaml "
-                              "has no disturbance block (identify with disturbance: "
-                              "gauss_markov)")
-    sensing = None
-    if getattr(spec, "sensing", "none") == "identified":
-        sensing = spec.disturbance_block(plant_source(scenario, recipe, artifacts), "sensing")
-        if not sensing:
-            raise RecipeError(f"{scenario.key}.plant.sensing: identified, but the model.yaml "
-                              "has no sensing block (identify with disturbance: spectral)")
+    block = _identified_block(scenario, recipe, artifacts, "disturbance",
+                              "gauss_markov or spectral")
+    sensing = _identified_block(scenario, recipe, artifacts, "sensing", "spectral")
     real = realize(spec, rngs, n_steps, dt, controller.period, scenario.duration_s, block,
                    sensing)
     x0 = scenario.initial.state(plant)
@@ -168,17 +170,11 @@ def logged_error(result) -> tuple[np.ndarray, np.ndarray]:
     error where the run had no sensor)."""
     if result.control_pose is None:
         return result.t, result.error
-    p, _, _ = result_reference(result)
-    e = p - result.control_pose
+    ref = np.column_stack([np.interp(result.control_t, result.t, result.ref[:, j])
+                           for j in range(4)])                 # the reference at the samples
+    e = ref - result.control_pose
     e[:, 3] = np.angle(np.exp(1j * e[:, 3]))
     return result.control_t, e
-
-
-def result_reference(result):
-    """The reference pose at the control instants, interpolated from the integration grid."""
-    ref = np.column_stack([np.interp(result.control_t, result.t, result.ref[:, j])
-                           for j in range(4)])
-    return ref, None, None
 
 
 def error_metrics(t: np.ndarray, e: np.ndarray, steady_after_s: float) -> dict:

@@ -247,7 +247,7 @@ def _dyn_entry(**extra):
      r"d\.command_derivative should be one of exact, backward_difference"),
     ({"model": {"M": [0.3] * 4}}, r"d\.model: missing required key 'C'"),
     ({"model": {"M": [0.3] * 4, "C": [0.8, 0.8, -0.8, 0.8]}},
-     r"d\.model\.C should be 4 positive numbers"),
+     r"d\.model\.C should be positive"),
     ({"model": {"M": [0.3] * 3, "C": [0.8] * 4}}, r"d\.model\.M"),
     ({"model": {"M": [0.3] * 4, "C": [0.8] * 4, "K": 1}}, r"d\.model: unknown key 'K'"),
 ])

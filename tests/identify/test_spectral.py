@@ -163,3 +163,15 @@ def test_band_disturbance_block_checked():
     bad = {**good, "axes": {**good["axes"], "u_n": {**ax, "density": [1e-3, float("nan")]}}}
     with pytest.raises(RecipeError, match="non-negative densities"):
         disturbance_samples(bad, 500, 0.01, np.random.default_rng(0))
+
+
+def test_sensing_block_with_a_negative_std_is_refused():
+    from quadsyn.errors import RecipeError
+    from quadsyn.sim.perturbations import PlantOptions, realize, streams
+    pos = {a: {"white_std": 0.01, "drift_rate": [{"sigma": 0.1, "tau_c_s": 4.0}]}
+           for a in ("x", "y", "z", "psi")}
+    pos["y"]["white_std"] = -0.01
+    block = {"position": pos, "velocity_std": {a: 0.0 for a in ("u_l", "u_m", "u_n", "omega")}}
+    with pytest.raises(RecipeError, match="sensing block should give"):
+        realize(PlantOptions(sensing="identified"), streams(np.random.SeedSequence(0)), 10,
+                0.01, H, 0.1, None, block)
