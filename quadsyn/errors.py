@@ -28,3 +28,7 @@ class SynthesisError(QuadsynError):
 
 class OutputError(QuadsynError):
     """An output folder that quadsyn may not write: a file, or a folder holding others' files."""
+
+
+class ReplayWarning(UserWarning):
+    """A replay of a logged flight flies a controller whose law is not the one logged."""

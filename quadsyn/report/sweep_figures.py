@@ -114,7 +114,30 @@ def flown_table(entry: dict) -> str:
     if not rows:
         return ""
     return ("<h3>The logged flight against the predicted distribution (steady-window RMSE)"
-            "</h3>" + table_html(["controller", "band of", *AXES], rows) + "".join(sentences))
+            "</h3>" + table_html(["controller", "band of", *AXES], rows) + "".join(sentences)
+            + agreement_table(entry))
+
+
+def agreement_table(entry: dict) -> str:
+    """Whether each controller flies the logged law: its command on the logged states against
+    the logged command (p99 |difference| and its share of the logged p99, per axis)."""
+    agreement = entry.get("law_agreement") or {}
+    if not agreement:
+        return ""
+    rows, sentences = [], []
+    for name, a in agreement.items():
+        rows.append([name, "yes" if a["agrees"] else "NO", *[
+            f"{v['p99']:.3g} ({100 * v['p99_ratio']:.1f} %)" for v in a["axes"].values()]])
+        if not a["agrees"]:
+            sentences.append(text(
+                f"{name} does not fly the law that was flown (worst axis {a['worst_axis']}: "
+                f"{100 * a['worst_p99_ratio']:.0f} % of the logged command): its band predicts "
+                "another controller than the one in the log."))
+    axes = list(next(iter(agreement.values()))["axes"])
+    rule = next(iter(agreement.values()))["rule"]
+    return ("<h3>Does the replay fly the logged law?</h3>" + text(f"Rule: {rule}.")
+            + table_html(["controller", "agrees", *[f"p99 |Δ{a}|" for a in axes]], rows)
+            + "".join(sentences))
 
 
 def replay_figures(entry: dict) -> list:

@@ -4,18 +4,19 @@ from __future__ import annotations
 
 import datetime
 import io
+import warnings
 from pathlib import Path
 
 import pandas as pd
 
 from .. import progress
 from ..artifacts import check_output, staged_dir, write_json
-from ..errors import QuadsynError, RecipeError
+from ..errors import QuadsynError, RecipeError, ReplayWarning
 from ..recipe import Recipe, Scenario
 from ..sim.sweep import run_draws, summarize
 from ..spec import short
 from .common import read_controller, stage_dir
-from .fly import SWEEP_METRICS, flown_metrics, fly, fly_task
+from .fly import SWEEP_METRICS, build_controller, flown_metrics, fly, fly_task
 
 
 def load_controllers(recipe: Recipe, folder: Path | None, out: Path | None) -> dict[str, dict]:
@@ -54,6 +55,23 @@ def simulate_scenario(recipe: Recipe, scenario: Scenario, artifacts: dict, dt: f
         result, metrics, _ = fly(recipe, scenario, artifacts, name, 0, seed)
         step(f"{scenario.name} × {name}", done=True)
         yield name, result, metrics
+
+
+def law_agreements(scenario: Scenario, artifacts: dict) -> dict:
+    """Per controller of a ``compare: flown`` scenario, whether it flies the logged law
+    (:mod:`quadsyn.sim.law_agreement`); a warning names each one that does not."""
+    from ..sim.law_agreement import disagreement_message, law_agreement
+    log, ref = scenario.reference.log(), scenario.reference.make()
+    out = {}
+    for name in scenario.controllers:
+        agreement = law_agreement(build_controller(name, artifacts[name]), log, ref)
+        if agreement is None:
+            continue
+        out[name] = agreement
+        if not agreement["agrees"]:
+            warnings.warn(disagreement_message(scenario.name, name, log.source, agreement),
+                          ReplayWarning, stacklevel=2)
+    return out
 
 
 def report_date() -> str:
@@ -159,6 +177,7 @@ def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | No
                     runs_out[(scenario.name, name)] = result
                 if scenario.compare == "flown":
                     entry["flown"] = flown_metrics(scenario, recipe.validate.dt)
+                    entry["law_agreement"] = law_agreements(scenario, artifacts)
             except QuadsynError as exc:
                 raise type(exc)(f"{recipe.path}: {exc}") from None
             metrics["scenarios"][scenario.name] = entry

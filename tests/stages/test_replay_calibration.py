@@ -53,6 +53,10 @@ def bands(tmp_path_factory):
         folder = work / "run0" / "validate" if i == 0 else work / f"v{i}"
         m = json.loads((folder / "metrics.json").read_text())
         out[name] = m["scenarios"]["replay-exp1"]["calibration"]
+        if i == 0:
+            out["law_agreement"] = m["scenarios"]["replay-exp1"]["law_agreement"]
+            out["report"] = (folder / "report.html").read_text()
+            out["stderr"] = err
     return out
 
 
@@ -68,6 +72,17 @@ def test_band_is_of_the_logged_pose_and_holds_the_flight(bands):
         assert c["p5"] <= c["p50"] <= c["p95"] and c["sharpness"] == c["p95"] / c["p5"]
     assert {"x", "y", "z"} <= {a for a, c in cal["axes"].items()
                                if c["where"].startswith("inside")}
+
+
+def test_the_replay_says_which_law_was_flown(bands):
+    # on the logged states the recovered law gives the logged vref (single-precision storage);
+    # the printed law (K2 = [2, 2, 2, 10], C mu damping, delay prediction) does not
+    agree = bands["law_agreement"]
+    assert agree["flown"]["agrees"] and agree["flown"]["worst_p99_ratio"] < 1e-3
+    assert not agree["dyn"]["agrees"] and agree["dyn"]["worst_p99_ratio"] > 0.05
+    assert "controller 'dyn' does not fly the law of" in bands["stderr"]
+    assert "controller 'flown'" not in bands["stderr"]
+    assert "dyn does not fly the law that was flown" in bands["report"]
 
 
 def test_printed_law_band_misses_the_flight(bands):
