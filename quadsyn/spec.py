@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import math
 from collections.abc import Callable, Iterable, Mapping
 from typing import Any, ClassVar
 
@@ -54,6 +55,12 @@ def unknown_key(key: str, name: Any, allowed: Iterable[str]) -> RecipeError:
     hint = f"did you mean '{close[0]}'? " if close else ""
     return RecipeError(f"{key}: unknown key '{short(name)}' ({hint}expected one of: "
                        f"{', '.join(allowed)})")
+
+
+def subkey(key: str, name: str) -> str:
+    """The key path of ``name`` inside ``key``: ``key.name``, or ``file: name`` for a key that
+    names a file (ending in ':')."""
+    return f"{key} {name}" if key.endswith(":") else f"{key}.{name}"
 
 
 def short(value: Any, limit: int = 60) -> str:
@@ -95,8 +102,8 @@ class Spec:
         fields = [f for f in dataclasses.fields(cls) if not f.metadata.get("internal")]
         need = [f.name for f in fields
                 if f.default is _REQUIRED and f.default_factory is _REQUIRED]
-        mapping = check_mapping_keys(value, key, cls.keys(), need)
-        kwargs = {f.name: f.metadata["check"](mapping[f.name], f"{key}.{f.name}")
+        mapping = check_mapping_keys(value, key.removesuffix(":"), cls.keys(), need)
+        kwargs = {f.name: f.metadata["check"](mapping[f.name], subkey(key, f.name))
                   for f in fields if f.name in mapping}
         spec = cls(**kwargs)
         checked = spec.check(key, ctx)
@@ -113,6 +120,15 @@ class Spec:
         """The spec as a plain mapping of field name -> value."""
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
                 if not f.metadata.get("internal")}
+
+
+@dataclasses.dataclass(frozen=True)
+class TypedSpec(Spec):
+    """Base of a spec picked by its mapping's ``type`` (a controller family, a plant, a
+    reference): ``type`` is accepted, not stored; the registry that picked the class checked it
+    (:func:`parse_typed`). Every class of a ``type`` registry derives from it."""
+
+    extra_keys: ClassVar[tuple[str, ...]] = ("type",)
 
 
 # -- field checks, named for what they accept (each wraps a validator of quadsyn.checks) -------
@@ -252,4 +268,49 @@ def unknown_type(key: str, name: Any, allowed: Iterable[str]) -> RecipeError:
     allowed = list(allowed)
     close = difflib.get_close_matches(str(name), allowed, n=1, cutoff=0.6)
     hint = f" (did you mean '{close[0]}'?)" if close else ""
-    return RecipeError(f"{key} should be one of {', '.join(allowed)} but is {short(name)}{hint}")
+    return RecipeError(f"{key} should be one of {', '.join(allowed)} but is '{short(name)}'{hint}")
+
+
+# -- checks of artifacts read back (nested blocks kept as written) ---------------------------
+def finite_tree(v: Any, k: str, depth: int = 0) -> Any:
+    """A nested block of mappings and lists whose numbers are all finite (strings, booleans and
+    nulls pass): a NaN or an infinity anywhere is refused with its key path."""
+    if depth > 8:
+        raise RecipeError(f"{k}: nested too deep")
+    if isinstance(v, bool) or v is None or isinstance(v, str):
+        return v
+    if isinstance(v, (int, float)):
+        if not math.isfinite(v):
+            raise RecipeError(f"{k} should be a finite number but is {short(v)}")
+        return v
+    if isinstance(v, dict):
+        for name, x in v.items():
+            finite_tree(x, f"{k}.{name}", depth + 1)
+        return v
+    if isinstance(v, list):
+        for i, x in enumerate(v):
+            finite_tree(x, f"{k}[{i}]", depth + 1)
+        return v
+    raise RecipeError(f"{k} should be a number, string, list or mapping but is {short(v)}")
+
+
+def block() -> Any:
+    """A mapping whose numbers are finite (a certificate, a set, a block of matrices)."""
+    def check(v, k):
+        return finite_tree(mapping()(v, k), k)
+    return check
+
+
+def array(shape: tuple | None = None) -> Any:
+    """A finite numeric array (nested lists), of ``shape`` when given."""
+    def check(v, k):
+        finite_tree(v, k)
+        try:
+            a = np.asarray(v, dtype=float)
+        except (TypeError, ValueError):
+            raise RecipeError(f"{k} should be a rectangular array of numbers but is "
+                              f"{short(v)}") from None
+        if shape is not None and a.shape != tuple(shape):
+            raise RecipeError(f"{k} has shape {a.shape} but should be {tuple(shape)}")
+        return v
+    return check

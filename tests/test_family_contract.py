@@ -20,6 +20,7 @@ import yaml
 from scipy.optimize import brentq
 
 from quadsyn.certificates import certificate, check
+from quadsyn.controllers.artifact import ArtifactSpec
 from quadsyn.controllers.base import (
     REGISTRY,
     Constraints,
@@ -31,7 +32,7 @@ from quadsyn.controllers.base import (
 from quadsyn.errors import RecipeError
 from quadsyn.models.velocity import PARAM_NAMES
 from quadsyn.recipe import load_recipe
-from quadsyn.spec import Spec, identifier, number, option, required
+from quadsyn.spec import Spec, TypedSpec, identifier, number, option, required
 from quadsyn.stages.synthesize import run_synthesize
 from quadsyn.stages.validate import run_validate
 
@@ -40,15 +41,28 @@ TYPE = "saturated_p"
 
 # -- the family ---------------------------------------------------------------------------------
 @dataclass(frozen=True)
-class SaturatedPSpec(Spec):
+class SaturatedPSpec(TypedSpec):
     """``type: saturated_p``: mu_ref = sat(kp J^-1(psi) (eta_ref - eta)) within +-saturation."""
 
-    extra_keys: ClassVar = ("type",)
     name: str = required(identifier())
     kp: float = required(number(positive=True))
     saturation: float = required(number(positive=True))
     x_limit: float = required(number())           # the bound on x the family states
     period_s: float = option(number(positive=True), 0.1)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SaturatedPArtifact(ArtifactSpec):
+    """Its YAML: the spec's keys as synthesized."""
+
+    kp: float = required(number(positive=True))
+    saturation: float = required(number(positive=True))
+    x_limit: float = required(number())
+    period_s: float = required(number(positive=True))
+
+
+def period(artifact: dict) -> float:
+    return float(artifact["period_s"])
 
 
 class SaturatedP:
@@ -100,7 +114,8 @@ def constraints(artifact: dict) -> Constraints:
 
 @pytest.fixture
 def family():
-    register(Family(TYPE, "velocity", SaturatedPSpec, synthesize, build, constraints=constraints,
+    register(Family(TYPE, "velocity", SaturatedPSpec, synthesize, build,
+                    artifact=SaturatedPArtifact, period=period, constraints=constraints,
                     needs_model=True))
     yield REGISTRY[TYPE]
     REGISTRY.pop(TYPE)
@@ -174,3 +189,44 @@ def test_a_family_defined_here_flies_through_synthesize_and_validate(family, tmp
 
 def test_the_family_is_registered_only_inside_the_test():
     assert TYPE not in REGISTRY
+
+
+# -- the contract is checked at registration ----------------------------------------------------
+def _family(**over):
+    given = {"type": "forgetful", "level": "velocity", "spec": SaturatedPSpec,
+             "synthesize": synthesize, "build": build, "artifact": SaturatedPArtifact,
+             "period": period, **over}
+    return Family(**given)
+
+
+@dataclass(frozen=True)
+class UntypedSpec(Spec):
+    """A spec that forgot to handle ``type`` (it derives from Spec, not TypedSpec)."""
+
+    extra_keys: ClassVar = ()
+    name: str = required(identifier())
+
+
+@pytest.mark.parametrize("over, match", [
+    ({"period": None}, r"'forgetful' cannot be registered: it has no period hook: "
+                       r"period=<period\(artifact\) -> the control period \[s\]>"),
+    ({"spec": UntypedSpec}, r"'forgetful' cannot be registered: its recipe spec does not "
+                            r"handle the entry's 'type' key: derive it from "
+                            r"quadsyn.spec.TypedSpec"),
+    ({"artifact": None}, r"it declares no artifact spec"),
+    ({"artifact": SaturatedPSpec}, r"it declares no artifact spec"),
+    ({"build": lambda: None}, r"its build hook should take 1 argument: build\(artifact\)"),
+    ({"period": lambda a, b: 0.1}, r"its period hook should take 1 argument"),
+    ({"export": lambda a: None}, r"its export hook should take 3 arguments"),
+    ({"level": "torque"}, r"level 'torque' is not one of velocity, thrust_attitude, motor"),
+])
+def test_a_family_missing_a_piece_fails_at_registration(over, match):
+    with pytest.raises(TypeError, match=match):
+        register(_family(**over))
+    assert "forgetful" not in REGISTRY
+
+
+def test_every_missing_piece_is_named_at_once():
+    with pytest.raises(TypeError) as info:
+        register(_family(period=None, spec=UntypedSpec))
+    assert "no period hook" in str(info.value) and "TypedSpec" in str(info.value)

@@ -107,7 +107,7 @@ def test_names_and_typed_dispatch():
         names()(["a", 3], "k")
     registry = {"inner": Inner, "child": Child}
     assert parse_typed(registry, "inner", "p") == Inner()      # a bare type name
-    with pytest.raises(RecipeError, match=r"^p\.type should be one of inner, child but is chil "
+    with pytest.raises(RecipeError, match=r"^p\.type should be one of inner, child but is 'chil' "
                                           r"\(did you mean 'child'\?\)$"):
         parse_typed(registry, {"type": "chil"}, "p")
     with pytest.raises(RecipeError, match=r"^p: missing required key 'type'"):

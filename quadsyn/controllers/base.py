@@ -114,16 +114,27 @@ def input_constraints(artifact: dict) -> Constraints:
 
 @dataclass(frozen=True)
 class Family:
-    """One recipe ``type``: its spec, synthesis, controller, stated constraints and figures.
+    """One recipe ``type``: its specs, synthesis, controller, period, export, constraints, figures.
 
-    ``spec`` is a :class:`quadsyn.spec.Spec` subclass; the recipe loader parses the entry with
-    ``spec.parse(entry, key, LoadContext)`` so every recipe error surfaces before a stage runs.
-    ``synthesize(spec, SynthesisContext) -> dict`` computes the YAML-ready artifact including
-    its ``certificate`` block; ``build(artifact) -> Controller`` makes the ready controller;
-    ``constraints(artifact) -> Constraints`` states what metrics count as violations;
-    ``figures(artifacts, traces) -> [(title, Figure)]`` adds the family's report figures
-    (families that register the same function are drawn by one call with all their artifacts;
-    import matplotlib inside it, so that importing the controllers stays cheap).
+    The contract, checked by :func:`register` when the family's module is imported:
+
+    - ``spec``: a :class:`quadsyn.spec.TypedSpec` subclass (it accepts the entry's ``type``);
+      the recipe loader parses the entry with ``spec.parse(entry, key, LoadContext)`` so every
+      recipe error surfaces before a stage runs;
+    - ``synthesize(spec, SynthesisContext) -> dict``: the YAML-ready artifact, its
+      ``certificate`` block included;
+    - ``artifact``: a :class:`quadsyn.controllers.artifact.ArtifactSpec` subclass declaring
+      every key of that artifact; a file read back is parsed by it (exit 2 naming the file and
+      key) before ``build`` sees it;
+    - ``build(artifact) -> Controller``: the ready controller;
+    - ``period(artifact) -> float``: its control period [s] (what the simulator samples at, what
+      the report's windows and the export's harness use);
+    - ``export(artifact, controller, folder) -> dict`` or None: writes the C library of the
+      controller's step into ``folder`` and returns what ``export.json`` records;
+    - ``constraints(artifact) -> Constraints``: what metrics count as violations;
+    - ``figures(artifacts, traces) -> [(title, Figure)]``: the family's report figures
+      (families that register the same function are drawn by one call with all their
+      artifacts; import matplotlib inside it, so that importing the controllers stays cheap).
     """
 
     type: str
@@ -131,6 +142,9 @@ class Family:
     spec: type
     synthesize: Callable[[Any, SynthesisContext], dict]
     build: Callable[[dict], Controller]
+    artifact: type | None = None
+    period: Callable[[dict], float] | None = None
+    export: Callable[[dict, Any, Any], dict] | None = None
     constraints: Callable[[dict], Constraints] = input_constraints
     figures: Callable[[dict, dict], list] | None = None
     needs_model: bool = False
@@ -157,8 +171,50 @@ def synthesize_entry(entry: Mapping, key: str = "controller", *, model: Any = No
     return family.synthesize(spec, SynthesisContext(key, model, artifacts, folder))
 
 
-def register(family: Family) -> Family:
+def _arity(fn) -> int | None:
+    import inspect
+    try:
+        params = inspect.signature(fn).parameters.values()
+    except (TypeError, ValueError):
+        return None
+    return sum(p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD) and p.default is p.empty
+               for p in params)
+
+
+def contract_violations(family: Family) -> list[str]:
+    """What ``family`` lacks of the contract written in :class:`Family` (empty: complete)."""
+    from ..spec import TypedSpec
+    from .artifact import ArtifactSpec
+    out = []
     if family.level not in LEVELS:
-        raise ValueError(f"unknown level {family.level!r}")
+        out.append(f"level {family.level!r} is not one of {', '.join(LEVELS)}")
+    if not (isinstance(family.spec, type) and issubclass(family.spec, TypedSpec)):
+        out.append("its recipe spec does not handle the entry's 'type' key: derive it from "
+                   "quadsyn.spec.TypedSpec")
+    if not (isinstance(family.artifact, type) and issubclass(family.artifact, ArtifactSpec)):
+        out.append("it declares no artifact spec: artifact=<a quadsyn.controllers.artifact."
+                   "ArtifactSpec subclass listing every key of its YAML>")
+    for hook, n, what in (("synthesize", 2, "synthesize(spec, context) -> artifact"),
+                          ("build", 1, "build(artifact) -> Controller"),
+                          ("period", 1, "period(artifact) -> the control period [s]")):
+        fn = getattr(family, hook)
+        if fn is None or not callable(fn):
+            out.append(f"it has no {hook} hook: {hook}=<{what}>")
+        elif _arity(fn) not in (None, n):
+            out.append(f"its {hook} hook should take {n} argument{'s' * (n > 1)}: {what}")
+    if family.export is not None and _arity(family.export) not in (None, 3):
+        out.append("its export hook should take 3 arguments: export(artifact, controller, "
+                   "folder) -> dict")
+    return out
+
+
+def register(family: Family) -> Family:
+    """Add ``family`` to :data:`REGISTRY` after checking it keeps the contract of
+    :class:`Family`: a missing piece is a ``TypeError`` naming it, when the family's module is
+    imported (never a failure later, at validate)."""
+    missing = contract_violations(family)
+    if missing:
+        raise TypeError(f"controller family {family.type!r} cannot be registered: "
+                        + "; ".join(missing))
     REGISTRY[family.type] = family
     return family

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import ClassVar
 
 import numpy as np
 
@@ -25,6 +24,7 @@ from ..errors import RecipeError
 from ..models.velocity import VelocityModel
 from ..spec import (
     Spec,
+    TypedSpec,
     choice,
     identifier,
     nested,
@@ -34,6 +34,7 @@ from ..spec import (
     required,
     vector,
 )
+from .artifact import ArtifactSpec, gains, kept, period_check, velocity_model
 from .base import Family, LoadContext, SynthesisContext, closed_form_diagnostics, register
 from .delay import DelayPredictor
 from .laws import (
@@ -62,7 +63,7 @@ class _Baseline:
         self.predict = predict and bool(np.any(model.delay_s > 0))
         self.predictor = DelayPredictor(model, self.period) if self.predict else None
         self._offsets = (model.dx, model.dy)
-        self._tau = model.delay_s.copy() if self.predict else np.zeros(4)
+        self.tau = model.delay_s.copy() if self.predict else np.zeros(4)
         self.diagnostics: dict = {}
         self.history = np.zeros((self.predictor.K if self.predictor else 1, 4))
         self._step = self.step_function = None
@@ -91,7 +92,7 @@ class _Baseline:
         self.diagnostics = closed_form_diagnostics()
         if self._step is None:
             return self._sent(self._numpy_law(t, x, ref))
-        for buf, v in zip(self._ref, ref.eval(t + self._tau)):   # row j: t + tau_j
+        for buf, v in zip(self._ref, ref.eval(t + self.tau)):   # row j: t + tau_j
             buf[:] = v
         self._x[:] = x
         if self._step():
@@ -214,10 +215,9 @@ def _gain(value, key):
 
 
 @dataclass(frozen=True)
-class KinematicSpec(Spec):
+class KinematicSpec(TypedSpec):
     """``type: kinematic``: the gains of eq. 25, the control period and delay handling."""
 
-    extra_keys: ClassVar = ("type",)
     name: str = required(identifier())
     K1: np.ndarray = required(_gain)
     K2: np.ndarray = required(_gain)
@@ -242,7 +242,7 @@ COMMAND_DERIVATIVES = ("exact", "backward_difference")
 
 
 @dataclass(frozen=True)
-class DynamicSpec(Spec):
+class DynamicSpec(TypedSpec):
     """``type: dynamic_compensation``: eq. 29-30 around a kinematic controller listed before.
 
     ``damping``: the C term damps the measured velocity (``measured``, eq. 29-30 as printed) or
@@ -253,7 +253,6 @@ class DynamicSpec(Spec):
     has the defaults.
     """
 
-    extra_keys: ClassVar = ("type",)
     name: str = required(identifier())
     kinematic: str = required(identifier())
     K3: np.ndarray = required(_gain)
@@ -387,7 +386,47 @@ def build_dynamic(artifact):
                                          **artifact_law_options(artifact))
 
 
+# -- artifacts ------------------------------------------------------------------------------
+@dataclass(frozen=True, kw_only=True)
+class KinematicArtifact(ArtifactSpec):
+    """``kinematic``'s YAML: the gains of eq. 25 and the model its delay prediction uses."""
+
+    period_s: float = required(period_check, doc="control period [s]")
+    delay_compensation: str = required(choice("predict", "none"),
+                                       doc="predict the state over the input delays, or not")
+    K1: list = required(gains(), doc="eq. 25 gain K1 (positive diagonal)")
+    K2: list = required(gains(), doc="eq. 25 saturation K2 (positive diagonal) [m/s]")
+    model: dict = required(velocity_model, doc="the identified velocity model (model.yaml)")
+
+
+@dataclass(frozen=True, kw_only=True)
+class DynamicArtifact(KinematicArtifact):
+    """``dynamic_compensation``'s YAML: eq. 29-30 around the kinematic gains, with the law's
+    options (absent in files written before them: the defaults)."""
+
+    kinematic: str = required(identifier(), doc="the kinematic controller it wraps")
+    K3: list = required(gains(), doc="eq. 29 gain K3 (positive diagonal)")
+    K4: list = required(gains(), doc="eq. 29 saturation K4 (positive diagonal)")
+    damping: str = option(choice(*DAMPING), "measured", doc="C mu (measured) or C mu_c")
+    law_model: dict | None = option(optional(kept(nested(LawModelSpec))), None,
+                                    doc="the law's own diagonals {M, C}, or null")
+    command_derivative: str = option(choice(*COMMAND_DERIVATIVES), "exact",
+                                     doc="mu_c_dot: exact (chain rule) or backward_difference")
+    M_diagonal: list = required(kept(vector(4)), doc="the model's inertia diagonal used")
+
+
+def period_s(artifact: dict) -> float:
+    """The control period of an artifact that states ``period_s``."""
+    return float(artifact["period_s"])
+
+
+def _export(artifact, controller, folder):
+    from ..export.baseline import export_baseline
+    return export_baseline(artifact, controller, folder)
+
+
 register(Family("kinematic", "velocity", KinematicSpec, synthesize_kinematic, build_kinematic,
-                needs_model=True))
+                artifact=KinematicArtifact, period=period_s, export=_export, needs_model=True))
 register(Family("dynamic_compensation", "velocity", DynamicSpec, synthesize_dynamic,
-                build_dynamic, needs_model=True))
+                build_dynamic, artifact=DynamicArtifact, period=period_s, export=_export,
+                needs_model=True))

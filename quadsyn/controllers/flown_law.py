@@ -35,17 +35,34 @@ from ..artifacts import artifact_path, sha256
 from ..certificates import certificate, check
 from ..errors import RecipeError
 from ..sim.references import LogSpec
-from ..spec import Spec, choice, identifier, internal, mapping, option, optional, required
+from ..spec import (
+    TypedSpec,
+    choice,
+    identifier,
+    internal,
+    mapping,
+    nested,
+    option,
+    optional,
+    required,
+)
+from .artifact import block, gains, kept
 from .base import Family, register
 from .baseline import (
+    COMMAND_DERIVATIVES,
+    DAMPING,
     PERIOD,
     DynamicCompensationController,
+    KinematicArtifact,
     KinematicController,
+    LawModelSpec,
+    _export,
     _model,
     _model_of,
     artifact_law_options,
     law_model_checks,
     law_statement,
+    period_s,
 )
 
 STAGES = ("kinematic", "compensation")
@@ -60,13 +77,12 @@ class FlownLogSpec(LogSpec):
 
 
 @dataclass(frozen=True)
-class FlownLawSpec(Spec):
+class FlownLawSpec(TypedSpec):
     """``type: flown_law``: the law recovered from ``log`` (see the module); ``period_s`` is the
     flight code's period (default: the log's median sample period), the step of a backward
     difference and the controller's period; ``delay_compensation`` as the baselines (default
     ``none``, as flown)."""
 
-    extra_keys: ClassVar = ("type",)
     name: str = required(identifier())
     log: dict = required(mapping())
     period_s: float | None = option(optional(PERIOD), None)
@@ -169,5 +185,28 @@ def build_flown(artifact):
                                          **artifact_law_options(artifact))
 
 
+@dataclass(frozen=True, kw_only=True)
+class FlownArtifact(KinematicArtifact):
+    """``flown_law``'s YAML: the recovered law (kinematic, or with the compensation's gains,
+    options and the flight computer's model) and the recovery it came from."""
+
+    law: str = required(choice("kinematic", "dynamic_compensation"), doc="the law recovered")
+    K3: list | None = option(gains(), None, doc="eq. 29 gain K3 (dynamic_compensation)")
+    K4: list | None = option(gains(), None, doc="eq. 29 saturation K4 (dynamic_compensation)")
+    damping: str = option(choice(*DAMPING), "measured", doc="C mu (measured) or C mu_c")
+    law_model: dict | None = option(optional(kept(nested(LawModelSpec))), None,
+                                    doc="the flight computer's diagonals {M, C}")
+    command_derivative: str = option(choice(*COMMAND_DERIVATIVES), "exact",
+                                     doc="mu_c_dot as the flight code computed it")
+    recovery: dict = required(block(), doc="the log, residuals and rule of the recovery")
+
+    def check(self, key, ctx):
+        if self.law == "dynamic_compensation":
+            for k in ("K3", "K4"):
+                if getattr(self, k) is None:
+                    raise RecipeError(f"{key.removesuffix(':')}: missing required key '{k}' "
+                                      "(law is dynamic_compensation)")
+
+
 register(Family("flown_law", "velocity", FlownLawSpec, synthesize_flown, build_flown,
-                needs_model=True))
+                artifact=FlownArtifact, period=period_s, export=_export, needs_model=True))

@@ -22,14 +22,17 @@ import numpy as np
 from ..certificates import certificate, check
 from ..models import rigid_body as rb
 from ..sim.rk4 import rk4_step
-from ..spec import choice, integer, number, option, vector
+from ..spec import choice, integer, number, option, required, vector
+from .artifact import array
 from .base import Family, SynthesisContext, register
 from .motor_design import (
+    MotorArtifact,
     MotorSpec,
     airframe_of,
     artifact_header,
     motor_constraints,
     motor_figures,
+    period,
     plain,
 )
 
@@ -166,5 +169,17 @@ def build(artifact: dict) -> FullStateNMPC:
     return FullStateNMPC(artifact)
 
 
+@dataclass(frozen=True, kw_only=True)
+class FullStateArtifact(MotorArtifact):
+    """``full_state_nmpc``'s YAML: the NLP's weights and discretisation on the 12 states."""
+
+    substeps: int = required(integer(minimum=1), doc="RK4 substeps per interval")
+    Q: list = required(array((12,)), doc="state weights")
+    R: list = required(array((4,)), doc="input weights")
+    terminal_weight: float = required(number(nonnegative=True), doc="terminal cost factor")
+    max_iter: int = required(integer(minimum=1), doc="iteration cap")
+
+
 FULL_STATE_NMPC = register(Family("full_state_nmpc", "motor", FullStateSpec, synthesize, build,
+                                  artifact=FullStateArtifact, period=period,
                                   constraints=motor_constraints, figures=motor_figures))

@@ -40,10 +40,12 @@ from ..models import rigid_body as rb
 from .base import Family, SynthesisContext, register
 from .motor_design import (
     SUBS,
+    LinearMotorArtifact,
     LinearMotorSpec,
     airframe_of,
     motor_constraints,
     motor_figures,
+    period,
     synthesize_linear,
 )
 from .qp_solvers import INF as _INF
@@ -105,22 +107,22 @@ class SubsystemMPC:
         Qbar = np.kron(np.eye(N), Q)
         Qbar[-n:, -n:] = P
         H = Gam.T @ Qbar @ Gam + np.kron(np.eye(N), Rs)      # 1/2 U'HU + g'U, times 2
-        self._G = Gam.T @ Qbar @ Phi                         # g = G dx_0
+        self.G = Gam.T @ Qbar @ Phi                         # g = G dx_0
         rows_x = [self.Hx @ Gam[k * n:(k + 1) * n] for k in range(N - 1)]
         rows_f = self.Hf @ Gam[(N - 1) * n:]
         self._Ax = np.vstack(rows_x) if rows_x and self.Hx.size else np.zeros((0, N))
-        self._PhiX = np.vstack([self.Hx @ Phi[k * n:(k + 1) * n] for k in range(N - 1)]) \
+        self.PhiX = np.vstack([self.Hx @ Phi[k * n:(k + 1) * n] for k in range(N - 1)]) \
             if self._Ax.shape[0] else np.zeros((0, n))
-        self._PhiF = self.Hf @ Phi[(N - 1) * n:]
+        self.PhiF = self.Hf @ Phi[(N - 1) * n:]
         Acon = np.vstack([self._Ax, rows_f])
         self.n_con = Acon.shape[0]
         self._Acon = Acon
         self.qp_matrices = (2 * H, Acon)                     # kept for C export
         self.qp = dense_qp(2 * H, Acon, solver, via_casadi)
         self.ss_map = steady_state_map(A, B, C)
-        self._rows = self._target_rows()
+        self.target_rows = self._target_rows()
         # the constraints of the terminal-set computation: rows c'(x, u) <= c in (dx, du)
-        self._lam_rows = np.concatenate([self.hx, [self.hi, -self.lo]])
+        self.lam_rows = np.concatenate([self.hx, [self.hi, -self.lo]])
         self.reset()
 
     def reset(self):
@@ -142,7 +144,7 @@ class SubsystemMPC:
         n = self.n
         M = self.ss_map
         base, slope = M[:, 1] * d, M[:, 0]                   # [x_s; u_s] = base + slope r
-        a, c0, b = self._rows
+        a, c0, b = self.target_rows
         c = c0 - b * d                                       # a r <= c, each row affine in r
         up, dn, flat = a > 1e-12, a < -1e-12, np.abs(a) <= 1e-12
         feasible = bool(np.all(c[flat] >= -1e-12))
@@ -159,7 +161,7 @@ class SubsystemMPC:
     def terminal_scale(self, xs, us) -> float:
         """lam = min_i (c_i - shift_i) / c_i over the constraints the terminal set was built in."""
         shift = np.concatenate([self.Hx @ xs if self.Hx.size else [], [us, -us]])
-        lam = np.min((self._lam_rows - shift) / self._lam_rows)
+        lam = np.min((self.lam_rows - shift) / self.lam_rows)
         return float(np.clip(lam, 0.0, 1.0))
 
     def qp_vectors(self, x, r: float, d: float = 0.0) -> dict:
@@ -168,10 +170,10 @@ class SubsystemMPC:
         xs, us, reachable = self.target(r, d)
         lam = self.terminal_scale(xs, us)
         dx0 = np.asarray(x, float) - xs
-        g = 2 * self._G @ dx0
+        g = 2 * self.G @ dx0
         ub_x = (np.tile(self.hx, self.N - 1) - np.tile(self.Hx @ xs, self.N - 1)
-                - self._PhiX @ dx0) if self._Ax.shape[0] else np.zeros(0)
-        ub_f = lam * self.hf - self._PhiF @ dx0
+                - self.PhiX @ dx0) if self._Ax.shape[0] else np.zeros(0)
+        ub_f = lam * self.hf - self.PhiF @ dx0
         return {"g": g, "lbx": np.full(self.N, (self.lo - us) / self.scale),
                 "ubx": np.full(self.N, (self.hi - us) / self.scale), "ub_x": ub_x, "ub_f": ub_f,
                 "xs": xs, "us": us, "reachable": reachable, "lam": lam, "dx0": dx0}
@@ -273,7 +275,7 @@ class LinearMPC:
                       "terminal_relaxed", "lqr_fallback"):
                 diag[f"{s}_{k}"] = info[k]
         u = np.clip(self.u_hover + self.Tinv @ dv, self.u_min, self.u_max)
-        self._last_dv = dv
+        self.last_dv = dv
         self.diagnostics = diag
         return u
 
@@ -290,5 +292,11 @@ def build(artifact: dict) -> LinearMPC:
     return LinearMPC(artifact)
 
 
+def export(artifact, controller, folder):
+    from ..export.linear_mpc import export_linear_mpc
+    return export_linear_mpc(artifact, controller, folder)
+
+
 LINEAR_MPC = register(Family("linear_mpc", "motor", LinearMotorSpec, synthesize, build,
+                             artifact=LinearMotorArtifact, period=period, export=export,
                              constraints=motor_constraints, figures=motor_figures))

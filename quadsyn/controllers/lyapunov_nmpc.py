@@ -7,7 +7,6 @@ there).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
 
 import numpy as np
 
@@ -17,6 +16,7 @@ from ..errors import RecipeError
 from ..models.velocity import STATE_NAMES, VelocityModel
 from ..spec import (
     Spec,
+    TypedSpec,
     choice,
     identifier,
     integer,
@@ -26,8 +26,10 @@ from ..spec import (
     option,
     optional,
     required,
+    text,
     vector,
 )
+from .artifact import ArtifactSpec, gains, kept, period_check, velocity_model
 from .base import Constraints, Family, LoadContext, SynthesisContext, input_constraints, register
 from .baseline import PERIOD
 from .lyapunov_nmpc_controller import HESSIAN_REFRESH, LyapunovNMPC
@@ -77,11 +79,10 @@ class LyapunovSpec(Spec):
 
 
 @dataclass(frozen=True)
-class LyapunovNmpcSpec(Spec):
+class LyapunovNmpcSpec(TypedSpec):
     """``type: lyapunov_nmpc`` (eq. 34-44). ``period_s``, ``Q_terminal`` and ``time_budget_s``
     default to one shooting interval, ``Q`` and one period (resolved by :meth:`check`)."""
 
-    extra_keys: ClassVar = ("type",)
     name: str = required(identifier())
     horizon_s: float = required(number(positive=True, maximum=60.0,
                                        why="s; a prediction horizon of a minute at most"))
@@ -229,5 +230,73 @@ def constraints(artifact: dict) -> Constraints:
     return Constraints(given.u_min, given.u_max, given.du_max, bounds)
 
 
+@dataclass(frozen=True)
+class LyapunovArtifactBlock(Spec):
+    """The artifact's ``lyapunov:`` block: the auxiliary law's gains copied in."""
+
+    auxiliary: str = required(identifier(), doc="the dynamic_compensation controller")
+    gamma: list = required(gains(), doc="the weights Gamma of V")
+    rho: float = required(_rho, doc="the decrease relaxation, in [0, 1)")
+    form: str = required(choice("per_axis", "sum"), doc="one constraint per axis, or on V")
+    K1: list = required(gains(), doc="the auxiliary's K1")
+    K2: list = required(gains(), doc="the auxiliary's K2")
+    K3: list = required(gains(), doc="the auxiliary's K3")
+    K4: list = required(gains(), doc="the auxiliary's K4")
+
+
+def _bounds(v, k):
+    keyed(STATE_NAMES, _bound_pair)(v, k)
+    return v
+
+
+@dataclass(frozen=True, kw_only=True)
+class LyapunovNmpcArtifact(ArtifactSpec):
+    """``lyapunov_nmpc``'s YAML: the OCP of eq. 34-44 and the model it predicts with."""
+
+    horizon_s: float = required(number(positive=True, maximum=60.0), doc="horizon [s]")
+    steps: int = required(integer(minimum=1, maximum=500), doc="shooting intervals")
+    period_s: float | None = option(optional(period_check), None,
+                                    doc="control period [s] (absent: one interval)")
+    Q: list = required(kept(vector(4, nonnegative=True)), doc="tracking weight")
+    R: list = required(kept(vector(4, positive=True)), doc="input weight")
+    Q_terminal: list = required(kept(vector(4, nonnegative=True)), doc="terminal weight")
+    u_min: list = required(kept(vector(4)), doc="input lower bound [m/s, rad/s]")
+    u_max: list = required(kept(vector(4)), doc="input upper bound [m/s, rad/s]")
+    du_max: list | None = required(optional(kept(_rate_limit)), doc="rate limit per step")
+    input_cost: str = required(choice("feedforward", "absolute"), doc="what R weighs")
+    solver: str = required(choice("fast", "ipopt"), doc="the NLP solver")
+    time_budget_s: float = required(number(positive=True), doc="solve-time budget [s]")
+    deadline: str = option(choice("iterations", "realtime"), "iterations",
+                           doc="how the budget is enforced")
+    state_bounds: dict | None = option(optional(_bounds), None, doc="bounds on named states")
+    hessian_refresh: int = option(integer(minimum=1, maximum=1000), 1,
+                                  doc="control steps between condensed Hessians")
+    delay_handling: str | None = option(optional(text()), None, doc="how delays are handled")
+    lyapunov: LyapunovArtifactBlock | None = option(optional(kept(
+        nested(LyapunovArtifactBlock))), None, doc="the Lyapunov constraint's block")
+    model: dict = required(velocity_model, doc="the identified velocity model")
+
+    def check(self, key, ctx):
+        where = key.removesuffix(":")
+        lo, hi = np.asarray(self.u_min, float), np.asarray(self.u_max, float)
+        if np.any(lo >= hi):
+            j = int(np.argmax(lo >= hi))
+            raise RecipeError(f"{where}: u_min[{j}] = {lo[j]:g} is not below u_max[{j}] = "
+                              f"{hi[j]:g}")
+
+
+def period(artifact: dict) -> float:
+    """``period_s``, or one shooting interval for artifacts written before the key."""
+    if artifact.get("period_s") is not None:
+        return float(artifact["period_s"])
+    return float(artifact["horizon_s"]) / int(artifact["steps"])
+
+
+def export(artifact, controller, folder):
+    from ..export.nmpc import export_nmpc
+    return export_nmpc(artifact, controller, folder)
+
+
 register(Family("lyapunov_nmpc", "velocity", LyapunovNmpcSpec, synthesize, build,
-                needs_model=True, constraints=constraints))
+                artifact=LyapunovNmpcArtifact, period=period, export=export, needs_model=True,
+                constraints=constraints))

@@ -130,35 +130,35 @@ class LyapunovNMPC:
                             tuple(map(float, Qt)))
         nlp, self.layout = build_ocp(model, self.spec, sym=ca.SX if solver == "ipopt" else ca.MX)
         self.predictor = DelayPredictor(model, self.h) if np.any(model.delay_s > 0) else None
-        self._m, self._c = model.M_diagonal, model.C_diagonal
+        self.m_diagonal, self.c_diagonal = model.M_diagonal, model.C_diagonal
         self.lyap_form = (lyapunov or {}).get("form", "per_axis")
         if lyapunov is not None:
-            self._aux = tuple(np.asarray(lyapunov[k], float).tolist()
+            self.aux_gains = tuple(np.asarray(lyapunov[k], float).tolist()
                               for k in ("K1", "K2", "K3", "K4", "gamma"))
-            self._rho = float(lyapunov["rho"])
+            self.rho = float(lyapunov["rho"])
         L = self.layout
-        self._lbx = np.full(L["n_w"], -INF)
-        self._ubx = np.full(L["n_w"], INF)
+        self.lbx = np.full(L["n_w"], -INF)
+        self.ubx = np.full(L["n_w"], INF)
         nX = L["nx"] * (L["N"] + 1)
         # state bounds (43) on the nodes 1..N (node 0 is the measured state)
         self.state_bounds = dict(state_bounds or {})
         for name, (lo_b, hi_b) in self.state_bounds.items():
             i = STATE_NAMES.index(name)
-            self._lbx[L["nx"] + i:nX:L["nx"]] = lo_b
-            self._ubx[L["nx"] + i:nX:L["nx"]] = hi_b
-        self._state_rows = np.flatnonzero((self._lbx[:nX] > -INF) | (self._ubx[:nX] < INF))
+            self.lbx[L["nx"] + i:nX:L["nx"]] = lo_b
+            self.ubx[L["nx"] + i:nX:L["nx"]] = hi_b
+        self.state_rows = np.flatnonzero((self.lbx[:nX] > -INF) | (self.ubx[:nX] < INF))
         self._solver = self._make_solver(nlp)
-        self._lbx[nX:] = np.tile(self.u_min, self.N)
-        self._ubx[nX:] = np.tile(self.u_max, self.N)
-        self._lbx_k, self._ubx_k = self._lbx.copy(), self._ubx.copy()   # U_0's bounds per step
+        self.lbx[nX:] = np.tile(self.u_min, self.N)
+        self.ubx[nX:] = np.tile(self.u_max, self.N)
+        self._lbx_k, self._ubx_k = self.lbx.copy(), self.ubx.copy()   # U_0's bounds per step
         self._nX, self._w_next = nX, np.zeros(L["n_w"])
         du = np.full(4, INF) if self.du_max is None else self.du_max
-        self._lbg = np.concatenate([np.zeros(L["n_gap"]), np.tile(-du, self.N), [-INF]])
-        self._ubg = np.concatenate([np.zeros(L["n_gap"]), np.tile(du, self.N), [INF]])
+        self.lbg = np.concatenate([np.zeros(L["n_gap"]), np.tile(-du, self.N), [-INF]])
+        self.ubg = np.concatenate([np.zeros(L["n_gap"]), np.tile(du, self.N), [INF]])
         k = np.arange(self.N)
         self._node_dt = np.arange(self.N + 1) * self.h
         self._input_dt = (k[:, None] * self.h + model.delay_s[None, :])   # arrival times (N, 4)
-        self._sample_dt = sample_times(self._node_dt, self._input_dt, model.delay_s)
+        self.sample_dt = sample_times(self._node_dt, self._input_dt, model.delay_s)
         self.diagnostics: dict = {}
         # commands sent (row 0 the latest) and the state: buffers the step data reads in place
         rows = max(self.layout["n_hist"], self.predictor.K if self.predictor else 1)
@@ -166,10 +166,17 @@ class LyapunovNMPC:
         self._step_data = self._make_step_data()
         self._rollout = CompiledRollout(
             model, self.h, self.N, self.layout["n_hist"],
-            self._aux[:4] if lyapunov is not None else None, self.u_min, self.u_max, self.du_max)
+            self.aux_gains[:4] if lyapunov is not None else None, self.u_min, self.u_max,
+            self.du_max)
         self.reset()
 
     # -- construction ------------------------------------------------------------------------
+    @property
+    def hessian_varying(self) -> bool:
+        """Whether the real-time iteration re-condenses its Hessian at every step (a Lyapunov
+        constraint or state bounds make it vary); False for IPOPT."""
+        return bool(getattr(self._solver, "varying", False))
+
     def _make_solver(self, nlp):
         if self.solver_kind == "ipopt":
             return ca.nlpsol("lyapunov_nmpc_ipopt", "ipopt", nlp, {
@@ -177,9 +184,9 @@ class LyapunovNMPC:
                 "ipopt.warm_start_init_point": "yes", "ipopt.max_iter": 200,
                 "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6})
         key = {"model": self.model.to_dict(), "spec": self.spec.__dict__, "kind": "rti-gn"}
-        key["state_rows"] = self._state_rows.tolist()
+        key["state_rows"] = self.state_rows.tolist()
         return CondensedRti(nlp, self.layout, key, name="lyapunov_nmpc",
-                            state_rows=self._state_rows,
+                            state_rows=self.state_rows,
                             lyapunov_row=self.lyap is not None and self.lyap_form == "sum",
                             rate_rows=self.du_max is not None,
                             hessian_refresh=self.hessian_refresh)
@@ -190,14 +197,14 @@ class LyapunovNMPC:
         L = self.layout
         fn = build_step_data(self.model, self.predictor, N=self.N, n_hist=L["n_hist"],
                              n_rows=self.history.shape[0], input_cost=self.input_cost,
-                             lyapunov=self._aux if self.lyap is not None else None,
-                             rho=self._rho if self.lyap is not None else 0.0)
+                             lyapunov=self.aux_gains if self.lyap is not None else None,
+                             rho=self.rho if self.lyap is not None else 0.0)
         key = {"model": self.model.to_dict(), "spec": self.spec.__dict__,
                "input_cost": self.input_cost, "rows": self.history.shape[0],
-               "lyapunov": [self._aux, self._rho] if self.lyap is not None else None,
+               "lyapunov": [self.aux_gains, self.rho] if self.lyap is not None else None,
                "function": "step_data"}
         fn = compiled(fn, key)
-        nt = self._sample_dt.shape[0]
+        nt = self.sample_dt.shape[0]
         self._ref_buf = [np.zeros((nt, 4)) for _ in range(3)]
         self._params = np.zeros(L["n_p"])
         self._b, self._u_aux, self._a = np.zeros(1), np.zeros(4), np.zeros(4)
@@ -228,11 +235,11 @@ class LyapunovNMPC:
         else:
             X = np.tile(x, (4, 1))
         p, dp, ddp = ref.eval(t + self.model.delay_s)            # row j: t + tau_j
-        k1, k2, k3, k4, G = self._aux
+        k1, k2, k3, k4, G = self.aux_gains
         mu_c, dmu_c = laws.kinematic_law_rate(X[:, :4], X[:, 4:], p, dp, ddp, k1, k2)
         d = np.arange(4)                                         # axis j from row j
         a, b, u_aux = laws.lyapunov_halfspace(X[d, 4 + d], mu_c[d, d], dmu_c[d, d], k3, k4, G,
-                                              self._rho, self._m, self._c)
+                                              self.rho, self.m_diagonal, self.c_diagonal)
         return a, float(b), u_aux
 
     def _axis_bounds(self, a, u_aux, u_sat, lo, hi):
@@ -258,8 +265,8 @@ class LyapunovNMPC:
         asks nothing, and the second holds the axis at u_aux_j. A saturated u_aux_j relaxes its
         axis to what u_sat_j achieves, so u_sat stays feasible.
         """
-        k3, k4, G = (np.asarray(self._aux[i]) for i in (2, 3, 4))
-        m, T, rho = self._m, self.period, self._rho
+        k3, k4, G = (np.asarray(self.aux_gains[i]) for i in (2, 3, 4))
+        m, T, rho = self.m_diagonal, self.period, self.rho
         mt = -a * m / G
         g_aux = -k4 * np.tanh(k3 * mt / k4)                  # mu_tilde_dot_j(u_aux)
         D = mt + T * g_aux                                   # mu_tilde_j(T; u_aux)
@@ -284,7 +291,7 @@ class LyapunovNMPC:
         tic = time.perf_counter()
         # one reference evaluation and one compiled call give the prediction over the delays,
         # the Lyapunov half-space a'u_0 <= b, u_aux, the feedforward and the OCP's parameters
-        P, dP, ddP = ref.eval(t + self._sample_dt)
+        P, dP, ddP = ref.eval(t + self.sample_dt)
         rb = self._ref_buf
         rb[0][:] = P
         rb[1][:] = dP
@@ -297,7 +304,7 @@ class LyapunovNMPC:
         relaxed = False
         u_sat = None
         lo0, hi0 = lo, hi                                    # the bounds of U_0
-        ubg = self._ubg
+        ubg = self.ubg
         ubg[-1] = INF                                        # the summed row (form: sum only)
         if self.lyap is not None:
             b, u_aux = float(self._b[0]), self._u_aux
@@ -391,7 +398,7 @@ class LyapunovNMPC:
         return out
 
     def _solve(self, params, ubg, lyap_a):
-        args = dict(x0=self._w, p=params, lbx=self._lbx_k, ubx=self._ubx_k, lbg=self._lbg, ubg=ubg,
+        args = dict(x0=self._w, p=params, lbx=self._lbx_k, ubx=self._ubx_k, lbg=self.lbg, ubg=ubg,
                     lam_x0=self._lam_x, lam_g0=self._lam_g)
         try:
             if self.solver_kind == "ipopt":
@@ -407,7 +414,7 @@ class LyapunovNMPC:
             w = self._w
             nX = self._nX
             for i in range(n):
-                w_new, ok = self._solver.step(w, params, self._lbx_k, self._ubx_k, self._lbg,
+                w_new, ok = self._solver.step(w, params, self._lbx_k, self._ubx_k, self.lbg,
                                               ubg, lyap_a, self.history[0])
                 if not ok:
                     return None, None, None, i + 1

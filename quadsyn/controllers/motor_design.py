@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 from scipy.linalg import solve_discrete_are
@@ -36,7 +36,19 @@ from ..sets.invariant import (
     max_invariant_set,
 )
 from ..sets.polytope import Polytope
-from ..spec import Spec, choice, flag, identifier, integer, keyed, number, option, required
+from ..spec import (
+    TypedSpec,
+    choice,
+    flag,
+    identifier,
+    integer,
+    keyed,
+    number,
+    option,
+    required,
+    text,
+)
+from .artifact import ArtifactSpec, array, block, period_check
 from .base import Constraints
 
 SET_TOL = 1e-9      # the LP, sampling and subset tests of quadsyn.sets decide to 1e-9
@@ -96,11 +108,10 @@ def _angle_limit(value, key):
 
 
 @dataclass(frozen=True, kw_only=True)
-class MotorSpec(Spec):
+class MotorSpec(TypedSpec):
     """What every motor-level family shares: the airframe (a shipped name or a mapping
     ``{base, <overrides>}``), the sampling time and the horizon. The airframe must hover."""
 
-    extra_keys: ClassVar = ("type",)
     name: str = required(identifier())
     airframe: Any = option(_airframe, "default")
     Ts: float = option(number(positive=True, minimum=1e-3, maximum=10.0,
@@ -334,3 +345,35 @@ def motor_figures(artifacts: dict, traces: dict) -> list:
     here so that importing the controllers does not import matplotlib)."""
     from ..report.motor_figures import figures
     return figures(artifacts, traces)
+
+
+# -- artifacts --------------------------------------------------------------------------------
+@dataclass(frozen=True, kw_only=True)
+class MotorArtifact(ArtifactSpec):
+    """What every motor-level artifact holds: the airframe, limits, sampling and trim."""
+
+    airframe: dict = required(block(), doc="the airframe's parameters")
+    u_min: list = required(array((4,)), doc="motor command lower bounds")
+    u_max: list = required(array((4,)), doc="motor command upper bounds")
+    Ts: float = required(period_check, doc="sampling (control) period [s]")
+    N: int = required(integer(minimum=1, maximum=500), doc="prediction steps")
+    angle_limit_deg: float = required(_angle_limit, doc="tilt limit [deg]")
+    angle_tightening_deg: float = required(number(nonnegative=True), doc="its tightening [deg]")
+    input_share: dict = required(block(), doc="each virtual input's share of the motor range")
+    heading_frame: bool = required(flag(), doc="subsystems in the heading frame")
+    solver: str = required(text(), doc="the QP or NLP solver")
+    output_limits: dict = required(block(), doc="limits on the outputs")
+    trim: dict = required(block(), doc="hover trim")
+
+
+@dataclass(frozen=True, kw_only=True)
+class LinearMotorArtifact(MotorArtifact):
+    """``linear_mpc``'s YAML: the decoupled subsystems with their weights and invariant sets."""
+
+    T: list = required(array((4, 4)), doc="virtual inputs to motor commands")
+    subsystems: dict = required(block(), doc="per subsystem: model, weights, sets")
+
+
+def period(artifact: dict) -> float:
+    """The sampling period ``Ts``."""
+    return float(artifact["Ts"])

@@ -22,14 +22,17 @@ from scipy.signal import place_poles
 from ..certificates import check
 from ..checks import check_vector
 from ..errors import RecipeError, SynthesisError
-from ..spec import Spec, choice, flag, number, option, vector
+from ..spec import Spec, choice, flag, number, option, required, vector
+from .artifact import block
 from .base import Family, SynthesisContext, register
 from .linear_mpc import LinearMPC
 from .motor_design import (
+    LinearMotorArtifact,
     LinearMotorSpec,
     finish_certificate,
     motor_constraints,
     motor_figures,
+    period,
     plain,
     synthesize_linear,
 )
@@ -176,7 +179,7 @@ class OffsetFreeMPC(LinearMPC):
         self.d_hat = float(self.z_hat[2]) if self.enabled else 0.0
         u = self._compute(t, x, ref, {"z": self.d_hat},
                           {"z": self.z_hat[:2]} if self.enabled else None)
-        Fz = float(self._last_dv[0])                      # the thrust deviation applied
+        Fz = float(self.last_dv[0])                      # the thrust deviation applied
         # z_hat+ = A_bar z_hat + B_bar u + L (C_bar z_hat - y)
         self.z_hat = self.Ab @ self.z_hat + self.Bb.ravel() * Fz + self.L @ (self.Cb @ self.z_hat
                                                                               - y)
@@ -188,5 +191,13 @@ def build(artifact: dict) -> OffsetFreeMPC:
     return OffsetFreeMPC(artifact)
 
 
+@dataclass(frozen=True, kw_only=True)
+class OffsetFreeArtifact(LinearMotorArtifact):
+    """``offset_free_mpc``'s YAML: the linear MPC's and the disturbance observer's."""
+
+    observer: dict = required(block(), doc="the augmented model, gain and noise figures")
+
+
 OFFSET_FREE_MPC = register(Family("offset_free_mpc", "motor", OffsetFreeSpec, synthesize, build,
+                                  artifact=OffsetFreeArtifact, period=period,
                                   constraints=motor_constraints, figures=motor_figures))

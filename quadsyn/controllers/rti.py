@@ -176,7 +176,7 @@ class CondensedRti:
         self._nr = nrate + int(self._lyap)
         self._srows = np.asarray(state_rows, int)
         self._nA = self._nr + self._srows.shape[0]
-        self._varying = self._lyap or self._srows.size > 0
+        self.varying = self._lyap or self._srows.size > 0
         self._A = np.zeros((self._nA, nU))
         self._A[: self._nr] = Jr(np.zeros(w.shape[0]), np.zeros(p.shape[0])).full()
         # compiled condensing on buffers (dense, column-major: H_c symmetric, E as (nU, nX))
@@ -212,7 +212,7 @@ class CondensedRti:
         nX, nU, nu, nrate, sr = self.nX, self.nU, self.nu, self._nrate, self._srows
         self._w[:] = w
         self._p[:] = p
-        full = self._cold or self._varying or self._age >= self.refresh
+        full = self._cold or self.varying or self._age >= self.refresh
         if (self._full if full else self._grad)():
             return w, False
         U = w[nX:]

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 
@@ -20,7 +20,7 @@ from ..models import translational as tm
 from ..sets import certificate as cert
 from ..sets import terminal_region as tr
 from ..spec import (
-    Spec,
+    TypedSpec,
     choice,
     either,
     flag,
@@ -29,10 +29,14 @@ from ..spec import (
     matrix,
     number,
     option,
+    optional,
     required,
+    short,
+    text,
     vector,
     weight,
 )
+from .artifact import ArtifactSpec, array, block, kept, period_check
 from .base import Family, SynthesisContext, input_constraints, register
 from .terminal_set_controller import THRUST_COSTS, TerminalSetNMPC
 
@@ -59,10 +63,9 @@ def _T_limit(value, key):
 
 
 @dataclass(frozen=True, kw_only=True)
-class TerminalSetSpec(Spec):
+class TerminalSetSpec(TypedSpec):
     """What both thrust/attitude NMPC types share: limits, yaw, sampling, horizon, solver."""
 
-    extra_keys: ClassVar = ("type",)
     name: str = required(identifier())
     delta_s: float = required(number(positive=True))
     T_limit: float = option(_T_limit, 2 * tm.G)
@@ -250,11 +253,90 @@ def figures(artifacts: dict, traces: dict) -> list:
     return draw(artifacts, traces)
 
 
+@dataclass(frozen=True, kw_only=True)
+class TerminalSetArtifact(ArtifactSpec):
+    """What both thrust/attitude NMPC artifacts hold: the OCP's settings and limits."""
+
+    g: float = required(number(positive=True), doc="gravity [m/s^2]")
+    T_limit: float = required(number(positive=True), doc="thrust limit [m/s^2]")
+    eps_c_deg: float = required(number(positive=True, maximum=90.0), doc="tilt limit [deg]")
+    psi: float = required(number(), doc="yaw [rad]")
+    delta_s: float = required(period_check, doc="sampling (control) period [s]")
+    horizon_s: float = required(number(positive=True), doc="horizon [s]")
+    steps: int = required(integer(minimum=1), doc="shooting intervals")
+    solver: str = required(choice(*SOLVERS), doc="the NLP solver")
+    max_iter: int = required(integer(minimum=1), doc="iteration cap")
+    dual_mode: bool = required(flag(), doc="apply the local law inside the terminal set")
+    K: list = required(array((3, 6)), doc="the local (terminal) law's gain")
+    Q: list = required(array((6, 6)), doc="state weight")
+    P: list = required(array((6, 6)), doc="terminal weight")
+    u_min: list = required(array((3,)), doc="input lower bound")
+    u_max: list = required(array((3,)), doc="input upper bound")
+    state_order: list = required(kept(lambda v, k: _names(v, k, 6)), doc="the state names")
+    terminal_set_volume: float = required(number(nonnegative=True), doc="its volume")
+
+
+def _names(v, k, n):
+    if not isinstance(v, list) or len(v) != n or not all(isinstance(x, str) for x in v):
+        raise RecipeError(f"{k} should be a list of {n} state names but is {short(v)}")
+    return v
+
+
+@dataclass(frozen=True, kw_only=True)
+class TerminalRegionArtifact(TerminalSetArtifact):
+    """``terminal_region_nmpc``'s YAML: Lemmas 1-3, the region R_delta and its certificate."""
+
+    poles: list = required(array((3, 2)), doc="closed-loop poles per axis")
+    K_p: list = required(array((3,)), doc="position gains")
+    K_d: list = required(array((3,)), doc="velocity gains")
+    U: list = required(array((3,)), doc="the input box of Lemma 1")
+    U_auto: bool = required(flag(), doc="U was computed")
+    lemma1_margins: dict = required(block(), doc="Lemma 1's margins")
+    ratio_interval: list = required(array((3, 2)), doc="Lemma 2's ratio intervals")
+    X: list = required(array((3,)), doc="position box")
+    V: list = required(array((3,)), doc="velocity box")
+    X_tilde: list = required(array((3,)), doc="tightened position box")
+    V_tilde: list = required(array((3,)), doc="tightened velocity box")
+    XV_auto: bool = required(flag(), doc="X, V were computed")
+    r: list = required(array((3,)), doc="input weights")
+    thrust_cost: str = required(choice(*THRUST_COSTS), doc="what r_T weighs")
+    Gamma: list = required(array((6, 6)), doc="Lemma 3's Gamma")
+    Q_star: list = required(array((6, 6)), doc="Lemma 3's Q*")
+    bounding_set_volume: float = required(number(nonnegative=True), doc="volume of B")
+
+
+@dataclass(frozen=True, kw_only=True)
+class QuasiInfiniteArtifact(TerminalSetArtifact):
+    """``quasi_infinite_nmpc``'s YAML: Chen & Allgoewer's P, alpha and the ellipsoid."""
+
+    K_lqr: bool = required(flag(), doc="K is the LQR gain")
+    R: list = required(array((3, 3)), doc="input weight")
+    kappa: float = required(number(positive=True), doc="the decay margin kappa")
+    alpha: float = required(number(nonnegative=True), doc="the ellipsoid's level")
+    alpha_condition: str = required(choice("exact", "lipschitz"), doc="how alpha was bounded")
+    alpha_input: float = required(number(nonnegative=True), doc="alpha from the inputs")
+    alpha_remainder: float = required(number(nonnegative=True), doc="alpha from the remainder")
+    alpha_remainder_capped: bool = required(flag(), doc="the remainder's alpha hit its cap")
+    alpha_lipschitz: float = required(number(nonnegative=True), doc="alpha, Lipschitz bound")
+    alpha_method: str = required(text(), doc="how the remainder was bounded")
+    terminal_set_volume_lipschitz: float = required(number(nonnegative=True),
+                                                    doc="its volume, Lipschitz alpha")
+    volume_ratios: dict | None = option(optional(block()), None,
+                                        doc="volumes against the terminal_region artifacts")
+
+
+def period(artifact: dict) -> float:
+    """The sampling period ``delta_s``."""
+    return float(artifact["delta_s"])
+
+
 # the stated constraints are the input bounds u_min = (0, -eps_c, -eps_c), u_max = (T_limit,
 # eps_c, eps_c): the tilt limit eps_c bounds the commanded attitude, an input of this level
 TERMINAL_REGION = register(Family("terminal_region_nmpc", LEVEL, TerminalRegionSpec,
                                   synthesize_terminal_region, build,
+                                  artifact=TerminalRegionArtifact, period=period,
                                   constraints=input_constraints, figures=figures))
 QUASI_INFINITE = register(Family("quasi_infinite_nmpc", LEVEL, QuasiInfiniteSpec,
                                  synthesize_quasi_infinite, build,
+                                 artifact=QuasiInfiniteArtifact, period=period,
                                  constraints=input_constraints, figures=figures))

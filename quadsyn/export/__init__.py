@@ -17,28 +17,21 @@ from pathlib import Path
 
 from ..artifacts import check_output, read_yaml, staged_dir, write_json
 from ..controllers import REGISTRY
-from ..errors import QuadsynError, RecipeError
+from ..controllers.artifact import artifact_family, build_controller
+from ..errors import RecipeError
 
-EXPORTERS = ("kinematic", "dynamic_compensation", "flown_law", "lyapunov_nmpc", "linear_mpc")
+
+def exportable() -> list[str]:
+    """The families with an ``export`` hook."""
+    return sorted(t for t, f in REGISTRY.items() if f.export is not None)
 
 
 def _build(art: dict, path: Path):
-    kind = art.get("type")
-    if kind not in EXPORTERS:
-        raise RecipeError(f"{path}: type {kind!r} has no C export; exportable: "
-                          f"{', '.join(EXPORTERS)}")
-    if art.get("period_s") is not None:   # first: the command history is sized by it
-        from ..checks import check_float
-        from ..stages.fly import PERIOD_RANGE_S
-        check_float(art["period_s"], f"{path}: period_s", minimum=PERIOD_RANGE_S[0],
-                    maximum=PERIOD_RANGE_S[1], why="s; a loop runs at 0.1 Hz to 1 kHz")
-    try:
-        return REGISTRY[kind].build(art)
-    except QuadsynError as exc:                       # e.g. a model with a negative delay
-        raise RecipeError(f"{path}: {exc}") from None
-    except (KeyError, TypeError, ValueError, IndexError) as exc:
-        raise RecipeError(f"{path}: is not a complete {kind} controller ({type(exc).__name__}: "
-                          f"{str(exc)[:80]}); synthesize it again") from None
+    family = artifact_family(art, str(path))
+    if family.export is None:
+        raise RecipeError(f"{path}: type {family.type!r} has no C export; exportable: "
+                          f"{', '.join(exportable())}")
+    return family, build_controller(str(art.get("name")), art, str(path))
 
 
 def export_controller(path: Path, out: Path) -> tuple[Path, dict]:
@@ -50,17 +43,9 @@ def export_controller(path: Path, out: Path) -> tuple[Path, dict]:
                                          "controller YAML)" if path.exists() else
                                          "no such controller file"))
     art = read_yaml(path, error=RecipeError)
-    ctrl = _build(art, path)
+    family, ctrl = _build(art, path)
     with staged_dir(target) as tmp:
-        if art["type"] in ("kinematic", "dynamic_compensation", "flown_law"):
-            from .baseline import export_baseline
-            info = export_baseline(art, ctrl, tmp)
-        elif art["type"] == "lyapunov_nmpc":
-            from .nmpc import export_nmpc
-            info = export_nmpc(art, ctrl, tmp)
-        else:
-            from .linear_mpc import export_linear_mpc
-            info = export_linear_mpc(art, ctrl, tmp)
+        info = family.export(art, ctrl, tmp)
         info = {"controller": art["name"], "type": art["type"], "source": str(path), **info}
         write_json(tmp / "export.json", info)
     return target, info

@@ -44,7 +44,7 @@ def _backward(ctrl) -> bool:
 
 def _header(p: str, art: dict, ctrl, rows: int) -> str:
     P = p.upper()
-    tau = ", ".join(f"{v:.17g}" for v in ctrl._tau)
+    tau = ", ".join(f"{v:.17g}" for v in ctrl.tau)
     state_more = state_fields = ""
     if _backward(ctrl):
         state_more = ",\n *   the previous step's mu_c and started (0 until the first step)"
@@ -140,7 +140,7 @@ def export_baseline(art: dict, ctrl, folder: Path) -> dict:
     (folder / "Makefile").write_text(makefile(p, [f"{p}.c", f"{p}_law.c"]))
     (folder / "harness.c").write_text(harness(p))
     info = {"prefix": p, "n_in": 56, "n_out": 4, "period_s": float(ctrl.period),
-            "delay_s": np.asarray(ctrl._tau).tolist(), "history_rows": rows}
+            "delay_s": np.asarray(ctrl.tau).tolist(), "history_rows": rows}
     if hasattr(ctrl, "K3"):
         info["law"] = {"damping": ctrl.damping, "command_derivative": ctrl.command_derivative,
                        "law_model": None if ctrl.law_model is None else
@@ -150,5 +150,5 @@ def export_baseline(art: dict, ctrl, folder: Path) -> dict:
 
 def step_inputs(ctrl, t: float, x, ref) -> np.ndarray:
     """The 56 numbers {p}_step_flat takes at time t (what the Python step reads)."""
-    P, dP, ddP = ref.eval(t + ctrl._tau)
+    P, dP, ddP = ref.eval(t + ctrl.tau)
     return np.concatenate([np.asarray(x, float), np.ravel(P), np.ravel(dP), np.ravel(ddP)])

@@ -34,19 +34,19 @@ def _arr(name: str, v, const: bool = True) -> str:
 
 def _sub_data(P: str, s: str, m) -> tuple[str, dict]:
     S = f"{P}_{s.upper()}"
-    a, c0, b = m._rows
-    dims = {"n": m.n, "N": m.N, "nc": m.n_con, "nh": m.hx.size, "nrx": m._PhiX.shape[0],
+    a, c0, b = m.target_rows
+    dims = {"n": m.n, "N": m.N, "nc": m.n_con, "nh": m.hx.size, "nrx": m.PhiX.shape[0],
             "nf": m.hf.size, "nt": a.size}
     macro = {"n": "NS", "N": "NQ", "nc": "NC", "nh": "NH", "nrx": "NRX", "nf": "NF", "nt": "NT"}
     out = "".join(f"#define {S}_{macro[k]} {v}\n" for k, v in dims.items())
     # H and A are handed to DAQP, which takes them as non-const pointers (it never writes them)
     out += _arr(f"{S}_H", m.qp_matrices[0], const=False)
     out += _arr(f"{S}_A", m.qp_matrices[1], const=False) + _arr(f"{S}_K", m.K)
-    out += _arr(f"{S}_G2", 2 * m._G) + _arr(f"{S}_PHIX", m._PhiX) + _arr(f"{S}_HXV", m.hx)
-    out += _arr(f"{S}_HXM", m.Hx) + _arr(f"{S}_PHIF", m._PhiF) + _arr(f"{S}_HF", m.hf)
+    out += _arr(f"{S}_G2", 2 * m.G) + _arr(f"{S}_PHIX", m.PhiX) + _arr(f"{S}_HXV", m.hx)
+    out += _arr(f"{S}_HXM", m.Hx) + _arr(f"{S}_PHIF", m.PhiF) + _arr(f"{S}_HF", m.hf)
     out += _arr(f"{S}_SLOPE", m.ss_map[:, 0]) + _arr(f"{S}_BASE", m.ss_map[:, 1])
     out += _arr(f"{S}_TA", a) + _arr(f"{S}_TC0", c0) + _arr(f"{S}_TB", b)
-    out += _arr(f"{S}_LAMROWS", m._lam_rows)
+    out += _arr(f"{S}_LAMROWS", m.lam_rows)
     out += f"static const double {S}_LO = {m.lo:.17g}, {S}_HI = {m.hi:.17g}, " \
            f"{S}_SCALE = {m.scale:.17g};\n"
     return out, dims
@@ -372,6 +372,6 @@ def step_inputs(ctrl, t, x, ref) -> np.ndarray:
 def step_outputs(ctrl, u) -> np.ndarray:
     """What {p}_step_flat returns, from the Python step just taken."""
     d = ctrl.diagnostics
-    return np.concatenate([np.asarray(u, float), ctrl._last_dv,
+    return np.concatenate([np.asarray(u, float), ctrl.last_dv,
                            [STATUS[d[f"{s}_status"]] for s in SUBS],
                            [d[f"{s}_iterations"] for s in SUBS]])

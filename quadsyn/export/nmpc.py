@@ -60,12 +60,12 @@ def nmpc_functions(ctrl) -> tuple[ca.Function, ca.Function, ca.Function, np.ndar
     L = ctrl.layout
     step = build_step_data(ctrl.model, ctrl.predictor, N=ctrl.N, n_hist=L["n_hist"],
                            n_rows=ctrl.history.shape[0], input_cost=ctrl.input_cost,
-                           lyapunov=ctrl._aux if ctrl.lyap is not None else None,
-                           rho=ctrl._rho if ctrl.lyap is not None else 0.0)
+                           lyapunov=ctrl.aux_gains if ctrl.lyap is not None else None,
+                           rho=ctrl.rho if ctrl.lyap is not None else 0.0)
     nlp, layout = build_ocp(ctrl.model, ctrl.spec, sym=ca.MX)
     cond = condense(nlp, layout, "condense")
     roll = build_rollout(ctrl.model, ctrl.h, ctrl.N, L["n_hist"],
-                         ctrl._aux[:4] if ctrl.lyap is not None else None, ctrl.u_min,
+                         ctrl.aux_gains[:4] if ctrl.lyap is not None else None, ctrl.u_min,
                          ctrl.u_max, ctrl.du_max)
     w, p, g = nlp["x"], nlp["p"], nlp["g"]
     nX = L["nx"] * (L["N"] + 1)
@@ -77,11 +77,11 @@ def nmpc_functions(ctrl) -> tuple[ca.Function, ca.Function, ca.Function, np.ndar
 def sizes(ctrl) -> dict:
     L = ctrl.layout
     nU, nX = 4 * ctrl.N, L["nx"] * (ctrl.N + 1)
-    nt = ctrl._sample_dt.shape[0]
+    nt = ctrl.sample_dt.shape[0]
     nr = L["n_g"] - L["n_gap"]
     return {"rows": ctrl.history.shape[0], "nt": nt, "n_w": L["n_w"], "n_p": L["n_p"],
             "nU": nU, "nX": nX, "n_hist": L["n_hist"], "nr": nr,
-            "nA": nr + ctrl._state_rows.shape[0], "n_in": 8 + 3 * 4 * nt, "n_out": 7}
+            "nA": nr + ctrl.state_rows.shape[0], "n_in": 8 + 3 * 4 * nt, "n_out": 7}
 
 
 def _arr(name: str, v, kind: str = "double") -> str:
@@ -93,22 +93,22 @@ def _arr(name: str, v, kind: str = "double") -> str:
 
 def _constants(P: str, ctrl, s: dict, Jr: np.ndarray) -> str:
     nX, N = s["nX"], ctrl.N
-    sr = ctrl._state_rows
+    sr = ctrl.state_rows
     du = np.full(4, INF) if ctrl.du_max is None else ctrl.du_max
     out = _arr(f"{P}_U_MIN", ctrl.u_min) + _arr(f"{P}_U_MAX", ctrl.u_max)
     out += _arr(f"{P}_DU_MAX", du)
     out += _arr(f"{P}_JR", Jr)                                         # (nr, nU) row-major
-    out += _arr(f"{P}_LBG", ctrl._lbg[-s["nr"]:]) + _arr(f"{P}_UBG", ctrl._ubg[-s["nr"]:])
-    out += _arr(f"{P}_LBU", ctrl._lbx[nX:]) + _arr(f"{P}_UBU", ctrl._ubx[nX:])
+    out += _arr(f"{P}_LBG", ctrl.lbg[-s["nr"]:]) + _arr(f"{P}_UBG", ctrl.ubg[-s["nr"]:])
+    out += _arr(f"{P}_LBU", ctrl.lbx[nX:]) + _arr(f"{P}_UBU", ctrl.ubx[nX:])
     out += _arr(f"{P}_SROWS", sr, "int")
-    out += _arr(f"{P}_SLB", ctrl._lbx[sr]) + _arr(f"{P}_SUB", ctrl._ubx[sr])
+    out += _arr(f"{P}_SLB", ctrl.lbx[sr]) + _arr(f"{P}_SUB", ctrl.ubx[sr])
     if ctrl.lyap is not None:
-        k1, k2, k3, k4, G = ctrl._aux
+        k1, k2, k3, k4, G = ctrl.aux_gains
         out += _arr(f"{P}_K3", k3) + _arr(f"{P}_K4", k4) + _arr(f"{P}_GAMMA", G)
-        out += _arr(f"{P}_M", ctrl._m)
-        out += f"static const double {P}_RHO = {ctrl._rho:.17g};\n"
+        out += _arr(f"{P}_M", ctrl.m_diagonal)
+        out += f"static const double {P}_RHO = {ctrl.rho:.17g};\n"
         out += f"static const double {P}_T = {float(ctrl.period):.17g};\n"
-    varying = int(ctrl._solver._varying)
+    varying = int(ctrl.hessian_varying)
     out += f"#define {P}_REFRESH {int(ctrl.hessian_refresh)}\n#define {P}_VARYING {varying}\n"
     out += (f"#define {P}_NS {sr.shape[0]}\n#define {P}_WARMUP {int(ctrl.warmup)}\n"
             f"static const double {P}_WARMUP_TOL = {ctrl.warmup_tol:.17g};\n"
@@ -364,7 +364,7 @@ int {p}_step_flat({p}_state *s, const double *in, double *out) {{
 
 def _header(p, art, ctrl, s) -> str:
     P = p.upper()
-    dts = ", ".join(f"{v:.17g}" for v in ctrl._sample_dt)
+    dts = ", ".join(f"{v:.17g}" for v in ctrl.sample_dt)
     lyap = "none" if ctrl.lyap is None else ctrl.lyap_form
     return f"""/* {p}: the step of quadsyn controller '{art['name']}' (lyapunov_nmpc, solver fast:
  * one condensed Gauss-Newton step per control step, N = {ctrl.N} intervals of {ctrl.h:.6g} s,
@@ -454,7 +454,7 @@ def export_nmpc(art: dict, ctrl, folder: Path) -> dict:
                                                   f"{p}_roll.c"], daqp=True))
     (folder / "harness.c").write_text(harness(p))
     return {"prefix": p, "n_in": s["n_in"], "n_out": s["n_out"], "period_s": float(ctrl.period),
-            "sample_dt": np.asarray(ctrl._sample_dt).tolist(), **{k: s[k] for k in s},
+            "sample_dt": np.asarray(ctrl.sample_dt).tolist(), **{k: s[k] for k in s},
             "qp_solver": {"name": "daqp", **daqp},
             "not_exported": "deadline: realtime (the fallback on a late solve): the C step "
                             "keeps the iteration budget; the flight computer times it"}
@@ -462,7 +462,7 @@ def export_nmpc(art: dict, ctrl, folder: Path) -> dict:
 
 def step_inputs(ctrl, t, x, ref) -> np.ndarray:
     """The step_flat inputs at t: the state and the reference samples the Python step reads."""
-    P, dP, ddP = ref.eval(t + ctrl._sample_dt)
+    P, dP, ddP = ref.eval(t + ctrl.sample_dt)
     return np.concatenate([np.asarray(x, float), np.ravel(P), np.ravel(dP), np.ravel(ddP)])
 
 

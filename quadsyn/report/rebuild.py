@@ -16,9 +16,9 @@ import tempfile
 from pathlib import Path
 
 import pandas as pd
-import yaml
 
 from ..errors import OutputError, RecipeError
+from ..stages.common import read_controller
 from . import verdict
 from .html import page, text
 
@@ -40,8 +40,8 @@ def load_run(run_dir: Path) -> tuple[Path, dict, dict, dict]:
         metrics = json.loads((folder / "metrics.json").read_text())
     except ValueError as exc:
         raise RecipeError(f"{folder / 'metrics.json'}: is not valid JSON ({exc})") from None
-    if not isinstance(metrics.get("scenarios"), dict):
-        raise RecipeError(f"{folder / 'metrics.json'}: has no scenarios mapping")
+    from ..stages.metrics_file import check_metrics
+    check_metrics(metrics, str(folder / "metrics.json"))
     synth = folder.parent / "synthesize"
     artifacts, traces = {}, {}
     for scen, entry in metrics["scenarios"].items():
@@ -52,7 +52,7 @@ def load_run(run_dir: Path) -> tuple[Path, dict, dict, dict]:
             traces[(scen, ctrl)] = pd.read_csv(csv)
             art = synth / f"{ctrl}.yaml"
             if ctrl not in artifacts and art.is_file():
-                artifacts[ctrl] = yaml.safe_load(art.read_text())
+                artifacts[ctrl] = read_controller(art)
     return folder, metrics, dict(sorted(artifacts.items())), traces   # the stage's order
 
 

@@ -128,9 +128,8 @@ def window_metrics(result, steady_after_s: float) -> dict:
 
 def control_period(result, artifact: dict) -> dict:
     """The control period the artifact asks for and the one the run's control instants show [s]."""
-    req = next((artifact[k] for k in ("period_s", "Ts", "delta_s") if artifact.get(k)), None)
-    if req is None and artifact.get("horizon_s") and artifact.get("steps"):
-        req = artifact["horizon_s"] / artifact["steps"]        # one shooting interval
+    from ..controllers import REGISTRY
+    req = REGISTRY[artifact["type"]].period(artifact)        # the family's period hook
     dt = np.diff(np.asarray(result.control_t, float))
-    return {"requested": None if req is None else float(req),
+    return {"requested": float(req),
             "actual": float(np.median(dt)) if dt.size else None}

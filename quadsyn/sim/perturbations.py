@@ -33,7 +33,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import RecipeError
-from ..spec import Spec, check_mapping_keys, choice, nested, number, option, optional, short, vector
+from ..spec import (
+    Spec,
+    TypedSpec,
+    check_mapping_keys,
+    choice,
+    nested,
+    number,
+    option,
+    optional,
+    short,
+    vector,
+)
 from .disturbances import dryden, gauss_markov, low_altitude_scales
 
 STREAMS = ("mismatch", "disturbance", "wind", "sensors", "jitter", "sensing")   # append only
@@ -156,7 +167,7 @@ def parse_mismatch(value, key) -> Mismatch:
 
 
 @dataclass(frozen=True)
-class PlantOptions(Spec):
+class PlantOptions(TypedSpec):
     """The options every plant takes (see the module docstring); all off by default."""
 
     disturbance: str = option(choice("none", "identified"), "none")

@@ -14,7 +14,7 @@ Plants: ``model`` (the identified velocity model of :mod:`quadsyn.models.velocit
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -43,21 +43,29 @@ from .perturbations import PlantOptions
 
 @dataclass(frozen=True)
 class PlantSource:
-    """What building a plant may read besides its spec (the ``model`` plant needs it)."""
+    """The inputs a plant is built from besides its spec, resolved by the stage that flies it
+    (the plant never reads controller artifacts): the design velocity model and its model.yaml.
+
+    ``model`` is the velocity model's mapping (model.yaml's kind/params/delay_s), ``name`` where
+    it came from (for messages), ``model_yaml`` the whole model.yaml when there is one (its
+    ``disturbance``, ``sensing`` and standard errors), ``missing`` the one-line reason a needed
+    model.yaml is absent (raised only by a plant option that needs it).
+    """
 
     key: str = "plant"
-    recipe_model: Path | None = None                  # the recipe's ``model:`` file
-    controller_models: Mapping[str, dict] = field(default_factory=dict)   # name -> model dict
-    controller_model_paths: Mapping[str, str] = field(default_factory=dict)  # name -> model.yaml
+    model: Mapping | None = None
+    name: str = ""
+    model_yaml: Mapping | None = None
+    missing: str | None = None
 
-    def design_model_path(self) -> Path | None:
-        """The recipe's model file, else the model.yaml the controllers were synthesized on."""
-        if self.recipe_model is not None:
-            return Path(self.recipe_model)
-        for p in self.controller_model_paths.values():
-            if p and Path(p).is_file():
-                return Path(p)
-        return None
+    @classmethod
+    def from_file(cls, key: str, path: Path | None) -> PlantSource:
+        """The model.yaml at ``path`` (None: no design model)."""
+        if path is None:
+            return cls(key)
+        from ..models.model_file import read_model_file
+        doc = read_model_file(path)
+        return cls(key, doc, str(path), doc)
 
 
 def _within(v: np.ndarray, key: str, limit: float) -> np.ndarray:
@@ -94,7 +102,6 @@ class ModelPlantSpec(PlantOptions):
     ``inertia`` on the yaw one, ``drag`` on the C entries, ``delay`` on the delays."""
 
     kind: ClassVar = "model"
-    extra_keys: ClassVar = ("type",)
     path: str | None = option(text(), None)
     resolved: Path | None = internal()
 
@@ -110,25 +117,21 @@ class ModelPlantSpec(PlantOptions):
         return self.replace(resolved=path)
 
     def model_doc(self, source: PlantSource) -> tuple[dict, str, dict | None]:
-        """(model dict, its name, the full model.yaml when there is one) of this plant."""
-        from ..artifacts import read_yaml
-        path = self.resolved or source.recipe_model
-        if path is not None:
-            doc = read_yaml(path)
-            return doc, str(path), doc
-        for name, doc in source.controller_models.items():
-            p = source.controller_model_paths.get(name)
-            needs_full = getattr(self, "disturbance", "none") == "identified" or (
-                self.mismatch is not None and self.mismatch.from_stderr)
-            if p and needs_full and not Path(p).is_file():
-                raise RecipeError(f"{source.key}: needs the model.yaml controller {name} was "
-                                  f"synthesized from ({p}; its model_source.path), which does "
-                                  "not exist: keep the identify folder beside synthesize, or "
-                                  "synthesize again")
-            full = read_yaml(p) if p and Path(p).is_file() else None
-            return doc, f"controller {name}", full
-        raise RecipeError(f"{source.key}: plant 'model' needs a velocity model (the scenario's "
-                          "path, the recipe's model key, or a velocity controller built on one)")
+        """(model dict, its name, the full model.yaml when there is one) of this plant: the
+        scenario's own ``path``, else the design model the stage resolved."""
+        if self.resolved is not None:
+            src = PlantSource.from_file(source.key, self.resolved)
+        else:
+            src = source
+        if src.model is None:
+            raise RecipeError(f"{source.key}: plant 'model' needs a velocity model (the "
+                              "scenario's path, the recipe's model key, or a velocity "
+                              "controller built on one)")
+        needs_full = getattr(self, "disturbance", "none") == "identified" or (
+            self.mismatch is not None and self.mismatch.from_stderr)
+        if needs_full and src.model_yaml is None and src.missing:
+            raise RecipeError(src.missing)
+        return dict(src.model), src.name, src.model_yaml
 
     def disturbance_block(self, source: PlantSource, name: str = "disturbance") -> dict | None:
         """The model.yaml block ``name`` (``disturbance`` or ``sensing``) of this plant."""
@@ -170,7 +173,6 @@ class TranslationalPlantSpec(PlantOptions):
     """``plant: {type: translational, psi, T_limit, eps_c_deg, g}``."""
 
     kind: ClassVar = "translational"
-    extra_keys: ClassVar = ("type",)
     psi: float = option(number(), 0.0)
     T_limit: float = option(number(positive=True), 2 * tm.G)
     eps_c_deg: float = option(number(positive=True), 10.0)
@@ -258,7 +260,6 @@ class RigidBodyPlantSpec(PlantOptions):
     """
 
     kind: ClassVar = "rigid_body"
-    extra_keys: ClassVar = ("type",)
     interface: str = option(choice(*INTERFACES), "motor")
     airframe: Any = option(_airframe, None)
     input_bias: np.ndarray | None = option(vector(4), None)
@@ -329,9 +330,7 @@ class RigidBodyPlantSpec(PlantOptions):
 
     def disturbance_block(self, source: PlantSource, name: str = "disturbance") -> dict | None:
         """The design model.yaml's block ``name`` (``disturbance`` or ``sensing``)."""
-        from ..artifacts import read_yaml
-        path = source.design_model_path()
-        return None if path is None else read_yaml(path).get(name)
+        return None if source.model_yaml is None else source.model_yaml.get(name)
 
 
 # -- mismatch of an identified model ----------------------------------------------------------

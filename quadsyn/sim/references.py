@@ -12,7 +12,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import ClassVar
 
 import numpy as np
 import pandas as pd
@@ -20,7 +19,18 @@ from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
 from ..checks import check_file, check_matrix, check_vector
 from ..errors import RecipeError
-from ..spec import Spec, internal, number, option, parse_typed, required, short, text, vector
+from ..spec import (
+    Spec,
+    TypedSpec,
+    internal,
+    number,
+    option,
+    parse_typed,
+    required,
+    short,
+    text,
+    vector,
+)
 
 AXES = ("x", "y", "z", "psi")
 
@@ -137,10 +147,9 @@ def _axis_triplet(value, key):
 
 
 @dataclass(frozen=True)
-class LissajousSpec(Spec):
+class LissajousSpec(TypedSpec):
     """``type: lissajous``: each axis ``[A, w, c]`` (``A sin(w t) + c``) or a constant."""
 
-    extra_keys: ClassVar = ("type",)
     x: np.ndarray = required(_axis_triplet)
     y: np.ndarray = required(_axis_triplet)
     z: np.ndarray = required(_axis_triplet)
@@ -152,10 +161,9 @@ class LissajousSpec(Spec):
 
 
 @dataclass(frozen=True)
-class SetpointSpec(Spec):
+class SetpointSpec(TypedSpec):
     """``type: setpoint``: one position and yaw held from t = 0."""
 
-    extra_keys: ClassVar = ("type",)
     position: np.ndarray = required(vector(3))
     yaw: float = option(number(), 0.0)
 
@@ -178,10 +186,9 @@ def _points(value, key):
 
 
 @dataclass(frozen=True)
-class StepsSpec(Spec):
+class StepsSpec(TypedSpec):
     """``type: steps``: ``positions[i]`` (and ``yaws[i]``) from ``times[i]`` on."""
 
-    extra_keys: ClassVar = ("type",)
     times: np.ndarray = required(_times)
     positions: np.ndarray = required(_points)
     yaws: np.ndarray | None = option(vector(), None)
@@ -200,10 +207,9 @@ class StepsSpec(Spec):
 
 
 @dataclass(frozen=True)
-class FigureEightSpec(Spec):
+class FigureEightSpec(TypedSpec):
     """``type: figure_eight``: the Gerono lemniscate of :class:`FigureEight`."""
 
-    extra_keys: ClassVar = ("type",)
     amplitude: float = option(number(positive=True), 2.0)
     omega: float = option(number(positive=True), 0.5)
     center: np.ndarray = option(vector(3), np.array([0.0, 0.0, 1.0]))
@@ -236,10 +242,9 @@ def read_reference_csv(path: Path, key: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 @dataclass(frozen=True)
-class CsvSpec(Spec):
+class CsvSpec(TypedSpec):
     """``type: csv``: a file with columns t, x, y, z, psi (relative to the recipe's folder)."""
 
-    extra_keys: ClassVar = ("type",)
     path: str = required(text())
     resolved: Path | None = internal()
 
@@ -265,7 +270,7 @@ def _name_map(value, key):
 
 
 @dataclass(frozen=True)
-class LogSpec(Spec):
+class LogSpec(TypedSpec):
     """``type: log``: the desired trajectory (x_d, y_d, z_d, psi_d) of a logged closed-loop
     flight, read by :mod:`quadsyn.logs` (``variables`` for MATLAB, ``columns`` for CSV); a C2
     spline through it, or the Hermite spline through it and its logged rate when the log maps
@@ -273,7 +278,6 @@ class LogSpec(Spec):
     the flight's first pose and velocity and ``compare: flown`` scores the flight's own errors
     (:meth:`flown_error`)."""
 
-    extra_keys: ClassVar = ("type",)
     path: str = required(text())
     format: str = option(lambda v, k: _fmt(v, k), "auto")
     variables: dict | None = option(_name_map, None)

@@ -5,7 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..artifacts import read_yaml, resolve_artifact_path
+from ..controllers.artifact import artifact_family, parse_artifact
 from ..errors import RecipeError
+from ..models.model_file import read_model_file
 from ..models.velocity import VelocityModel
 from ..recipe import Recipe
 
@@ -18,9 +20,14 @@ def stage_dir(recipe: Recipe, stage: str, out: Path | None) -> Path:
 
 
 def read_controller(path: Path, error=RecipeError) -> dict:
-    """A synthesized controller YAML, its ``model_source.path`` resolved against the folder it
-    was read from (written relative to it; absolute in artifacts of older versions)."""
+    """A synthesized controller YAML, checked by its family's artifact spec (exit 2 naming the
+    file and key), its ``model_source.path`` resolved against the folder it was read from
+    (written relative to it; absolute in artifacts of older versions)."""
     doc = read_yaml(path, error=error)
+    try:
+        parse_artifact(artifact_family(doc, str(path)), doc, str(path))
+    except RecipeError as exc:
+        raise error(str(exc)) from None
     src = doc.get("model_source")
     if isinstance(src, dict) and isinstance(src.get("path"), str) and src["path"]:
         doc["model_source"] = {**src, "path": str(resolve_artifact_path(src["path"],
@@ -30,7 +37,7 @@ def read_controller(path: Path, error=RecipeError) -> dict:
 
 def load_model(path: Path) -> VelocityModel:
     """A velocity model from a ``model.yaml``, checked."""
-    model = VelocityModel.from_dict(read_yaml(path), str(path))
+    model = VelocityModel.from_dict(read_model_file(path), str(path))
     model.check_invertible(str(path))
     return model
 

@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..checks import check_float
-from ..controllers import REGISTRY
-from ..errors import QuadsynError, RecipeError
+from ..controllers.artifact import build_controller
+from ..errors import RecipeError
+from ..models.model_file import read_model_file
 from ..report.metrics import run_metrics
 from ..sim.closed_loop import simulate
 from ..sim.perturbations import realize, streams
@@ -30,11 +30,24 @@ SWEEP_METRICS = ("rmse", "steady_rmse", "max_abs_error", "steady_max_abs_error",
 
 
 def plant_source(scenario, recipe, artifacts: dict) -> PlantSource:
-    """What the scenario's plant may read: the recipe's model and the controllers' models."""
+    """The design model the scenario's plant is built from: the recipe's model file, else the
+    model the scenario's first velocity controller was synthesized on (with the model.yaml its
+    ``model_source.path`` names, when that file is still there)."""
+    key = f"{scenario.key}.plant"
+    if recipe.model is not None:
+        return PlantSource.from_file(key, Path(recipe.model))
     names = [n for n in scenario.controllers if "model" in artifacts[n]]
-    return PlantSource(f"{scenario.key}.plant", recipe.model,
-                       {n: artifacts[n]["model"] for n in names},
-                       {n: (artifacts[n].get("model_source") or {}).get("path") for n in names})
+    if not names:
+        return PlantSource(key)
+    paths = {n: (artifacts[n].get("model_source") or {}).get("path") for n in names}
+    first = names[0]
+    p = paths[first]
+    full = read_model_file(p) if p and Path(p).is_file() else None
+    missing = None if full is not None or not p else (
+        f"{key}: needs the model.yaml controller {first} was synthesized from ({p}; its "
+        "model_source.path), which does not exist: keep the identify folder beside "
+        "synthesize, or synthesize again")
+    return PlantSource(key, artifacts[first]["model"], f"controller {first}", full, missing)
 
 
 def make_plant(scenario, recipe, artifacts: dict, rngs: dict | None = None):
@@ -50,34 +63,6 @@ def make_plant(scenario, recipe, artifacts: dict, rngs: dict | None = None):
     return with_latency(plant, getattr(spec, "latency_s", 0.0)), factors
 
 
-PERIOD_RANGE_S = (1e-3, 10.0)     # the control periods a recipe may give (controllers.baseline)
-
-
-def build_controller(name: str, art: dict, where: str | None = None):
-    """The ready controller of artifact ``art`` (the file ``where``, default ``<name>.yaml``):
-    a file edited by hand so that it cannot be built (a missing key, a value of the wrong kind
-    or shape, a control period out of range) is refused with one line naming the file."""
-    where = where or f"{name}.yaml"
-    lo, hi = PERIOD_RANGE_S
-    if art.get("period_s") is not None:       # checked first: the command history is sized by it
-        check_float(art["period_s"], f"{where}: period_s", minimum=lo, maximum=hi,
-                    why="s; a loop runs at 0.1 Hz to 1 kHz")
-    try:
-        controller = REGISTRY[art["type"]].build(art)
-    except QuadsynError as exc:
-        raise RecipeError(f"{where}: {exc}") from None
-    except KeyError as exc:
-        raise RecipeError(f"{where}: has no key {str(exc.args[0])[:40]!r} (a synthesized "
-                          "controller file edited by hand? synthesize again)") from None
-    except (TypeError, ValueError, IndexError, AttributeError) as exc:
-        why = str(exc).splitlines()[0][:100] if str(exc) else type(exc).__name__
-        raise RecipeError(f"{where}: a value has the wrong kind or shape ({why}); synthesize "
-                          "again") from None
-    period = getattr(controller, "period", None)
-    if period is not None and not (np.isfinite(period) and lo <= period <= hi):
-        raise RecipeError(f"{where}: period_s should be between {lo:g} and {hi:g} s (a loop "
-                          f"runs at 0.1 Hz to 1 kHz) but is {period:g}")
-    return controller
 
 
 def _identified_block(scenario, recipe, artifacts: dict, name: str, how: str) -> dict | None:

@@ -20,6 +20,7 @@ from ..identify.residuals import correlations
 from ..identify.spectral import spectral_blocks
 from ..logs.flightlog import DataWarning
 from ..logs.readers import read_entry
+from ..models.model_file import FORMAT as MODEL_FORMAT
 from ..recipe import LogEntry, Recipe
 from .common import stage_dir
 
@@ -89,6 +90,7 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
     elif cfg.disturbance == "spectral":
         model_doc["disturbance"], model_doc["sensing"] = spectral_blocks(result.model, train)
     model_doc["sources"] = sources
+    model_doc["format"] = MODEL_FORMAT
     metrics = {"train": train_m, "validation": val_m,
                "identifiability": result.identifiability, "warnings": notes,
                "baselines": baselines(train, val),
@@ -116,6 +118,7 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
             reduced["reduced_from"] = {"structure": "second_order",
                                        "method": model_doc["first_order_reduction"]["method"]}
             reduced["sources"] = sources
+            reduced["format"] = MODEL_FORMAT
             write_yaml(tmp / "first_order.yaml", reduced)
         write_json(tmp / "metrics.json", metrics)
         (tmp / "report.html").write_text(page)

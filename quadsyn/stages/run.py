@@ -10,12 +10,15 @@ from __future__ import annotations
 
 import hashlib
 import json
+import warnings
+from dataclasses import dataclass
 from pathlib import Path
 
 from .. import __version__
 from ..artifacts import MANIFEST_TMP, artifact_path, check_output, plain, sha256
-from ..errors import OutputError
+from ..errors import OutputError, RecipeError
 from ..recipe import Recipe
+from ..spec import Spec, nested, option, optional, required, short
 from .identify import run_identify
 from .synthesize import run_synthesize
 from .validate import run_validate
@@ -38,13 +41,65 @@ def _files(paths, root: Path) -> list:
     return [[artifact_path(p, root), sha256(p) if Path(p).is_file() else None] for p in paths]
 
 
+STAGE_NAMES = ("identify", "synthesize", "validate")
+
+
+def _hex64(v, k):
+    if not (isinstance(v, str) and len(v) == 64 and all(c in "0123456789abcdef" for c in v)):
+        raise RecipeError(f"{k} should be a sha256 (64 hex digits) but is {short(repr(v))}")
+    return v
+
+
+def _outputs_map(v, k):
+    if not isinstance(v, dict):
+        raise RecipeError(f"{k} should be a mapping of file -> sha256 but is "
+                          f"{type(v).__name__}")
+    for name, digest in v.items():
+        _hex64(digest, f"{k}.{name}")
+    return v
+
+
+@dataclass(frozen=True)
+class ManifestEntry(Spec):
+    """One stage's record: the digest of what it read, the sha256 of every file it wrote."""
+
+    inputs: str = required(_hex64, doc="sha256 of the stage's inputs")
+    outputs: dict = required(_outputs_map, doc="file (relative to the stage folder) -> sha256")
+
+
+@dataclass(frozen=True)
+class ManifestFile(Spec):
+    """``manifest.json``: one entry per stage that ran."""
+
+    identify: ManifestEntry | None = option(optional(nested(ManifestEntry)), None)
+    synthesize: ManifestEntry | None = option(optional(nested(ManifestEntry)), None)
+    validate: ManifestEntry | None = option(optional(nested(ManifestEntry)), None)
+
+
 class Manifest:
-    def __init__(self, path: Path):
+    """The run folder's record of what each stage read and wrote. A manifest that does not
+    parse (edited by hand, another version's) records nothing: every stage runs again, and a
+    warning names the file and the key (none when ``quiet``: ``--force`` reruns them anyway)."""
+
+    def __init__(self, path: Path, quiet: bool = False):
         self.path = path
         try:
-            self.data = json.loads(path.read_text())
-        except (OSError, ValueError):
-            self.data = {}
+            text = path.read_text()
+        except OSError:
+            text = None
+        self.data = {}
+        if text is not None:
+            try:
+                data = json.loads(text)
+                ManifestFile.parse(data, f"{path}:")
+                self.data = data
+            except ValueError as exc:
+                if not quiet:
+                    warnings.warn(f"{path}: is not valid JSON ({str(exc)[:80]}); every stage "
+                                  "runs again", stacklevel=2)
+            except RecipeError as exc:
+                if not quiet:
+                    warnings.warn(f"{exc}; every stage runs again", stacklevel=2)
 
     def up_to_date(self, stage: str, inputs: str, folder: Path) -> bool:
         entry = self.data.get(stage)
@@ -71,7 +126,7 @@ def run_all(recipe: Recipe, out: Path | None = None, force: bool = False,
         root.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise OutputError(f"{root}: cannot create the run folder ({exc.strerror})") from None
-    manifest = Manifest(root / "manifest.json")
+    manifest = Manifest(root / "manifest.json", quiet=force)   # --force: runs every stage anyway
     try:
         (root / MANIFEST_TMP).unlink(missing_ok=True)    # left by a run killed while writing
         if not manifest.path.is_file():

@@ -23,15 +23,25 @@ from ..errors import OutputError, RecipeError
 from ..sim.closed_loop import simulate
 from ..sim.perturbations import realize, streams
 from ..sim.plants import PlantSource, parse_plant, plant_initial, plant_level, with_latency
-from ..spec import Spec, integer, internal, nested, number, option, required, text, vector
+from ..spec import (
+    Spec,
+    TypedSpec,
+    integer,
+    internal,
+    nested,
+    number,
+    option,
+    required,
+    text,
+    vector,
+)
 
 
 @dataclass(frozen=True)
-class ExcitationSpec(Spec):
+class ExcitationSpec(TypedSpec):
     """``excitation:``: per axis a level uniform in [-amplitude, amplitude] held for a time
     uniform in ``hold_s``, then the next (``type: square_wave``, the only one)."""
 
-    extra_keys = ("type",)
     amplitude: np.ndarray = option(vector(4, nonnegative=True), np.array([0.7, 0.7, 0.5, 1.0]))
     hold_s: np.ndarray = option(vector(2, positive=True), np.array([2.0, 5.0]))
 
@@ -173,7 +183,7 @@ def run_simulate_log(recipe, out: Path | None = None, force: bool = False) -> Pa
         if not force:
             raise OutputError(f"{target}: exists; simulate-log does not replace a file unless "
                               "given --force (or choose another --out)")
-    d = simulated_flight(cfg, PlantSource("simulate_log.plant", recipe.model))
+    d = simulated_flight(cfg, PlantSource.from_file("simulate_log.plant", recipe.model))
     tmp = target.with_name(f".{target.name}.tmp")
     try:
         target.parent.mkdir(parents=True, exist_ok=True)

@@ -7,6 +7,7 @@ from pathlib import Path
 from .. import progress
 from ..artifacts import artifact_path, check_output, sha256, staged_dir, write_yaml
 from ..controllers import REGISTRY, SynthesisContext
+from ..controllers.artifact import FORMAT, parse_artifact
 from ..errors import QuadsynError, RecipeError
 from ..recipe import Recipe
 from .common import resolve_model, stage_dir
@@ -46,6 +47,12 @@ def synthesize_all(recipe: Recipe, model_path: Path | None = None,
             if family.needs_model and source is not None:
                 artifact["model_source"] = {"path": artifact_path(source, folder),
                                             "sha256": sha256(source)}
+            artifact["format"] = FORMAT
+            try:                          # the family's artifact spec holds what it wrote
+                parse_artifact(family, artifact, f"{entry.name}.yaml")
+            except QuadsynError as exc:
+                raise TypeError(f"controller family {entry.type!r} wrote an artifact its own "
+                                f"artifact spec refuses: {exc}") from None
             artifacts[entry.name] = artifact
     return artifacts
 

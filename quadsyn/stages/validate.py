@@ -17,6 +17,7 @@ from ..sim.sweep import run_draws, summarize
 from ..spec import short
 from .common import read_controller, stage_dir
 from .fly import SWEEP_METRICS, build_controller, flown_metrics, fly, fly_task
+from .metrics_file import FORMAT as METRICS_FORMAT
 
 
 def load_controllers(recipe: Recipe, folder: Path | None, out: Path | None) -> dict[str, dict]:
@@ -160,7 +161,8 @@ def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | No
     if runs is None and sweep is not None:
         runs = sweep.runs
     from ..provenance import provenance
-    metrics = {"provenance": provenance(recipe, artifacts, target), "scenarios": {}}
+    metrics = {"provenance": provenance(recipe, artifacts, target), "scenarios": {},
+               "format": METRICS_FORMAT}
     runs_out = {}
     total = sum(len(s.controllers) for s in recipe.validate.scenarios)
     with progress.task("validate", total) as step:

@@ -58,7 +58,7 @@ def _converge(refresh, n=40):
     w = ctrl._w.copy()
     w[ctrl._nX:] += np.random.default_rng(0).normal(size=4 * ctrl.N) * 0.05
     for _ in range(n):
-        w_new, ok = s.step(w, ctrl._params, ctrl._lbx_k, ctrl._ubx_k, ctrl._lbg, ctrl._ubg,
+        w_new, ok = s.step(w, ctrl._params, ctrl._lbx_k, ctrl._ubx_k, ctrl.lbg, ctrl.ubg,
                            ctrl._a, u_prev)
         assert ok
         w = w_new.copy()

@@ -82,7 +82,7 @@ def test_compiled_step_data_matches_the_python_reference(input_cost, model):
     for _ in range(3):
         x, t = rng.normal(size=8), rng.uniform(0, 20)
         ctrl.history[:] = rng.normal(size=ctrl.history.shape)
-        for buf, v in zip(ctrl._ref_buf, TABLE2.eval(t + ctrl._sample_dt)):
+        for buf, v in zip(ctrl._ref_buf, TABLE2.eval(t + ctrl.sample_dt)):
             buf[:] = v
         ctrl._x_buf[:] = x
         assert ctrl._step_data() == 0

@@ -121,7 +121,7 @@ def test_export_refusals(baselines, tmp_path):
     broken = tmp_path / "broken.yaml"
     broken.write_text("name: x\ntype: kinematic\nK1: [1, 1, 1, 1]\n")
     code, _, err = run_cli("export", broken, "--out", tmp_path / "o")
-    assert code == 2 and "is not a complete kinematic controller" in err
+    assert code == 2 and "broken.yaml: missing required key 'level'" in err
 
 
 def replay_report(name, rec, C, U, line):
@@ -168,7 +168,7 @@ def test_exported_nmpc_step_equals_python_on_a_closed_loop_run(tmp_path, bounds,
     assert (out / "daqp" / "LICENSE").read_text().startswith("MIT License")
     header = (out / f"{info['prefix']}.h").read_text()
     ctrl = build_nmpc(nmpc_art)
-    nt = len(ctrl._sample_dt)
+    nt = len(ctrl.sample_dt)
     assert "omega_ref [rad/s]" in header and f"{info['prefix'].upper()}_N_IN {8 + 12 * nt}\n" \
         in header
     rec = Recorder(ctrl, ex.step_inputs, ex.step_outputs)

@@ -567,7 +567,7 @@ def controller_cases(kin_yaml: str):
     one("controller-type-changed", "field types", edit(lambda c: c.update(type="banana")),
         r"kin\.yaml.*'banana'")
     one("controller-name-changed", "names and paths", edit(lambda c: c.update(name="../x")),
-        r"kin\.yaml.*names the controller '\.\./x'")
+        r"kin\.yaml: name should be a name .* but is '\.\./x'")
     one("controller-duplicate-key", "YAML construction", kin_yaml + "K1: [3, 3, 3, 3]\n",
         r"kin\.yaml.*duplicate key 'K1'")
     one("controller-empty", "missing fields", "", r"kin\.yaml")
@@ -575,7 +575,7 @@ def controller_cases(kin_yaml: str):
             ("export-period-1e-9", "numeric ranges", lambda c: c.update(period_s=1e-9),
              r"kin\.yaml: period_s should be at least 0\.001"),
             ("export-missing-K1", "missing fields", lambda c: c.pop("K1"),
-             r"kin\.yaml: is not a complete kinematic controller"),
+             r"kin\.yaml: missing required key 'K1'"),
             ("export-negative-delay", "numeric ranges",
              lambda c: c["model"]["delay_s"].update(u_l=-0.3), r"kin\.yaml.*delay_s\.u_l")):
         case(id_, fam, cls, ["export", "ctrl/kin.yaml", "--out", "o"],

@@ -72,9 +72,9 @@ def test_control_period_requested_and_actual():
     t = np.linspace(0, 1, 101)
     ct = np.arange(30) / 30.0
     r = _run(t, np.zeros((101, 4)), np.zeros((101, 4)), control_t=ct)
-    p = control_period(r, {"period_s": 1 / 30})
+    p = control_period(r, {"type": "kinematic", "period_s": 1 / 30})
     assert p["requested"] == pytest.approx(1 / 30) and p["actual"] == pytest.approx(1 / 30)
-    assert control_period(r, {"horizon_s": 1.0, "steps": 20})["requested"] == 0.05
+    assert control_period(r, {"type": "lyapunov_nmpc", "horizon_s": 1.0, "steps": 20})["requested"] == 0.05
 
 
 def test_a_disturbance_from_rest_is_judged_on_position_not_yaw():

@@ -27,10 +27,10 @@ def test_synthesized_file_builds():
 
 
 @pytest.mark.parametrize("changes,message", [
-    ({"K1": None}, r"kin.yaml: has no key 'K1' \(a synthesized controller file edited by hand"),
-    ({"model": None}, r"kin.yaml: has no key 'model'"),
-    ({"K1": "big"}, r"kin.yaml: a value has the wrong kind or shape \(could not convert"),
-    ({"K2": [1, 2]}, r"kin.yaml: a value has the wrong kind or shape"),
+    ({"K1": None}, r"^kin.yaml: missing required key 'K1'$"),
+    ({"model": None}, r"^kin.yaml: missing required key 'model'$"),
+    ({"K1": "big"}, r"^kin.yaml: K1 should be a number or a list of numbers but is 'big'$"),
+    ({"K2": [1, 2]}, r"^kin.yaml: K2 has shape \(2,\) but should be \(4,\)$"),
     # a period of 1e-9 s sized the command history by delay / period: minutes, then memory
     ({"period_s": 1e-9}, r"kin.yaml: period_s should be at least 0.001 \(s; a loop runs at "
                          r"0.1 Hz to 1 kHz\) but is 1e-09"),
@@ -44,6 +44,6 @@ def test_hand_edited_controller_refused(changes, message):
 def test_negative_model_delay_names_file_and_key():
     art = _edited()
     art["model"]["delay_s"]["u_l"] = -0.3
-    with pytest.raises(RecipeError, match=r"kin.yaml: controller kin: delay_s.u_l should be "
+    with pytest.raises(RecipeError, match=r"kin.yaml: model: delay_s.u_l should be "
                                           r"between 0 and 10"):
         build_controller("kin", art)

@@ -1115,7 +1115,7 @@
   - --controllers
   - ctrl
   exit: 2
-  stderr: kin\.yaml.*names the controller '\.\./x'
+  stderr: 'kin\.yaml: name should be a name .* but is ''\.\./x'''
 - id: controller-duplicate-key
   family: controller yaml
   class: YAML construction
@@ -1155,7 +1155,7 @@
   - --out
   - o
   exit: 2
-  stderr: 'kin\.yaml: is not a complete kinematic controller'
+  stderr: 'kin\.yaml: missing required key ''K1'''
 - id: export-negative-delay
   family: controller yaml
   class: numeric ranges

@@ -58,3 +58,4 @@ certificate:
 model_source:
   path: ../model.yaml
   sha256: 315242d10017fce581e3c29e8e24feef1de56edb454f15319034084f9033abac
+format: 1

@@ -1,0 +1,132 @@
+"""The typed controller artifact: what a family's YAML holds, checked when it is read back.
+
+A synthesized controller is written as ``<name>.yaml``; validate and export read it back, and a
+file edited by hand (or by another version of quadsyn) is input like any other. Each family
+declares its artifact as a :class:`ArtifactSpec` subclass, parsed by the recipe's machinery
+(:mod:`quadsyn.spec`): unknown keys are refused with the closest name, missing ones named, every
+value checked with its key path (``kin.yaml: K1 should be positive ...``), so a tampered file is
+exit 2 naming the file and key, never an error inside a solver.
+
+Every artifact carries ``format`` (:data:`FORMAT`); a file without it is of format 1 (written
+before the key), one of a newer format is refused.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from ..errors import RecipeError
+from ..spec import (  # noqa: F401  (array, block, finite_tree: the families' artifact checks)
+    Spec,
+    array,
+    block,
+    choice,
+    finite_tree,
+    identifier,
+    integer,
+    mapping,
+    number,
+    option,
+    optional,
+    required,
+    short,
+    text,
+    vector,
+)
+
+FORMAT = 1                              # the controller-artifact format this version writes
+PERIOD_RANGE_S = (1e-3, 10.0)           # a control loop runs at 0.1 Hz to 1 kHz
+LEVELS = ("velocity", "thrust_attitude", "motor")
+
+
+def period_check(v, k):
+    """A control period [s] in :data:`PERIOD_RANGE_S`."""
+    lo, hi = PERIOD_RANGE_S
+    return number(positive=True, minimum=lo, maximum=hi,
+                  why="s; a loop runs at 0.1 Hz to 1 kHz")(v, k)
+
+
+def _format(v, k):
+    n = integer(minimum=1)(v, k)
+    if n > FORMAT:
+        raise RecipeError(f"{k} is {n} but this quadsyn reads controller artifacts of format "
+                          f"{FORMAT} at most; synthesize again with this version")
+    return n
+
+
+def velocity_model(v, k):
+    """The identified model a velocity-level controller carries (``model.yaml``'s mapping)."""
+    from ..errors import ModelError
+    from ..models.velocity import VelocityModel
+    try:
+        VelocityModel.from_dict(v, k)
+    except ModelError as exc:
+        raise RecipeError(str(exc)) from None
+    return v
+
+
+def gains(n: int = 4):
+    """A positive diagonal gain as written (a list of ``n``)."""
+    check = vector(n, positive=True)
+    return lambda v, k: (check(v, k), v)[1]
+
+
+def kept(check):
+    """``check`` the value but keep it as written (artifacts are passed on as read)."""
+    return lambda v, k: (check(v, k), v)[1]
+
+
+@dataclass(frozen=True, kw_only=True)
+class ArtifactSpec(Spec):
+    """The keys every controller artifact has. A family's subclass adds its own."""
+
+    name: str = required(identifier(), doc="the controller's name (its file is <name>.yaml)")
+    type: str = required(text(), doc="the family (checked against the registry)")
+    level: str = required(choice(*LEVELS), doc="what it commands")
+    format: int = option(_format, 1, doc="the artifact format (absent: 1)")
+    certificate: dict = required(block(), doc="the synthesis checks and what they guarantee")
+    model_source: dict | None = option(optional(block()), None,
+                                       doc="the model file it was synthesized on and its sha256")
+
+
+def artifact_family(doc: Any, where: str):
+    """The family of the artifact ``doc`` read from ``where`` (by its ``type``)."""
+    from ..spec import unknown_type
+    from .base import REGISTRY
+    if not isinstance(doc, dict):
+        raise RecipeError(f"{where}: should be a mapping (a synthesized controller) but is "
+                          f"{type(doc).__name__}")
+    if "type" not in doc:
+        raise RecipeError(f"{where}: missing required key 'type'")
+    kind = doc["type"]
+    if not isinstance(kind, str) or kind not in REGISTRY:
+        raise unknown_type(f"{where}: type", kind, sorted(REGISTRY))
+    return REGISTRY[kind]
+
+
+def parse_artifact(family, doc: Any, where: str) -> ArtifactSpec:
+    """``doc`` (a controller YAML read back from ``where``) parsed by its family's artifact
+    spec, and its control period checked: errors name ``where`` and the key."""
+    spec = family.artifact.parse(doc, f"{where}:")
+    if spec.level != family.level:
+        raise RecipeError(f"{where}: level is {spec.level!r} but a {family.type} controller "
+                          f"commands {family.level!r}")
+    period_check(family.period(doc), f"{where}: control period")
+    return spec
+
+
+def build_controller(name: str, art: dict, where: str | None = None):
+    """The ready controller of artifact ``art`` (the file ``where``, default ``<name>.yaml``).
+
+    The artifact is parsed by its family's artifact spec first: a file edited by hand (a
+    missing or unknown key, a value of the wrong kind, shape or range, a NaN) is refused with
+    one line naming the file and the key."""
+    from ..errors import QuadsynError
+    where = where or f"{name}.yaml"
+    family = artifact_family(art, where)
+    parse_artifact(family, art, where)
+    try:
+        return family.build(art)
+    except QuadsynError as exc:          # e.g. a model with a negative delay
+        raise RecipeError(f"{where}: {exc}") from None
