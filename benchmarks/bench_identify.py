@@ -30,11 +30,12 @@ def main():
     short = synthetic_log("60 s", duration_s=60, rate_hz=30, seed=1, jitter=0.1, noise=(0.02, 0.01))
     long = synthetic_log("1 h", duration_s=3600, rate_hz=50, seed=2, jitter=0.1, noise=(0.02, 0.01))
     print(f"{'case':<34}{'samples':>9}{'short [s]':>11}{'1 h [s]':>10}{'ratio':>8}")
-    for label, opts in (("least squares, delays known", IdentifyOptions(delay="none", refine="none")),
-                        ("+ delay search", IdentifyOptions(refine="none")),
-                        ("+ output error (default)", IdentifyOptions())):
-        ts, _ = timed(lambda: identify([short], opts), repeat=3)
-        tl, r = timed(lambda: identify([long], opts))
+    cases = (("least squares, delays known", IdentifyOptions(delay="none", refine="none")),
+             ("+ delay search", IdentifyOptions(refine="none")),
+             ("+ output error (default)", IdentifyOptions()))
+    for label, opts in cases:
+        ts, _ = timed(lambda opts=opts: identify([short], opts), repeat=3)
+        tl, r = timed(lambda opts=opts: identify([long], opts))
         print(f"{label:<34}{long.n:>9}{ts:>11.3f}{tl:>10.2f}{tl / ts:>8.0f}")
     err = np.abs(r.model.params - TRUE_PARAMS)[TRUE_PARAMS != 0] / TRUE_PARAMS[TRUE_PARAMS != 0]
     print(f"1 h default fit: max relative parameter error {err.max():.2%}, "

@@ -38,7 +38,8 @@ def main():
             run_validate(recipe, tmp / name / "synthesize", tmp / name / "validate")
             m = json.loads((tmp / name / "validate" / "metrics.json").read_text())
             for scen, entry in m["scenarios"].items():
-                print(f"\n{scen} (model from Test2; steady state from {entry['steady_after_s']:g} s)")
+                print(f"\n{scen} (model from Test2; "
+                      f"steady state from {entry['steady_after_s']:g} s)")
                 print(f"{'controller':<14}{'RMSE x':>8}{'y':>7}{'z':>7}{'pos':>7}   "
                       f"{'steady max x':>12}{'y':>7}{'z':>7}{'settle s':>9}{'step ms':>9}")
                 for c, v in entry["controllers"].items():

@@ -252,8 +252,8 @@ def _dyn_entry(**extra):
     ({"model": {"M": [0.3] * 4, "C": [0.8] * 4, "K": 1}}, r"d\.model: unknown key 'K'"),
 ])
 def test_law_option_keys_are_checked(extra, match):
-    from quadsyn.controllers.baseline import DynamicSpec
     from quadsyn.controllers.base import LoadContext
+    from quadsyn.controllers.baseline import DynamicSpec
     from quadsyn.errors import RecipeError
     with pytest.raises(RecipeError, match=match):
         DynamicSpec.parse(_dyn_entry(**extra), "d", LoadContext(earlier={"kin": "kinematic"}))

@@ -1,4 +1,4 @@
-"""The terminal-region family through the command line: refused recipes, and quadsyn run end to end."""
+"""The terminal-region family via the command line: refused recipes, and quadsyn run end to end."""
 
 import copy
 import json
@@ -21,24 +21,26 @@ REFUSED = {
     "poles_outside_S_delta": (
         {"poles": [[-1, -0.5], [-16, -0.5], [-16, -0.5]]}, TRN,
         r"synthesize\.controllers\[0\]\.poles: axis x poles \(-1, -0\.5\) are outside S_delta for "
-        r"delta_s = 0\.1 \(Lemma 2: lambda2/\(1-lambda1\) = 39\.01 > \(1-\|lambda4\|\)/\(-lambda3\) = 3\.051\)"),
+        r"delta_s = 0\.1 \(Lemma 2: lambda2/\(1-lambda1\) = 39\.01 > "
+        r"\(1-\|lambda4\|\)/\(-lambda3\) = 3\.051\)"),
     "U_too_large_for_eps_c": (
         {"U": [1.2, 1.2, 1.2]}, TRN,
-        r"synthesize\.controllers\[0\]\.U: U = \[1\.2, 1\.2, 1\.2\] is too large for eps_c = 10 deg "
-        r"\(Lemma 1: sqrt\(Ux\^2 \+ Uy\^2\) = 1\.697 > \(g - Uz\) tan\(eps_c\) = 1\.518\)"),
+        r"synthesize\.controllers\[0\]\.U: U = \[1\.2, 1\.2, 1\.2\] is too large for "
+        r"eps_c = 10 deg \(Lemma 1: sqrt\(Ux\^2 \+ Uy\^2\) = 1\.697 > "
+        r"\(g - Uz\) tan\(eps_c\) = 1\.518\)"),
     "U_too_large_for_T_limit": (
         {"U": [1.0, 1.0, 1.0], "T_limit": 10.5}, TRN,
-        r"synthesize\.controllers\[0\]\.U: U = \[1\.0, 1\.0, 1\.0\] is too large for T_limit = 10\.5 "
-        r"\(Lemma 1: sqrt\(Ux\^2 \+ Uy\^2 \+ \(Uz \+ g\)\^2\) = 10\.9 > 10\.5\)"),
+        r"synthesize\.controllers\[0\]\.U: U = \[1\.0, 1\.0, 1\.0\] is too large for "
+        r"T_limit = 10\.5 \(Lemma 1: sqrt\(Ux\^2 \+ Uy\^2 \+ \(Uz \+ g\)\^2\) = 10\.9 > 10\.5\)"),
     "X_over_V_outside_interval": (
         {"V": [0.033, 0.05, 0.033]}, TRN,
-        r"synthesize\.controllers\[0\]: axis y X/V = 0\.066/0\.05 = 1\.32 is outside the ratio interval "
-        r"\[1\.965, 2\.126\] for delta_s = 0\.1 \(Lemma 2: lambda2/\(1-lambda1\) <= X/V <= "
-        r"\(1-\|lambda4\|\)/\(-lambda3\)\)"),
+        r"synthesize\.controllers\[0\]: axis y X/V = 0\.066/0\.05 = 1\.32 is outside the "
+        r"ratio interval \[1\.965, 2\.126\] for delta_s = 0\.1 "
+        r"\(Lemma 2: lambda2/\(1-lambda1\) <= X/V <= \(1-\|lambda4\|\)/\(-lambda3\)\)"),
     "X_V_too_large_for_U": (
         {"X": [0.066, 0.066, 0.13], "V": [0.033, 0.033, 0.065]}, TRN,
-        rf"synthesize\.controllers\[0\]: axis z K_p X_tilde \+ K_d V_tilde = 8\*{FLOAT} \+ 16\.5\*{FLOAT} = "
-        rf"2\.1\d* > U = 1\.088 \(Lemma 2\)"),
+        rf"synthesize\.controllers\[0\]: axis z K_p X_tilde \+ K_d V_tilde = "
+        rf"8\*{FLOAT} \+ 16\.5\*{FLOAT} = 2\.1\d* > U = 1\.088 \(Lemma 2\)"),
     "unknown_key": (
         {"Qx": [1, 1, 1, 1, 1, 1]}, TRN,
         r"synthesize\.controllers\[0\]: unknown key 'Qx' \(did you mean 'Q'\? expected one of: "
@@ -109,7 +111,8 @@ def test_run_writes_the_stable_synthesis_keys(small_run):
     assert trn["U"] == pytest.approx([1.0875] * 3, abs=5e-5)
     assert trn["X_tilde"] == pytest.approx([0.0666] * 3, abs=5e-5)
     assert trn["terminal_set_volume"] == pytest.approx((4 * 0.066 * 0.033) ** 3)
-    assert trn["certificate"]["passed"] and not trn["certificate"]["checks"]["C2_returning_zoh"]["passed"]
+    assert (trn["certificate"]["passed"]
+            and not trn["certificate"]["checks"]["C2_returning_zoh"]["passed"])
     assert qih["type"] == "quasi_infinite_nmpc"
     assert [len(r) for r in qih["K"]] == [6, 6, 6] and len(qih["P"]) == 6
     assert qih["alpha"] > 0 and qih["terminal_set_volume"] > 0 and qih["certificate"]["passed"]

@@ -13,7 +13,8 @@ from quadsyn.errors import RecipeError, SynthesisError
 from quadsyn.models.translational import G, TranslationalPlant
 from quadsyn.sim.references import Steps
 
-RECIPE = yaml.safe_load((Path(__file__).parents[2] / "recipes" / "terminal_region.yaml").read_text())
+RECIPE = yaml.safe_load(
+    (Path(__file__).parents[2] / "recipes" / "terminal_region.yaml").read_text())
 TRN_SPEC, QIH_SPEC = RECIPE["synthesize"]["controllers"]
 KEY = "synthesize.controllers[0]"
 X, V = 0.066, 0.033
@@ -70,17 +71,24 @@ def test_trn_auto_sizes(trn_art):
 
 @pytest.mark.parametrize("kw, err, msg", [
     (dict(poles=[[-1, -0.5]] * 3), SynthesisError,
-     r"synthesize.controllers\[0\].poles: axis x poles \(-1, -0.5\) are outside S_delta for delta_s = 0.1 "
-     r"\(Lemma 2: lambda2/\(1-lambda1\) = 39.01 > \(1-\|lambda4\|\)/\(-lambda3\) = 3.051\)"),
-    (dict(U=[1.2, 1.2, 1.2]), SynthesisError, r"\.U: U = \[1.2, 1.2, 1.2\] is too large for eps_c = 10 deg \(Lemma 1"),
-    (dict(U=[1.0, 1.0, 1.0], T_limit=10.5), SynthesisError, r"too large for T_limit = 10.5 \(Lemma 1"),
+     r"synthesize.controllers\[0\].poles: axis x poles \(-1, -0.5\) are outside S_delta for "
+     r"delta_s = 0.1 \(Lemma 2: lambda2/\(1-lambda1\) = 39.01 > "
+     r"\(1-\|lambda4\|\)/\(-lambda3\) = 3.051\)"),
+    (dict(U=[1.2, 1.2, 1.2]), SynthesisError,
+     r"\.U: U = \[1.2, 1.2, 1.2\] is too large for eps_c = 10 deg \(Lemma 1"),
+    (dict(U=[1.0, 1.0, 1.0], T_limit=10.5), SynthesisError,
+     r"too large for T_limit = 10.5 \(Lemma 1"),
     (dict(V=[0.05, 0.033, 0.033]), SynthesisError,
-     r"axis x X/V = 0.066/0.05 = 1.32 is outside the ratio interval \[1.965, 2.126\] for delta_s = 0.1 \(Lemma 2"),
-    (dict(X=[0.13] * 3, V=[0.065] * 3), SynthesisError, r"axis x K_p X_tilde \+ K_d V_tilde = .* > U = 1.088 \(Lemma 2\)"),
+     r"axis x X/V = 0.066/0.05 = 1.32 is outside the ratio interval \[1.965, 2.126\] for "
+     r"delta_s = 0.1 \(Lemma 2"),
+    (dict(X=[0.13] * 3, V=[0.065] * 3), SynthesisError,
+     r"axis x K_p X_tilde \+ K_d V_tilde = .* > U = 1.088 \(Lemma 2\)"),
     (dict(X="auto"), RecipeError, r"X and V should both be 'auto'"),
-    (dict(horizon_s=1.05), RecipeError, r"horizon_s = 1.05 should be a whole multiple of delta_s = 0.1"),
+    (dict(horizon_s=1.05), RecipeError,
+     r"horizon_s = 1.05 should be a whole multiple of delta_s = 0.1"),
     (dict(Qx=1), RecipeError, r"unknown key 'Qx'"),
-    (dict(poles=[[-16, -0.5]] * 2), RecipeError, r"poles has shape \(2, 2\) but should be \(3, 2\)"),
+    (dict(poles=[[-16, -0.5]] * 2), RecipeError,
+     r"poles has shape \(2, 2\) but should be \(3, 2\)"),
     (dict(T_limit=9.0), RecipeError, r"T_limit = 9 should exceed g"),
 ])
 def test_trn_refused_recipes(kw, err, msg):
@@ -91,11 +99,14 @@ def test_trn_refused_recipes(kw, err, msg):
 def test_qih_artifact(qih_art, trn_art):
     a = qih_art
     P = np.array(a["P"])
-    assert P[np.ix_([0, 3], [0, 3])] == pytest.approx(np.array([[65.08, 17.54], [17.54, 7.54]]), abs=6e-3)
-    assert P[np.ix_([2, 5], [2, 5])] == pytest.approx(np.array([[73, 21.5], [21.5, 11.5]]), abs=1e-6)
+    assert P[np.ix_([0, 3], [0, 3])] == pytest.approx(np.array([[65.08, 17.54], [17.54, 7.54]]),
+                                                      abs=6e-3)
+    assert P[np.ix_([2, 5], [2, 5])] == pytest.approx(np.array([[73, 21.5], [21.5, 11.5]]),
+                                                      abs=1e-6)
     assert a["alpha"] == pytest.approx(a["alpha_input"])                 # input bounds bind
     assert a["alpha_lipschitz"] < a["alpha"]
-    assert a["certificate"]["passed"] and all(c["passed"] for c in a["certificate"]["checks"].values())
+    assert a["certificate"]["passed"] and all(
+        c["passed"] for c in a["certificate"]["checks"].values())
     assert a["certificate"]["checks"]["C2_invariance_zoh"]["gating"] is False
     r = a["volume_ratios"]["trn"]["R_delta_over_Omega"]
     assert r == pytest.approx(trn_art["terminal_set_volume"] / a["terminal_set_volume"])
@@ -105,7 +116,8 @@ def test_qih_artifact(qih_art, trn_art):
 def test_qih_refusals_and_lqr():
     spec = copy.deepcopy(QIH_SPEC)
     spec["kappa"] = 2.5
-    with pytest.raises(SynthesisError, match=r"kappa = 2.5 is not below -max Re eig\(A_K\) = 2 \(Chen & Allgoewer"):
+    with pytest.raises(SynthesisError,
+                       match=r"kappa = 2.5 is not below -max Re eig\(A_K\) = 2 \(Chen & Allgoewer"):
         synthesize_entry(spec, KEY)
     spec = copy.deepcopy(QIH_SPEC)
     spec["K"] = [[0, 0, -4]]
@@ -138,7 +150,8 @@ def _run(ctrl, x0, duration, dt=0.01):
 
 
 @pytest.mark.parametrize("which", ["trn", "qih"])
-@pytest.mark.parametrize("x0", [SLIDES_X0, np.array([0.4, -0.3, 0.3, 0, 0, 0])], ids=["slides", "far"])
+@pytest.mark.parametrize("x0", [SLIDES_X0, np.array([0.4, -0.3, 0.3, 0, 0, 0])],
+                         ids=["slides", "far"])
 def test_closed_loop_converges_with_terminal_constraint_met(which, x0, trn_art, qih_art):
     art = trn_art if which == "trn" else qih_art
     ctrl = REGISTRY[art["type"]].build(art)
@@ -172,7 +185,7 @@ def test_tracks_an_offset_setpoint(qih_art):
     x = np.array([1.2, -2.1, 1.4, 0, 0, 0])
     u = ctrl(0.0, x, ref)
     assert ctrl.diagnostics["status"] in ("solved", "feasible")
-    assert u[0] > G and u[2] < 0                                          # climb, pitch back towards x_ref
+    assert u[0] > G and u[2] < 0                              # climb, pitch back towards x_ref
 
 
 def test_figures(trn_art, qih_art):

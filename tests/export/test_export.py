@@ -50,6 +50,7 @@ def baselines(tmp_path_factory):
                                      delay_compensation="none")
     # type flown_law: the law recovered from a (synthetic) closed-loop log
     from helpers import law_flight, write_law_csv
+
     from quadsyn.controllers.base import synthesize_entry
     write_law_csv(folder / "flight.csv", law_flight(duration=20.0, transient=False))
     arts["flown"] = synthesize_entry({"name": "flown", "type": "flown_law",

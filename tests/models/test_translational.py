@@ -16,7 +16,8 @@ def test_hover_is_an_equilibrium():
 def test_zyx_thrust_direction_matches_rotation_matrices():
     phi, theta, psi = 0.1, -0.2, 0.7
     Rx = np.array([[1, 0, 0], [0, np.cos(phi), -np.sin(phi)], [0, np.sin(phi), np.cos(phi)]])
-    Ry = np.array([[np.cos(theta), 0, np.sin(theta)], [0, 1, 0], [-np.sin(theta), 0, np.cos(theta)]])
+    Ry = np.array([[np.cos(theta), 0, np.sin(theta)], [0, 1, 0],
+                   [-np.sin(theta), 0, np.cos(theta)]])
     Rz = np.array([[np.cos(psi), -np.sin(psi), 0], [np.sin(psi), np.cos(psi), 0], [0, 0, 1]])
     assert np.allclose(tm.thrust_direction(phi, theta, psi), (Rz @ Ry @ Rx)[:, 2])
 
@@ -45,7 +46,8 @@ def test_linearisation_matches_finite_differences():
     A, B = tm.linearisation(0.3)
     h = 1e-6
     u0 = np.array([G, 0.0, 0.0])
-    Bfd = np.column_stack([(tm.f(np.zeros(6), u0 + h * e, 0.3) - tm.f(np.zeros(6), u0 - h * e, 0.3)) / (2 * h)
+    Bfd = np.column_stack([(tm.f(np.zeros(6), u0 + h * e, 0.3)
+                            - tm.f(np.zeros(6), u0 - h * e, 0.3)) / (2 * h)
                            for e in np.eye(3)])
     assert np.allclose(B, Bfd, atol=1e-6)
     assert np.allclose(A[:3, 3:], np.eye(3))

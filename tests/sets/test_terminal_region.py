@@ -39,10 +39,13 @@ def test_lemma1_auto_is_the_slides_U():
 
 
 def test_lemma1_refuses_U_too_large():
-    with pytest.raises(SynthesisError, match=r"U\.?: U = \[1\.2, 1\.2, 1\.2\] is too large for eps_c = 10 deg "
-                       r"\(Lemma 1: sqrt\(Ux\^2 \+ Uy\^2\) = 1\.697 > \(g - Uz\) tan\(eps_c\) = 1\.518\)"):
+    with pytest.raises(SynthesisError,
+                       match=r"U\.?: U = \[1\.2, 1\.2, 1\.2\] is too large for eps_c = 10 deg "
+                       r"\(Lemma 1: sqrt\(Ux\^2 \+ Uy\^2\) = 1\.697 > "
+                       r"\(g - Uz\) tan\(eps_c\) = 1\.518\)"):
         tr.check_lemma1([1.2, 1.2, 1.2], G, 2 * G, EPS, KEY + ".U")
-    with pytest.raises(SynthesisError, match=r"too large for T_limit = 10\.3 \(Lemma 1: .* = 10\.83 > 10\.3\)"):
+    with pytest.raises(SynthesisError,
+                       match=r"too large for T_limit = 10\.3 \(Lemma 1: .* = 10\.83 > 10\.3\)"):
         tr.check_lemma1([0.5, 0.5, 1.0], G, 10.3, EPS, KEY + ".U")
     with pytest.raises(SynthesisError, match=r"U_z = 10 is not below g = 9\.81 \(Lemma 1\)"):
         tr.check_lemma1([0.1, 0.1, 10.0], G, 4 * G, EPS, KEY + ".U")
@@ -66,22 +69,27 @@ def test_lemma2_auto_is_admissible_and_largest():
     assert res["margin"] == pytest.approx(0.0, abs=1e-9)               # U is used up
     assert X * V >= 0.066 * 0.033
     lo, hi = tr.ratio_interval(S, 0.1)
-    for rho in np.linspace(lo, hi, 50):                                # no admissible pair is larger
+    for rho in np.linspace(lo, hi, 50):                         # no admissible pair is larger
         xt, vt = tr.bounding_region(rho, 1.0, S, 0.1)
         v = U / (8 * xt + 16.5 * vt)
         assert rho * v * v <= X * V * (1 + 1e-9)
 
 
 def test_lemma2_refusals():
-    with pytest.raises(SynthesisError, match=r"axis x poles \(-1, -0\.5\) are outside S_delta for delta_s = 0\.1 "
-                       r"\(Lemma 2: lambda2/\(1-lambda1\) = 39\.01 > \(1-\|lambda4\|\)/\(-lambda3\) = 3\.051\)"):
+    with pytest.raises(SynthesisError,
+                       match=r"axis x poles \(-1, -0\.5\) are outside S_delta for delta_s = 0\.1 "
+                       r"\(Lemma 2: lambda2/\(1-lambda1\) = 39\.01 > "
+                       r"\(1-\|lambda4\|\)/\(-lambda3\) = 3\.051\)"):
         tr.check_poles((-1.0, -0.5), 0.1, KEY + ".poles", "x")
-    with pytest.raises(SynthesisError, match=r"axis y poles \(-1, 0\.5\) should be real, distinct and negative"):
+    with pytest.raises(SynthesisError,
+                       match=r"axis y poles \(-1, 0\.5\) should be real, distinct and negative"):
         tr.check_poles((-1.0, 0.5), 0.1, KEY + ".poles", "y")
-    with pytest.raises(SynthesisError, match=r"axis z X/V = 0\.066/0\.05 = 1\.32 is outside the ratio interval "
+    with pytest.raises(SynthesisError,
+                       match=r"axis z X/V = 0\.066/0\.05 = 1\.32 is outside the ratio interval "
                        r"\[1\.965, 2\.126\] for delta_s = 0\.1 \(Lemma 2"):
         tr.check_lemma2(0.066, 0.05, S, 0.1, 1.0875, KEY, "z")
-    with pytest.raises(SynthesisError, match=r"K_p X_tilde \+ K_d V_tilde = 8\*0\.1312 \+ 16\.5\*0\.065 = 2\.122 > "
+    with pytest.raises(SynthesisError,
+                       match=r"K_p X_tilde \+ K_d V_tilde = 8\*0\.1312 \+ 16\.5\*0\.065 = 2\.122 > "
                        r"U = 1\.087 \(Lemma 2\)"):
         tr.check_lemma2(0.13, 0.065, S, 0.1, 1.0875, KEY, "x")
 
@@ -91,7 +99,8 @@ def test_lemma3_Q_star_and_P():
     U = tr.lemma1_auto(G, 2 * G, EPS)
     Qs, Gamma, P = tr.lemma3(K, 10 * np.eye(6), (1, 1, 1), U)
     for i in (0, 1):
-        assert Qs[np.ix_([i, i + 3], [i, i + 3])] == pytest.approx(np.array([[204, 399], [399, 834]]), abs=0.6)
+        assert Qs[np.ix_([i, i + 3], [i, i + 3])] == pytest.approx(
+            np.array([[204, 399], [399, 834]]), abs=0.6)
     assert Qs[np.ix_([2, 5], [2, 5])] == pytest.approx(np.array([[202, 396], [396, 827]]), abs=0.6)
     assert Gamma[2].tolist() == [0.0] * 6
     # the slides' P table belongs to Q = diag(10, 10, 10, 1, 1, 1)
@@ -106,16 +115,18 @@ def test_lemma3_Q_star_and_P():
 def test_qih_P_and_alpha():
     P = tr.qih_P(K_QM, 10 * np.eye(6), np.eye(3), 1.0)
     for i in (0, 1):
-        assert P[np.ix_([i, i + 3], [i, i + 3])] == pytest.approx(np.array([[65.08, 17.54], [17.54, 7.54]]), abs=6e-3)
-    assert P[np.ix_([2, 5], [2, 5])] == pytest.approx(np.array([[73, 21.5], [21.5, 11.5]]), abs=1e-9)
+        assert P[np.ix_([i, i + 3], [i, i + 3])] == pytest.approx(
+            np.array([[65.08, 17.54], [17.54, 7.54]]), abs=6e-3)
+    assert P[np.ix_([2, 5], [2, 5])] == pytest.approx(np.array([[73, 21.5], [21.5, 11.5]]),
+                                                      abs=1e-9)
     lo, hi = tr.input_deviation_bounds(G, 2 * G, EPS)
     a_u = tr.alpha_input(K_QM, P, lo, hi)
     # the roll/pitch rows bind: alpha = eps^2 / (k P^-1 k')
     k = K_QM[1]
     assert a_u == pytest.approx(EPS ** 2 / (k @ np.linalg.solve(P, k)))
     rem = tr.alpha_remainder(K_QM, P, 1.0, alpha_cap=a_u, n_dirs=300)
-    assert rem["alpha"] == pytest.approx(a_u)                           # exact condition does not bind
-    assert 0.005 < rem["alpha_lipschitz"] < 0.02                         # the sufficient one does
+    assert rem["alpha"] == pytest.approx(a_u)                    # exact condition does not bind
+    assert 0.005 < rem["alpha_lipschitz"] < 0.02                  # the sufficient one does
 
 
 def test_volumes():
@@ -124,7 +135,8 @@ def test_volumes():
     assert tr.ellipsoid_volume(np.eye(6) * 4, 1.0) == pytest.approx(math.pi ** 3 / 6 / 64)
 
 
-def _trn_ingredients(Q=10 * np.eye(6)):
+def _trn_ingredients(Q=None):
+    Q = 10 * np.eye(6) if Q is None else Q
     K = tr.gain_matrix(POLES)
     U = tr.lemma1_auto(G, 2 * G, EPS)
     Qs, _, P = tr.lemma3(K, Q, (1, 1, 1), U)
@@ -133,12 +145,15 @@ def _trn_ingredients(Q=10 * np.eye(6)):
 
 def test_certificate_passes_on_the_slides_region():
     K, Qs, P = _trn_ingredients()
-    cert = ce.certify_terminal_region(POLES, 0.1, [0.066] * 3, [0.033] * 3, K, P, 10 * np.eye(6), (1, 1, 1),
-                                      Q_star=Qs, n_random=300)
+    cert = ce.certify_terminal_region(POLES, 0.1, [0.066] * 3, [0.033] * 3, K, P, 10 * np.eye(6),
+                                      (1, 1, 1), Q_star=Qs, n_random=300)
     assert all(c["passed"] for c in cert.values() if c.get("gating", True)), cert
-    # held constant over delta (ZOH) the local law does not return R_delta: v(delta) = -0.8 X - 0.65 V
-    assert cert["C2_returning_zoh"]["margin"] == pytest.approx(1 - (0.8 * 0.066 + 0.65 * 0.033) / 0.033, abs=1e-6)
-    assert cert["C1_input_analytic"]["margin"] == pytest.approx(cert["C1_input_sampled"]["margin"], abs=1e-9)
+    # held constant over delta (ZOH) the local law does not return R_delta:
+    # v(delta) = -0.8 X - 0.65 V
+    assert cert["C2_returning_zoh"]["margin"] == pytest.approx(
+        1 - (0.8 * 0.066 + 0.65 * 0.033) / 0.033, abs=1e-6)
+    assert cert["C1_input_analytic"]["margin"] == pytest.approx(
+        cert["C1_input_sampled"]["margin"], abs=1e-9)
     # returning margin = 1 - (lambda1 + lambda2 V/X) at delta, the vertex (X, V)
     l1, l2, _, _ = tr.lambdas(S, 0.1)
     assert cert["C2_returning"]["margin"] == pytest.approx(1 - (l1 + l2 / 2), abs=1e-8)
@@ -147,11 +162,14 @@ def test_certificate_passes_on_the_slides_region():
 def test_certificate_catches_broken_regions():
     K, Qs, P = _trn_ingredients()
     Q, r = 10 * np.eye(6), (1, 1, 1)
-    bad_ratio = ce.certify_terminal_region(POLES, 0.1, [0.066] * 3, [0.05] * 3, K, P, Q, r, Q_star=Qs, n_random=100)
+    bad_ratio = ce.certify_terminal_region(POLES, 0.1, [0.066] * 3, [0.05] * 3, K, P, Q, r,
+                                           Q_star=Qs, n_random=100)
     assert not bad_ratio["C2_returning"]["passed"] and bad_ratio["C2_returning"]["margin"] < 0
-    too_big = ce.certify_terminal_region(POLES, 0.1, [0.66] * 3, [0.33] * 3, K, P, Q, r, Q_star=Qs, n_random=100)
+    too_big = ce.certify_terminal_region(POLES, 0.1, [0.66] * 3, [0.33] * 3, K, P, Q, r,
+                                         Q_star=Qs, n_random=100)
     assert not too_big["C1_input_sampled"]["passed"] and not too_big["C1_input_analytic"]["passed"]
-    bad_P = ce.certify_terminal_region(POLES, 0.1, [0.066] * 3, [0.033] * 3, K, 0.5 * P, Q, r, Q_star=Qs, n_random=100)
+    bad_P = ce.certify_terminal_region(POLES, 0.1, [0.066] * 3, [0.033] * 3, K, 0.5 * P, Q, r,
+                                       Q_star=Qs, n_random=100)
     assert not bad_P["C3_decrease"]["passed"]
 
 
