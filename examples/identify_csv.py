@@ -6,7 +6,8 @@ LOG.csv defaults to the log that ships in data/ (flown by `quadsyn simulate-log`
 high-fidelity plant). The CSV needs the canonical columns t, x, y, z, psi, the measured
 velocity (u_l, u_m, u_n, omega body frame, or vx, vy, vz, psi_rate world frame) and the
 commands u_l_ref, u_m_ref, u_n_ref, omega_ref; other names are mapped with columns={...}.
-Without OUT_DIR the artifacts (model.yaml, metrics.json, report.html) go to a temporary folder.
+The artifacts (model.yaml, metrics.json, report.html) go to OUT_DIR/identify (default: a
+temporary folder).
 """
 
 import sys
@@ -19,7 +20,7 @@ import quadsyn
 
 ROOT = Path(__file__).resolve().parent.parent
 log = Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "data" / "quickstart_flight.csv"
-out = Path(sys.argv[2]) if len(sys.argv) > 2 else Path(tempfile.mkdtemp()) / "identify"
+out = Path(sys.argv[2] if len(sys.argv) > 2 else tempfile.mkdtemp()) / "identify"
 
 # A DataFrame works as well as a path: handy when the log needs cleaning in pandas first.
 frame = pd.read_csv(log)

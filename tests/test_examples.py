@@ -13,13 +13,14 @@ EXAMPLES = ROOT / "examples"
 TIMEOUT_S = 900
 
 
-def run_example(name, tmp_path):
-    """(stdout lines) of the example run with cwd ``tmp_path`` and OUT_DIR ``tmp_path/out``."""
+def run_example(name, tmp_path, *args):
+    """(stdout lines) of the example run with cwd ``tmp_path``, ``args`` and OUT_DIR
+    ``tmp_path/out``."""
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(
         p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)}
-    p = subprocess.run([sys.executable, str(EXAMPLES / name), str(out)], cwd=tmp_path, env=env,
-                       capture_output=True, text=True, timeout=TIMEOUT_S)
+    p = subprocess.run([sys.executable, str(EXAMPLES / name), *map(str, args), str(out)],
+                       cwd=tmp_path, env=env, capture_output=True, text=True, timeout=TIMEOUT_S)
     assert p.returncode == 0, f"{name} failed:\n{p.stdout}\n{p.stderr}"
     assert sorted(x.name for x in tmp_path.iterdir()) == ["out"], \
         f"{name} wrote outside OUT_DIR: {sorted(x.name for x in tmp_path.iterdir())}"
@@ -66,7 +67,7 @@ def test_examples_are_short_and_take_an_out_dir():
 
 
 def test_identify_csv(tmp_path):
-    lines = run_example("identify_csv.py", tmp_path)
+    lines = run_example("identify_csv.py", tmp_path, ROOT / "data" / "quickstart_flight.csv")
     assert lines[0].startswith("model of quickstart_flight.csv: diagonal, 8 parameters")
     params = table(lines, ["parameter", "value", "stderr"], 8)
     assert [r[0] for r in params] == ["p1", "p3", "p5", "p8", "p9", "p11", "p13", "p18"]
@@ -77,7 +78,9 @@ def test_identify_csv(tmp_path):
     for row in delays:
         assert finite(row[1:]) and 0 <= float(row[1]) < 1 and float(row[3]) > 50, row
     assert (tmp_path / "out" / "identify" / "model.yaml").is_file()
-    assert len(numbers(lines[-1].split(":")[-1].strip(" []"))) == 4
+    assert lines[-1].startswith("at hover, u_l_ref = 0.5 m/s: d(mu)/dt =")
+    rates = numbers(lines[-1].split("=")[-1].replace("[", " ").replace("]", " "))
+    assert len(rates) == 4 and finite(rates) and rates[0] > 0, lines[-1]
 
 
 def test_compare_controllers(tmp_path):
