@@ -316,7 +316,9 @@ def synthesize(recipe: PathLike | Recipe, model: PathLike | None = None,
                           None if out is None else _path(out, "out"))
 
 
-def _sweep_args(backend: str, scheduler: str | None) -> None:
+def _sweep_args(backend: str, scheduler: str | None, runs) -> None:
+    if runs is not None and (isinstance(runs, bool) or not isinstance(runs, int) or runs < 1):
+        raise RecipeError(f"runs should be a positive integer but is {runs!r}")
     from .sim.sweep import BACKENDS
     if backend not in BACKENDS:
         raise RecipeError(f"backend should be one of {', '.join(BACKENDS)} but is {backend!r}")
@@ -360,15 +362,14 @@ def validate(recipe: PathLike | Recipe, controllers: PathLike | None = None,
     Raises
     ------
     RecipeError
-        A recipe without a validate section, a controller not synthesized, a bad backend.
+        A recipe without a validate section, a controller not synthesized, a bad backend or
+        number of runs.
     OutputError
         ``out`` is a folder quadsyn may not write.
     """
     from .stages.validate import run_validate
     rec = _recipe(recipe)
-    _sweep_args(backend, scheduler)
-    if runs is not None and (isinstance(runs, bool) or not isinstance(runs, int) or runs < 1):
-        raise RecipeError(f"runs should be a positive integer but is {runs!r}")
+    _sweep_args(backend, scheduler, runs)
     target = run_validate(rec, None if controllers is None else _path(controllers, "controllers"),
                           None if out is None else _path(out, "out"), runs, backend, scheduler)
     return target, read_metrics(target / "metrics.json")
@@ -409,7 +410,7 @@ def run(recipe: PathLike | Recipe, out: PathLike | None = None, *, force: bool =
     """
     from .stages.run import run_all
     rec = _recipe(recipe)
-    _sweep_args(backend, scheduler)
+    _sweep_args(backend, scheduler, runs)
     root = _path(out, "out") if out is not None else Path("runs") / rec.name
     for _line in run_all(rec, root, force, runs, backend, scheduler):
         pass
