@@ -23,7 +23,7 @@ RUNS = 4
 
 def main(out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    quadsyn.identify(ROOT / "data" / "quickstart_flight.csv", out=out / "identify",
+    quadsyn.identify_model(ROOT / "data" / "quickstart_flight.csv", out=out / "identify",
                      refine="none")
     recipe = {
         "name": "dask-sweep",

@@ -24,7 +24,7 @@ out = Path(sys.argv[2] if len(sys.argv) > 2 else tempfile.mkdtemp()) / "identify
 
 # A DataFrame works as well as a path: handy when the log needs cleaning in pandas first.
 frame = pd.read_csv(log)
-fit = quadsyn.identify(frame, out=out, holdout=0.25, structure="diagonal",
+fit = quadsyn.identify_model(frame, out=out, holdout=0.25, structure="diagonal",
                        delay="auto", refine="output_error")
 
 # The identified parameters of eq. 20 with their Newey-West standard errors.

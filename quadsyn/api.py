@@ -7,7 +7,7 @@ current folder). quadsyn's modules are imported inside the functions, so ``impor
 stays cheap and the functions follow the stages wherever they move.
 
 >>> import quadsyn
->>> fit = quadsyn.identify(["data/quickstart_flight.csv"], refine="none")   # doctest: +SKIP
+>>> fit = quadsyn.identify_model(["data/quickstart_flight.csv"], refine="none")   # doctest: +SKIP
 >>> fit.stderr["p1"]                                                       # doctest: +SKIP
 """
 
@@ -178,8 +178,8 @@ def _log_files(logs, key: str, folder: Path) -> list[str]:
     return out
 
 
-def identify(logs=None, recipe: PathLike | Recipe | None = None, *, out: PathLike | None = None,
-             **options) -> Identification:
+def identify_model(logs=None, recipe: PathLike | Recipe | None = None, *,
+                   out: PathLike | None = None, **options) -> Identification:
     """Fit the velocity-input model (eq. 20, with per-axis input delays) to flight logs.
 
     Runs the identify stage (delay search, filtered least squares, output-error refinement,
@@ -226,10 +226,11 @@ def identify(logs=None, recipe: PathLike | Recipe | None = None, *, out: PathLik
     import tempfile
 
     from .recipe import IDENTIFY_KEYS
-    check_options("identify", options, [k for k in IDENTIFY_KEYS if k != "logs"] + ["vehicle"])
+    check_options("identify_model", options,
+                  [k for k in IDENTIFY_KEYS if k != "logs"] + ["vehicle"])
     base = _recipe(recipe) if recipe is not None else None
     if logs is None and (base is None or base.identify is None):
-        raise RecipeError("identify() needs logs (paths or DataFrames) or a recipe with an "
+        raise RecipeError("identify_model() needs logs (paths or DataFrames) or a recipe with an "
                           "identify section")
     with tempfile.TemporaryDirectory(prefix="quadsyn-identify-") as tmp:
         tmp = Path(tmp)
@@ -266,7 +267,7 @@ def _identify_recipe(base, logs, options: dict, tmp: Path):
         path, label = base.path, str(base.path)
     else:
         data, section = {"name": "identify"}, {}
-        path, label = tmp / "recipe.yaml", "identify()"
+        path, label = tmp / "recipe.yaml", "identify_model()"
     if "vehicle" in options:
         data["vehicle"] = options.pop("vehicle")
     if logs is not None:
@@ -462,19 +463,14 @@ def read_controller(path: PathLike) -> Controller:
         The file is missing, is not a controller, or cannot be built (a key missing, a value
         of the wrong kind or shape, a control period out of range).
     """
-    from .controllers import REGISTRY
+    from .controllers.artifact import build_controller
     from .stages.common import read_controller as read
-    from .stages.fly import build_controller
     path = _path(path, "path")
     if not path.is_file():
         raise RecipeError(f"{path}: " + ("is not a regular file (expected a synthesized "
                                          "controller YAML)" if path.exists() else
                                          "no such controller file"))
-    doc = read(path, error=RecipeError)
-    kind = doc.get("type")
-    if not isinstance(kind, str) or kind not in REGISTRY:
-        raise RecipeError(f"{path}: type should be one of {', '.join(sorted(REGISTRY))} but is "
-                          f"{str(kind)[:40]!r} (not a synthesized controller?)")
+    doc = read(path, error=RecipeError)      # checked by its family's artifact spec
     return build_controller(str(doc.get("name") or path.stem), doc, where=str(path))
 
 
@@ -513,7 +509,7 @@ def read_metrics(path: PathLike) -> dict:
     return data
 
 
-def export(controller_yaml: PathLike, out: PathLike) -> tuple[Path, dict[str, Any]]:
+def export_controller(controller_yaml: PathLike, out: PathLike) -> tuple[Path, dict[str, Any]]:
     """Write a controller's step as a self-contained C library, as ``quadsyn export``.
 
     Parameters
@@ -538,5 +534,5 @@ def export(controller_yaml: PathLike, out: PathLike) -> tuple[Path, dict[str, An
     OutputError
         ``out`` is a folder quadsyn may not write.
     """
-    from .export import export_controller
-    return export_controller(_path(controller_yaml, "controller_yaml"), _path(out, "out"))
+    from .export import export_controller as export
+    return export(_path(controller_yaml, "controller_yaml"), _path(out, "out"))

@@ -17,7 +17,7 @@ FAST = {"delay": "none", "refine": "none", "disturbance": "none"}
 def fitted(tmp_path_factory):
     """identify() on the shipped CSV log, kept in a folder."""
     out = tmp_path_factory.mktemp("api") / "identify"
-    return quadsyn.identify(str(CSV), out=out, **FAST)
+    return quadsyn.identify_model(str(CSV), out=out, **FAST)
 
 
 def test_identify_from_a_path(fitted):
@@ -36,20 +36,20 @@ def test_identify_from_a_dataframe_with_other_column_names(fitted):
     """A DataFrame is read as its CSV would be (its columns= mapping too); nothing is kept
     without out."""
     frame = pd.read_csv(CSV).rename(columns={"vx": "velocity_x"})
-    fit = quadsyn.identify([frame], columns={"vx": "velocity_x"}, **FAST)
+    fit = quadsyn.identify_model([frame], columns={"vx": "velocity_x"}, **FAST)
     assert fit.out is None
     np.testing.assert_allclose(fit.model.params, fitted.model.params, rtol=1e-9, atol=1e-12)
 
 
 def test_identify_refuses_bad_input_with_quadsyn_errors(tmp_path):
     with pytest.raises(quadsyn.RecipeError, match="needs logs"):
-        quadsyn.identify()
+        quadsyn.identify_model()
     with pytest.raises(quadsyn.LogError, match=r"logs\[0\] should be a log path"):
-        quadsyn.identify([42])
-    with pytest.raises(quadsyn.RecipeError, match=r"identify\(\): identify.holdout"):
-        quadsyn.identify(CSV, holdout=0.95)
+        quadsyn.identify_model([42])
+    with pytest.raises(quadsyn.RecipeError, match=r"identify_model\(\): identify.holdout"):
+        quadsyn.identify_model(CSV, holdout=0.95)
     with pytest.raises(quadsyn.RecipeError, match="does not exist"):
-        quadsyn.identify(tmp_path / "missing.csv")
+        quadsyn.identify_model(tmp_path / "missing.csv")
 
 
 def test_synthesize_read_controller_and_fly_one_step(fitted, tmp_path):
@@ -94,19 +94,16 @@ def test_readers_raise_quadsyn_errors(tmp_path):
     with pytest.raises(quadsyn.RecipeError, match="backend should be one of"):
         quadsyn.validate(ROOT / "recipes" / "quickstart.yaml", backend="cluster")
     with pytest.raises(quadsyn.RecipeError):
-        quadsyn.export(tmp_path / "kin.yaml", tmp_path / "c")
+        quadsyn.export_controller(tmp_path / "kin.yaml", tmp_path / "c")
 
 
-def test_function_names_shared_with_subpackages():
-    """quadsyn.identify and quadsyn.export stay the API functions after their subpackages are
-    imported, and the subpackages stay importable in every form."""
+def test_api_names_leave_the_subpackages_alone():
+    """The API's identify_model and export_controller do not shadow the quadsyn.identify and
+    quadsyn.export subpackages (importing those keeps the API as it was)."""
     import quadsyn.export.baseline as baseline
     import quadsyn.identify.fit as fit
-    from quadsyn.identify.fit import IdentifyOptions
 
-    assert fit.IdentifyOptions is IdentifyOptions
     assert quadsyn.identify.fit is fit and quadsyn.export.baseline is baseline
-    assert quadsyn.identify.__name__ == "identify" and quadsyn.identify.__doc__
-    assert quadsyn.identify.__wrapped__ is quadsyn.api.identify
-    with pytest.raises(AttributeError):
-        quadsyn.identify.no_such_module                             # noqa: B018
+    assert quadsyn.identify_model is quadsyn.api.identify_model
+    assert quadsyn.export_controller is quadsyn.api.export_controller
+    assert "identify" not in quadsyn.__all__ and "export" not in quadsyn.__all__

@@ -25,7 +25,7 @@ def placeholders(obj) -> dict:
 
 
 def test_some_function_takes_options():
-    assert "identify" in [n for n, _ in takes_options()]
+    assert "identify_model" in [n for n, _ in takes_options()]
 
 
 @pytest.mark.parametrize(("name", "obj"), takes_options(), ids=[n for n, _ in takes_options()])
@@ -38,6 +38,6 @@ def test_unknown_keyword_is_refused(name, obj):
 
 def test_closest_option_is_named():
     with pytest.raises(quadsyn.OptionError, match=r"'refin'.*did you mean 'refine'"):
-        quadsyn.identify("no-such-file.csv", refin="none")
+        quadsyn.identify_model("no-such-file.csv", refin="none")
     with pytest.raises(quadsyn.RecipeError, match="filter_lambda"):
-        quadsyn.identify("no-such-file.csv", filter_lamda=2.0)
+        quadsyn.identify_model("no-such-file.csv", filter_lamda=2.0)
