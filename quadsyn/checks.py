@@ -3,10 +3,18 @@
 Each takes the value, the ``key`` it came from (a dotted recipe path such as
 ``synthesize.controllers[2].Q``) and what is expected, and returns a clean numpy value or raises
 :class:`~quadsyn.errors.RecipeError` with one line in the style "key has shape X but should be Y".
+
+This module is the one home of the message helpers too: :func:`short` quotes a value (``repr``
+style, so names appear as ``'name'``), :func:`closest_hint` names the closest valid name
+("did you mean 'x'?"), :func:`unknown_key` and :func:`not_one_of` build the two refusals that
+use it, and :func:`check_keys` refuses unknown and missing keys of a mapping.
+:mod:`quadsyn.spec` builds its field checks on these.
 """
 
 from __future__ import annotations
 
+import difflib
+import re
 from collections.abc import Iterable, Mapping
 from typing import Any
 
@@ -32,7 +40,7 @@ def _shape_of(value: Any, key: str, error: type[Exception]) -> tuple[int, ...]:
     if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
         return value.shape
     if not isinstance(value, (list, tuple)):
-        raise error(f"{key} should be a number or a list of numbers but is {_short(value)}")
+        raise error(f"{key} should be a number or a list of numbers but is {short(value)}")
     if not value:
         return (0,)
     shapes = []
@@ -43,22 +51,52 @@ def _shape_of(value: Any, key: str, error: type[Exception]) -> tuple[int, ...]:
     if any(s != shapes[0] for s in shapes):
         lens = [s[0] if s else "a number" for s in shapes]
         raise error(f"{key} should be a list of equal-length rows but its rows have lengths "
-                    f"{_short(lens)}")
+                    f"{short(lens)}")
     if len(shapes[0]) >= 2:
         raise error(f"{key} has more than two levels of lists")
     return (len(value), *shapes[0])
 
 
-def _short(value: Any, limit: int = 60) -> str:
+def short(value: Any, limit: int = 60) -> str:
+    """``repr`` of ``value`` cut to one short line (messages never quote long values).
+
+    Strings come out quoted (``'name'``): the one quoting style of names in messages.
+    """
     text = repr(value).replace("\n", " ")
     return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
+def closest_hint(name: Any, allowed: Iterable[Any]) -> str:
+    """``"did you mean 'x'?"`` for the valid name closest to ``name``, or ``""`` if none is close.
+    """
+    if not isinstance(name, str):
+        return ""
+    close = difflib.get_close_matches(name, [str(a) for a in allowed], n=1, cutoff=0.6)
+    return f"did you mean {short(close[0])}?" if close else ""
+
+
+def unknown_key(key: str, name: Any, allowed: Iterable[str],
+                error: type[Exception] = RecipeError) -> Exception:
+    """The error for an unknown key of the mapping at ``key``, naming the closest allowed one."""
+    allowed = list(allowed)
+    hint = closest_hint(str(name), allowed)
+    return error(f"{key}: unknown key {short(str(name))} ({hint + ' ' if hint else ''}expected "
+                 f"one of: {', '.join(allowed)})")
+
+
+def not_one_of(key: str, value: Any, choices: Iterable[Any],
+               error: type[Exception] = RecipeError) -> Exception:
+    """The error for a value (a choice, a ``type``) that is none of ``choices``."""
+    choices = list(choices)
+    hint = closest_hint(value, choices)
+    return error(f"{key} should be one of {', '.join(map(str, choices))} but is "
+                 f"{short(value)}{f' ({hint})' if hint else ''}")
+
+
 def check_name(value: Any, key: str, error: type[Exception] = RecipeError) -> str:
     """A user-chosen name that will appear in file names and solver names."""
-    import re
     if not isinstance(value, str) or not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.\-]{0,63}", value):
-        raise error(f"{key} should be a name of 1-64 {NAME_CHARS} but is {_short(value)}")
+        raise error(f"{key} should be a name of 1-64 {NAME_CHARS} but is {short(value)}")
     return value
 
 
@@ -68,13 +106,9 @@ def check_keys(mapping: Any, key: str, allowed: Iterable[str], required: Iterabl
     if not isinstance(mapping, Mapping):
         raise error(f"{key} should be a mapping but is {type(mapping).__name__}")
     allowed = list(allowed)
-    unknown = [k for k in mapping if k not in allowed]
-    if unknown:
-        import difflib
-        close = difflib.get_close_matches(str(unknown[0]), allowed, n=1, cutoff=0.6)
-        hint = f"did you mean '{close[0]}'? " if close else ""
-        raise error(f"{key}: unknown key '{str(unknown[0])[:60]}' ({hint}expected one of: "
-                    f"{', '.join(allowed)})")
+    for k in mapping:
+        if k not in allowed:
+            raise unknown_key(key, k, allowed, error)
     missing = [k for k in required if k not in mapping]
     if missing:
         raise error(f"{key}: missing required key '{missing[0]}'")
@@ -87,7 +121,7 @@ def check_float(value: Any, key: str, *, positive: bool = False, nonnegative: bo
     """Return ``value`` as a finite float, optionally > 0 or >= 0, and within
     [``minimum``, ``maximum``] (``why`` says where the limit comes from)."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise error(f"{key} should be a number but is {_short(value)}")
+        raise error(f"{key} should be a number but is {short(value)}")
     value = float(value)
     if not np.isfinite(value):
         raise error(f"{key} should be finite but is {value}")
@@ -108,7 +142,7 @@ def check_int(value: Any, key: str, *, minimum: int | None = None,
               error: type[Exception] = RecipeError) -> int:
     """Return ``value`` as an int, optionally >= ``minimum`` and <= ``maximum``."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise error(f"{key} should be an integer but is {_short(value)}")
+        raise error(f"{key} should be an integer but is {short(value)}")
     if minimum is not None and value < minimum:
         raise error(f"{key} should be at least {minimum} but is {value}")
     if maximum is not None and value > maximum:
@@ -119,20 +153,24 @@ def check_int(value: Any, key: str, *, minimum: int | None = None,
 
 def check_vector(value: Any, key: str, n: int | None = None, *, positive: bool = False,
                  nonnegative: bool = False, error: type[Exception] = RecipeError) -> np.ndarray:
-    """Return ``value`` as a finite float vector of length ``n`` (a scalar is broadcast)."""
-    if _is_number(value) and n is not None:
-        value = [value] * n
+    """Return ``value`` as a finite float vector of length ``n``.
+
+    A plain number stands for a vector of that value: ``n`` copies, or (``n`` is None, any
+    length is taken) a vector of one.
+    """
+    if _is_number(value):
+        value = [value] * (1 if n is None else n)
     _shape_of(value, key, error)
     arr = np.asarray(value, dtype=float)
     if arr.ndim != 1 or (n is not None and arr.shape[0] != n):
         want = f"({n},)" if n is not None else "(n,)"
         raise error(f"{key} has shape {arr.shape} but should be {want}")
     if not np.all(np.isfinite(arr)):
-        raise error(f"{key} should be finite but is {_short(arr.tolist())}")
+        raise error(f"{key} should be finite but is {short(arr.tolist())}")
     if positive and np.any(arr <= 0):
-        raise error(f"{key} should be positive but is {_short(arr.tolist())}")
+        raise error(f"{key} should be positive but is {short(arr.tolist())}")
     if nonnegative and np.any(arr < 0):
-        raise error(f"{key} should be non-negative but is {_short(arr.tolist())}")
+        raise error(f"{key} should be non-negative but is {short(arr.tolist())}")
     return arr
 
 
@@ -171,13 +209,17 @@ def check_choice(value: Any, key: str, choices: Iterable[str],
     """Return ``value`` if it is one of ``choices``."""
     choices = list(choices)
     if isinstance(value, (list, dict)) or value not in choices:
-        import difflib
-        close = difflib.get_close_matches(str(value), list(map(str, choices)), n=1, cutoff=0.6) \
-            if isinstance(value, str) else []
-        hint = f" (did you mean '{close[0]}'?)" if close else ""
-        raise error(f"{key} should be one of {', '.join(map(str, choices))} but is "
-                    f"{_short(value)}{hint}")
+        raise not_one_of(key, value, choices, error)
     return value
+
+
+def check_name_map(value: Any, key: str, error: type[Exception] = RecipeError) -> dict:
+    """A mapping of canonical names to the names of a file's columns or variables (str -> str)."""
+    if not isinstance(value, Mapping) or not all(isinstance(k, str) and isinstance(v, str)
+                                                 for k, v in value.items()):
+        raise error(f"{key} should map canonical names to names in the file but is "
+                    f"{short(value)}")
+    return dict(value)
 
 
 def check_file(path, key: str, expected: str, *, folder_ok: bool = False,

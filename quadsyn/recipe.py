@@ -13,60 +13,203 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .checks import check_choice, check_file, check_float, check_keys, check_name
+from .checks import check_choice, check_file, check_float, check_keys, check_name, short
 from .errors import QuadsynError, RecipeError
 from .identify.fit import DELAY_MAX_S
 from .logs.readers import FORMATS, ULOG_TOPICS
 from .models.velocity import AXES, MODEL_DELAY_MAX_S
 from .safe_yaml import load_yaml
 from .scenario import Scenario, ValidateConfig, ValidateContext  # noqa: F401  (re-exported)
-from .spec import short
+from .simulate_log_spec import SimulateLogConfig
+from .spec import Spec, choice, described, internal, name_map, number, option, optional, required
 
 TOP_KEYS = ("name", "vehicle", "simulate_log", "identify", "model", "synthesize", "validate")
-IDENTIFY_KEYS = ("logs", "validation_logs", "holdout", "format", "columns", "variables", "topics",
-                 "time", "structure", "filter_lambda", "delay", "delay_max_s", "refine",
-                 "disturbance", "estimator", "instances")
-LOG_ENTRY_KEYS = ("path", "format", "columns", "variables", "topics", "instances", "time")
 ULOG_MULTI_ID_MAX = 255          # a ULog multi_id is one byte
 ESTIMATORS = ("least_squares", "instrumental")
 STRUCTURES = ("diagonal", "full", "second_order")
+LOG_MAPPINGS = ("columns", "variables", "topics", "instances")   # one per log format
+ENTRY_DEFAULTS = ("format", *LOG_MAPPINGS, "time")   # identify keys that are each log's default
+
+
+@described("mapping", "role (commands, odometry, pose, velocity, desired) -> topic or "
+                      "{topic, frame}")
+def _topic_map(value, key: str) -> dict:
+    """role -> topic name, or -> {topic, frame} (checked further by the bag reader)."""
+    ok = isinstance(value, dict) and all(
+        isinstance(k, str) and (isinstance(v, str) or (isinstance(v, dict) and all(
+            isinstance(x, str) for x in v.values()))) for k, v in value.items())
+    if not ok:
+        raise RecipeError(f"{key} should map roles (commands, odometry, pose, velocity, desired) "
+                          "to topic names or {topic, frame} mappings")
+    return {k: (dict(v) if isinstance(v, dict) else v) for k, v in value.items()}
+
+
+@described("mapping", f"ULog topic -> multi_id 0..{ULOG_MULTI_ID_MAX}")
+def _instance_map(value, key: str) -> dict:
+    """ULog topic name -> the multi_id of the instance to read (an integer 0..255)."""
+    if not isinstance(value, dict):
+        raise RecipeError(f"{key} should map ULog topic names to instance numbers (multi_id), "
+                          f"e.g. {{vehicle_local_position: 0}}, but is {short(value)}")
+    out = {}
+    for name, want in value.items():
+        if name not in ULOG_TOPICS:
+            raise RecipeError(f"{key}: unknown topic {short(name)} (quadsyn reads "
+                              f"{', '.join(ULOG_TOPICS)})")
+        if isinstance(want, bool) or not isinstance(want, int) or \
+                not 0 <= want <= ULOG_MULTI_ID_MAX:
+            raise RecipeError(f"{key}.{name} should be an instance number (multi_id, an integer "
+                              f"0..{ULOG_MULTI_ID_MAX}) but is {short(want)}")
+        out[name] = want
+    return out
+
+
+@described("path", "a file, or a ROS 2 bag folder")
+def _log_path(value, key: str) -> str:
+    if not isinstance(value, str) or not value:
+        raise RecipeError(f"{key} should be a file path but is {short(value)}")
+    return value
 
 
 @dataclass(frozen=True)
-class LogEntry:
-    """One log of identify.logs / validation_logs with its own layout (recipe keys as defaults)."""
+class LogEntry(Spec):
+    """One log of identify.logs / validation_logs with its own layout (recipe keys as defaults).
+    """
 
-    path: Path
-    format: str = "auto"
-    columns: dict = field(default_factory=dict)      # csv: canonical name -> column
-    variables: dict = field(default_factory=dict)    # mat: canonical name -> "var" or "var[row]"
-    topics: dict = field(default_factory=dict)       # rosbag: role -> topic or {topic, frame}
-    time: str = "measured"
-    key: str = "identify.logs"
-    explicit: tuple[str, ...] = ()                   # which mappings the entry itself gave
-    instances: dict = field(default_factory=dict)    # ulog: topic name -> multi_id
+    path: Path = required(_log_path, doc="the flight log, relative to the recipe's folder")
+    format: str = option(choice(*FORMATS), "auto",
+                         doc="the log's format (auto: from the file name)")
+    columns: dict = option(optional(name_map(), {}), {},
+                           doc="csv: canonical name -> column in the file")
+    variables: dict = option(optional(name_map(), {}), {},
+                             doc="mat: canonical name -> 'var' or 'var[row]'")
+    topics: dict = option(optional(_topic_map, {}), {}, doc="rosbag: role -> topic")
+    time: str = option(choice("measured", "nominal"), "measured",
+                       doc="measured: the logged timestamps; nominal: a fixed dt")
+    key: str = internal("identify.logs")
+    explicit: tuple[str, ...] = internal(())         # which mappings the entry itself gave
+    instances: dict = option(optional(_instance_map, {}), {},
+                             doc="ulog: topic name -> multi_id of the instance to read")
+    given: tuple[str, ...] = internal(())            # every key the entry itself gave
+
+
+@described("list", "file paths or log mappings (see identify.logs[i])", spec=LogEntry)
+def _log_list(value, key: str) -> tuple[LogEntry, ...]:
+    """Each entry a path or a mapping {path, format, columns | variables | topics | instances,
+    time}; paths are resolved and checked by :meth:`IdentifyConfig.check`."""
+    if isinstance(value, (str, dict)):
+        value = [value]
+    if not isinstance(value, list):
+        raise RecipeError(f"{key} should be a list of file paths or log mappings but is "
+                          f"{short(value)}")
+    out = []
+    for i, v in enumerate(value):
+        k = f"{key}[{i}]"
+        v = {"path": v} if isinstance(v, str) else v
+        entry = LogEntry.parse(v, k)
+        explicit = tuple(m for m in LOG_MAPPINGS if m in v)
+        if len(explicit) > 1:
+            raise RecipeError(f"{k}: give one of columns (csv), variables (mat), topics "
+                              f"(rosbag) or instances (ulog), not {' and '.join(explicit)}")
+        out.append(entry.replace(key=k, explicit=explicit, given=tuple(v)))
+    return tuple(out)
+
+
+@described("'auto', 'none' or mapping", "u_l, u_m, u_n, omega -> delay >= 0")
+def _delay(value, key: str):
+    if isinstance(value, dict):
+        delay = check_keys(value, key, AXES, required=AXES)
+        return {a: check_float(delay[a], f"{key}.{a}", nonnegative=True) for a in AXES}
+    return check_choice(value, key, ("auto", "none"))
+
+
+@described("float", ">= 0.05, < 0.9")
+def _holdout(value, key: str) -> float:
+    holdout = check_float(value, key, minimum=0.05,
+                          why="a held-out tail needs samples to validate on")
+    if holdout >= 0.9:
+        raise RecipeError(f"{key} should be a fraction below 0.9 but is {holdout:g}")
+    return holdout
 
 
 @dataclass(frozen=True)
-class IdentifyConfig:
-    logs: tuple[Path, ...]
-    validation_logs: tuple[Path, ...] = ()
-    holdout: float = 0.25
-    format: str = "auto"
-    columns: dict = field(default_factory=dict)
-    time: str = "measured"
-    structure: str = "diagonal"
-    filter_lambda: float = 1.0
-    delay: str | dict = "auto"
-    refine: str = "output_error"
-    log_entries: tuple[LogEntry, ...] = ()
-    validation_entries: tuple[LogEntry, ...] = ()
-    variables: dict = field(default_factory=dict)
-    delay_max_s: float | None = None           # None: adaptive (see identify.delays)
-    disturbance: str = "gauss_markov"          # gauss_markov | spectral | none
-    topics: dict = field(default_factory=dict)
-    estimator: str = "least_squares"           # least_squares | instrumental
-    instances: dict = field(default_factory=dict)   # ulog: topic name -> multi_id
+class IdentifyConfig(Spec):
+    """The ``identify`` section: which logs, how they are read, and how the model is fitted."""
+
+    logs: tuple[Path, ...] = required(_log_list, doc="training logs, one or more")
+    validation_logs: tuple[Path, ...] = option(
+        _log_list, (), doc="held-out logs; without them the last holdout fraction is held out")
+    holdout: float = option(_holdout, 0.25,
+                            doc="fraction of each log held out when no validation_logs are given")
+    format: str = option(choice(*FORMATS), "auto", doc="every log's default format")
+    columns: dict = option(optional(name_map(), {}), {},
+                           doc="csv: canonical name -> column name in the file")
+    time: str = option(choice("measured", "nominal"), "measured",
+                       doc="measured: the logged timestamps; nominal: a fixed dt")
+    structure: str = option(choice(*STRUCTURES), "diagonal",
+                            doc="diagonal (8 parameters), full (18) or second_order")
+    filter_lambda: float = option(
+        number(positive=True, maximum=100.0,
+               why="rad/s: the filter must stay well below a log's sampling rate"),
+        1.0, doc="pole of the lambda/(s+lambda) regressor filter", unit="rad/s")
+    delay: str | dict = option(_delay, "auto",
+                               doc="input delay per axis: searched (auto), none, or given",
+                               unit="s")
+    refine: str = option(choice("output_error", "none"), "output_error",
+                         doc="output-error refinement of the least-squares fit")
+    log_entries: tuple[LogEntry, ...] = internal(())
+    validation_entries: tuple[LogEntry, ...] = internal(())
+    variables: dict = option(optional(name_map(), {}), {},
+                             doc="mat: canonical name -> 'var' or 'var[row]'")
+    delay_max_s: float | None = option(
+        optional(number(positive=True, maximum=MODEL_DELAY_MAX_S,
+                        why="s; the delay search grid and the predictor's history grow with "
+                            "it")),
+        None, doc="upper bound of the delay search (null: adaptive)", unit="s")
+    disturbance: str = option(choice("gauss_markov", "spectral", "none"), "gauss_markov",
+                              doc="the disturbance model fitted to the residuals")
+    topics: dict = option(optional(_topic_map, {}), {}, doc="rosbag: role -> topic")
+    estimator: str = option(choice(*ESTIMATORS), "least_squares",
+                            doc="least_squares, or instrumental (the desired trajectory as "
+                                "instrument)")
+    instances: dict = option(optional(_instance_map, {}), {},
+                             doc="ulog: topic name -> multi_id of the instance to read")
+
+    def check(self, key, ctx):
+        if self.estimator == "instrumental" and self.structure != "diagonal":
+            raise RecipeError(f"{key}.estimator: instrumental is implemented for structure "
+                              f"diagonal, not {self.structure}")
+        if isinstance(self.delay, dict):
+            limit = self.delay_max_s or DELAY_MAX_S
+            for a, v in self.delay.items():
+                check_float(v, f"{key}.delay.{a}", maximum=limit, why=f"{key}.delay_max_s")
+        base = getattr(ctx, "base_dir", None)
+        entries = self._resolved(self.logs, base)
+        ventries = self._resolved(self.validation_logs, base)
+        return self.replace(logs=tuple(e.path for e in entries),
+                            validation_logs=tuple(e.path for e in ventries),
+                            log_entries=entries, validation_entries=ventries)
+
+    def _resolved(self, entries: tuple[LogEntry, ...], base: Path | None) -> tuple[LogEntry, ...]:
+        """Each entry with the section's layout keys as defaults and its path resolved and
+        checked (ROS 2 bags are folders)."""
+        out = []
+        for e in entries:
+            defaults = {k: getattr(self, k) for k in ENTRY_DEFAULTS if k not in e.given}
+            path = Path(e.path)
+            path = path if path.is_absolute() or base is None else Path(base) / path
+            check_file(path, f"{e.key}.path", "a flight log", folder_ok=True)
+            out.append(e.replace(path=path, **defaults))
+        return tuple(out)
+
+
+@dataclass(frozen=True)
+class VehicleSpec(Spec):
+    """The ``vehicle`` section: the point of interest's offset from the centre of mass."""
+
+    dx: float = option(number(), 0.0, doc="offset of the point of interest along x_body",
+                       unit="m")
+    dy: float = option(number(), 0.0, doc="offset of the point of interest along y_body",
+                       unit="m")
 
 
 @dataclass(frozen=True)
@@ -90,7 +233,7 @@ class Recipe:
     controllers: tuple[ControllerEntry, ...]
     validate: ValidateConfig | None
     raw: dict = field(default_factory=dict, compare=False, repr=False)   # the YAML as loaded
-    simulate_log: Any = None           # the simulate_log section (stages.simulate_log)
+    simulate_log: SimulateLogConfig | None = None   # the simulate_log section
 
     @property
     def base_dir(self) -> Path:
@@ -101,141 +244,6 @@ class Recipe:
             if c.name == name:
                 return c
         raise RecipeError(f"{self.path}: no controller named '{name}'")
-
-
-def _name_map(value, key: str) -> dict:
-    value = value or {}
-    if not isinstance(value, dict) or not all(isinstance(k, str) and isinstance(v, str)
-                                              for k, v in value.items()):
-        raise RecipeError(f"{key} should map canonical names to names in the file")
-    return dict(value)
-
-
-def _topic_map(value, key: str) -> dict:
-    """role -> topic name, or -> {topic, frame} (checked further by the bag reader)."""
-    value = value or {}
-    ok = isinstance(value, dict) and all(
-        isinstance(k, str) and (isinstance(v, str) or (isinstance(v, dict) and all(
-            isinstance(x, str) for x in v.values()))) for k, v in value.items())
-    if not ok:
-        raise RecipeError(f"{key} should map roles (commands, odometry, pose, velocity, desired) "
-                          "to topic names or {topic, frame} mappings")
-    return {k: (dict(v) if isinstance(v, dict) else v) for k, v in value.items()}
-
-
-def _instance_map(value, key: str) -> dict:
-    """ULog topic name -> the multi_id of the instance to read (an integer 0..255)."""
-    value = value or {}
-    if not isinstance(value, dict):
-        raise RecipeError(f"{key} should map ULog topic names to instance numbers (multi_id), "
-                          f"e.g. {{vehicle_local_position: 0}}, but is {short(value)}")
-    out = {}
-    for name, want in value.items():
-        if name not in ULOG_TOPICS:
-            raise RecipeError(f"{key}: unknown topic '{short(name)}' (quadsyn reads "
-                              f"{', '.join(ULOG_TOPICS)})")
-        if isinstance(want, bool) or not isinstance(want, int) or \
-                not 0 <= want <= ULOG_MULTI_ID_MAX:
-            raise RecipeError(f"{key}.{name} should be an instance number (multi_id, an integer "
-                              f"0..{ULOG_MULTI_ID_MAX}) but is {short(want)}")
-        out[name] = want
-    return out
-
-
-def _log_entries(value, key: str, base: Path, defaults: dict) -> tuple[LogEntry, ...]:
-    """Each entry a path or a mapping {path, format, columns | variables | topics | instances,
-    time}."""
-    if isinstance(value, (str, dict)):
-        value = [value]
-    if not isinstance(value, list):
-        raise RecipeError(f"{key} should be a list of file paths or log mappings but is {value!r}")
-    out = []
-    for i, v in enumerate(value):
-        k = f"{key}[{i}]"
-        if isinstance(v, str):
-            v = {"path": v}
-        v = check_keys(v, k, LOG_ENTRY_KEYS, required=("path",))
-        if not isinstance(v["path"], str):
-            raise RecipeError(f"{k}.path should be a file path but is {v['path']!r}")
-        e = {**defaults, **v}
-        explicit = tuple(m for m in ("columns", "variables", "topics", "instances") if m in v)
-        if len(explicit) > 1:
-            raise RecipeError(f"{k}: give one of columns (csv), variables (mat), topics "
-                              f"(rosbag) or instances (ulog), not {' and '.join(explicit)}")
-        path = Path(v["path"])
-        path = path if path.is_absolute() else base / path
-        check_file(path, f"{k}.path", "a flight log", folder_ok=True)   # ROS 2 bags are folders
-        out.append(LogEntry(
-            path=path,
-            format=check_choice(e.get("format", "auto"), f"{k}.format", FORMATS),
-            columns=_name_map(e.get("columns"), f"{k}.columns"),
-            variables=_name_map(e.get("variables"), f"{k}.variables"),
-            topics=_topic_map(e.get("topics"), f"{k}.topics"),
-            instances=_instance_map(e.get("instances"), f"{k}.instances"),
-            time=check_choice(e.get("time", "measured"), f"{k}.time", ("measured", "nominal")),
-            key=k, explicit=explicit))
-    return tuple(out)
-
-
-def _identify(d, base: Path) -> IdentifyConfig:
-    d = check_keys(d, "identify", IDENTIFY_KEYS, required=("logs",))
-    defaults = {k: d[k] for k in ("format", "columns", "variables", "topics", "instances", "time")
-                if k in d}
-    for k in ("columns", "variables"):
-        _name_map(d.get(k), f"identify.{k}")
-    _topic_map(d.get("topics"), "identify.topics")
-    instances = _instance_map(d.get("instances"), "identify.instances")
-    entries = _log_entries(d["logs"], "identify.logs", base, defaults)
-    ventries = _log_entries(d.get("validation_logs", []), "identify.validation_logs", base,
-                            defaults)
-    delay_max = d.get("delay_max_s")
-    if delay_max is not None:
-        delay_max = check_float(delay_max, "identify.delay_max_s", positive=True,
-                                maximum=MODEL_DELAY_MAX_S,
-                                why="s; the delay search grid and the predictor's history "
-                                    "grow with it")
-    delay = d.get("delay", "auto")
-    if isinstance(delay, dict):
-        delay = check_keys(delay, "identify.delay", AXES, required=AXES)
-        delay = {a: check_float(delay[a], f"identify.delay.{a}", nonnegative=True,
-                                maximum=delay_max or DELAY_MAX_S, why="identify.delay_max_s")
-                 for a in AXES}
-    else:
-        check_choice(delay, "identify.delay", ("auto", "none"))
-    columns = d.get("columns") or {}
-    if not isinstance(columns, dict) or not all(isinstance(v, str) for v in columns.values()):
-        raise RecipeError("identify.columns should map canonical names to column names")
-    estimator = check_choice(d.get("estimator", "least_squares"), "identify.estimator",
-                             ESTIMATORS)
-    if estimator == "instrumental" and d.get("structure", "diagonal") != "diagonal":
-        raise RecipeError("identify.estimator: instrumental is implemented for structure "
-                          f"diagonal, not {d.get('structure')}")
-    holdout = check_float(d.get("holdout", 0.25), "identify.holdout", minimum=0.05,
-                          why="a held-out tail needs samples to validate on")
-    if holdout >= 0.9:
-        raise RecipeError(f"identify.holdout should be a fraction below 0.9 but is {holdout:g}")
-    return IdentifyConfig(
-        logs=tuple(e.path for e in entries),
-        validation_logs=tuple(e.path for e in ventries),
-        holdout=holdout,
-        format=check_choice(d.get("format", "auto"), "identify.format", FORMATS),
-        columns=dict(columns),
-        time=check_choice(d.get("time", "measured"), "identify.time", ("measured", "nominal")),
-        structure=check_choice(d.get("structure", "diagonal"), "identify.structure", STRUCTURES),
-        filter_lambda=check_float(d.get("filter_lambda", 1.0), "identify.filter_lambda",
-                                  positive=True, maximum=100.0,
-                                  why="rad/s: the filter must stay well below a log's sampling "
-                                      "rate"),
-        delay=delay,
-        refine=check_choice(d.get("refine", "output_error"), "identify.refine",
-                            ("output_error", "none")),
-        log_entries=entries, validation_entries=ventries,
-        variables=_name_map(d.get("variables"), "identify.variables"),
-        delay_max_s=delay_max,
-        disturbance=check_choice(d.get("disturbance", "gauss_markov"), "identify.disturbance",
-                                 ("gauss_markov", "spectral", "none")),
-        topics=_topic_map(d.get("topics"), "identify.topics"),
-        estimator=estimator, instances=instances)
 
 
 def _controllers(d, dx: float, dy: float, base: Path | None = None
@@ -294,9 +302,10 @@ def _recipe(path: Path, data) -> Recipe:
                                                    "validate")):
         raise RecipeError("recipe: has no simulate_log, identify, synthesize or validate section, "
                           "so there is nothing to run")
-    vehicle = check_keys(data.get("vehicle") or {}, "vehicle", ("dx", "dy"))
+    vehicle = VehicleSpec.parse(data.get("vehicle") or {}, "vehicle")
     base = path.parent
-    identify = _identify(data["identify"], base) if data.get("identify") is not None else None
+    identify = IdentifyConfig.parse(data["identify"], "identify", ValidateContext(base, {})) \
+        if data.get("identify") is not None else None
     model = None
     if data.get("model") is not None:
         if not isinstance(data["model"], str) or not data["model"]:
@@ -304,8 +313,7 @@ def _recipe(path: Path, data) -> Recipe:
                               f"{short(data['model'])}")
         model = base / data["model"]
         check_file(model, "model", "a model.yaml")
-    dx = check_float(vehicle.get("dx", 0.0), "vehicle.dx")
-    dy = check_float(vehicle.get("dy", 0.0), "vehicle.dy")
+    dx, dy = vehicle.dx, vehicle.dy
     controllers = _controllers(data["synthesize"], dx, dy, base) \
         if data.get("synthesize") is not None else ()
     levels = {c.name: REGISTRY[c.type].level for c in controllers}
@@ -314,7 +322,6 @@ def _recipe(path: Path, data) -> Recipe:
         if data.get("validate") is not None else None
     simulate_log = None
     if data.get("simulate_log") is not None:
-        from .stages.simulate_log import SimulateLogConfig
         simulate_log = SimulateLogConfig.parse(data["simulate_log"], "simulate_log",
                                                ValidateContext(base, levels))
     return Recipe(path, name, dx, dy, identify, model, controllers, validate, dict(data),

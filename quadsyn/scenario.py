@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .checks import short, unknown_key
 from .errors import RecipeError
 from .sim.plants import parse_plant, plant_initial, plant_level
 from .sim.references import parse_reference
@@ -31,8 +32,6 @@ from .spec import (
     option,
     optional,
     required,
-    short,
-    unknown_key,
 )
 
 # what the validation report may rank controllers by: METRIC or METRIC.AXIS (lower is better)

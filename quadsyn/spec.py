@@ -1,81 +1,121 @@
 """Typed recipe specs: frozen dataclasses parsed from YAML mappings when the recipe is loaded.
 
 Every recipe element that has options (a controller family, a plant, a reference, an initial
-state, ...) declares a spec class::
+state, a stage's section, ...) declares a spec class::
 
     @dataclass(frozen=True)
     class KinematicSpec(Spec):
-        name: str = required(name_check)
-        K1: np.ndarray = required(lambda v, k: check_vector(v, k, 4, positive=True))
-        period_s: float = option(lambda v, k: check_float(v, k, positive=True), 1 / 30)
+        name: str = required(identifier(), doc="the controller's name")
+        K1: np.ndarray = required(vector(4, positive=True), doc="gain on the pose error")
+        period_s: float = option(number(positive=True), 1 / 30, doc="control period", unit="s")
 
 ``KinematicSpec.parse(mapping, key, ctx)`` checks that ``mapping`` is a mapping, refuses unknown
 keys (naming the closest valid one), reports missing required keys, runs each field's check on
 its value with the key path ``<key>.<field>``, and finally calls the spec's ``check(key, ctx)``
 hook for rules that join several fields or other recipe elements (cross-references). Errors are
 :class:`~quadsyn.errors.RecipeError` with one line naming the key path.
+
+The field checks below (:func:`number`, :func:`vector`, :func:`choice`, ...) wrap the value
+checks of :mod:`quadsyn.checks` and are :class:`FieldCheck` objects: besides checking, each
+says what it accepts (``kind``, e.g. "vector of 4", and ``accepts``, e.g. "each > 0"), which
+:meth:`Spec.options` lists with each field's default, unit and ``doc`` for the recipe reference
+(:mod:`quadsyn.recipe_docs`).
 """
 
 from __future__ import annotations
 
+import copy
 import dataclasses
-import difflib
 from collections.abc import Callable, Iterable, Mapping
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
+from .checks import (
+    NAME_CHARS,
+    check_choice,
+    check_float,
+    check_int,
+    check_keys,
+    check_matrix,
+    check_name,
+    check_name_map,
+    check_vector,
+    check_weight,
+    not_one_of,
+    short,
+)
 from .errors import RecipeError
 
 Check = Callable[[Any, str], Any]
 _REQUIRED = dataclasses.MISSING
 
 
-def required(check: Check, doc: str = "") -> Any:
-    """A field that the recipe must give; ``check(value, key)`` returns the clean value."""
-    return dataclasses.field(metadata={"check": check, "doc": doc})
+class FieldCheck:
+    """A field's check ``check(value, key) -> clean value`` that says what it accepts.
+
+    Parameters
+    ----------
+    fn : callable
+        ``fn(value, key)``: the clean value, or a RecipeError naming ``key``.
+    kind : str
+        The kind of value, e.g. ``"float"``, ``"vector of 4"``, ``"mapping"``.
+    accepts : str, optional
+        The range, e.g. ``"> 0"``, ``"one of fast, ipopt"``.
+    spec : type, optional
+        The spec class a nested mapping is parsed into (listed in its own table).
+    """
+
+    __slots__ = ("fn", "kind", "accepts", "spec")
+
+    def __init__(self, fn: Check, kind: str, accepts: str = "", spec: type | None = None):
+        self.fn, self.kind, self.accepts, self.spec = fn, kind, accepts, spec
+
+    def __call__(self, value: Any, key: str) -> Any:
+        return self.fn(value, key)
+
+    def __repr__(self) -> str:
+        return f"FieldCheck({self.kind!r}, {self.accepts!r})"
 
 
-def option(check: Check, default: Any, doc: str = "") -> Any:
+def described(kind: str, accepts: str = "", spec: type | None = None
+              ) -> Callable[[Check], FieldCheck]:
+    """Decorate a hand-written check function with what it accepts (see :class:`FieldCheck`)."""
+    return lambda fn: FieldCheck(fn, kind, accepts, spec)
+
+
+def _field(check: Check, doc: str, unit: str, **kw) -> Any:
+    return dataclasses.field(metadata={"check": check, "doc": doc, "unit": unit}, **kw)
+
+
+def required(check: Check, doc: str = "", unit: str = "") -> Any:
+    """A field that the recipe must give; ``check(value, key)`` returns the clean value.
+
+    ``doc`` is its meaning in one line, ``unit`` its unit (e.g. ``"s"``, ``"rad/s"``).
+    """
+    return _field(check, doc, unit)
+
+
+def option(check: Check, default: Any, doc: str = "", unit: str = "") -> Any:
     """A field with a default (used as given, not passed through ``check``)."""
     if isinstance(default, (list, dict, set)):
-        return dataclasses.field(default_factory=lambda: type(default)(default),
-                                 metadata={"check": check, "doc": doc})
+        return _field(check, doc, unit, default_factory=lambda: type(default)(default))
     if isinstance(default, np.ndarray):
-        return dataclasses.field(default_factory=default.copy,
-                                 metadata={"check": check, "doc": doc})
-    return dataclasses.field(default=default, metadata={"check": check, "doc": doc})
+        return _field(check, doc, unit, default_factory=default.copy)
+    return _field(check, doc, unit, default=default)
 
 
-def unknown_key(key: str, name: Any, allowed: Iterable[str]) -> RecipeError:
-    """The error for an unknown key, naming the closest allowed one."""
-    allowed = list(allowed)
-    close = difflib.get_close_matches(str(name), allowed, n=1, cutoff=0.6)
-    hint = f"did you mean '{close[0]}'? " if close else ""
-    return RecipeError(f"{key}: unknown key '{short(name)}' ({hint}expected one of: "
-                       f"{', '.join(allowed)})")
+class Option(NamedTuple):
+    """One recipe key of a spec, as listed by :meth:`Spec.options`."""
 
-
-def short(value: Any, limit: int = 60) -> str:
-    """``repr`` of a value cut to one short line (error messages never quote long values)."""
-    text = repr(value) if not isinstance(value, str) else value
-    text = text.replace("\n", " ")
-    return text if len(text) <= limit else text[:limit - 3] + "..."
-
-
-def check_mapping_keys(mapping: Any, key: str, allowed: Iterable[str],
-                       required_keys: Iterable[str] = ()) -> dict:
-    """``mapping`` as a dict after refusing unknown keys (with a suggestion) and missing ones."""
-    if not isinstance(mapping, Mapping):
-        raise RecipeError(f"{key} should be a mapping but is {type(mapping).__name__}")
-    allowed = list(allowed)
-    for k in mapping:
-        if k not in allowed:
-            raise unknown_key(key, k, allowed)
-    for k in required_keys:
-        if k not in mapping:
-            raise RecipeError(f"{key}: missing required key '{k}'")
-    return dict(mapping)
+    key: str
+    kind: str
+    accepts: str
+    required: bool
+    default: Any
+    unit: str
+    doc: str
+    spec: type | None          # the spec class of a nested mapping, if any
 
 
 @dataclasses.dataclass(frozen=True)
@@ -91,11 +131,28 @@ class Spec:
         return tuple(lead) + tuple(cls.extra_keys) + tuple(names[len(lead):])
 
     @classmethod
+    def options(cls) -> tuple[Option, ...]:
+        """Every recipe key of the spec (not ``extra_keys``) with what it accepts, its default,
+        unit and meaning, in the order of :meth:`keys`."""
+        out = []
+        for f in dataclasses.fields(cls):
+            if f.metadata.get("internal"):
+                continue
+            check = f.metadata["check"]
+            need = f.default is _REQUIRED and f.default_factory is _REQUIRED
+            default = None if need else (f.default if f.default is not _REQUIRED
+                                         else f.default_factory())
+            out.append(Option(f.name, getattr(check, "kind", ""), getattr(check, "accepts", ""),
+                              need, default, f.metadata.get("unit", ""),
+                              f.metadata.get("doc", ""), getattr(check, "spec", None)))
+        return tuple(out)
+
+    @classmethod
     def parse(cls, value: Any, key: str, ctx: Any = None):
         fields = [f for f in dataclasses.fields(cls) if not f.metadata.get("internal")]
         need = [f.name for f in fields
                 if f.default is _REQUIRED and f.default_factory is _REQUIRED]
-        mapping = check_mapping_keys(value, key, cls.keys(), need)
+        mapping = check_keys(value, key, cls.keys(), need)
         kwargs = {f.name: f.metadata["check"](mapping[f.name], f"{key}.{f.name}")
                   for f in fields if f.name in mapping}
         spec = cls(**kwargs)
@@ -116,103 +173,122 @@ class Spec:
 
 
 # -- field checks, named for what they accept (each wraps a validator of quadsyn.checks) -------
-def number(**kw) -> Check:
+def _bounds(positive: bool = False, nonnegative: bool = False, minimum: float | None = None,
+            maximum: float | None = None) -> str:
+    """``"> 0"``, ``">= 0, <= 10"``, ...: the range a number check allows."""
+    parts = ["> 0"] if positive else [">= 0"] if nonnegative and minimum is None else []
+    if minimum is not None:
+        parts.append(f">= {minimum:g}")
+    if maximum is not None:
+        parts.append(f"<= {maximum:g}")
+    return ", ".join(parts)
+
+
+def number(**kw) -> FieldCheck:
     """A finite float; ``positive=True`` / ``nonnegative=True`` as in ``check_float``."""
-    from .checks import check_float
-    return lambda v, k: check_float(v, k, **kw)
+    kw_range = {k: kw[k] for k in ("positive", "nonnegative", "minimum", "maximum") if k in kw}
+    return FieldCheck(lambda v, k: check_float(v, k, **kw), "float", _bounds(**kw_range))
 
 
-def integer(**kw) -> Check:
-    from .checks import check_int
-    return lambda v, k: check_int(v, k, **kw)
+def integer(**kw) -> FieldCheck:
+    kw_range = {k: kw[k] for k in ("minimum", "maximum") if k in kw}
+    return FieldCheck(lambda v, k: check_int(v, k, **kw), "integer", _bounds(**kw_range))
 
 
-def vector(n: int | None = None, **kw) -> Check:
-    """A finite float vector of length ``n`` (a scalar is broadcast)."""
-    from .checks import check_vector
-    return lambda v, k: check_vector(v, k, n, **kw)
+def vector(n: int | None = None, **kw) -> FieldCheck:
+    """A finite float vector of length ``n`` (a plain number is broadcast)."""
+    each = _bounds(**kw)
+    return FieldCheck(lambda v, k: check_vector(v, k, n, **kw),
+                      "vector" if n is None else f"vector of {n}", f"each {each}" if each else "")
 
 
-def matrix(shape: tuple[int, int]) -> Check:
-    from .checks import check_matrix
-    return lambda v, k: check_matrix(v, k, shape)
+def matrix(shape: tuple[int, int]) -> FieldCheck:
+    return FieldCheck(lambda v, k: check_matrix(v, k, shape), f"{shape[0]}x{shape[1]} matrix")
 
 
-def weight(n: int, **kw) -> Check:
+def weight(n: int, **kw) -> FieldCheck:
     """A weight: a diagonal (list of n) or a symmetric n x n matrix."""
-    from .checks import check_weight
-    return lambda v, k: check_weight(v, k, n, **kw)
+    definite = "positive definite" if kw.get("positive") else "positive semidefinite"
+    return FieldCheck(lambda v, k: check_weight(v, k, n, **kw),
+                      f"diagonal of {n} or {n}x{n} matrix", f"symmetric, {definite}")
 
 
-def choice(*choices: str) -> Check:
-    from .checks import check_choice
-    return lambda v, k: check_choice(v, k, choices)
+def choice(*choices: str) -> FieldCheck:
+    return FieldCheck(lambda v, k: check_choice(v, k, choices), "string",
+                      f"one of {', '.join(choices)}")
 
 
-def flag() -> Check:
+def flag() -> FieldCheck:
     def check(v, k):
         if not isinstance(v, bool):
             raise RecipeError(f"{k} should be true or false but is {short(v)}")
         return v
-    return check
+    return FieldCheck(check, "bool", "true or false")
 
 
-def identifier() -> Check:
+def identifier() -> FieldCheck:
     """A user-chosen name (it reaches file and solver names): see ``check_name``."""
-    from .checks import check_name
-    return check_name
+    return FieldCheck(check_name, "name", f"1-64 {NAME_CHARS}")
 
 
-def text() -> Check:
+def text() -> FieldCheck:
     """A string (a path, a label); not empty."""
     def check(v, k):
         if not isinstance(v, str) or not v:
             raise RecipeError(f"{k} should be a non-empty string but is {short(v)}")
         return v
-    return check
+    return FieldCheck(check, "string", "non-empty")
 
 
-def either(literal: str, check: Check) -> Check:
+def either(literal: str, check: Check) -> FieldCheck:
     """``literal`` (e.g. ``'auto'``) or a value accepted by ``check``."""
     def either_check(v, k):
         if isinstance(v, str):
             if v != literal:
-                raise RecipeError(f"{k} should be '{literal}' or a value but is {short(v)}")
+                raise RecipeError(f"{k} should be {short(literal)} or a value but is {short(v)}")
             return v
         return check(v, k)
-    return either_check
+    return FieldCheck(either_check, f"{short(literal)} or {getattr(check, 'kind', 'a value')}",
+                      getattr(check, "accepts", ""), getattr(check, "spec", None))
 
 
-def optional(check: Check) -> Check:
-    """``None`` (YAML ``null``) or a value accepted by ``check``."""
-    return lambda v, k: None if v is None else check(v, k)
+def optional(check: Check, null: Any = None) -> FieldCheck:
+    """``None`` (YAML ``null``, then the value is ``null``) or a value accepted by ``check``."""
+    return FieldCheck(lambda v, k: copy.copy(null) if v is None else check(v, k),
+                      f"{getattr(check, 'kind', 'a value')} or null",
+                      getattr(check, "accepts", ""), getattr(check, "spec", None))
 
 
-def nested(spec: type[Spec]) -> Check:
+def nested(spec: type[Spec]) -> FieldCheck:
     """A mapping parsed into the spec class ``spec`` (its cross-element hook sees no context)."""
-    return lambda v, k: spec.parse(v, k)
+    return FieldCheck(lambda v, k: spec.parse(v, k), "mapping", "", spec)
 
 
-def names() -> Check:
+def names() -> FieldCheck:
     """A non-empty list of user-chosen names, each checked by ``check_name``."""
-    from .checks import check_name
-
     def check(v, k):
         if not isinstance(v, list) or not v:
             raise RecipeError(f"{k} should be a non-empty list of names but is {short(v)}")
         return tuple(check_name(x, f"{k}[{i}]") for i, x in enumerate(v))
-    return check
+    return FieldCheck(check, "list of names", "non-empty")
 
 
-def keyed(allowed: Iterable[str], value: Check) -> Check:
+def name_map() -> FieldCheck:
+    """A mapping of canonical names to a file's column or variable names (``check_name_map``)."""
+    return FieldCheck(check_name_map, "mapping", "canonical name -> name in the file")
+
+
+def keyed(allowed: Iterable[str], value: Check) -> FieldCheck:
     """A mapping whose keys are among ``allowed`` and whose values ``value`` checks at
     ``<key>.<name>``; returns a dict in the order given."""
     allowed = tuple(allowed)
 
     def check(v, k):
-        mapping = check_mapping_keys(v, k, allowed)
+        mapping = check_keys(v, k, allowed)
         return {name: value(x, f"{k}.{name}") for name, x in mapping.items()}
-    return check
+    each = " ".join(x for x in (getattr(value, "kind", ""), getattr(value, "accepts", "")) if x)
+    return FieldCheck(check, "mapping",
+                      f"keys among {', '.join(allowed)}" + (f"; each a {each}" if each else ""))
 
 
 def parse_typed(registry: Mapping[str, type[Spec]], value: Any, key: str, ctx: Any = None,
@@ -221,7 +297,7 @@ def parse_typed(registry: Mapping[str, type[Spec]], value: Any, key: str, ctx: A
     unknown); a bare string is the type alone. ``default`` is the type when none is given."""
     if isinstance(value, str):
         if value not in registry:
-            raise unknown_type(key, value, registry)
+            raise not_one_of(key, value, registry)
         value = {"type": value}
     if not isinstance(value, Mapping):
         raise RecipeError(f"{key} should be a mapping with a 'type' but is {short(value)}")
@@ -229,27 +305,19 @@ def parse_typed(registry: Mapping[str, type[Spec]], value: Any, key: str, ctx: A
     if kind is None:
         raise RecipeError(f"{key}: missing required key 'type' (one of: {', '.join(registry)})")
     if not isinstance(kind, str) or kind not in registry:
-        raise unknown_type(f"{key}.type", kind, registry)
+        raise not_one_of(f"{key}.type", kind, registry)
     return registry[kind].parse(value, key, ctx)
 
 
-def mapping() -> Check:
+def mapping() -> FieldCheck:
     """A mapping, kept as given (parsed further by a ``check`` hook that has the context)."""
     def check(v, k):
         if not isinstance(v, Mapping):
             raise RecipeError(f"{k} should be a mapping but is {short(v)}")
         return dict(v)
-    return check
+    return FieldCheck(check, "mapping")
 
 
 def internal(default: Any = None) -> Any:
     """A field that is not a recipe key (set by a ``check`` hook, e.g. the entry's key path)."""
     return dataclasses.field(default=default, metadata={"internal": True})
-
-
-def unknown_type(key: str, name: Any, allowed: Iterable[str]) -> RecipeError:
-    """The error for an unknown ``type``, naming the closest allowed one."""
-    allowed = list(allowed)
-    close = difflib.get_close_matches(str(name), allowed, n=1, cutoff=0.6)
-    hint = f" (did you mean '{close[0]}'?)" if close else ""
-    return RecipeError(f"{key} should be one of {', '.join(allowed)} but is {short(name)}{hint}")

@@ -144,7 +144,7 @@ def test_check_refuses_a_bad_recipe_with_exit_2(tmp_path):
     code, out, err = run_cli("check", bad, cwd=tmp_path)
     assert code == 2 and out == ""
     assert err.strip() == (f"error: {bad}: validate.scenarios[0].reference.type should be one of "
-                           "lissajous, setpoint, steps, figure_eight, csv, log but is setpiont "
+                           "lissajous, setpoint, steps, figure_eight, csv, log but is 'setpiont' "
                            "(did you mean 'setpoint'?)")
 
 

@@ -119,9 +119,9 @@ CASES = [
     ("terminal_region_nmpc", patched(THRUST, ((*C, 0, "T_limit"), 9.0)),
      r"synthesize\.controllers\[0\]\.T_limit = 9 should exceed g = 9\.81"),
     ("terminal_region_nmpc", patched(THRUST, ((*C, 0, "U"), "manual")),
-     r"synthesize\.controllers\[0\]\.U should be 'auto' or a value but is manual"),
+     r"synthesize\.controllers\[0\]\.U should be 'auto' or a value but is 'manual'"),
     ("terminal_region_nmpc", patched(THRUST, ((*C, 0, "dual_mode"), "yes")),
-     r"synthesize\.controllers\[0\]\.dual_mode should be true or false but is yes"),
+     r"synthesize\.controllers\[0\]\.dual_mode should be true or false but is 'yes'"),
     ("quasi_infinite_nmpc", patched(THRUST, ((*C, 1, "K"), [[0, 0, -4]])),
      r"synthesize\.controllers\[1\]\.K has shape \(1, 3\) but should be \(3, 6\)"),
     ("quasi_infinite_nmpc", patched(THRUST, ((*C, 1, "R"), [[1, 0, 0], [0, 1, 0], [0, 0, -1]])),
@@ -229,13 +229,13 @@ CASES = [
      r"validate\.scenarios\[0\]\.plant\.input_bias has shape \(2,\) but should be \(4,\)"),
     ("plant type", patched(MOTOR, ((*S, "plant"), "rigid")),
      r"validate\.scenarios\[0\]\.plant should be one of model, translational, rigid_body but is "
-     r"rigid \(did you mean 'rigid_body'\?\)"),
+     r"'rigid' \(did you mean 'rigid_body'\?\)"),
     ("plant type", patched(MOTOR, ((*S, "plant"), {"type": "rigidbody"})),
      r"validate\.scenarios\[0\]\.plant\.type should be one of .* \(did you mean 'rigid_body'\?\)"),
     # -- references, every type ------------------------------------------------------------------
     ("reference type", patched(VELOCITY, ((*S, "reference", "type"), "lissajou")),
      r"validate\.scenarios\[0\]\.reference\.type should be one of lissajous, setpoint, steps, "
-     r"figure_eight, csv, log but is lissajou \(did you mean 'lissajous'\?\)"),
+     r"figure_eight, csv, log but is 'lissajou' \(did you mean 'lissajous'\?\)"),
     ("reference type", patched(VELOCITY, ((*S, "reference", "type"), DELETE)),
      r"validate\.scenarios\[0\]\.reference: needs a 'type' \(lissajous, setpoint"),
     ("reference lissajous", patched(VELOCITY, ((*S, "reference", "x"), [1, 2])),

@@ -85,7 +85,7 @@ def test_keys_lead_with_name_and_type_and_leave_out_internal_fields():
     ({"name": "c", "Q": "abc"}, r"^k\.Q should be a number or a list of numbers but is 'abc'$"),
     ({"name": "c", "Q": [[1, 2], [3, 4]]}, r"^k\.Q should be symmetric$"),
     ({"name": "c", "Q": [1, 1], "U": "manual"}, r"^k\.U should be 'auto' or a value but is "
-                                                r"manual$"),
+                                                r"'manual'$"),
     ({"name": "c", "Q": [1, 1], "inner": {"gain": 0}}, r"^k\.inner\.gain should be positive "
                                                        r"but is 0$"),
     ({"name": "c", "Q": [1, 1], "bounds": {"z": [0, 1]}}, r"^k\.bounds: unknown key 'z'"),
@@ -107,7 +107,7 @@ def test_names_and_typed_dispatch():
         names()(["a", 3], "k")
     registry = {"inner": Inner, "child": Child}
     assert parse_typed(registry, "inner", "p") == Inner()      # a bare type name
-    with pytest.raises(RecipeError, match=r"^p\.type should be one of inner, child but is chil "
+    with pytest.raises(RecipeError, match=r"^p\.type should be one of inner, child but is 'chil' "
                                           r"\(did you mean 'child'\?\)$"):
         parse_typed(registry, {"type": "chil"}, "p")
     with pytest.raises(RecipeError, match=r"^p: missing required key 'type'"):

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from ..checks import short
 from ..errors import ModelError
 
 PARAM_NAMES = tuple(f"p{i}" for i in range(1, 19))
@@ -257,13 +258,13 @@ class VelocityModel:
             delay = {a: 0.0 for a in AXES}
         if not isinstance(delay, dict) or any(a not in delay for a in AXES):
             raise ModelError(f"{source}: delay_s should map each of {', '.join(AXES)} to a delay "
-                             f"in seconds but is {_text(delay)}")
+                             f"in seconds but is {short(delay)}")
         d = np.array([_number(delay[a], f"{source}: delay_s.{a}", 0.0, MODEL_DELAY_MAX_S,
                               "s; an input delay of a velocity loop") for a in AXES])
         poi = data.get("point_of_interest") or {}
         if not isinstance(poi, dict):
             raise ModelError(f"{source}: point_of_interest should map dx, dy to metres but is "
-                             f"{_text(poi)}")
+                             f"{short(poi)}")
         dx, dy = (_number(poi.get(k, 0.0), f"{source}: point_of_interest.{k}", -10.0, 10.0,
                           "m from the centre of mass") for k in ("dx", "dy"))
         j2 = None
@@ -296,16 +297,11 @@ class VelocityModel:
                              f"{pd.round(4).tolist()}")
 
 
-def _text(value, limit: int = 60) -> str:
-    text = repr(value).replace("\n", " ")
-    return text if len(text) <= limit else text[:limit - 3] + "..."
-
-
 def _number(value, key: str, lo: float | None = None, hi: float | None = None,
             why: str = "") -> float:
     """``value`` as a finite float within [lo, hi], or a ModelError naming the file and key."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ModelError(f"{key} should be a number but is {_text(value)}")
+        raise ModelError(f"{key} should be a number but is {short(value)}")
     v = float(value)
     if not np.isfinite(v) or (lo is not None and v < lo) or (hi is not None and v > hi):
         span = "finite" if lo is None else f"between {lo:g} and {hi:g} ({why})"

@@ -32,8 +32,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..checks import check_keys, short
 from ..errors import RecipeError
-from ..spec import Spec, check_mapping_keys, choice, nested, number, option, optional, short, vector
+from ..spec import Spec, choice, nested, number, option, optional, vector
 from .disturbances import dryden, gauss_markov, low_altitude_scales
 
 STREAMS = ("mismatch", "disturbance", "wind", "sensors", "jitter", "sensing")   # append only
@@ -132,7 +133,7 @@ class Mismatch:
 
 def parse_mismatch(value, key) -> Mismatch:
     """``{mass, inertia, drag, delay}`` factors or ``{from: stderr, scale}``."""
-    m = check_mapping_keys(value, key, ("from", "scale", *MISMATCH_FACTORS))
+    m = check_keys(value, key, ("from", "scale", *MISMATCH_FACTORS))
     if "from" in m:
         if m["from"] != "stderr":
             raise RecipeError(f"{key}.from should be 'stderr' but is {short(m['from'])}")

@@ -18,9 +18,20 @@ import numpy as np
 import pandas as pd
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
-from ..checks import check_file, check_matrix, check_vector
+from ..checks import check_file, check_matrix, check_vector, short
 from ..errors import RecipeError
-from ..spec import Spec, internal, number, option, parse_typed, required, short, text, vector
+from ..spec import (
+    Spec,
+    choice,
+    internal,
+    name_map,
+    number,
+    option,
+    parse_typed,
+    required,
+    text,
+    vector,
+)
 
 AXES = ("x", "y", "z", "psi")
 
@@ -256,14 +267,6 @@ class CsvSpec(Spec):
         return Sampled(*read_reference_csv(self.resolved or Path(self.path), "reference.path"))
 
 
-def _name_map(value, key):
-    if not isinstance(value, dict) or not all(isinstance(k, str) and isinstance(v, str)
-                                              for k, v in value.items()):
-        raise RecipeError(f"{key} should map canonical names to names in the file but is "
-                          f"{short(value)}")
-    return dict(value)
-
-
 @dataclass(frozen=True)
 class LogSpec(Spec):
     """``type: log``: the desired trajectory (x_d, y_d, z_d, psi_d) of a logged closed-loop
@@ -275,10 +278,10 @@ class LogSpec(Spec):
 
     extra_keys: ClassVar = ("type",)
     path: str = required(text())
-    format: str = option(lambda v, k: _fmt(v, k), "auto")
-    variables: dict | None = option(_name_map, None)
-    columns: dict | None = option(_name_map, None)
-    time: str = option(lambda v, k: _time(v, k), "measured")
+    format: str = option(choice("auto", "csv", "mat", "ulog"), "auto")
+    variables: dict | None = option(name_map(), None)
+    columns: dict | None = option(name_map(), None)
+    time: str = option(choice("measured", "nominal"), "measured")
     resolved: Path | None = internal()
 
     def check(self, key, ctx):
@@ -323,16 +326,6 @@ class LogSpec(Spec):
         if level == "thrust_attitude":
             return {"position": eta[:3].tolist(), "velocity": v}
         return {"position": eta[:3].tolist(), "yaw": float(eta[3]), "velocity": v}
-
-
-def _fmt(v, k):
-    from ..checks import check_choice
-    return check_choice(v, k, ("auto", "csv", "mat", "ulog"))
-
-
-def _time(v, k):
-    from ..checks import check_choice
-    return check_choice(v, k, ("measured", "nominal"))
 
 
 def _unwrapped(p: np.ndarray) -> np.ndarray:

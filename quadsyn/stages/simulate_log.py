@@ -1,7 +1,8 @@
 """``quadsyn simulate-log``: fly a scripted excitation on a (high-fidelity) plant, write a log.
 
-The recipe's ``simulate_log`` section names a velocity-level plant (any of
-:data:`quadsyn.sim.plants.PLANTS` with its options: wind, disturbance, mismatch, latency), the
+The recipe's ``simulate_log`` section (parsed by :mod:`quadsyn.simulate_log_spec`) names a
+velocity-level plant (any of :data:`quadsyn.sim.plants.PLANTS` with its options: wind,
+disturbance, mismatch, latency), the
 excitation (random-amplitude square waves per axis, like the M100 identification flights and
 :func:`quadsyn.synthetic.square_wave_commands`), the duration, the nominal log rate, the timing
 jitter of the logging loop, white measurement noise and the seed. The commands are sent at the
@@ -13,86 +14,15 @@ psi_rate in the world frame, u_l_ref ... omega_ref) that ``quadsyn identify`` re
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from ..errors import OutputError, RecipeError
 from ..sim.closed_loop import simulate
 from ..sim.perturbations import realize, streams
-from ..sim.plants import PlantSource, parse_plant, plant_initial, plant_level, with_latency
-from ..spec import Spec, integer, internal, nested, number, option, required, text, vector
-
-
-@dataclass(frozen=True)
-class ExcitationSpec(Spec):
-    """``excitation:``: per axis a level uniform in [-amplitude, amplitude] held for a time
-    uniform in ``hold_s``, then the next (``type: square_wave``, the only one)."""
-
-    extra_keys = ("type",)
-    amplitude: np.ndarray = option(vector(4, nonnegative=True), np.array([0.7, 0.7, 0.5, 1.0]))
-    hold_s: np.ndarray = option(vector(2, positive=True), np.array([2.0, 5.0]))
-
-    def check(self, key, ctx):
-        if self.hold_s[0] > self.hold_s[1]:
-            raise RecipeError(f"{key}.hold_s should be [shortest, longest] but is "
-                              f"{self.hold_s.tolist()}")
-
-
-@dataclass(frozen=True)
-class NoiseSpec(Spec):
-    """``noise:``: white measurement noise on the logged signals."""
-
-    position_std_m: float = option(number(nonnegative=True), 0.0)
-    yaw_std_rad: float = option(number(nonnegative=True), 0.0)
-    velocity_std_mps: float = option(number(nonnegative=True), 0.02)
-    yaw_rate_std_rps: float = option(number(nonnegative=True), 0.01)
-
-
-def _excitation(value, key):
-    if isinstance(value, dict) and value.get("type", "square_wave") != "square_wave":
-        raise RecipeError(f"{key}.type should be square_wave but is {value.get('type')!r}")
-    return ExcitationSpec.parse(value, key)
-
-
-@dataclass(frozen=True)
-class SimulateLogConfig(Spec):
-    """The ``simulate_log`` section (see the module docstring)."""
-
-    out: str = required(text())
-    plant: Any = option(lambda v, k: v, {"type": "rigid_body", "interface": "velocity"})
-    excitation: ExcitationSpec = option(_excitation, ExcitationSpec())
-    duration_s: float = option(number(positive=True), 60.0)
-    rate_hz: float = option(number(positive=True), 30.0)
-    jitter: float = option(number(nonnegative=True), 0.1)
-    noise: NoiseSpec = option(nested(NoiseSpec), NoiseSpec())
-    seed: int = option(integer(minimum=0), 0)
-    initial: Any = option(lambda v, k: v, {"eta": [0.0, 0.0, 5.0, 0.3]})
-    dt: float = option(number(positive=True), 0.005)
-    resolved_out: Path | None = internal()
-
-    def check(self, key, ctx):
-        plant = parse_plant(self.plant, f"{key}.plant", ctx)
-        if plant_level(plant) != "velocity":
-            raise RecipeError(f"{key}.plant: a simulated log needs a velocity-level plant "
-                              f"(model, or rigid_body with interface velocity) but "
-                              f"'{plant.kind}' takes {plant_level(plant)} inputs")
-        if getattr(plant, "sensors", None) is not None:
-            raise RecipeError(f"{key}.plant.sensors: give the log's measurement noise as "
-                              f"{key}.noise")
-        if self.jitter >= 0.9:
-            raise RecipeError(f"{key}.jitter = {self.jitter:g} should be below 0.9 (a relative "
-                              "spread of the logging interval)")
-        if self.duration_s * self.rate_hz < 20:
-            raise RecipeError(f"{key}: duration_s * rate_hz should give at least 20 samples")
-        initial = plant_initial(plant).parse(self.initial, f"{key}.initial", ctx)
-        out = Path(self.out)
-        base = getattr(ctx, "base_dir", None)
-        if base is not None and not out.is_absolute():
-            out = Path(base) / out
-        return self.replace(plant=plant, initial=initial, resolved_out=out)
+from ..sim.plants import PlantSource, with_latency
+from ..simulate_log_spec import SimulateLogConfig
 
 
 class _Script:

@@ -11,10 +11,10 @@ import pandas as pd
 
 from .. import progress
 from ..artifacts import check_output, staged_dir, write_json
+from ..checks import short
 from ..errors import QuadsynError, RecipeError, ReplayWarning
 from ..recipe import Recipe, Scenario
 from ..sim.sweep import run_draws, summarize
-from ..spec import short
 from .common import read_controller, stage_dir
 from .fly import SWEEP_METRICS, build_controller, flown_metrics, fly, fly_task
 
@@ -34,7 +34,7 @@ def load_controllers(recipe: Recipe, folder: Path | None, out: Path | None) -> d
         arts[name] = read_controller(path)
         if arts[name].get("name") != name:
             raise RecipeError(f"{path}: names the controller "
-                              f"{short(repr(arts[name].get('name')))} but the recipe's is "
+                              f"{short(arts[name].get('name'))} but the recipe's is "
                               f"'{name}'; synthesize again")
         want = recipe.controller(name).type
         if arts[name].get("type") != want:
