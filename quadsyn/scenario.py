@@ -22,6 +22,7 @@ from .sim.references import parse_reference
 from .spec import (
     Spec,
     choice,
+    described,
     identifier,
     integer,
     internal,
@@ -59,9 +60,10 @@ def rank_metric():
             raise RecipeError(f"{k} = {v}: the axis should be one of {', '.join(RANK_AXES)} "
                               f"but is {axis!r}")
         return f"{metric}.{axis}"
-    return check
+    return described("string", "METRIC or METRIC.AXIS (see validate.rank_by)")(check)
 
 
+@described('mapping', '{source, upper_bounds: {controller: {METRIC.AXIS: number}}}')
 def _published(value, key):
     """``{source: TEXT, upper_bounds: {controller: {METRIC.AXIS: number}}}``: values a paper
     publishes for the scenario, shown beside quadsyn's (never used in a computation)."""
@@ -107,6 +109,7 @@ class ValidateContext:
 MAX_STEPS = 2_000_000        # integration steps per run: about a minute of simulation
 
 
+@described('mapping or from_log', "the plant's initial-state keys")
 def _initial(value, key):
     if value == "from_log":
         return value
@@ -118,17 +121,29 @@ class Scenario(Spec):
     """One ``validate.scenarios`` entry. ``steady_after_s`` defaults to a third of the duration;
     ``plant``, ``reference`` and ``initial`` hold their parsed specs after loading."""
 
-    name: str = required(identifier())
+    name: str = required(identifier(), doc="the scenario's name")
     duration_s: float = required(number(positive=True, maximum=3600.0,
-                                        why="one simulated hour at most"))
-    reference: Any = required(mapping())
-    initial: Any = required(_initial)
-    controllers: tuple = required(names())
-    plant: Any = option(lambda v, k: v, "model")
-    steady_after_s: float | None = option(number(nonnegative=True), None)
-    compare: str = option(choice("none", "flown"), "none")
-    rank_by: str | None = option(optional(rank_metric()), None)   # default: validate.rank_by
-    published: dict | None = option(optional(_published), None)
+                                        why="one simulated hour at most"),
+                                 doc="simulated time", unit="s")
+    reference: Any = required(mapping(), doc="the reference, by type (see References)")
+    initial: Any = required(_initial,
+                            doc="the initial state, by name for the plant (see Plants), or "
+                                "from_log")
+    controllers: tuple = required(names(), doc="the controllers flown, by name")
+    plant: Any = option(described("string or mapping", "a plant type or {type, options}")(
+                            lambda v, k: v), "model",
+                        doc="the plant, a type or {type, options} (see Plants)")
+    steady_after_s: float | None = option(number(nonnegative=True), None,
+                                          doc="start of the steady-state window (null: a third of "
+                                              "the duration)", unit="s")
+    compare: str = option(choice("none", "flown"), "none",
+                          doc="also score the logged flight of a reference of type log (flown)")
+    rank_by: str | None = option(optional(rank_metric()), None,
+                                 doc="what the report ranks controllers by (null: "
+                                     "validate.rank_by)")   # default: validate.rank_by
+    published: dict | None = option(optional(_published), None,
+                                    doc="{source, upper_bounds}: published figures the metrics "
+                                        "must not exceed")
     key: str = internal("")
 
     @property
@@ -181,10 +196,11 @@ class SweepSpec(Spec):
     """``validate.sweep: {runs, seed}``: every scenario x controller flown ``runs`` times, draw i
     seeded from (recipe, scenario, i, seed) (:func:`quadsyn.sim.sweep.draw_seed`)."""
 
-    runs: int = option(integer(minimum=1), 20)
-    seed: int = option(integer(minimum=0), 0)
+    runs: int = option(integer(minimum=1), 20, doc="draws per scenario and controller")
+    seed: int = option(integer(minimum=0), 0, doc="seed of the draws")
 
 
+@described('list of mappings', 'non-empty')
 def _scenarios(value, key):
     if not isinstance(value, list) or not value:
         raise RecipeError(f"{key} should be a non-empty list of scenarios but is {short(value)}")
@@ -198,10 +214,13 @@ class ValidateConfig(Spec):
     own)."""
 
     dt: float = option(number(positive=True, minimum=1e-5, maximum=0.1,
-                              why="s; the integration step of a flight-control simulation"), 0.01)
-    scenarios: tuple = required(_scenarios)
-    sweep: SweepSpec | None = option(nested(SweepSpec), None)
-    rank_by: str = option(rank_metric(), DEFAULT_RANK)
+                              why="s; the integration step of a flight-control simulation"), 0.01,
+                       doc="integration step (controllers sample at their own period)", unit="s")
+    scenarios: tuple = required(_scenarios, doc="the scenarios flown")
+    sweep: SweepSpec | None = option(nested(SweepSpec), None,
+                                     doc="fly every scenario runs times with fresh random draws")
+    rank_by: str = option(rank_metric(), DEFAULT_RANK,
+                          doc="what the report ranks controllers by: METRIC or METRIC.AXIS")
 
     def check(self, key: str, ctx: ValidateContext | None):
         ctx = ValidateContext(getattr(ctx, "base_dir", None), getattr(ctx, "levels", {}),

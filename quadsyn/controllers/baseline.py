@@ -26,6 +26,7 @@ from ..models.velocity import VelocityModel
 from ..spec import (
     Spec,
     choice,
+    described,
     identifier,
     nested,
     number,
@@ -203,6 +204,7 @@ class DynamicCompensationController(_Baseline):
 
 
 # -- specs and synthesis ----------------------------------------------------------------------
+@described('vector of 4', 'each > 0')
 def _gain(value, key):
     g = check_vector(value, key, 4)
     if np.any(g <= 0):
@@ -218,11 +220,13 @@ class KinematicSpec(Spec):
     """``type: kinematic``: the gains of eq. 25, the control period and delay handling."""
 
     extra_keys: ClassVar = ("type",)
-    name: str = required(identifier())
-    K1: np.ndarray = required(_gain)
-    K2: np.ndarray = required(_gain)
-    period_s: float = option(PERIOD, DEFAULT_PERIOD)
-    delay_compensation: str = option(choice("predict", "none"), "predict")
+    name: str = required(identifier(), doc="the controller's name (artifact file name)")
+    K1: np.ndarray = required(_gain, doc="gain on the pose error, per axis (x, y, z, psi)")
+    K2: np.ndarray = required(_gain, doc="saturation scale of the tanh on the pose error, per axis")
+    period_s: float = option(PERIOD, DEFAULT_PERIOD, doc="control period", unit="s")
+    delay_compensation: str = option(choice("predict", "none"), "predict",
+                                     doc="predict the state over the identified input delay "
+                                         "(predict) or not (none)")
 
 
 @dataclass(frozen=True)
@@ -230,8 +234,10 @@ class LawModelSpec(Spec):
     """``model: {M: [4], C: [4]}``: the diagonal model a flight computer's law uses (eq. 29-30)
     instead of the identified model's diagonals (p1, p3, p5, p8 and p9, p11, p13, p18)."""
 
-    M: np.ndarray = required(vector(4, positive=True))
-    C: np.ndarray = required(vector(4, positive=True))
+    M: np.ndarray = required(vector(4, positive=True),
+                             doc="inertia diagonal the law uses (p1, p3, p5, p8)")
+    C: np.ndarray = required(vector(4, positive=True),
+                             doc="damping diagonal the law uses (p9, p11, p13, p18)")
 
     def to_dict(self) -> dict:
         return {"M": self.M.tolist(), "C": self.C.tolist()}
@@ -254,15 +260,25 @@ class DynamicSpec(Spec):
     """
 
     extra_keys: ClassVar = ("type",)
-    name: str = required(identifier())
-    kinematic: str = required(identifier())
-    K3: np.ndarray = required(_gain)
-    K4: np.ndarray = required(_gain)
-    period_s: float = option(PERIOD, DEFAULT_PERIOD)
-    delay_compensation: str = option(choice("predict", "none"), "predict")
-    damping: str = option(choice(*DAMPING), "measured")
-    model: LawModelSpec | None = option(optional(nested(LawModelSpec)), None)
-    command_derivative: str = option(choice(*COMMAND_DERIVATIVES), "exact")
+    name: str = required(identifier(), doc="the controller's name (artifact file name)")
+    kinematic: str = required(identifier(),
+                              doc="the kinematic controller (listed before) whose command is "
+                                  "tracked")
+    K3: np.ndarray = required(_gain,
+                              doc="gain on the velocity error, per axis (u_l, u_m, u_n, omega)")
+    K4: np.ndarray = required(_gain,
+                              doc="saturation scale of the tanh on the velocity error, per axis")
+    period_s: float = option(PERIOD, DEFAULT_PERIOD, doc="control period", unit="s")
+    delay_compensation: str = option(choice("predict", "none"), "predict",
+                                     doc="predict the state over the identified input delay "
+                                         "(predict) or not (none)")
+    damping: str = option(choice(*DAMPING), "measured",
+                          doc="the C term damps the measured or the commanded velocity")
+    model: LawModelSpec | None = option(optional(nested(LawModelSpec)), None,
+                                        doc="{M, C} diagonals the law uses instead of the "
+                                            "identified model's")
+    command_derivative: str = option(choice(*COMMAND_DERIVATIVES), "exact",
+                                     doc="mu_c_dot exact (chain rule) or by a backward difference")
 
     def check(self, key, ctx: LoadContext):
         if ctx is not None and ctx.earlier.get(self.kinematic) != "kinematic":

@@ -67,10 +67,16 @@ class FlownLawSpec(Spec):
     ``none``, as flown)."""
 
     extra_keys: ClassVar = ("type",)
-    name: str = required(identifier())
-    log: dict = required(mapping())
-    period_s: float | None = option(optional(PERIOD), None)
-    delay_compensation: str = option(choice("predict", "none"), "none")
+    name: str = required(identifier(), doc="the controller's name (artifact file name)")
+    log: dict = required(mapping(),
+                         doc="the closed-loop flight log the law is recovered from (as reference "
+                             "type log, without type)")
+    period_s: float | None = option(optional(PERIOD), None,
+                                    doc="the flight code's period (null: the log's median sample "
+                                        "period)", unit="s")
+    delay_compensation: str = option(choice("predict", "none"), "none",
+                                     doc="predict the state over the identified input delay "
+                                         "(predict) or not (none)")
     source: FlownLogSpec | None = internal()
 
     def check(self, key, ctx):

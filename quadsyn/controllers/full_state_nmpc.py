@@ -41,13 +41,18 @@ DEFAULT_Q = [0.1, 0.1, 0.1, 1.0, 1.0, 5.0, 1.0, 1.0, 1.0, 10.0, 10.0, 10.0]
 class FullStateSpec(MotorSpec):
     """``type: full_state_nmpc``: weights, RK4 substeps, terminal weight, angle limit, solver."""
 
-    substeps: int = option(integer(minimum=1), 2)
-    Q: np.ndarray = option(vector(12, nonnegative=True), np.array(DEFAULT_Q))
-    R: np.ndarray = option(vector(4, positive=True), np.ones(4))
-    terminal_weight: float = option(number(nonnegative=True), 10.0)
-    angle_limit_deg: float = option(number(positive=True), 30.0)
-    solver: str = option(choice("ipopt"), "ipopt")
-    max_iter: int = option(integer(minimum=1), 100)
+    substeps: int = option(integer(minimum=1), 2,
+                           doc="RK4 steps per sampling interval in the prediction")
+    Q: np.ndarray = option(vector(12, nonnegative=True), np.array(DEFAULT_Q),
+                           doc="state weight diagonal (12 rigid-body states)")
+    R: np.ndarray = option(vector(4, positive=True), np.ones(4),
+                           doc="input weight diagonal (4 motor thrusts)")
+    terminal_weight: float = option(number(nonnegative=True), 10.0,
+                                    doc="factor on Q for the terminal cost")
+    angle_limit_deg: float = option(number(positive=True), 30.0,
+                                    doc="bound on roll and pitch", unit="deg")
+    solver: str = option(choice("ipopt"), "ipopt", doc="the NLP solver")
+    max_iter: int = option(integer(minimum=1), 100, doc="NLP solver iteration limit")
 
 
 def rk4_map(af: rb.Airframe, h: float, substeps: int) -> ca.Function:

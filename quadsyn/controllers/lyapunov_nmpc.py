@@ -18,6 +18,7 @@ from ..models.velocity import STATE_NAMES, VelocityModel
 from ..spec import (
     Spec,
     choice,
+    described,
     identifier,
     integer,
     keyed,
@@ -34,6 +35,7 @@ from .lyapunov_nmpc_controller import HESSIAN_REFRESH, LyapunovNMPC
 
 
 # -- spec and synthesis ------------------------------------------------------------------------
+@described('vector of 4', 'each > 0')
 def _rate_limit(value, key):
     du = check_vector(value, key, 4)
     if np.any(du <= 0):
@@ -52,6 +54,7 @@ def _require_decoupled(model: VelocityModel, key: str) -> None:
                           "vehicle.dy or the model file's point_of_interest)")
 
 
+@described('vector of 2', 'lower < upper')
 def _bound_pair(value, key):
     lo_b, hi_b = check_vector(value, key, 2)
     if lo_b >= hi_b:
@@ -59,6 +62,7 @@ def _bound_pair(value, key):
     return [float(lo_b), float(hi_b)]
 
 
+@described('float', '>= 0, < 1')
 def _rho(value, key):
     rho = check_float(value, key, nonnegative=True)
     if rho >= 1:
@@ -70,10 +74,15 @@ def _rho(value, key):
 class LyapunovSpec(Spec):
     """``lyapunov:``: the auxiliary dynamic-compensation loop whose decrease the NMPC keeps."""
 
-    auxiliary: str = required(identifier())
-    gamma: np.ndarray = option(vector(4, positive=True), np.ones(4))
-    rho: float = option(_rho, 0.0)
-    form: str = option(choice("per_axis", "sum"), "per_axis")
+    auxiliary: str = required(identifier(),
+                              doc="the dynamic_compensation controller whose Lyapunov decrease is "
+                                  "kept")
+    gamma: np.ndarray = option(vector(4, positive=True), np.ones(4),
+                               doc="diagonal weight Gamma of the Lyapunov function")
+    rho: float = option(_rho, 0.0,
+                        doc="decrease rate demanded relative to the auxiliary law, in [0, 1)")
+    form: str = option(choice("per_axis", "sum"), "per_axis",
+                       doc="one constraint per axis or one on the sum")
 
 
 @dataclass(frozen=True)
@@ -82,26 +91,41 @@ class LyapunovNmpcSpec(Spec):
     default to one shooting interval, ``Q`` and one period (resolved by :meth:`check`)."""
 
     extra_keys: ClassVar = ("type",)
-    name: str = required(identifier())
+    name: str = required(identifier(), doc="the controller's name (artifact file name)")
     horizon_s: float = required(number(positive=True, maximum=60.0,
-                                       why="s; a prediction horizon of a minute at most"))
-    steps: int = required(integer(minimum=1, maximum=500, why="shooting intervals"))
-    Q: np.ndarray = required(vector(4, nonnegative=True))
-    R: np.ndarray = required(vector(4, positive=True))
-    u_min: np.ndarray = required(vector(4))
-    u_max: np.ndarray = required(vector(4))
-    Q_terminal: np.ndarray | None = option(optional(vector(4, nonnegative=True)), None)
-    du_max: np.ndarray | None = option(optional(_rate_limit), None)
-    input_cost: str = option(choice("feedforward", "absolute"), "feedforward")
-    lyapunov: LyapunovSpec | None = option(optional(nested(LyapunovSpec)), None)
-    solver: str = option(choice("fast", "ipopt"), "fast")
-    time_budget_s: float | None = option(optional(number(positive=True)), None)
-    deadline: str = option(choice("iterations", "realtime"), "iterations")
-    state_bounds: dict = option(optional(keyed(STATE_NAMES, _bound_pair)), {})
-    period_s: float | None = option(optional(PERIOD), None)
+                                       why="s; a prediction horizon of a minute at most"),
+                                doc="prediction horizon", unit="s")
+    steps: int = required(integer(minimum=1, maximum=500, why="shooting intervals"),
+                          doc="shooting intervals over the horizon")
+    Q: np.ndarray = required(vector(4, nonnegative=True),
+                             doc="weight on the pose error (x, y, z, psi)")
+    R: np.ndarray = required(vector(4, positive=True), doc="weight on the command mu_ref")
+    u_min: np.ndarray = required(vector(4), doc="lower bound on mu_ref", unit="m/s, rad/s")
+    u_max: np.ndarray = required(vector(4), doc="upper bound on mu_ref", unit="m/s, rad/s")
+    Q_terminal: np.ndarray | None = option(optional(vector(4, nonnegative=True)), None,
+                                           doc="terminal weight on the pose error (null: Q)")
+    du_max: np.ndarray | None = option(optional(_rate_limit), None,
+                                       doc="bound on the change of mu_ref per control "
+                                           "step", unit="m/s, rad/s")
+    input_cost: str = option(choice("feedforward", "absolute"), "feedforward",
+                             doc="R weighs the command's deviation from feedforward, or its "
+                                 "absolute value")
+    lyapunov: LyapunovSpec | None = option(optional(nested(LyapunovSpec)), None,
+                                           doc="the Lyapunov constraint against an auxiliary "
+                                               "controller")
+    solver: str = option(choice("fast", "ipopt"), "fast", doc="fast (SQP) or ipopt")
+    time_budget_s: float | None = option(optional(number(positive=True)), None,
+                                         doc="solver time per step (null: one period)", unit="s")
+    deadline: str = option(choice("iterations", "realtime"), "iterations",
+                           doc="stop the solver by iteration count or by wall-clock time")
+    state_bounds: dict = option(optional(keyed(STATE_NAMES, _bound_pair)), {},
+                                doc="[lower, upper] per predicted state")
+    period_s: float | None = option(optional(PERIOD), None,
+                                    doc="control period (null: one shooting interval)", unit="s")
     hessian_refresh: int = option(integer(minimum=1, maximum=1000,
                                           why="control steps between condensed Hessians"),
-                                  HESSIAN_REFRESH)
+                                  HESSIAN_REFRESH,
+                                  doc="control steps between condensed Hessian updates")
 
     def check(self, key: str, ctx: LoadContext | None):
         h = self.horizon_s / self.steps

@@ -36,7 +36,18 @@ from ..sets.invariant import (
     max_invariant_set,
 )
 from ..sets.polytope import Polytope
-from ..spec import Spec, choice, flag, identifier, integer, keyed, number, option, required
+from ..spec import (
+    Spec,
+    choice,
+    described,
+    flag,
+    identifier,
+    integer,
+    keyed,
+    number,
+    option,
+    required,
+)
 from .base import Constraints
 
 SET_TOL = 1e-9      # the LP, sampling and subset tests of quadsyn.sets decide to 1e-9
@@ -54,6 +65,7 @@ def default_shares(af: rb.Airframe) -> dict:
     return {"F": 0.5, "M_alpha": w, "M_beta": w, "M_gamma": 0.2}
 
 
+@described('string or mapping', 'a shipped airframe or {base, <overrides>}')
 def _airframe(value, key):
     """The recipe value as given (it is recorded in the artifact), once it parses."""
     rb.airframe_from_spec(value, key)
@@ -71,6 +83,7 @@ def _sub_weights(defaults: dict, is_q: bool):
     return check
 
 
+@described('mapping', 'keys among x, y, z, yaw; each [lower < 0 < upper]')
 def _output_limits(value, key):
     out = {}
     for s, v in check_keys(value, key, SUBS).items():
@@ -88,6 +101,7 @@ def _output_limits(value, key):
     return out
 
 
+@described('float', '> 0, < 90')
 def _angle_limit(value, key):
     angle = check_float(value, key, positive=True)
     if angle >= 90:
@@ -101,11 +115,14 @@ class MotorSpec(Spec):
     ``{base, <overrides>}``), the sampling time and the horizon. The airframe must hover."""
 
     extra_keys: ClassVar = ("type",)
-    name: str = required(identifier())
-    airframe: Any = option(_airframe, "default")
+    name: str = required(identifier(), doc="the controller's name (artifact file name)")
+    airframe: Any = option(_airframe, "default",
+                           doc="a shipped airframe name or {base, <overrides>}")
     Ts: float = option(number(positive=True, minimum=1e-3, maximum=10.0,
-                              why="s; a control loop runs at 0.1 Hz to 1 kHz"), 0.2)
-    N: int = option(integer(minimum=1, maximum=500, why="prediction steps"), 20)
+                              why="s; a control loop runs at 0.1 Hz to 1 kHz"), 0.2,
+                       doc="sampling time of the controller", unit="s")
+    N: int = option(integer(minimum=1, maximum=500, why="prediction steps"), 20,
+                    doc="prediction horizon in steps")
 
     @property
     def af(self) -> rb.Airframe:
@@ -119,17 +136,27 @@ class MotorSpec(Spec):
 class LinearMotorSpec(MotorSpec):
     """The keys of the linear motor-level MPCs (``linear_mpc``, ``offset_free_mpc``)."""
 
-    Q: dict = option(_sub_weights(DEFAULT_Q, True), _sub_weights(DEFAULT_Q, True)({}, "Q"))
-    R: dict = option(_sub_weights(DEFAULT_R, False), _sub_weights(DEFAULT_R, False)({}, "R"))
-    angle_limit_deg: float = option(_angle_limit, 2.0)
-    angle_tightening_deg: float = option(number(nonnegative=True), 0.2)
-    input_share: dict = option(keyed(rb.VIRTUAL_INPUTS, number(positive=True)), {})
-    output_limits: dict = option(_output_limits, {})
-    heading_frame: bool = option(flag(), True)
-    solver: str = option(choice(*SOLVERS), "daqp")
-    max_iterations: int = option(integer(minimum=1), 100)
-    samples: int = option(integer(minimum=0), 2000)
-    seed: int = option(integer(), 0)
+    Q: dict = option(_sub_weights(DEFAULT_Q, True), _sub_weights(DEFAULT_Q, True)({}, "Q"),
+                     doc="state weight per subsystem {x, y, z, yaw} (diagonal or matrix)")
+    R: dict = option(_sub_weights(DEFAULT_R, False), _sub_weights(DEFAULT_R, False)({}, "R"),
+                     doc="input weight per subsystem {x, y, z, yaw}")
+    angle_limit_deg: float = option(_angle_limit, 2.0,
+                                    doc="bound on roll and pitch (below 90)", unit="deg")
+    angle_tightening_deg: float = option(number(nonnegative=True), 0.2,
+                                         doc="margin the MPC keeps inside "
+                                             "angle_limit_deg", unit="deg")
+    input_share: dict = option(keyed(rb.VIRTUAL_INPUTS, number(positive=True)), {},
+                               doc="share of the motor range per virtual input (F, M_alpha, "
+                                   "M_beta, M_gamma)")
+    output_limits: dict = option(_output_limits, {},
+                                 doc="[lower, upper] on each subsystem's output {x, y, z, "
+                                     "yaw}", unit="m, rad")
+    heading_frame: bool = option(flag(), True, doc="track in the heading (yaw-rotated) frame")
+    solver: str = option(choice(*SOLVERS), "daqp", doc="the QP solver")
+    max_iterations: int = option(integer(minimum=1), 100, doc="QP solver iteration limit")
+    samples: int = option(integer(minimum=0), 2000,
+                          doc="random states sampled to check the terminal set")
+    seed: int = option(integer(), 0, doc="seed of the terminal-set samples")
 
     def check(self, key, ctx):
         super().check(key, ctx)

@@ -22,7 +22,7 @@ from scipy.signal import place_poles
 from ..certificates import check
 from ..checks import check_vector
 from ..errors import RecipeError, SynthesisError
-from ..spec import Spec, choice, flag, number, option, vector
+from ..spec import Spec, choice, described, flag, number, option, vector
 from .base import Family, SynthesisContext, register
 from .linear_mpc import LinearMPC
 from .motor_design import (
@@ -72,6 +72,7 @@ def observer_kalman(Ab, Bb, Cb, q_x, q_d, r_y, iterations=5000, tol=1e-12) -> np
     return -Ab @ kf.K
 
 
+@described('vector of 3', 'distinct, each in (-1, 1)')
 def _poles(value, key):
     poles = check_vector(value, key, 3)
     if np.any(np.abs(poles) >= 1):
@@ -92,12 +93,21 @@ OBSERVER_DEFAULTS = {"pole_placement": {"poles": np.array([0.5, 0.6, 0.7])},
 class ObserverSpec(Spec):
     """``observer:``: pole placement (``poles``) or a steady-state Kalman gain (noise levels)."""
 
-    type: str = option(choice(*OBSERVER_DEFAULTS), "pole_placement")
-    enabled: bool = option(flag(), True)
-    poles: np.ndarray | None = option(_poles, None)
-    process_noise: np.ndarray | None = option(vector(2, positive=True), None)
-    disturbance_noise: float | None = option(number(positive=True), None)
-    measurement_noise: np.ndarray | None = option(vector(2, positive=True), None)
+    type: str = option(choice(*OBSERVER_DEFAULTS), "pole_placement",
+                       doc="the z disturbance observer: pole placement or a steady-state Kalman "
+                           "gain")
+    enabled: bool = option(flag(), True,
+                           doc="estimate the disturbance (false: the plain linear MPC)")
+    poles: np.ndarray | None = option(_poles, None,
+                                      doc="pole_placement: the observer's discrete-time poles")
+    process_noise: np.ndarray | None = option(vector(2, positive=True), None,
+                                              doc="kalman: process noise on z and its rate "
+                                                  "(standard deviations)")
+    disturbance_noise: float | None = option(number(positive=True), None,
+                                             doc="kalman: random-walk noise of the disturbance")
+    measurement_noise: np.ndarray | None = option(vector(2, positive=True), None,
+                                                  doc="kalman: noise on the measured z and its "
+                                                      "rate")
 
     def check(self, key, ctx):
         own = OBSERVER_DEFAULTS[self.type]
@@ -115,6 +125,7 @@ class ObserverSpec(Spec):
                 **{k: getattr(self, k) for k in OBSERVER_DEFAULTS[self.type]}}
 
 
+@described('mapping or null', '')
 def _observer(value, key):
     return ObserverSpec.parse({} if value is None else value, key)
 
@@ -123,7 +134,8 @@ def _observer(value, key):
 class OffsetFreeSpec(LinearMotorSpec):
     """``type: offset_free_mpc``: the linear MPC's keys plus the z disturbance observer."""
 
-    observer: ObserverSpec = option(_observer, ObserverSpec.parse({}, "observer"))
+    observer: ObserverSpec = option(_observer, ObserverSpec.parse({}, "observer"),
+                                    doc="the disturbance observer")
 
 
 def synthesize(spec: OffsetFreeSpec, ctx: SynthesisContext) -> dict:

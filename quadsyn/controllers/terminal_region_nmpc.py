@@ -22,6 +22,7 @@ from ..sets import terminal_region as tr
 from ..spec import (
     Spec,
     choice,
+    described,
     either,
     flag,
     identifier,
@@ -44,6 +45,7 @@ CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 AXES = ("x", "y", "z")
 
 
+@described('float', '> 0, < 90')
 def _eps_c_deg(value, key):
     eps = check_float(value, key, positive=True)
     if eps >= 90:
@@ -51,6 +53,7 @@ def _eps_c_deg(value, key):
     return eps
 
 
+@described('float', '> g = 9.81')
 def _T_limit(value, key):
     T_limit = check_float(value, key, positive=True)
     if T_limit <= tm.G:
@@ -63,15 +66,18 @@ class TerminalSetSpec(Spec):
     """What both thrust/attitude NMPC types share: limits, yaw, sampling, horizon, solver."""
 
     extra_keys: ClassVar = ("type",)
-    name: str = required(identifier())
-    delta_s: float = required(number(positive=True))
-    T_limit: float = option(_T_limit, 2 * tm.G)
-    eps_c_deg: float = option(_eps_c_deg, 10.0)
-    psi: float = option(number(), 0.0)
-    horizon_s: float = option(number(positive=True), 1.0)
-    solver: str = option(choice(*SOLVERS), "sqp")
-    max_iter: int = option(integer(minimum=1), 50)
-    dual_mode: bool = option(flag(), False)
+    name: str = required(identifier(), doc="the controller's name (artifact file name)")
+    delta_s: float = required(number(positive=True), doc="sampling interval of the NMPC", unit="s")
+    T_limit: float = option(_T_limit, 2 * tm.G,
+                            doc="normalised thrust limit (above g)", unit="m/s^2")
+    eps_c_deg: float = option(_eps_c_deg, 10.0,
+                              doc="tilt limit of the thrust direction (below 90)", unit="deg")
+    psi: float = option(number(), 0.0, doc="the known yaw", unit="rad")
+    horizon_s: float = option(number(positive=True), 1.0,
+                              doc="prediction horizon (a multiple of delta_s)", unit="s")
+    solver: str = option(choice(*SOLVERS), "sqp", doc="the NLP solver")
+    max_iter: int = option(integer(minimum=1), 50, doc="NLP solver iteration limit")
+    dual_mode: bool = option(flag(), False, doc="switch to the local law inside the terminal set")
 
     @property
     def steps(self) -> int:
@@ -82,6 +88,9 @@ class TerminalSetSpec(Spec):
         return math.radians(self.eps_c_deg)
 
     def check(self, key, ctx):
+        if not self.horizon_s / self.delta_s <= 1e5:         # int() of inf or a huge grid
+            raise RecipeError(f"{key}.horizon_s / delta_s = {self.horizon_s / self.delta_s:g} "
+                              "should be at most 1e5 prediction steps")
         steps = self.steps
         if steps < 1 or abs(steps * self.delta_s - self.horizon_s) > 1e-9 * self.horizon_s:
             raise RecipeError(f"{key}.horizon_s = {self.horizon_s:g} should be a whole multiple "
@@ -99,14 +108,22 @@ class TerminalSetSpec(Spec):
 class TerminalRegionSpec(TerminalSetSpec):
     """``type: terminal_region_nmpc``: Lemmas 1-3 with the returning region R_delta."""
 
-    poles: np.ndarray = required(matrix((3, 2)))
-    U: Any = option(either("auto", vector(3)), "auto")
-    X: Any = option(either("auto", vector(3, positive=True)), "auto")
-    V: Any = option(either("auto", vector(3, positive=True)), "auto")
-    Q: np.ndarray = option(weight(6), np.diag(np.full(6, 10.0)))
-    r: np.ndarray = option(vector(3, nonnegative=True), np.ones(3))
+    poles: np.ndarray = required(matrix((3, 2)),
+                                 doc="closed-loop poles of the local law per axis (x, y, "
+                                     "z)", unit="1/s")
+    U: Any = option(either("auto", vector(3)), "auto",
+                    doc="input deviation bounds [Ux, Uy, Uz] (auto: Lemma 1)", unit="m/s^2")
+    X: Any = option(either("auto", vector(3, positive=True)), "auto",
+                    doc="position half-widths of the returning region (auto: largest)", unit="m")
+    V: Any = option(either("auto", vector(3, positive=True)), "auto",
+                    doc="velocity half-widths of the returning region (auto: largest)", unit="m/s")
+    Q: np.ndarray = option(weight(6), np.diag(np.full(6, 10.0)),
+                           doc="state weight (diagonal of 6 or 6x6 matrix)")
+    r: np.ndarray = option(vector(3, nonnegative=True), np.ones(3),
+                           doc="input weights r_T, r_phi, r_theta")
     # r_T on the vertical thrust T cos(phi) cos(theta) - g (default) or on T - g (the slides)
-    thrust_cost: str = option(choice(*THRUST_COSTS), "vertical")
+    thrust_cost: str = option(choice(*THRUST_COSTS), "vertical",
+                              doc="r_T weighs the vertical thrust or T - g")
 
     def check(self, key, ctx):
         super().check(key, ctx)
@@ -119,11 +136,15 @@ class TerminalRegionSpec(TerminalSetSpec):
 class QuasiInfiniteSpec(TerminalSetSpec):
     """``type: quasi_infinite_nmpc``: Chen & Allgoewer's ellipsoid Omega_alpha."""
 
-    K: Any = required(either("lqr", matrix((3, 6))))
-    Q: np.ndarray = option(weight(6), np.diag(np.full(6, 10.0)))
-    R: np.ndarray = option(weight(3, positive=True), np.eye(3))
-    kappa: float = option(number(positive=True), 1.0)
-    alpha_condition: str = option(choice("exact", "lipschitz"), "exact")
+    K: Any = required(either("lqr", matrix((3, 6))), doc="local linear gain (3x6), or lqr")
+    Q: np.ndarray = option(weight(6), np.diag(np.full(6, 10.0)),
+                           doc="state weight (diagonal of 6 or 6x6 matrix)")
+    R: np.ndarray = option(weight(3, positive=True), np.eye(3),
+                           doc="input weight (diagonal of 3 or 3x3 matrix)")
+    kappa: float = option(number(positive=True), 1.0,
+                          doc="margin kappa of the terminal cost's Lyapunov equation")
+    alpha_condition: str = option(choice("exact", "lipschitz"), "exact",
+                                  doc="terminal set size by the exact or the Lipschitz condition")
 
 
 def _refuse_failed(checks: dict, key: str, what: str) -> None:

@@ -34,7 +34,7 @@ import numpy as np
 
 from ..checks import check_keys, short
 from ..errors import RecipeError
-from ..spec import Spec, choice, nested, number, option, optional, vector
+from ..spec import Spec, choice, described, nested, number, option, optional, vector
 from .disturbances import dryden, gauss_markov, low_altitude_scales
 
 STREAMS = ("mismatch", "disturbance", "wind", "sensors", "jitter", "sensing")   # append only
@@ -45,11 +45,17 @@ MISMATCH_FACTORS = ("mass", "inertia", "drag", "delay")
 class WindSpec(Spec):
     """``wind:``: ``mean_mps`` (one speed along ``direction_deg``, or a world vector of 3)."""
 
-    mean_mps: np.ndarray = option(vector(), np.zeros(1))
-    direction_deg: float = option(number(), 0.0)
-    turbulence: str = option(choice("dryden", "none"), "dryden")
-    sigma_mps: np.ndarray | None = option(optional(vector(nonnegative=True)), None)
-    height_m: float = option(number(positive=True), 5.0)
+    mean_mps: np.ndarray = option(vector(), np.zeros(1),
+                                  doc="mean wind: one speed along direction_deg, or a world vector "
+                                      "of 3", unit="m/s")
+    direction_deg: float = option(number(), 0.0,
+                                  doc="direction the mean wind blows to, from x", unit="deg")
+    turbulence: str = option(choice("dryden", "none"), "dryden", doc="Dryden gusts or none")
+    sigma_mps: np.ndarray | None = option(optional(vector(nonnegative=True)), None,
+                                          doc="gust intensities (along, across, vertical; one for "
+                                              "all; null: from height)", unit="m/s")
+    height_m: float = option(number(positive=True), 5.0,
+                             doc="height for the low-altitude gust scales", unit="m")
 
     def check(self, key, ctx):
         if self.mean_mps.shape[0] not in (1, 3):
@@ -83,12 +89,20 @@ class WindSpec(Spec):
 class SensorsSpec(Spec):
     """``sensors:``: white noise on the controller's view, optionally Kalman-filtered."""
 
-    position_std_m: float = option(number(nonnegative=True), 0.0)
-    yaw_std_rad: float = option(number(nonnegative=True), 0.0)
-    velocity_std_mps: float = option(number(nonnegative=True), 0.0)
-    yaw_rate_std_rps: float | None = option(optional(number(nonnegative=True)), None)
-    estimator: str = option(choice("none", "kalman"), "none")
-    accel_std: float = option(number(positive=True), 1.0)
+    position_std_m: float = option(number(nonnegative=True), 0.0,
+                                   doc="white noise on x, y, z (standard deviation)", unit="m")
+    yaw_std_rad: float = option(number(nonnegative=True), 0.0,
+                                doc="white noise on psi (standard deviation)", unit="rad")
+    velocity_std_mps: float = option(number(nonnegative=True), 0.0,
+                                     doc="white noise on the body velocity (standard "
+                                         "deviation)", unit="m/s")
+    yaw_rate_std_rps: float | None = option(optional(number(nonnegative=True)), None,
+                                            doc="white noise on omega (null: none)", unit="rad/s")
+    estimator: str = option(choice("none", "kalman"), "none",
+                            doc="Kalman-filter the noisy measurements, or not")
+    accel_std: float = option(number(positive=True), 1.0,
+                              doc="kalman: process noise (acceleration standard "
+                                  "deviation)", unit="m/s^2")
 
     def make(self, period: float, rng: np.random.Generator):
         from .sensors import KalmanEstimator, NoisySensor
@@ -131,6 +145,7 @@ class Mismatch:
         return out
 
 
+@described('mapping', 'keys among from, scale, mass, inertia, drag, delay')
 def parse_mismatch(value, key) -> Mismatch:
     """``{mass, inertia, drag, delay}`` factors or ``{from: stderr, scale}``."""
     m = check_keys(value, key, ("from", "scale", *MISMATCH_FACTORS))
@@ -160,13 +175,23 @@ def parse_mismatch(value, key) -> Mismatch:
 class PlantOptions(Spec):
     """The options every plant takes (see the module docstring); all off by default."""
 
-    disturbance: str = option(choice("none", "identified"), "none")
-    sensing: str = option(choice("none", "identified"), "none")
-    wind: WindSpec | None = option(nested(WindSpec), None)
-    sensors: SensorsSpec | None = option(nested(SensorsSpec), None)
-    latency_s: float = option(number(nonnegative=True), 0.0)
-    period_jitter: float = option(number(nonnegative=True), 0.0)
-    mismatch: Mismatch | None = option(parse_mismatch, None)
+    disturbance: str = option(choice("none", "identified"), "none",
+                              doc="add the model.yaml's identified input disturbance")
+    sensing: str = option(choice("none", "identified"), "none",
+                          doc="add the model.yaml's identified sensing errors to the controller's "
+                              "view")
+    wind: WindSpec | None = option(nested(WindSpec), None,
+                                   doc="mean wind and gusts, through the plant's drag")
+    sensors: SensorsSpec | None = option(nested(SensorsSpec), None,
+                                         doc="white measurement noise, optionally Kalman-filtered")
+    latency_s: float = option(number(nonnegative=True), 0.0,
+                              doc="added to every input delay of the plant", unit="s")
+    period_jitter: float = option(number(nonnegative=True), 0.0,
+                                  doc="relative standard deviation of the control interval (below "
+                                      "0.3)")
+    mismatch: Mismatch | None = option(parse_mismatch, None,
+                                       doc="factors {mass, inertia, drag, delay} (a number or "
+                                           "[low, high]) or {from: stderr, scale}")
 
     def check_options(self, key: str, *, takes_wind: bool, velocity_view: bool,
                       stderr: bool = False, factors=MISMATCH_FACTORS) -> None:

@@ -28,6 +28,7 @@ from ..models import velocity_loop as vl
 from ..spec import (
     Spec,
     choice,
+    described,
     internal,
     nested,
     number,
@@ -72,8 +73,11 @@ def _within(v: np.ndarray, key: str, limit: float) -> np.ndarray:
 class VelocityInitial(Spec):
     """``initial: {eta: [x, y, z, psi], mu: [u_l, u_m, u_n, omega]}`` (mu defaults to 0)."""
 
-    eta: np.ndarray = required(lambda v, k: _within(check_vector(v, k, 4), k, 1e4))
-    mu: np.ndarray = option(vector(4), np.zeros(4))
+    eta: np.ndarray = required(described("vector of 4", "each within 1e4")(
+                               lambda v, k: _within(check_vector(v, k, 4), k, 1e4)),
+                               doc="initial pose (x, y, z, psi)", unit="m, rad")
+    mu: np.ndarray = option(vector(4), np.zeros(4),
+                            doc="initial body velocity (u_l, u_m, u_n, omega)", unit="m/s, rad/s")
 
     def state(self, plant=None) -> np.ndarray:
         """The state vector; a second-order model (``plant.j2``) starts without acceleration;
@@ -95,7 +99,7 @@ class ModelPlantSpec(PlantOptions):
 
     kind: ClassVar = "model"
     extra_keys: ClassVar = ("type",)
-    path: str | None = option(text(), None)
+    path: str | None = option(text(), None, doc="a model.yaml to fly instead of the recipe's model")
     resolved: Path | None = internal()
 
     def check(self, key, ctx):
@@ -156,8 +160,8 @@ class ModelPlantSpec(PlantOptions):
 class TranslationalInitial(Spec):
     """``initial: {position: [x, y, z], velocity: [vx, vy, vz]}`` (velocity defaults to 0)."""
 
-    position: np.ndarray = required(vector(3))
-    velocity: np.ndarray = option(vector(3), np.zeros(3))
+    position: np.ndarray = required(vector(3), doc="initial position", unit="m")
+    velocity: np.ndarray = option(vector(3), np.zeros(3), doc="initial velocity", unit="m/s")
 
     def state(self, plant=None) -> np.ndarray:
         if hasattr(plant, "state_from"):
@@ -171,10 +175,12 @@ class TranslationalPlantSpec(PlantOptions):
 
     kind: ClassVar = "translational"
     extra_keys: ClassVar = ("type",)
-    psi: float = option(number(), 0.0)
-    T_limit: float = option(number(positive=True), 2 * tm.G)
-    eps_c_deg: float = option(number(positive=True), 10.0)
-    g: float = option(number(positive=True), tm.G)
+    psi: float = option(number(), 0.0, doc="the known yaw", unit="rad")
+    T_limit: float = option(number(positive=True), 2 * tm.G,
+                            doc="normalised thrust limit", unit="m/s^2")
+    eps_c_deg: float = option(number(positive=True), 10.0,
+                              doc="tilt limit of the thrust direction", unit="deg")
+    g: float = option(number(positive=True), tm.G, doc="gravity", unit="m/s^2")
 
     def check(self, key, ctx):
         self.check_options(key, takes_wind=False, velocity_view=False, factors=())
@@ -190,12 +196,12 @@ class RigidBodyInitial(Spec):
     """``initial: {position, yaw | yaw_deg, velocity, attitude: [roll, pitch], rates}`` (radians;
     missing entries are zero)."""
 
-    position: np.ndarray = option(vector(3), np.zeros(3))
-    yaw: float | None = option(number(), None)
-    yaw_deg: float | None = option(number(), None)
-    velocity: np.ndarray = option(vector(3), np.zeros(3))
-    attitude: np.ndarray = option(vector(2), np.zeros(2))
-    rates: np.ndarray = option(vector(3), np.zeros(3))
+    position: np.ndarray = option(vector(3), np.zeros(3), doc="initial position", unit="m")
+    yaw: float | None = option(number(), None, doc="initial yaw (or yaw_deg)", unit="rad")
+    yaw_deg: float | None = option(number(), None, doc="initial yaw (or yaw)", unit="deg")
+    velocity: np.ndarray = option(vector(3), np.zeros(3), doc="initial velocity", unit="m/s")
+    attitude: np.ndarray = option(vector(2), np.zeros(2), doc="initial roll and pitch", unit="rad")
+    rates: np.ndarray = option(vector(3), np.zeros(3), doc="initial angular rates", unit="rad/s")
 
     def check(self, key, ctx):
         if self.yaw is not None and self.yaw_deg is not None:
@@ -211,6 +217,7 @@ class RigidBodyInitial(Spec):
         return x
 
 
+@described('string, mapping or null', 'a shipped airframe or {base, <overrides>}')
 def _airframe(value, key):
     rb.airframe_from_spec(value, key)
     return value
@@ -220,15 +227,24 @@ def _airframe(value, key):
 class InnerLoopSpec(Spec):
     """``inner_loop:`` gains of the rigid body's inner loops (defaults: :class:`InnerLoop`)."""
 
-    k_v: np.ndarray = option(vector(3, positive=True), np.array(vl.InnerLoop.k_v))
-    k_i: np.ndarray = option(vector(3, nonnegative=True), np.array(vl.InnerLoop.k_i))
-    xi_max: float = option(number(positive=True), vl.InnerLoop.xi_max)
-    att_wn: float = option(number(positive=True), vl.InnerLoop.att_wn)
-    att_zeta: float = option(number(positive=True), vl.InnerLoop.att_zeta)
-    k_r: float = option(number(positive=True), vl.InnerLoop.k_r)
-    tilt_max_deg: float = option(number(positive=True), float(np.rad2deg(vl.InnerLoop.tilt_max)))
-    motor_tau: float = option(number(nonnegative=True), 0.0)
-    drag: np.ndarray = option(vector(3, nonnegative=True), np.array(vl.InnerLoop.drag))
+    k_v: np.ndarray = option(vector(3, positive=True), np.array(vl.InnerLoop.k_v),
+                             doc="velocity-loop proportional gains (x, y, z)", unit="1/s")
+    k_i: np.ndarray = option(vector(3, nonnegative=True), np.array(vl.InnerLoop.k_i),
+                             doc="velocity-loop integral gains (x, y, z)", unit="1/s^2")
+    xi_max: float = option(number(positive=True), vl.InnerLoop.xi_max,
+                           doc="bound on the velocity-loop integrator")
+    att_wn: float = option(number(positive=True), vl.InnerLoop.att_wn,
+                           doc="natural frequency of the attitude loop", unit="rad/s")
+    att_zeta: float = option(number(positive=True), vl.InnerLoop.att_zeta,
+                             doc="damping ratio of the attitude loop")
+    k_r: float = option(number(positive=True), vl.InnerLoop.k_r,
+                        doc="yaw-rate loop gain", unit="1/s")
+    tilt_max_deg: float = option(number(positive=True), float(np.rad2deg(vl.InnerLoop.tilt_max)),
+                                 doc="tilt limit of the inner loop", unit="deg")
+    motor_tau: float = option(number(nonnegative=True), 0.0,
+                              doc="motor time constant (0: instant)", unit="s")
+    drag: np.ndarray = option(vector(3, nonnegative=True), np.array(vl.InnerLoop.drag),
+                              doc="linear drag per axis (x, y, z)", unit="1/s")
 
     def check(self, key, ctx):
         if self.tilt_max_deg >= 80:
@@ -259,14 +275,23 @@ class RigidBodyPlantSpec(PlantOptions):
 
     kind: ClassVar = "rigid_body"
     extra_keys: ClassVar = ("type",)
-    interface: str = option(choice(*INTERFACES), "motor")
-    airframe: Any = option(_airframe, None)
-    input_bias: np.ndarray | None = option(vector(4), None)
-    thrust_bias: float | None = option(number(), None)
-    inner_loop: InnerLoopSpec = option(nested(InnerLoopSpec), InnerLoopSpec())
-    delay_s: np.ndarray | None = option(optional(vector(nonnegative=True)), None)
-    psi: float = option(number(), 0.0)
-    T_limit: float = option(number(positive=True), 2 * tm.G)
+    interface: str = option(choice(*INTERFACES), "motor",
+                            doc="the inputs the plant takes: velocity, thrust_attitude or motor")
+    airframe: Any = option(_airframe, None,
+                           doc="a shipped airframe name or {base, <overrides>} (null: default)")
+    input_bias: np.ndarray | None = option(vector(4), None,
+                                           doc="constant bias added to the 4 inputs")
+    thrust_bias: float | None = option(number(), None,
+                                       doc="relative thrust bias (e.g. -0.1: 10 % weaker motors)")
+    inner_loop: InnerLoopSpec = option(nested(InnerLoopSpec), InnerLoopSpec(),
+                                       doc="the velocity and attitude loops of interface velocity")
+    delay_s: np.ndarray | None = option(optional(vector(nonnegative=True)), None,
+                                        doc="input delay, one for all inputs or one per "
+                                            "input", unit="s")
+    psi: float = option(number(), 0.0, doc="the known yaw of interface thrust_attitude", unit="rad")
+    T_limit: float = option(number(positive=True), 2 * tm.G,
+                            doc="normalised thrust limit of interface "
+                                "thrust_attitude", unit="m/s^2")
 
     @property
     def level(self) -> str:

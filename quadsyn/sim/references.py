@@ -23,6 +23,7 @@ from ..errors import RecipeError
 from ..spec import (
     Spec,
     choice,
+    described,
     internal,
     name_map,
     number,
@@ -136,6 +137,7 @@ def desired_reference(log) -> Reference:
 
 
 # -- specs: one class per recipe ``type`` and one registry line ------------------------------
+@described('vector of 3 or float', '|amplitude| + |offset| <= 1e4, |frequency| <= 100')
 def _axis_triplet(value, key):
     """A Lissajous axis: ``[amplitude, angular frequency, offset]``, or a number (the offset)."""
     if isinstance(value, (int, float)) and not isinstance(value, bool):
@@ -152,10 +154,18 @@ class LissajousSpec(Spec):
     """``type: lissajous``: each axis ``[A, w, c]`` (``A sin(w t) + c``) or a constant."""
 
     extra_keys: ClassVar = ("type",)
-    x: np.ndarray = required(_axis_triplet)
-    y: np.ndarray = required(_axis_triplet)
-    z: np.ndarray = required(_axis_triplet)
-    psi: np.ndarray = option(_axis_triplet, np.zeros(3))
+    x: np.ndarray = required(_axis_triplet,
+                             doc="[amplitude, angular frequency, offset], or a "
+                                 "constant", unit="m, rad/s, m")
+    y: np.ndarray = required(_axis_triplet,
+                             doc="[amplitude, angular frequency, offset], or a "
+                                 "constant", unit="m, rad/s, m")
+    z: np.ndarray = required(_axis_triplet,
+                             doc="[amplitude, angular frequency, offset], or a "
+                                 "constant", unit="m, rad/s, m")
+    psi: np.ndarray = option(_axis_triplet, np.zeros(3),
+                             doc="[amplitude, angular frequency, offset], or a "
+                                 "constant", unit="rad, rad/s, rad")
 
     def make(self) -> Reference:
         trip = np.array([self.x, self.y, self.z, self.psi])
@@ -167,13 +177,14 @@ class SetpointSpec(Spec):
     """``type: setpoint``: one position and yaw held from t = 0."""
 
     extra_keys: ClassVar = ("type",)
-    position: np.ndarray = required(vector(3))
-    yaw: float = option(number(), 0.0)
+    position: np.ndarray = required(vector(3), doc="the position held", unit="m")
+    yaw: float = option(number(), 0.0, doc="the yaw held", unit="rad")
 
     def make(self) -> Reference:
         return Steps([0.0], [np.append(self.position, self.yaw)])
 
 
+@described('vector', 'non-empty, increasing')
 def _times(value, key):
     times = check_vector(value, key)
     if times.shape[0] == 0 or np.any(np.diff(times) <= 0):
@@ -182,6 +193,7 @@ def _times(value, key):
     return times
 
 
+@described('n x 3 matrix', 'one row per time')
 def _points(value, key):
     if not isinstance(value, list) or not value:
         raise RecipeError(f"{key} should be a list of [x, y, z] but is {short(value)}")
@@ -193,9 +205,9 @@ class StepsSpec(Spec):
     """``type: steps``: ``positions[i]`` (and ``yaws[i]``) from ``times[i]`` on."""
 
     extra_keys: ClassVar = ("type",)
-    times: np.ndarray = required(_times)
-    positions: np.ndarray = required(_points)
-    yaws: np.ndarray | None = option(vector(), None)
+    times: np.ndarray = required(_times, doc="increasing times at which each step starts", unit="s")
+    positions: np.ndarray = required(_points, doc="one [x, y, z] per time", unit="m")
+    yaws: np.ndarray | None = option(vector(), None, doc="one yaw per time (null: 0)", unit="rad")
 
     def check(self, key, ctx):
         n = self.times.shape[0]
@@ -215,10 +227,11 @@ class FigureEightSpec(Spec):
     """``type: figure_eight``: the Gerono lemniscate of :class:`FigureEight`."""
 
     extra_keys: ClassVar = ("type",)
-    amplitude: float = option(number(positive=True), 2.0)
-    omega: float = option(number(positive=True), 0.5)
-    center: np.ndarray = option(vector(3), np.array([0.0, 0.0, 1.0]))
-    yaw: float = option(number(), 0.0)
+    amplitude: float = option(number(positive=True), 2.0, doc="size of the figure eight", unit="m")
+    omega: float = option(number(positive=True), 0.5, doc="angular frequency", unit="rad/s")
+    center: np.ndarray = option(vector(3), np.array([0.0, 0.0, 1.0]),
+                                doc="centre of the figure eight", unit="m")
+    yaw: float = option(number(), 0.0, doc="the yaw held", unit="rad")
 
     def make(self) -> Reference:
         return FigureEight(self.amplitude, self.omega, self.center, self.yaw)
@@ -251,7 +264,8 @@ class CsvSpec(Spec):
     """``type: csv``: a file with columns t, x, y, z, psi (relative to the recipe's folder)."""
 
     extra_keys: ClassVar = ("type",)
-    path: str = required(text())
+    path: str = required(text(),
+                         doc="a CSV with columns t, x, y, z, psi (relative to the recipe's folder)")
     resolved: Path | None = internal()
 
     def check(self, key, ctx):
@@ -277,11 +291,14 @@ class LogSpec(Spec):
     (:meth:`flown_error`)."""
 
     extra_keys: ClassVar = ("type",)
-    path: str = required(text())
-    format: str = option(choice("auto", "csv", "mat", "ulog"), "auto")
-    variables: dict | None = option(name_map(), None)
-    columns: dict | None = option(name_map(), None)
-    time: str = option(choice("measured", "nominal"), "measured")
+    path: str = required(text(), doc="the logged flight (relative to the recipe's folder)")
+    format: str = option(choice("auto", "csv", "mat", "ulog"), "auto",
+                         doc="the log's format (auto: from the file name)")
+    variables: dict | None = option(name_map(), None,
+                                    doc="mat: canonical name -> 'var' or 'var[row]'")
+    columns: dict | None = option(name_map(), None, doc="csv: canonical name -> column in the file")
+    time: str = option(choice("measured", "nominal"), "measured",
+                       doc="measured: the logged timestamps; nominal: a fixed dt")
     resolved: Path | None = internal()
 
     def check(self, key, ctx):
