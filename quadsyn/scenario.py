@@ -200,7 +200,7 @@ class SweepSpec(Spec):
     seed: int = option(integer(minimum=0), 0, doc="seed of the draws")
 
 
-@described('list of mappings', 'non-empty')
+@described('list of mappings', 'non-empty', spec=Scenario)
 def _scenarios(value, key):
     if not isinstance(value, list) or not value:
         raise RecipeError(f"{key} should be a non-empty list of scenarios but is {short(value)}")

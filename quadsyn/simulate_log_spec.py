@@ -78,7 +78,8 @@ _initial = described("mapping", "the plant's initial-state keys")(lambda v, k: v
 
 @dataclass(frozen=True)
 class SimulateLogConfig(Spec):
-    """The ``simulate_log`` section (see the module docstring)."""
+    """The ``simulate_log`` section: a scripted square-wave flight on a velocity-level plant,
+    written as a canonical CSV log that ``quadsyn identify`` reads."""
 
     out: str = required(text(), doc="the CSV log to write (relative to the recipe's folder)")
     plant: Any = option(_plant, {"type": "rigid_body", "interface": "velocity"},

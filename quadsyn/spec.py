@@ -176,7 +176,8 @@ class Spec:
 def _bounds(positive: bool = False, nonnegative: bool = False, minimum: float | None = None,
             maximum: float | None = None) -> str:
     """``"> 0"``, ``">= 0, <= 10"``, ...: the range a number check allows."""
-    parts = ["> 0"] if positive else [">= 0"] if nonnegative and minimum is None else []
+    low = minimum is None or minimum <= 0              # a minimum above 0 says more than "> 0"
+    parts = ["> 0"] if positive and low else [">= 0"] if nonnegative and minimum is None else []
     if minimum is not None:
         parts.append(f">= {minimum:g}")
     if maximum is not None:

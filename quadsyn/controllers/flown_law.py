@@ -35,7 +35,17 @@ from ..artifacts import artifact_path, sha256
 from ..certificates import certificate, check
 from ..errors import RecipeError
 from ..sim.references import LogSpec
-from ..spec import Spec, choice, identifier, internal, mapping, option, optional, required
+from ..spec import (
+    Spec,
+    choice,
+    described,
+    identifier,
+    internal,
+    mapping,
+    option,
+    optional,
+    required,
+)
 from .base import Family, register
 from .baseline import (
     PERIOD,
@@ -68,7 +78,7 @@ class FlownLawSpec(Spec):
 
     extra_keys: ClassVar = ("type",)
     name: str = required(identifier(), doc="the controller's name (artifact file name)")
-    log: dict = required(mapping(),
+    log: dict = required(described("mapping", spec=FlownLogSpec)(mapping()),
                          doc="the closed-loop flight log the law is recovered from (as reference "
                              "type log, without type)")
     period_s: float | None = option(optional(PERIOD), None,

@@ -80,7 +80,9 @@ def _sub_weights(defaults: dict, is_q: bool):
         given = check_keys(value, key, SUBS)
         return {s: check_weight(given.get(s, defaults[s]), f"{key}.{s}", sizes[s],
                                 positive=not is_q) for s in SUBS}
-    return check
+    each = "weight" if is_q else "positive weight"
+    return described("mapping", f"keys among {', '.join(SUBS)}; each a {each}, a diagonal or "
+                                "a matrix")(check)
 
 
 @described('mapping', 'keys among x, y, z, yaw; each [lower < 0 < upper]')

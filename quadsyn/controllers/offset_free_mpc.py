@@ -125,7 +125,7 @@ class ObserverSpec(Spec):
                 **{k: getattr(self, k) for k in OBSERVER_DEFAULTS[self.type]}}
 
 
-@described('mapping or null', '')
+@described('mapping or null', '', spec=ObserverSpec)
 def _observer(value, key):
     return ObserverSpec.parse({} if value is None else value, key)
 
