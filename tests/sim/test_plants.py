@@ -60,7 +60,7 @@ def test_plant_specs_build_their_plants(tmp_path):
 
 @pytest.mark.parametrize("value,message", [
     ({"type": "translational", "T_limit": -1}, r"plant.T_limit should be positive but is -1"),
-    ("rigid", r"plant should be one of model, translational, rigid_body but is rigid "
+    ("rigid", r"plant should be one of model, translational, rigid_body but is 'rigid' "
               r"\(did you mean 'rigid_body'\?\)"),
     ({"type": "rigidbody"}, r"plant.type should be one of .* \(did you mean 'rigid_body'\?\)"),
     ({"airframe": "me425"}, r"plant: missing required key 'type'"),
