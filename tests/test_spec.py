@@ -85,7 +85,7 @@ def test_keys_lead_with_name_and_type_and_leave_out_internal_fields():
     ({"name": "c", "Q": "abc"}, r"^k\.Q should be a number or a list of numbers but is 'abc'$"),
     ({"name": "c", "Q": [[1, 2], [3, 4]]}, r"^k\.Q should be symmetric$"),
     ({"name": "c", "Q": [1, 1], "U": "manual"}, r"^k\.U should be 'auto' or a value but is "
-                                                r"manual$"),
+                                                r"'manual'$"),
     ({"name": "c", "Q": [1, 1], "inner": {"gain": 0}}, r"^k\.inner\.gain should be positive "
                                                        r"but is 0$"),
     ({"name": "c", "Q": [1, 1], "bounds": {"z": [0, 1]}}, r"^k\.bounds: unknown key 'z'"),

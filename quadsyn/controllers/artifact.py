@@ -92,7 +92,7 @@ class ArtifactSpec(Spec):
 
 def artifact_family(doc: Any, where: str):
     """The family of the artifact ``doc`` read from ``where`` (by its ``type``)."""
-    from ..spec import unknown_type
+    from ..checks import not_one_of
     from .base import REGISTRY
     if not isinstance(doc, dict):
         raise RecipeError(f"{where}: should be a mapping (a synthesized controller) but is "
@@ -101,7 +101,7 @@ def artifact_family(doc: Any, where: str):
         raise RecipeError(f"{where}: missing required key 'type'")
     kind = doc["type"]
     if not isinstance(kind, str) or kind not in REGISTRY:
-        raise unknown_type(f"{where}: type", kind, sorted(REGISTRY))
+        raise not_one_of(f"{where}: type", kind, sorted(REGISTRY))
     return REGISTRY[kind]
 
 

@@ -17,17 +17,19 @@ import numpy as np
 import pandas as pd
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
-from ..checks import check_file, check_matrix, check_vector
+from ..checks import check_file, check_matrix, check_vector, short
 from ..errors import RecipeError
 from ..spec import (
     Spec,
     TypedSpec,
+    choice,
+    described,
     internal,
+    name_map,
     number,
     option,
     parse_typed,
     required,
-    short,
     text,
     vector,
 )
@@ -135,6 +137,7 @@ def desired_reference(log) -> Reference:
 
 
 # -- specs: one class per recipe ``type`` and one registry line ------------------------------
+@described('vector of 3 or float', '|amplitude| + |offset| <= 1e4, |frequency| <= 100')
 def _axis_triplet(value, key):
     """A Lissajous axis: ``[amplitude, angular frequency, offset]``, or a number (the offset)."""
     if isinstance(value, (int, float)) and not isinstance(value, bool):
@@ -150,10 +153,18 @@ def _axis_triplet(value, key):
 class LissajousSpec(TypedSpec):
     """``type: lissajous``: each axis ``[A, w, c]`` (``A sin(w t) + c``) or a constant."""
 
-    x: np.ndarray = required(_axis_triplet)
-    y: np.ndarray = required(_axis_triplet)
-    z: np.ndarray = required(_axis_triplet)
-    psi: np.ndarray = option(_axis_triplet, np.zeros(3))
+    x: np.ndarray = required(_axis_triplet,
+                             doc="[amplitude, angular frequency, offset], or a "
+                                 "constant", unit="m, rad/s, m")
+    y: np.ndarray = required(_axis_triplet,
+                             doc="[amplitude, angular frequency, offset], or a "
+                                 "constant", unit="m, rad/s, m")
+    z: np.ndarray = required(_axis_triplet,
+                             doc="[amplitude, angular frequency, offset], or a "
+                                 "constant", unit="m, rad/s, m")
+    psi: np.ndarray = option(_axis_triplet, np.zeros(3),
+                             doc="[amplitude, angular frequency, offset], or a "
+                                 "constant", unit="rad, rad/s, rad")
 
     def make(self) -> Reference:
         trip = np.array([self.x, self.y, self.z, self.psi])
@@ -164,13 +175,14 @@ class LissajousSpec(TypedSpec):
 class SetpointSpec(TypedSpec):
     """``type: setpoint``: one position and yaw held from t = 0."""
 
-    position: np.ndarray = required(vector(3))
-    yaw: float = option(number(), 0.0)
+    position: np.ndarray = required(vector(3), doc="the position held", unit="m")
+    yaw: float = option(number(), 0.0, doc="the yaw held", unit="rad")
 
     def make(self) -> Reference:
         return Steps([0.0], [np.append(self.position, self.yaw)])
 
 
+@described('vector', 'non-empty, increasing')
 def _times(value, key):
     times = check_vector(value, key)
     if times.shape[0] == 0 or np.any(np.diff(times) <= 0):
@@ -179,6 +191,7 @@ def _times(value, key):
     return times
 
 
+@described('n x 3 matrix', 'one row per time')
 def _points(value, key):
     if not isinstance(value, list) or not value:
         raise RecipeError(f"{key} should be a list of [x, y, z] but is {short(value)}")
@@ -189,9 +202,9 @@ def _points(value, key):
 class StepsSpec(TypedSpec):
     """``type: steps``: ``positions[i]`` (and ``yaws[i]``) from ``times[i]`` on."""
 
-    times: np.ndarray = required(_times)
-    positions: np.ndarray = required(_points)
-    yaws: np.ndarray | None = option(vector(), None)
+    times: np.ndarray = required(_times, doc="increasing times at which each step starts", unit="s")
+    positions: np.ndarray = required(_points, doc="one [x, y, z] per time", unit="m")
+    yaws: np.ndarray | None = option(vector(), None, doc="one yaw per time (null: 0)", unit="rad")
 
     def check(self, key, ctx):
         n = self.times.shape[0]
@@ -210,10 +223,11 @@ class StepsSpec(TypedSpec):
 class FigureEightSpec(TypedSpec):
     """``type: figure_eight``: the Gerono lemniscate of :class:`FigureEight`."""
 
-    amplitude: float = option(number(positive=True), 2.0)
-    omega: float = option(number(positive=True), 0.5)
-    center: np.ndarray = option(vector(3), np.array([0.0, 0.0, 1.0]))
-    yaw: float = option(number(), 0.0)
+    amplitude: float = option(number(positive=True), 2.0, doc="size of the figure eight", unit="m")
+    omega: float = option(number(positive=True), 0.5, doc="angular frequency", unit="rad/s")
+    center: np.ndarray = option(vector(3), np.array([0.0, 0.0, 1.0]),
+                                doc="centre of the figure eight", unit="m")
+    yaw: float = option(number(), 0.0, doc="the yaw held", unit="rad")
 
     def make(self) -> Reference:
         return FigureEight(self.amplitude, self.omega, self.center, self.yaw)
@@ -245,7 +259,8 @@ def read_reference_csv(path: Path, key: str) -> tuple[np.ndarray, np.ndarray]:
 class CsvSpec(TypedSpec):
     """``type: csv``: a file with columns t, x, y, z, psi (relative to the recipe's folder)."""
 
-    path: str = required(text())
+    path: str = required(text(),
+                         doc="a CSV with columns t, x, y, z, psi (relative to the recipe's folder)")
     resolved: Path | None = internal()
 
     def check(self, key, ctx):
@@ -261,14 +276,6 @@ class CsvSpec(TypedSpec):
         return Sampled(*read_reference_csv(self.resolved or Path(self.path), "reference.path"))
 
 
-def _name_map(value, key):
-    if not isinstance(value, dict) or not all(isinstance(k, str) and isinstance(v, str)
-                                              for k, v in value.items()):
-        raise RecipeError(f"{key} should map canonical names to names in the file but is "
-                          f"{short(value)}")
-    return dict(value)
-
-
 @dataclass(frozen=True)
 class LogSpec(TypedSpec):
     """``type: log``: the desired trajectory (x_d, y_d, z_d, psi_d) of a logged closed-loop
@@ -278,11 +285,14 @@ class LogSpec(TypedSpec):
     the flight's first pose and velocity and ``compare: flown`` scores the flight's own errors
     (:meth:`flown_error`)."""
 
-    path: str = required(text())
-    format: str = option(lambda v, k: _fmt(v, k), "auto")
-    variables: dict | None = option(_name_map, None)
-    columns: dict | None = option(_name_map, None)
-    time: str = option(lambda v, k: _time(v, k), "measured")
+    path: str = required(text(), doc="the logged flight (relative to the recipe's folder)")
+    format: str = option(choice("auto", "csv", "mat", "ulog"), "auto",
+                         doc="the log's format (auto: from the file name)")
+    variables: dict | None = option(name_map(), None,
+                                    doc="mat: canonical name -> 'var' or 'var[row]'")
+    columns: dict | None = option(name_map(), None, doc="csv: canonical name -> column in the file")
+    time: str = option(choice("measured", "nominal"), "measured",
+                       doc="measured: the logged timestamps; nominal: a fixed dt")
     resolved: Path | None = internal()
 
     def check(self, key, ctx):
@@ -327,16 +337,6 @@ class LogSpec(TypedSpec):
         if level == "thrust_attitude":
             return {"position": eta[:3].tolist(), "velocity": v}
         return {"position": eta[:3].tolist(), "yaw": float(eta[3]), "velocity": v}
-
-
-def _fmt(v, k):
-    from ..checks import check_choice
-    return check_choice(v, k, ("auto", "csv", "mat", "ulog"))
-
-
-def _time(v, k):
-    from ..checks import check_choice
-    return check_choice(v, k, ("measured", "nominal"))
 
 
 def _unwrapped(p: np.ndarray) -> np.ndarray:
