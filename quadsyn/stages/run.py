@@ -46,7 +46,7 @@ STAGE_NAMES = ("identify", "synthesize", "validate")
 
 def _hex64(v, k):
     if not (isinstance(v, str) and len(v) == 64 and all(c in "0123456789abcdef" for c in v)):
-        raise RecipeError(f"{k} should be a sha256 (64 hex digits) but is {short(repr(v))}")
+        raise RecipeError(f"{k} should be a sha256 (64 hex digits) but is {short(v)}")
     return v
 
 
@@ -71,9 +71,12 @@ class ManifestEntry(Spec):
 class ManifestFile(Spec):
     """``manifest.json``: one entry per stage that ran."""
 
-    identify: ManifestEntry | None = option(optional(nested(ManifestEntry)), None)
-    synthesize: ManifestEntry | None = option(optional(nested(ManifestEntry)), None)
-    validate: ManifestEntry | None = option(optional(nested(ManifestEntry)), None)
+    identify: ManifestEntry | None = option(optional(nested(ManifestEntry)), None,
+                                            doc="identify's record")
+    synthesize: ManifestEntry | None = option(optional(nested(ManifestEntry)), None,
+                                              doc="synthesize's record")
+    validate: ManifestEntry | None = option(optional(nested(ManifestEntry)), None,
+                                            doc="validate's record")
 
 
 class Manifest:
