@@ -27,8 +27,8 @@ import yaml
 
 from quadsyn.controllers import terminal_region_nmpc as m
 from quadsyn.controllers.base import synthesize_entry
+from quadsyn.evaluate.metrics import settling_time
 from quadsyn.models.translational import TranslationalPlant
-from quadsyn.report.metrics import settling_time
 from quadsyn.sets import terminal_region as tr
 from quadsyn.sim.closed_loop import simulate
 from quadsyn.sim.plants import initial_state

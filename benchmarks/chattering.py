@@ -2,7 +2,7 @@
 decrease (after), on the Table 2 Lissajous, with a synthesized ``nmpc.yaml``.
 
 Prints per form and solver the RMSE per axis and the chattering metric of
-:func:`quadsyn.report.metrics.chattering` (sign changes of du per second, total variation per
+:func:`quadsyn.evaluate.metrics.chattering` (sign changes of du per second, total variation per
 second), and writes a figure of omega_ref and psi over the first 6 s.
 
 Run: python benchmarks/chattering.py runs/paper-table2/synthesize/nmpc.yaml [--png out.png]
@@ -20,8 +20,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from quadsyn.controllers import REGISTRY  # noqa: E402
+from quadsyn.evaluate.metrics import chattering  # noqa: E402
 from quadsyn.models.velocity import VelocityModel  # noqa: E402
-from quadsyn.report.metrics import chattering  # noqa: E402
 from quadsyn.sim.closed_loop import simulate  # noqa: E402
 from quadsyn.sim.references import Lissajous  # noqa: E402
 

@@ -23,7 +23,7 @@ import yaml
 
 # Keys quadsyn writes that hold measured wall-clock time (or the date): the only ones allowed to
 # differ between two runs. solve_time_s (and its _mean/_max summaries): controller diagnostics
-# (controllers/base.py); step_time_ms: metrics.json (report/metrics.py) and the step-time
+# (controllers/base.py); step_time_ms: metrics.json (evaluate/metrics.py) and the step-time
 # column of a diagnostics frame (sim/result.py); compute_time_s: the linear MPC's terminal-set
 # computation (controllers/motor_design.py); date: report headers. The names also match as
 # parts of a key: a summary (solve_time_s_mean) or a subsystem's own (x_solve_time_s_max, the

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import yaml
 
-from quadsyn.report.sweep_figures import calibration
+from quadsyn.evaluate.sweep_stats import calibration
 
 ROOT = Path(__file__).resolve().parents[1]
 VARIANTS = {

@@ -39,8 +39,8 @@ import yaml
 
 from quadsyn.controllers import terminal_region_nmpc as m
 from quadsyn.controllers.base import synthesize_entry
+from quadsyn.evaluate.metrics import chattering
 from quadsyn.models.translational import TranslationalPlant
-from quadsyn.report.metrics import chattering
 from quadsyn.sets import terminal_region as tr
 from quadsyn.sim.closed_loop import simulate
 from quadsyn.sim.plants import initial_state

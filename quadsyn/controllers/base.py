@@ -46,7 +46,7 @@ STATUSES = {
     "closed_form": "a closed-form law: no solve",
     "local": "no solve: the certified local law applies (dual mode inside the terminal set)",
 }
-# the statuses metrics counts as solver failures (one place; see quadsyn.report.metrics)
+# the statuses metrics counts as solver failures (one place; see quadsyn.evaluate.metrics)
 FAILED_STATUSES = ("failed", "relaxed")
 
 

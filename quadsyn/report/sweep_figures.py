@@ -10,21 +10,11 @@ import html
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..evaluate.sweep_stats import calibration
 from .html import figure_html, table_html, text
 
 SWEEP_METRICS = ("rmse", "steady_rmse", "max_abs_error", "steady_max_abs_error")
 AXES = ("x", "y", "z", "psi")
-
-
-def _where(value: float, band: dict) -> str:
-    """Where a flown value falls against a sweep's band."""
-    if value is None or band.get("p5") is None:
-        return "–"
-    if value < band["p5"]:
-        return "below p5"
-    if value > band["p95"]:
-        return "above p95"
-    return "inside p5–p95"
 
 
 def sweep_table(entry: dict) -> str:
@@ -46,32 +36,6 @@ def sweep_table(entry: dict) -> str:
             rows.append(["flown (the logged flight)", metric,
                          *[flown[metric][a] for a in AXES]])
     return table_html(["controller", "metric", *[f"{a} p5 / p50 / p95" for a in AXES]], rows)
-
-
-def flown_band(sweep: dict) -> tuple[str, dict]:
-    """(metric, {axis: band}) the flown steady-window RMSE is compared with: the error of the
-    pose the controller saw (``logged_steady_rmse``, what a log records) when the plant has a
-    sensor, else the true pose's."""
-    if sweep.get("logged_steady_rmse"):
-        return "logged_steady_rmse", sweep["logged_steady_rmse"]
-    return "steady_rmse", sweep["steady_rmse"]
-
-
-def calibration(flown: dict, sweep: dict) -> dict:
-    """Per axis: the flown value, the band, where it falls, the sharpness p95 / p5 and the
-    ratio of the flown value to the band's median."""
-    metric, band = flown_band(sweep)
-    out = {"metric": metric, "draws": sweep["runs"] - sweep["failed"], "axes": {}}
-    for a in AXES:
-        b, v = band.get(a) or {}, flown["steady_rmse"].get(a)
-        if v is None or b.get("p5") is None:
-            continue
-        out["axes"][a] = {"flown": v, "p5": b["p5"], "p50": b["p50"], "p95": b["p95"],
-                          "where": _where(v, b),
-                          "sharpness": b["p95"] / b["p5"] if b["p5"] > 0 else None,
-                          "flown_over_median": v / b["p50"] if b["p50"] > 0 else None}
-    out["inside"] = sum(1 for c in out["axes"].values() if c["where"].startswith("inside"))
-    return out
 
 
 def verdict_sentence(name: str, cal: dict) -> str:

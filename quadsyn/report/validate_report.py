@@ -17,12 +17,12 @@ import html
 import re
 
 from ..controllers import REGISTRY
+from ..evaluate.metrics import AXES, TOL, stated_constraints
+from ..evaluate.windows import SETTLE_FLOOR, SETTLE_FRACTION, STEADY_SEGMENT_FRACTION
 from . import style, verdict
 from . import validate_figures as vf
 from .certificates import certificates_section
 from .html import fmt, page, table_html, text
-from .metrics import AXES, TOL, stated_constraints
-from .windows import SETTLE_FLOOR, SETTLE_FRACTION, STEADY_SEGMENT_FRACTION
 
 
 def anchor(name: str) -> str:

@@ -1,7 +1,7 @@
 """The traces of one closed-loop run (:func:`quadsyn.sim.closed_loop.simulate`) and their tables.
 
 States, commands and reference on the integration grid; commands, step times and the
-controller's diagnostics at its control instants. The metrics of :mod:`quadsyn.report.metrics`
+controller's diagnostics at its control instants. The metrics of :mod:`quadsyn.evaluate.metrics`
 are computed from these (divergence too: a run that diverged has non-finite states).
 """
 

@@ -1,4 +1,5 @@
-"""Monte Carlo sweeps: seeded draws run on a process pool or a Dask cluster, then summarised.
+"""Monte Carlo sweeps: seeded draws run on a process pool or a Dask cluster (summarised by
+:mod:`quadsyn.evaluate.sweep_stats`).
 
 Draw ``i`` of a scenario is reproducible from (recipe name, scenario name, i, seed) alone:
 :func:`draw_seed` hashes them into a :class:`numpy.random.SeedSequence`, so the same draw gives
@@ -14,13 +15,12 @@ from __future__ import annotations
 
 import hashlib
 import traceback
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
 
 BACKENDS = ("local", "dask", "serial")
-PERCENTILES = {"p5": 5.0, "p50": 50.0, "p95": 95.0}
 
 
 def draw_seed(recipe: str, scenario: str, index: int, seed: int) -> np.random.SeedSequence:
@@ -87,25 +87,3 @@ def run_draws(fn: Callable, tasks: Sequence, backend: str = "local", *,
         if cluster is not None:
             cluster.close()
     return results
-
-
-def percentiles(values: Iterable[float]) -> dict:
-    """{p5, p50, p95, mean} of the finite values (None where there are none)."""
-    v = np.asarray([x for x in values if x is not None and np.isfinite(x)], float)
-    if v.size == 0:
-        return {**{k: None for k in PERCENTILES}, "mean": None}
-    return {**{k: float(np.percentile(v, q)) for k, q in PERCENTILES.items()},
-            "mean": float(v.mean())}
-
-
-def summarize(draws: Sequence[dict], metrics: Sequence[str]) -> dict:
-    """``{runs, failed, <metric>: {<axis>: {p5, p50, p95, mean}}}`` over successful draws.
-
-    Each draw is a ``_guarded`` record whose value maps metric -> {axis: number}.
-    """
-    ok = [d["value"] for d in draws if d["ok"]]
-    out: dict = {"runs": len(draws), "failed": len(draws) - len(ok)}
-    for m in metrics:
-        axes = sorted({a for v in ok for a in (v.get(m) or {})})
-        out[m] = {a: percentiles(v[m][a] for v in ok if v.get(m)) for a in axes}
-    return out

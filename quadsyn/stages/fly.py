@@ -18,7 +18,9 @@ import numpy as np
 from ..checks import check_float
 from ..controllers import REGISTRY
 from ..errors import QuadsynError, RecipeError
-from ..report.metrics import run_metrics
+from ..evaluate.metrics import run_metrics
+from ..evaluate.replay_band import draw_record
+from ..evaluate.trace_errors import error_metrics, logged_error, logged_metrics
 from ..sim.closed_loop import simulate
 from ..sim.perturbations import realize, streams
 from ..sim.plants import PlantSource, with_latency
@@ -138,7 +140,6 @@ def fly_task(task: tuple) -> dict:
         raise FloatingPointError("the closed loop diverged (non-finite state)")
     out = {k: m[k] for k in SWEEP_METRICS if k in m}
     if scenario.compare == "flown":              # the band the flight is drawn against
-        from ..sim.replay_band import draw_record
         t, e = logged_error(result)
         out["band"] = draw_record(t, e, scenario.duration_s, scenario.steady_after_s)
     return out
@@ -149,50 +150,8 @@ def flown_metrics(scenario, dt: float) -> dict:
     t = np.arange(int(round(scenario.duration_s / dt)) + 1) * dt
     e = scenario.reference.flown_error(t)
     keep = np.all(np.isfinite(e), axis=1)
-    from ..sim.replay_band import draw_record
     out = error_metrics(t[keep], e[keep], scenario.steady_after_s)
     rec = draw_record(t[keep], e[keep], scenario.duration_s, scenario.steady_after_s)
     out["trace"] = rec["trace"].astype(float).tolist()
     out["spectrum"] = rec["spectrum"].tolist()
     return out
-
-
-def logged_metrics(result, steady_after_s: float) -> dict:
-    """``logged_rmse`` and ``logged_steady_rmse``: the error of the pose the controller saw at
-    its samples (what a flight log records: the estimate, drift and noise included)."""
-    t, e = logged_error(result)
-    m = error_metrics(t, e, steady_after_s)
-    return {"logged_rmse": m["rmse"], "logged_steady_rmse": m["steady_rmse"]}
-
-
-def logged_error(result) -> tuple[np.ndarray, np.ndarray]:
-    """(control instants, reference - seen pose): the error a log records (the true pose's
-    error where the run had no sensor)."""
-    if result.control_pose is None:
-        return result.t, result.error
-    ref = np.column_stack([np.interp(result.control_t, result.t, result.ref[:, j])
-                           for j in range(4)])                 # the reference at the samples
-    e = ref - result.control_pose
-    e[:, 3] = np.angle(np.exp(1j * e[:, 3]))
-    return result.control_t, e
-
-
-def error_metrics(t: np.ndarray, e: np.ndarray, steady_after_s: float) -> dict:
-    """rmse, steady_rmse, max_abs_error, steady_max_abs_error per axis and position."""
-    axes = ("x", "y", "z", "psi")
-    pos = np.linalg.norm(e[:, :3], axis=1)
-    steady = t >= steady_after_s - 1e-12
-
-    def block(fn, sel):
-        return {**{a: float(fn(e[sel, j])) for j, a in enumerate(axes)},
-                "position": float(fn(pos[sel]))}
-
-    def rms(v):
-        return np.sqrt(np.mean(v ** 2))
-
-    def mx(v):
-        return np.abs(v).max()
-    everything = np.ones_like(steady)
-    return {"rmse": block(rms, everything), "steady_rmse": block(rms, steady),
-            "max_abs_error": block(mx, everything), "steady_max_abs_error": block(mx, steady),
-            "duration_s": float(t[-1]) if t.size else 0.0}

@@ -12,8 +12,10 @@ import pandas as pd
 from .. import progress
 from ..artifacts import check_output, staged_dir, write_json
 from ..errors import QuadsynError, RecipeError, ReplayWarning
+from ..evaluate.replay_band import summarize_band
+from ..evaluate.sweep_stats import calibration, summarize
 from ..recipe import Recipe, Scenario
-from ..sim.sweep import run_draws, summarize
+from ..sim.sweep import run_draws
 from ..spec import short
 from .common import read_controller, stage_dir
 from .fly import SWEEP_METRICS, build_controller, flown_metrics, fly, fly_task
@@ -109,7 +111,6 @@ def run_sweep(recipe: Recipe, folder: Path, runs: int, seed: int, backend: str =
         return [m for m in SWEEP_METRICS if any(m in (d.get("value") or {}) for d in ds)]
     summary = {scen: {name: summarize(ds, present(ds)) for name, ds in by.items()}
                for scen, by in groups.items()}
-    from ..sim.replay_band import summarize_band
     for scenario in recipe.validate.scenarios:       # compare: flown: the band of traces
         for name, ds in groups.get(scenario.name, {}).items():
             recs = [d["value"]["band"] for d in ds if d["ok"] and "band" in d["value"]]
@@ -188,7 +189,6 @@ def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | No
             for name, block in by.items():
                 metrics["scenarios"][scen]["controllers"][name]["sweep"] = {
                     "seed": seed, **block}
-        from ..report.sweep_figures import calibration
         for entry in metrics["scenarios"].values():
             if entry.get("flown"):
                 entry["calibration"] = {n: calibration(entry["flown"], c["sweep"])

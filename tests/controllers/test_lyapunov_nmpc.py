@@ -215,7 +215,7 @@ def test_per_axis_lyapunov_decrease_holds_axis_by_axis_and_stops_the_chattering(
     as the auxiliary input would (numpy laws, independent of the compiled step data), hence
     the sum too; on the Table 2 run the summed form reverses omega_ref several times a second
     and the per-axis form does not."""
-    from quadsyn.report.metrics import chattering
+    from quadsyn.evaluate.metrics import chattering
     ctrl = nmpc()
     x0 = np.array([0, 0, 1, 0, 0, 0, 0, 0.0])
     checked = []

@@ -12,8 +12,8 @@ import yaml
 from helpers import run_cli
 
 from quadsyn.controllers import linear_mpc as lm
+from quadsyn.evaluate.metrics import run_metrics
 from quadsyn.models import rigid_body as rb
-from quadsyn.report.metrics import run_metrics
 from quadsyn.sets.invariant import invariance_margin_lp
 from quadsyn.sets.polytope import Polytope
 from quadsyn.sim.closed_loop import simulate

@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from quadsyn.sim.sweep import draw_seed, percentiles, run_draws, summarize
+from quadsyn.evaluate.sweep_stats import percentiles, summarize
+from quadsyn.sim.sweep import draw_seed, run_draws
 
 
 def noisy_metric(task):

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from quadsyn.controllers.base import Constraints, is_failure
-from quadsyn.report.metrics import (
+from quadsyn.evaluate.metrics import (
     constraint_violations,
     diagnostics_summary,
     run_metrics,
@@ -102,7 +102,7 @@ def test_settling_time_never():
 
 
 def test_chattering_counts_reversals_and_travel_per_second():
-    from quadsyn.report.metrics import chattering
+    from quadsyn.evaluate.metrics import chattering
     t = np.arange(5) * 0.5                                  # a 2 s run
     U = np.column_stack([[0, 1, 0, 1, 0],                   # du = +1 -1 +1 -1: 3 reversals
                          [0, 0.1, 0.2, 0.3, 0.4],           # a ramp: none, travel 0.4

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from quadsyn.report.windows import control_period, segments, settling_time, window_metrics
+from quadsyn.evaluate.windows import control_period, segments, settling_time, window_metrics
 from quadsyn.sim.result import SimResult
 
 

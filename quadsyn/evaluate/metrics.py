@@ -20,7 +20,7 @@ TOL = 1e-6
 
 def settling_time(t: np.ndarray, err_norm: np.ndarray) -> float | None:
     """Time after which ``err_norm`` stays below 5 % of its initial value (never below the band
-    floor of :data:`quadsyn.report.windows.SETTLE_FLOOR`); None if it is outside at the end."""
+    floor of :data:`quadsyn.evaluate.windows.SETTLE_FLOOR`); None if it is outside at the end."""
     if not np.isfinite(err_norm[0]):
         return None
     ts = windows.settling_time(t, err_norm, err_norm[0])
