@@ -330,7 +330,7 @@ def motor_constraints(artifact: dict) -> Constraints:
 
 
 def motor_figures(artifacts: dict, traces: dict) -> list:
-    """The motor families' report figures (:mod:`quadsyn.report.motor_figures`, imported
+    """The motor families' report figures (:mod:`quadsyn.controllers.motor_figures`, imported
     here so that importing the controllers does not import matplotlib)."""
-    from ..report.motor_figures import figures
+    from .motor_figures import figures
     return figures(artifacts, traces)

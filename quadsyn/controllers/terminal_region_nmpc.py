@@ -244,9 +244,9 @@ def build(artifact: dict) -> TerminalSetNMPC:
 
 
 def figures(artifacts: dict, traces: dict) -> list:
-    """Both families' report figures, drawn together (:mod:`..report.terminal_region_figures`,
+    """Both families' report figures, drawn together (:mod:`.terminal_region_figures`,
     imported here so that importing the controllers does not import matplotlib)."""
-    from ..report.terminal_region_figures import figures as draw
+    from .terminal_region_figures import figures as draw
     return draw(artifacts, traces)
 
 

@@ -1,15 +1,8 @@
-"""Self-contained HTML pages: figures embedded as base64 PNG, tables from rows."""
+"""Self-contained HTML pages: tables from rows, text, one page (figures: quadsyn.plotting)."""
 
 from __future__ import annotations
 
-import base64
 import html
-import io
-
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
 
 STYLE = """body{font-family:system-ui,sans-serif;max-width:1150px;margin:2em auto;color:#222}
 h1{font-size:1.5em}h2{font-size:1.2em;border-bottom:1px solid #ccc;margin-top:1.6em}
@@ -28,14 +21,6 @@ figcaption{color:#555;font-size:.85em;text-align:center}.defs p{margin:.25em 0}
 .grid{display:grid;grid-template-columns:1fr 1fr;gap:6px 14px;align-items:start}
 .grid figure{margin:.4em 0}details{margin:.8em 0}summary{cursor:pointer}.prov table{font-size:.82em}
 .prov td{text-align:left;word-break:break-all}"""
-
-
-def figure_html(fig, alt: str = "") -> str:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
-    plt.close(fig)
-    data = base64.b64encode(buf.getvalue()).decode()
-    return f'<img alt="{html.escape(alt)}" src="data:image/png;base64,{data}">'
 
 
 def fmt(v, digits: int = 4) -> str:

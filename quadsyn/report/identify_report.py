@@ -9,7 +9,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..models.velocity import AXES, PARAM_NAMES
-from .html import figure_html, page, table_html, text
+from ..plotting import COMPACT_DPI, figure_html
+from .html import page, table_html, text
 
 UNITS = {"u_l": "m/s", "u_m": "m/s", "u_n": "m/s", "omega": "rad/s"}
 # the 18 parameters of eq. 20 by name and unit (mu_ref [m/s, rad/s] = M mu_dot + C mu)
@@ -198,7 +199,8 @@ def identify_report(result, metrics: dict, train, train_sims, val, val_sims, not
         sections.append("<h2>Input disturbance model</h2>" + text(dist["method"])
                         + figure_html(_spectrum_figure(result.model, train, train_sims, dist,
                                                        model_doc.get("sensing")),
-                                      "residual spectra and the fitted components")
+                                      "residual spectra and the fitted components",
+                                      dpi=COMPACT_DPI, caption=False)
                         + table_html(["axis", "flight-to-flight log-std of the power"],
                                      [[a, v["flight_log_std"]]
                                       for a, v in dist["axes"].items()]))
@@ -224,10 +226,12 @@ def identify_report(result, metrics: dict, train, train_sims, val, val_sims, not
         if part in res and logs:
             names = ", ".join(f"{g.name} ({_window(g)})" for g in logs)
             sections.append(figure_html(_correlation_figure(res[part], f"{part}: {names}"),
-                                        f"residual correlations {part}"))
+                                        f"residual correlations {part}", dpi=COMPACT_DPI,
+                                        caption=False))
     for logs, sims, part in ((train, train_sims, "training"), (val, val_sims, "validation")):
         for log, sim in zip(logs, sims):
             title = f"{part}: {log.name}, {_window(log)}"
             sections.append(f"<h3>{html.escape(title)}</h3>"
-                            + figure_html(_log_figure(log, sim, title), title))
+                            + figure_html(_log_figure(log, sim, title), title,
+                                          dpi=COMPACT_DPI, caption=False))
     return page("quadsyn identify — velocity-input model", sections)

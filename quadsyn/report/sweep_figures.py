@@ -11,7 +11,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..evaluate.sweep_stats import calibration
-from .html import figure_html, table_html, text
+from ..plotting import COMPACT_DPI, figure_html
+from .html import table_html, text
 
 SWEEP_METRICS = ("rmse", "steady_rmse", "max_abs_error", "steady_max_abs_error")
 AXES = ("x", "y", "z", "psi")
@@ -215,9 +216,11 @@ def sweep_section(scenario: str, entry: dict, draws=None) -> str:
     parts.append(sweep_table(entry))
     parts.append(flown_table(entry))
     for fig, what in replay_figures(entry):
-        parts.append(figure_html(fig, f"{html.escape(scenario)} {what}"))
+        parts.append(figure_html(fig, f"{html.escape(scenario)} {what}", dpi=COMPACT_DPI,
+                                 caption=False))
     fig = box_plots(scenario, draws, entry)
     if fig is not None:
-        parts.append(figure_html(fig, f"{html.escape(scenario)} sweep"))
+        parts.append(figure_html(fig, f"{html.escape(scenario)} sweep", dpi=COMPACT_DPI,
+                                 caption=False))
     parts.append(failed_draws(scenario, draws))
     return "".join(parts)

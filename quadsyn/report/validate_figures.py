@@ -3,7 +3,7 @@
 Every figure takes the traces of one scenario (``{controller: DataFrame}`` with the columns of
 :meth:`quadsyn.sim.result.SimResult.to_dataframe`, so a page rebuilt from ``traces/*.csv`` is
 the page the stage wrote), the controllers' stated constraints (the family contract) and the
-run metrics. Colours and line styles come from :mod:`quadsyn.report.style`; angles are drawn in
+run metrics. Colours and line styles come from :mod:`quadsyn.plotting`; angles are drawn in
 degrees, every axis names its unit, legends sit below the axes.
 """
 
@@ -12,7 +12,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from . import style
+from .. import plotting as style
 
 W = 5.8      # figure width [in]: two figures side by side on the page
 

@@ -16,11 +16,12 @@ from __future__ import annotations
 import html
 import re
 
+from .. import plotting
 from ..controllers import REGISTRY
 from ..evaluate.metrics import AXES, TOL, stated_constraints
 from ..evaluate.windows import SETTLE_FLOOR, SETTLE_FRACTION, STEADY_SEGMENT_FRACTION
-from . import style, verdict
 from . import validate_figures as vf
+from . import verdict
 from .certificates import certificates_section
 from .html import fmt, page, table_html, text
 
@@ -268,6 +269,7 @@ def _input_columns(traces: dict) -> set:
     return INPUT_COLUMNS & set(next(iter(traces.values())).columns)
 
 
+@plotting.style()               # the figures drawn and saved on the page take the look
 def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | None = None,
                     draws=None) -> str:
     """HTML for ``validate/report.html`` from metrics.json, the artifacts and the traces.
@@ -278,7 +280,7 @@ def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | No
     """
     from .sweep_figures import sweep_section
     prov = metrics.get("provenance", {})
-    style.use([c for e in metrics["scenarios"].values() for c in e["controllers"]])
+    plotting.use([c for e in metrics["scenarios"].values() for c in e["controllers"]])
     constraints = {n: stated_constraints(a) for n, a in artifacts.items()}
     items = [("verdict", "Verdict")]
     verdicts, bodies = [], []
@@ -295,7 +297,7 @@ def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | No
                      f"{verdict.describe(key)}."),
                 published_table(entry), scenario_tables(entry), sweep_section(scen, entry, draws)]
         body.append("<div class='grid'>" + "".join(
-            style.figure_html(fig, f"{scen}: {title}")
+            plotting.figure_html(fig, f"{scen}: {title}")
             for title, fig in scenario_figures(scen, entry, sr, constraints)) + "</div>")
         bodies.append("".join(body))
     fam = family_figures(artifacts, traces)
@@ -314,6 +316,6 @@ def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | No
         sections.append("<h2 id='family-figures'>Figures of the controller families</h2>")
         for heading, figs in fam:
             sections.append(f"<h3>{html.escape(heading)}</h3>")
-            sections.extend(style.figure_html(f, t) for t, f in figs)
+            sections.extend(plotting.figure_html(f, t) for t, f in figs)
     sections.append(certificates_section(artifacts))
     return page(f"quadsyn validate — {prov.get('recipe', '')}", sections)

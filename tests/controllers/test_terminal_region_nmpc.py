@@ -176,7 +176,7 @@ def test_tracks_an_offset_setpoint(qih_art):
 
 
 def test_figures(trn_art, qih_art):
-    from quadsyn.report.terminal_region_figures import ellipse_projection, figures
+    from quadsyn.controllers.terminal_region_figures import ellipse_projection, figures
     P, alpha = np.array(qih_art["P"]), qih_art["alpha"]
     e = ellipse_projection(P, alpha, 0, 3, n=2000)
     # the projection's extent along x is the support function sqrt(alpha (P^-1)_xx)

@@ -6,7 +6,7 @@ projection onto each (q, v_q) plane: ``{y : y' S^{-1} y <= alpha}`` with S the 2
 ``P^{-1}``) and the closed-loop traces (one DataFrame per (scenario, controller) with columns
 ``t, x, y, z, vx, vy, vz, T, phi, theta`` as :meth:`SimResult.to_dataframe` writes them; errors are
 taken against ``x_ref, y_ref, z_ref`` when present, the reference velocity being zero for a
-setpoint); colours are the report's per controller (:mod:`quadsyn.report.style`). Figures are built
+setpoint); colours are the report's per controller (:mod:`quadsyn.plotting`). Figures are built
 with :class:`matplotlib.figure.Figure`, no pyplot state.
 """
 
@@ -19,7 +19,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
-from . import style
+from .. import plotting
 
 AXES = ("x", "y", "z")
 
@@ -71,11 +71,11 @@ def set_projections(artifacts: dict, traces: dict) -> Figure:
             scens = list(dict.fromkeys(s for s, _ in traces))
             for (scen, ctrl), df in traces.items():
                 e, v = _errors(df, q)
-                ls = style.VARIANT_STYLES[scens.index(scen) % len(style.VARIANT_STYLES)] \
+                ls = plotting.VARIANT_STYLES[scens.index(scen) % len(plotting.VARIANT_STYLES)] \
                     if scens.index(scen) else "-"
-                ax.plot(e, v, lw=1.0, ls=ls, color=style.colour(ctrl),
+                ax.plot(e, v, lw=1.0, ls=ls, color=plotting.colour(ctrl),
                         label=f"{scen} / {ctrl}")
-                ax.plot(e[:1], v[:1], "o", ms=3, color=style.colour(ctrl))
+                ax.plot(e[:1], v[:1], "o", ms=3, color=plotting.colour(ctrl))
             ax.set_xlabel(f"{q} - {q}_ref [m]")
             ax.set_ylabel(f"v{q} [m/s]")
             ax.grid(alpha=0.3)
@@ -91,6 +91,7 @@ def set_projections(artifacts: dict, traces: dict) -> Figure:
     return fig
 
 
+@plotting.style()
 def figures(artifacts: dict, traces: dict) -> list[tuple[str, Figure]]:
     """``[(name, figure)]``: the terminal-set projections with every trajectory (the commands
     with their bounds are drawn per scenario by the validation report itself).

@@ -1,7 +1,7 @@
 import matplotlib.pyplot as plt
 import numpy as np
 
-from quadsyn.report import style
+from quadsyn import plotting as style
 
 
 def test_a_variant_takes_its_base_colour_with_its_own_line_style():
@@ -28,3 +28,27 @@ def test_noise_is_not_drawn_as_data():
     ax2.plot([0, 1], [0.0, 0.5])
     assert not style.clamp_noise(ax2, "m")
     plt.close("all")
+
+
+def test_importing_the_figure_modules_changes_no_rcparams():
+    """The look is applied only inside ``with style():`` (importing changes no rcParams but the
+    Agg backend)."""
+    import subprocess
+    import sys
+    code = ("import matplotlib; before = dict(matplotlib.rcParams)\n"
+            "import quadsyn.cli, quadsyn.report.validate_report, quadsyn.report.identify_report\n"
+            "import quadsyn.controllers.motor_figures\n"
+            "import quadsyn.controllers.terminal_region_figures\n"
+            "after = dict(matplotlib.rcParams)\n"
+            "print(sorted(k for k in before if before[k] != after[k]))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert set(eval(out.stdout)) <= {"backend", "backend_fallback"}
+
+
+def test_the_style_applies_inside_its_context_only():
+    import matplotlib
+    grid = matplotlib.rcParams["axes.grid"]
+    with style.style():
+        assert matplotlib.rcParams["axes.grid"] is True
+        assert matplotlib.rcParams["font.size"] == style.RC["font.size"]
+    assert matplotlib.rcParams["axes.grid"] == grid

@@ -1,4 +1,8 @@
-"""One look for every report figure: colour per controller, line style per variant, units.
+"""One look for every report figure: colour per controller, line style per variant, units, the
+figure style and the embedding of a figure in a page.
+
+The figure modules of the report and of the controller families draw with these helpers; this
+module imports nothing of quadsyn, so a controller family's figures beside it need no report/.
 
 A controller named ``base-variant`` (``kin-nodelay``, ``nmpc-abs``, ``ofmpc-kf``) is drawn in the
 colour of ``base`` with the variant's line style, so a variant sits beside its base in every
@@ -8,6 +12,10 @@ across the page.
 
 Units: lengths in m, every angle in degrees and angular rate in deg/s on the page (the
 artifacts and metrics.json stay SI, radians); :func:`display` converts a named quantity.
+
+The look (font sizes, grid, no offset on the axes) is applied only where a report draws:
+``with style():`` (or ``@style()`` on a figure function) around the figures' creation and
+saving; importing this module changes no ``matplotlib.rcParams``.
 """
 
 from __future__ import annotations
@@ -26,6 +34,7 @@ PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#1
            "#e377c2", "#7f7f7f", "#bcbd22")
 VARIANT_STYLES = ("--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)))
 DPI = 150                      # PNG at 150 dpi, shown at about 1x of a 1150 px page: sharp on HiDPI
+COMPACT_DPI = 90               # the identification page's and the sweep section's figures
 
 ANGLES = {"psi", "phi", "theta", "alpha", "beta", "gamma", "yaw", "e_psi"}
 RATES = {"omega", "omega_ref", "w_alpha", "w_beta", "w_gamma", "psi_rate"}
@@ -40,9 +49,14 @@ NOISE_FLOOR = {"m": 1e-3, "deg": 1e-2, "m/s": 1e-3, "deg/s": 1e-2, "m/s²": 1e-3
 _colours: dict[str, str] = {}
 _variants: dict[str, dict[str, object]] = {}
 
-plt.rcParams.update({"font.size": 10, "axes.titlesize": 10.5, "legend.fontsize": 9,
-                     "axes.labelsize": 10, "axes.grid": True, "grid.alpha": 0.3,
-                     "axes.formatter.useoffset": False})
+RC = {"font.size": 10, "axes.titlesize": 10.5, "legend.fontsize": 9, "axes.labelsize": 10,
+      "axes.grid": True, "grid.alpha": 0.3, "axes.formatter.useoffset": False}
+
+
+def style():
+    """The report's look for the figures drawn (and saved) inside: ``with style(): ...`` or
+    ``@style()`` on a function; the rcParams are restored on leaving."""
+    return plt.rc_context(RC)
 
 
 def base_and_variant(name: str) -> tuple[str, str]:
@@ -135,14 +149,18 @@ def legend_outside(fig, axes, ncol: int | None = None) -> None:
                    ncol=ncol or min(len(labels), 3), frameon=False)
 
 
-def figure_html(fig, alt: str = "", fig_id: str | None = None) -> str:
-    """The figure as an embedded PNG (``DPI``) inside a ``<figure>`` with its caption."""
+def figure_html(fig, alt: str = "", fig_id: str | None = None, dpi: int = DPI,
+                caption: bool = True) -> str:
+    """The figure as an embedded PNG at ``dpi``, inside a ``<figure>`` with its caption (with
+    ``caption=False``, the bare ``<img>``); the figure is closed."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=DPI, bbox_inches="tight",
+    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight",
                 metadata={"Software": None})           # no version string: bytes reproducible
     plt.close(fig)
     data = base64.b64encode(buf.getvalue()).decode()
+    img = f"<img alt=\"{html.escape(alt)}\" src=\"data:image/png;base64,{data}\">"
+    if not caption:
+        return img
     ident = f" id='{html.escape(fig_id)}'" if fig_id else ""
     cap = f"<figcaption>{html.escape(alt)}</figcaption>" if alt else ""
-    return (f"<figure{ident}><img alt=\"{html.escape(alt)}\" "
-            f"src=\"data:image/png;base64,{data}\">{cap}</figure>")
+    return f"<figure{ident}>{img}{cap}</figure>"

@@ -14,8 +14,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .. import plotting  # noqa: E402
 from ..sets.polytope import Polytope  # noqa: E402
-from . import style  # noqa: E402
 
 # (subsystem, pair of its state indices) shown for each terminal set
 PROJECTIONS = (("x", (1, 2)), ("x", (2, 3)), ("y", (1, 2)), ("y", (2, 3)), ("z", (0, 1)),
@@ -30,7 +30,7 @@ def terminal_set_figure(art: dict, controllers: list[str] | None = None):
         ts = sub["terminal_set"]
         P = Polytope(np.asarray(ts["A"], float), np.asarray(ts["b"], float))
         names = sub["states"]
-        scale = np.array([np.degrees(1.0) if style.unit(names[d]) in ("deg", "deg/s") else 1.0
+        scale = np.array([np.degrees(1.0) if plotting.unit(names[d]) in ("deg", "deg/s") else 1.0
                           for d in dims])
         poly = P.projection(dims) * scale
         if poly.shape[0] >= 3:
@@ -42,8 +42,8 @@ def terminal_set_figure(art: dict, controllers: list[str] | None = None):
             axis = ax.axvline if dims[0] == 1 else ax.axhline
             for v in (-lim, lim):
                 axis(v, color="k", ls="--", lw=0.8)
-        ax.set_xlabel(style.label(names[dims[0]]))
-        ax.set_ylabel(style.label(names[dims[1]]))
+        ax.set_xlabel(plotting.label(names[dims[0]]))
+        ax.set_ylabel(plotting.label(names[dims[1]]))
         ax.set_title(f"{s}: {ts['n_rows']} rows, {ts['vertex_count']} vertices, "
                      f"{ts['iterations']} it.", fontsize=9)
         ax.grid(True, alpha=0.3)
@@ -62,6 +62,7 @@ def _set_key(art: dict) -> str:
                       sort_keys=True)
 
 
+@plotting.style()
 def figures(artifacts: dict, traces: dict) -> list:
     """One terminal-set figure per distinct set of the motor-level artifacts (controllers that
     share a set share the figure).

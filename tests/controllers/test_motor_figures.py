@@ -5,8 +5,8 @@ import pytest
 
 from quadsyn.controllers import linear_mpc as lm
 from quadsyn.controllers import synthesize_entry
+from quadsyn.controllers.motor_figures import figures
 from quadsyn.models import rigid_body as rb
-from quadsyn.report.motor_figures import figures
 from quadsyn.sim.closed_loop import simulate
 from quadsyn.sim.references import Steps
 
