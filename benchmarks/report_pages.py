@@ -13,10 +13,13 @@ import sys
 from html import unescape
 from pathlib import Path
 
-from quadsyn.recipe import load_recipe
-from quadsyn.report.browser import render
-
 ROOT = Path(__file__).resolve().parents[1]
+sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
+
+from browser import render  # noqa: E402  (tests/browser.py, a test tool)
+
+from quadsyn.recipe import load_recipe  # noqa: E402
+
 RECIPES = ("quickstart", "paper_table2", "paper_table7", "quadcopter_mpc", "terminal_region")
 # bytes, content height [px] at 1280 px of validate/report.html at commit 20dcead
 BEFORE = {"quickstart": (351965, 2815), "paper_table2": (587749, 3872),

@@ -42,12 +42,13 @@ from .laws import (
     kinematic_law,
     kinematic_law_rate,
 )
+from .period import PERIOD_RANGE_S, PERIOD_WHY
 from .solver_cache import bind
 from .step_functions import build_baseline_step
 
 DEFAULT_PERIOD = 1.0 / 30.0   # the M100 SDK loop of the paper's flights
-PERIOD = number(positive=True, minimum=1e-3, maximum=10.0,   # a control period
-                why="s; a loop runs at 0.1 Hz to 1 kHz")
+PERIOD = number(positive=True, minimum=PERIOD_RANGE_S[0], maximum=PERIOD_RANGE_S[1],  # a period
+                why=PERIOD_WHY)
 _DIAG = np.arange(4)
 
 

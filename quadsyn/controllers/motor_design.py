@@ -38,6 +38,7 @@ from ..sets.invariant import (
 from ..sets.polytope import Polytope
 from ..spec import Spec, choice, flag, identifier, integer, keyed, number, option, required
 from .base import Constraints
+from .period import PERIOD_RANGE_S
 
 SET_TOL = 1e-9      # the LP, sampling and subset tests of quadsyn.sets decide to 1e-9
 MOTOR_TOL = 1e-12   # a motor exactly at its limit over the input box is allowed
@@ -103,7 +104,8 @@ class MotorSpec(Spec):
     extra_keys: ClassVar = ("type",)
     name: str = required(identifier())
     airframe: Any = option(_airframe, "default")
-    Ts: float = option(number(positive=True, minimum=1e-3, maximum=10.0,
+    Ts: float = option(number(positive=True, minimum=PERIOD_RANGE_S[0],
+                              maximum=PERIOD_RANGE_S[1],
                               why="s; a control loop runs at 0.1 Hz to 1 kHz"), 0.2)
     N: int = option(integer(minimum=1, maximum=500, why="prediction steps"), 20)
 

@@ -29,9 +29,9 @@ def _build(art: dict, path: Path):
                           f"{', '.join(EXPORTERS)}")
     if art.get("period_s") is not None:   # first: the command history is sized by it
         from ..checks import check_float
-        from ..stages.fly import PERIOD_RANGE_S
+        from ..controllers.period import PERIOD_RANGE_S, PERIOD_WHY
         check_float(art["period_s"], f"{path}: period_s", minimum=PERIOD_RANGE_S[0],
-                    maximum=PERIOD_RANGE_S[1], why="s; a loop runs at 0.1 Hz to 1 kHz")
+                    maximum=PERIOD_RANGE_S[1], why=PERIOD_WHY)
     try:
         return REGISTRY[kind].build(art)
     except QuadsynError as exc:                       # e.g. a model with a negative delay

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import casadi as ca
 
-DAQP_DIR = Path(__file__).parent / "daqp_c"
+from .._vendor import DAQP_C as DAQP_DIR
+
 DAQP_VERSION = "0.11.0"
 # the flags the daqp 0.11.0 wheel compiles DAQP with (its setup.py, less -DPROFILING, which only
 # times the solve): the exported solve takes the floating-point path of the Python one

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..checks import check_float
 from ..controllers import REGISTRY
+from ..controllers.period import PERIOD_RANGE_S, PERIOD_WHY
 from ..errors import QuadsynError, RecipeError
 from ..evaluate.metrics import run_metrics
 from ..evaluate.replay_band import draw_record
@@ -52,9 +53,6 @@ def make_plant(scenario, recipe, artifacts: dict, rngs: dict | None = None):
     return with_latency(plant, getattr(spec, "latency_s", 0.0)), factors
 
 
-PERIOD_RANGE_S = (1e-3, 10.0)     # the control periods a recipe may give (controllers.baseline)
-
-
 def build_controller(name: str, art: dict, where: str | None = None):
     """The ready controller of artifact ``art`` (the file ``where``, default ``<name>.yaml``):
     a file edited by hand so that it cannot be built (a missing key, a value of the wrong kind
@@ -63,7 +61,7 @@ def build_controller(name: str, art: dict, where: str | None = None):
     lo, hi = PERIOD_RANGE_S
     if art.get("period_s") is not None:       # checked first: the command history is sized by it
         check_float(art["period_s"], f"{where}: period_s", minimum=lo, maximum=hi,
-                    why="s; a loop runs at 0.1 Hz to 1 kHz")
+                    why=PERIOD_WHY)
     try:
         controller = REGISTRY[art["type"]].build(art)
     except QuadsynError as exc:

@@ -4,8 +4,7 @@ without a script or resource error, every figure decodes, and a screenshot is wr
 import re
 
 import pytest
-
-from quadsyn.report.browser import chromium, render, screenshot
+from browser import chromium, render, screenshot
 
 pytestmark = pytest.mark.skipif(chromium() is None, reason="chromium is not installed")
 

@@ -1,5 +1,7 @@
 """A report as a person sees it: rendered in headless Chromium, measured and photographed.
 
+A test tool (tests/report/test_browser.py, benchmarks/report_pages.py), not part of quadsyn.
+
 :func:`render` loads a page in headless Chromium (``/usr/bin/chromium`` or ``$CHROMIUM``) with a
 probe script injected first in ``<head>``: it records script and resource errors and, once the
 page has loaded, whether every ``<img>`` decoded (complete, ``naturalWidth > 0``) and the
