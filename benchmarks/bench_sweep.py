@@ -76,7 +76,7 @@ def main() -> None:
         for backend in ("serial", "local", "dask"):
             tic = time.perf_counter()
             tables[backend], _ = run_sweep(recipe, tmp / "synthesize", args.runs, args.seed,
-                                           backend, workers=args.workers, show_progress=False)
+                                           backend, workers=args.workers)
             times[backend] = time.perf_counter() - tic
         base = times["serial"]
         print(f"{'backend':8s} {'wall [s]':>9s} {'vs serial':>10s} {'per run [s]':>12s}  "

@@ -28,6 +28,7 @@ from quadsyn.identify.fit import IdentifyOptions, identify
 from quadsyn.identify.freerun import pooled_metrics
 from quadsyn.logs.flightlog import DataWarning
 from quadsyn.logs.readers import read_log
+from quadsyn.models.velocity import C_INDEX, M_INDEX
 
 M100 = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "m100"
 AXES = ("u_l", "u_m", "u_n", "omega")
@@ -166,8 +167,8 @@ def main():
     print("\n4. diagnostic only (fitted on the validation flight): second_order on Test4")
     o = identify(t4, IdentifyOptions(structure="second_order"))
     row("Test4 -> Test4: second_order", rmse_of(o.model, t4))
-    lag4 = o.model.params[[0, 2, 4, 7]] / o.model.params[[8, 10, 12, 17]] + o.model.delay_s
-    lag2 = p[[0, 2, 4, 7]] / p[[8, 10, 12, 17]] + d
+    lag4 = o.model.M_diagonal / o.model.C_diagonal + o.model.delay_s
+    lag2 = p[M_INDEX] / p[C_INDEX] + d
     print(f"{'effective lag m/c + tau [s], Test4 fit':<46}" + "".join(f"{x:8.3f}" for x in lag4))
     print(f"{'effective lag m/c + tau [s], Test2 fit':<46}" + "".join(f"{x:8.3f}" for x in lag2))
 

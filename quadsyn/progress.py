@@ -1,6 +1,7 @@
 """Progress of the long steps (compiling solvers, flying runs, sweeping), reported to stderr.
 
-Library code announces what it does through :func:`task` and :func:`compiling`; by default
+Library code announces what it does through :func:`task`, :func:`counter` and :func:`compiling`
+(this module is the one path of progress); by default
 nothing is shown (tests, scripts, a notebook). The command line installs a :class:`Reporter`
 (rich progress bars on a terminal, one plain line per event otherwise) unless ``--quiet``.
 Progress never reaches an artifact: it is written to stderr only.
@@ -58,6 +59,30 @@ class Reporter:
             yield advance
 
     @contextmanager
+    def counter(self, description: str, total: int):
+        if self.live:
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeElapsedColumn,
+            )
+            with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                          TimeElapsedColumn(), console=self.console, transient=False) as prog:
+                tid = prog.add_task(description, total=total)
+                yield lambda done, total: prog.update(tid, completed=done)
+        else:
+            shown = [0]
+
+            def tick(done: int, total: int):
+                tenth = done * 10 // max(total, 1)
+                if tenth > shown[0] or done == total:      # a line per tenth, and the last
+                    shown[0] = tenth
+                    self.console.print(f"{description}: {done}/{total}")
+            yield tick
+
+    @contextmanager
     def compiling(self, name: str):
         t0 = time.perf_counter()
         self.console.print(f"compiling {name} (generated C, cached for later runs) ...")
@@ -85,6 +110,17 @@ def task(description: str, total: int):
     else:
         with _reporter.task(description, total) as advance:
             yield advance
+
+
+@contextmanager
+def counter(description: str, total: int):
+    """``with counter("sweep", n) as tick: tick(done, total)``: for work whose results arrive
+    in any order (a sweep's draws), the count of those done."""
+    if _reporter is None:
+        yield lambda done, total: None
+    else:
+        with _reporter.counter(description, total) as tick:
+            yield tick
 
 
 @contextmanager

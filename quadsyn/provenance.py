@@ -7,18 +7,19 @@ given recipe, code and input files; the date is added by the page, never stored 
 
 from __future__ import annotations
 
-import hashlib
 import subprocess
 from pathlib import Path
 
-import yaml
-
 from . import __version__
+from .artifacts import sha256
+from .errors import QuadsynError
+from .safe_yaml import load_yaml
 
 
 def file_sha256(path) -> str | None:
+    """:func:`quadsyn.artifacts.sha256` of the file, None when it cannot be read."""
     try:
-        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+        return sha256(path)
     except OSError:
         return None
 
@@ -44,8 +45,8 @@ def _model_sources(path) -> list[dict]:
     """The model's ``sources`` (path, sha256), each path resolved against the model's folder."""
     from .artifacts import resolve_artifact_path
     try:
-        doc = yaml.safe_load(Path(path).read_text())
-    except (OSError, yaml.YAMLError):
+        doc = load_yaml(Path(path), QuadsynError)      # the hardened loader, as every reader
+    except QuadsynError:
         return []
     src = doc.get("sources") if isinstance(doc, dict) else None
     return [{"path": str(resolve_artifact_path(s.get("path"), Path(path).parent)),

@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 
 from .logs.flightlog import FlightLog, make_flight_log
-from .models.velocity import VelocityModel, diagonal_params
+from .models.velocity import C_INDEX, M_INDEX, VelocityModel, diagonal_params
 from .sim.rk4 import simulate_open_loop
 
 # a plausible M100-like parameter set (close to what the real Test2 flight identifies)
@@ -144,8 +144,8 @@ def closed_loop_flight(duration_s: float = 60.0, rate_hz: float = 30.0, *, seed:
     tf = np.arange(nf) * h
     delay_steps = np.round(TRUE_DELAY / h).astype(int)
     model = VelocityModel(TRUE_PARAMS, delay_steps * h)
-    m = TRUE_PARAMS[[0, 2, 4, 7]]
-    c = TRUE_PARAMS[[8, 10, 12, 17]]
+    m = TRUE_PARAMS[M_INDEX]
+    c = TRUE_PARAMS[C_INDEX]
     w = np.tile(np.geomspace(0.2, 4.0, 6), (4, 1)) * rng.uniform(0.9, 1.1, (4, 6))
     amp = np.array([[0.25], [0.25], [0.25], [0.3]]) / w          # position amplitude
     phase = rng.uniform(0, 2 * np.pi, (4, 6))

@@ -29,7 +29,7 @@ from quadsyn.controllers.base import (
     register,
 )
 from quadsyn.errors import RecipeError
-from quadsyn.models.velocity import PARAM_NAMES
+from quadsyn.models.velocity import DIAGONAL_PAIRS, PARAM_NAMES
 from quadsyn.recipe import load_recipe
 from quadsyn.spec import Spec, identifier, number, option, required
 from quadsyn.stages.synthesize import run_synthesize
@@ -112,8 +112,8 @@ M, C, KP, SAT, X_LIMIT, X_REF, T, DURATION = 0.5, 1.0, 0.2, 0.5, 1.0, 5.0, 0.1, 
 
 def _write(tmp_path):
     params = {k: 0.0 for k in PARAM_NAMES}
-    params.update({p: M for p in ("p1", "p3", "p5", "p8")})
-    params.update({p: C for p in ("p9", "p11", "p13", "p18")})
+    params.update({m: M for m, _ in DIAGONAL_PAIRS})
+    params.update({c: C for _, c in DIAGONAL_PAIRS})
     (tmp_path / "model.yaml").write_text(yaml.safe_dump({
         "kind": "velocity", "structure": "diagonal", "params": params,
         "delay_s": {"u_l": 0.0, "u_m": 0.0, "u_n": 0.0, "omega": 0.0},

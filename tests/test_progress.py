@@ -23,3 +23,20 @@ def test_silent_by_default_and_plain_lines_off_a_terminal():
     assert lines[:3] == ["validate: s × kin (1/2)", "validate: s × dyn (2/2)",
                          "compiling solver (generated C, cached for later runs) ..."]
     assert lines[3].startswith("compiled solver in ") and lines[4] == "identify: fitting"
+
+
+def test_a_counter_reports_draws_arriving_in_any_order():
+    import io
+    with progress.counter("sweep", 3) as tick:             # no reporter: nothing, no error
+        tick(1, 3)
+    buf = io.StringIO()
+    progress.install(progress.Reporter(buf))
+    try:
+        with progress.counter("sweep (local)", 20) as tick:
+            for done in range(1, 21):
+                tick(done, 20)
+    finally:
+        progress.install(None)
+    lines = buf.getvalue().splitlines()
+    assert lines[0] == "sweep (local): 2/20" and lines[-1] == "sweep (local): 20/20"
+    assert len(lines) == 10                                  # a line per tenth

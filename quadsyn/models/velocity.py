@@ -27,9 +27,10 @@ INPUT_NAMES = ("u_l_ref", "u_m_ref", "u_n_ref", "omega_ref")
 DIAGONAL_PAIRS = (("p1", "p9"), ("p3", "p11"), ("p5", "p13"), ("p8", "p18"))
 DIAGONAL = tuple(n for pair in zip(*DIAGONAL_PAIRS) for n in pair)   # p1 p3 p5 p8 p9 p11 p13 p18
 # the parameter layout: index into params (p1 = params[0]); used only in this module
-_M_DIAG = np.array([PARAM_NAMES.index(m) for m, _ in DIAGONAL_PAIRS])   # 0, 2, 4, 7
-_C_DIAG = np.array([PARAM_NAMES.index(c) for _, c in DIAGONAL_PAIRS])   # 8, 10, 12, 17
-_DIAG = np.concatenate([_M_DIAG, _C_DIAG])
+# their indices in the 18 parameters (the one place of these lists: use them, never a copy)
+M_INDEX = np.array([PARAM_NAMES.index(m) for m, _ in DIAGONAL_PAIRS])    # 0, 2, 4, 7
+C_INDEX = np.array([PARAM_NAMES.index(c) for _, c in DIAGONAL_PAIRS])    # 8, 10, 12, 17
+DIAGONAL_INDEX = np.concatenate([M_INDEX, C_INDEX])
 
 
 def param_index(name: str) -> int:
@@ -40,8 +41,8 @@ def param_index(name: str) -> int:
 def diagonal_params(m_diagonal, c_diagonal) -> np.ndarray:
     """The 18 parameters of a decoupled model with diagonals M = diag(m), C = diag(c)."""
     p = np.zeros(len(PARAM_NAMES))
-    p[_M_DIAG] = m_diagonal
-    p[_C_DIAG] = c_diagonal
+    p[M_INDEX] = m_diagonal
+    p[C_INDEX] = c_diagonal
     return p
 # structure second_order: mu_dot joins the state, one coefficient J2 per axis (eq. S1)
 SECOND_ORDER_STATES = ("u_l_dot", "u_m_dot", "u_n_dot", "omega_dot")
@@ -175,7 +176,7 @@ class VelocityModel:
             return np.concatenate([jacobian(x[3], self.dx, self.dy) @ mu, mdot, acc2])
         if self._diagonal_only:
             # offsets zero: M and C are diagonal, eq. 20 decouples per axis
-            acc = (u - p[_C_DIAG] * mu) / p[_M_DIAG]
+            acc = (u - p[C_INDEX] * mu) / p[M_INDEX]
             c, s = np.cos(x[3]), np.sin(x[3])
             return np.array([c * mu[0] - s * mu[1], s * mu[0] + c * mu[1], mu[2], mu[3],
                              acc[0], acc[1], acc[2], acc[3]])
@@ -206,12 +207,12 @@ class VelocityModel:
     @property
     def M_diagonal(self) -> np.ndarray:
         """(p1, p3, p5, p8): the diagonal of M, the whole of it with offsets zero (eq. 20)."""
-        return self.params[_M_DIAG]
+        return self.params[M_INDEX]
 
     @property
     def C_diagonal(self) -> np.ndarray:
         """(p9, p11, p13, p18): the diagonal of C, the whole of it with offsets zero (eq. 20)."""
-        return self.params[_C_DIAG]
+        return self.params[C_INDEX]
 
     def M(self, omega: float) -> np.ndarray:
         return inertia_matrix(self.params, omega, self.dx, self.dy)
@@ -289,7 +290,7 @@ class VelocityModel:
                 raise ModelError(f"{source}: the inertia matrix M of eq. 20 is singular at "
                                  f"omega = {w:.2f} rad/s (condition number {cond:.3g}); "
                                  "p1, p3, p5, p8 must be non-zero")
-        pd = self.params[_DIAG]
+        pd = self.params[DIAGONAL_INDEX]
         if np.any(pd <= 0):
             raise ModelError(f"{source}: the diagonal parameters {', '.join(DIAGONAL)} "
                              "should be positive for a stable model but are "

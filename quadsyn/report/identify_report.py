@@ -8,7 +8,7 @@ import html
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..models.velocity import AXES, PARAM_NAMES
+from ..models.velocity import AXES, DIAGONAL, PARAM_NAMES
 from ..plotting import COMPACT_DPI, figure_html
 from .html import page, table_html, text
 
@@ -25,8 +25,7 @@ PARAM_INFO = {
     "p15": ("C_omega,m (dx omega^2)", "s/m^2"), "p16": ("C_omega,x (dx^2 omega^2)", "s^2/m^2"),
     "p17": ("C_omega,y (dy^2 omega^2)", "s^2/m^2"), "p18": ("C_omega", "1"),
 }
-IN_STRUCTURE = {"diagonal": {"p1", "p3", "p5", "p8", "p9", "p11", "p13", "p18"},
-                "second_order": {"p1", "p3", "p5", "p8", "p9", "p11", "p13", "p18"},
+IN_STRUCTURE = {"diagonal": set(DIAGONAL), "second_order": set(DIAGONAL),
                 "full": set(PARAM_NAMES)}
 
 

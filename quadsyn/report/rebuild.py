@@ -16,9 +16,9 @@ import tempfile
 from pathlib import Path
 
 import pandas as pd
-import yaml
 
 from ..errors import OutputError, RecipeError
+from ..safe_yaml import load_yaml
 from . import verdict
 from .html import page, text
 
@@ -52,7 +52,7 @@ def load_run(run_dir: Path) -> tuple[Path, dict, dict, dict]:
             traces[(scen, ctrl)] = pd.read_csv(csv)
             art = synth / f"{ctrl}.yaml"
             if ctrl not in artifacts and art.is_file():
-                artifacts[ctrl] = yaml.safe_load(art.read_text())
+                artifacts[ctrl] = load_yaml(art, RecipeError)
     return folder, metrics, dict(sorted(artifacts.items())), traces   # the stage's order
 
 

@@ -25,6 +25,7 @@ from ..errors import RecipeError
 from ..models import rigid_body as rb
 from ..models import translational as tm
 from ..models import velocity_loop as vl
+from ..models.velocity import C_INDEX, M_INDEX
 from ..spec import (
     Spec,
     choice,
@@ -335,7 +336,7 @@ class RigidBodyPlantSpec(PlantOptions):
 
 
 # -- mismatch of an identified model ----------------------------------------------------------
-M_LINEAR, M_YAW, C_DIAG = (0, 2, 4), 7, (8, 10, 12, 17)     # p1 p3 p5 | p8 | p9 p11 p13 p18
+M_LINEAR, M_YAW, C_DIAG = M_INDEX[:3], M_INDEX[3], C_INDEX   # p1 p3 p5 | p8 | p9 p11 p13 p18
 
 
 def scaled_model(model, factors: dict):

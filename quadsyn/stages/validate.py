@@ -89,12 +89,12 @@ def sweep_tasks(recipe: Recipe, folder: Path, runs: int, seed: int) -> list[tupl
 
 
 def run_sweep(recipe: Recipe, folder: Path, runs: int, seed: int, backend: str = "local",
-              scheduler: str | None = None, workers: int | None = None,
-              show_progress: bool = True):
-    """(draws table, {scenario: {controller: summary}}) of the sweep."""
+              scheduler: str | None = None, workers: int | None = None):
+    """(draws table, {scenario: {controller: summary}}) of the sweep; its progress goes through
+    :mod:`quadsyn.progress` (silent unless the command line installed a reporter)."""
     import pandas as pd
     tasks = sweep_tasks(recipe, folder, runs, seed)
-    with _progress(len(tasks), f"sweep ({backend})", show_progress) as tick:
+    with progress.counter(f"sweep ({backend})", len(tasks)) as tick:
         draws = run_draws(fly_task, tasks, backend, scheduler=scheduler, workers=workers,
                           progress=tick)
     rows, groups = [], {}
@@ -118,31 +118,6 @@ def run_sweep(recipe: Recipe, folder: Path, runs: int, seed: int, backend: str =
                 summary[scenario.name][name]["band"] = summarize_band(
                     recs, scenario.duration_s, scenario.steady_after_s)
     return pd.DataFrame(rows), summary
-
-
-class _progress:
-    """A rich progress bar on stderr (silent when ``show`` is False or stderr is no terminal
-    and the sweep is short)."""
-
-    def __init__(self, total: int, label: str, show: bool):
-        self.total, self.label, self.show = total, label, show
-
-    def __enter__(self):
-        if not self.show:
-            return lambda done, total: None
-        from rich.console import Console
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
-        self.bar = Progress("[progress.description]{task.description}", BarColumn(),
-                            MofNCompleteColumn(), TimeElapsedColumn(),
-                            console=Console(stderr=True), transient=False)
-        self.bar.start()
-        task = self.bar.add_task(self.label, total=self.total)
-        return lambda done, total: self.bar.update(task, completed=done)
-
-    def __exit__(self, *exc):
-        if self.show:
-            self.bar.stop()
-        return False
 
 
 def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | None = None,

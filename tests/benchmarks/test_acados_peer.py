@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from helpers import ROOT
 
-from quadsyn.models.velocity import VelocityModel
+from quadsyn.models.velocity import M_INDEX, VelocityModel
 
 
 def _load(name):
@@ -29,7 +29,7 @@ def test_worker_model_is_the_velocity_model_with_offsets_and_coupling():
     peer = _load("acados_peer")
     rng = np.random.default_rng(3)
     params = rng.uniform(0.1, 0.5, 18)
-    params[[0, 2, 4, 7]] += 1.0                       # a well-conditioned M
+    params[M_INDEX] += 1.0                            # a well-conditioned M
     m = VelocityModel(params, np.zeros(4), dx=0.12, dy=-0.07)
     f = peer.velocity_f(ca, params.tolist(), m.dx, m.dy)
     for _ in range(5):

@@ -234,7 +234,7 @@ def test_per_axis_lyapunov_decrease_holds_axis_by_axis_and_stops_the_chattering(
             a, b, u_aux = ctrl._lyapunov(t, x, ref)
             lo, hi = ctrl._box()
             u = ctrl(t, x, ref)
-            m, G = MODEL.params[[0, 2, 4, 7]], np.ones(4)
+            m, G = MODEL.M_diagonal, np.ones(4)
             mt = -a * m / G
             vdot_aux = -G * mt * np.tanh(mt)                    # K3 = K4 = I
             share = a * (u - u_aux)                             # V_dot_j(u) - V_dot_j(u_aux)

@@ -10,7 +10,6 @@ expected one, checks the stderr line and that a refusal wrote nothing.
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import os
 import re
 import shutil
@@ -22,6 +21,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
+
+from quadsyn.artifacts import sha256
 
 CORPUS = Path(__file__).resolve().parent / "corpus"
 MAX_LINE = 400          # a stderr line longer than this quotes too much (paths and key lists
@@ -60,7 +61,7 @@ def snapshot(root: Path) -> dict[str, tuple]:
             elif p.is_dir():
                 out[rel] = ("dir",)
             elif p.is_file():
-                out[rel] = ("file", st.st_size, hashlib.sha256(p.read_bytes()).hexdigest())
+                out[rel] = ("file", st.st_size, sha256(p))
             else:
                 out[rel] = ("special", st.st_mode)
     return out

@@ -11,9 +11,10 @@ from quadsyn.errors import LogError
 from quadsyn.identify.fit import IdentifyOptions, identify
 from quadsyn.identify.instrumental import first_stage, laguerre
 from quadsyn.logs.flightlog import DataWarning, make_flight_log
+from quadsyn.models.velocity import C_INDEX
 from quadsyn.synthetic import TRUE_DELAY, TRUE_PARAMS, closed_loop_flight, closed_loop_log
 
-C_IDX = [8, 10, 12, 17]        # p9, p11, p13, p18: the damping-like (inverse gain) parameters
+C_IDX = C_INDEX                # p9, p11, p13, p18: the damping-like (inverse gain) parameters
 
 
 @pytest.fixture(scope="module")

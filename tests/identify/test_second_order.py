@@ -37,7 +37,7 @@ def test_second_order_structure_is_recovered_and_stated():
     doc = r.model.to_dict()
     assert doc["structure"] == "second_order" and set(doc["J2"]) == {"u_l", "u_m", "u_n", "omega"}
     red = r.model.first_order()
-    extra = r.model.j2 / r.model.params[[0, 2, 4, 7]]           # T = J2 / m per axis
+    extra = r.model.j2 / r.model.M_diagonal           # T = J2 / m per axis
     np.testing.assert_allclose(red.delay_s, r.model.delay_s + extra)
     back = VelocityModel.from_dict(doc)
     np.testing.assert_allclose(back.j2, r.model.j2)

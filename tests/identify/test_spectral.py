@@ -57,11 +57,8 @@ def test_position_drift_recovered():
 
 
 def _velocity_model(m=0.3, c=0.9):
-    from quadsyn.models.velocity import VelocityModel
-    p = np.zeros(18)
-    p[[0, 2, 4, 7]] = m
-    p[[8, 10, 12, 17]] = c
-    return VelocityModel(params=p, delay_s=np.zeros(4))
+    from quadsyn.models.velocity import VelocityModel, diagonal_params
+    return VelocityModel(params=diagonal_params([m] * 4, [c] * 4), delay_s=np.zeros(4))
 
 
 def _disturbed_logs(powers, sigma=0.1, tau=1.5, noise=0.01, T=200.0, seed=3, m=0.3, c=0.9):

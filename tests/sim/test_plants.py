@@ -78,9 +78,9 @@ def test_bad_plants(value, message):
 
 
 def test_model_plant_path_resolves_against_the_recipe_folder(tmp_path):
-    from quadsyn.models.velocity import PARAM_NAMES
+    from quadsyn.models.velocity import DIAGONAL, PARAM_NAMES
     doc = {"kind": "velocity", "structure": "diagonal",
-           "params": {k: 1.0 if k in ("p1", "p3", "p5", "p8", "p9", "p11", "p13", "p18") else 0.0
+           "params": {k: 1.0 if k in DIAGONAL else 0.0
                       for k in PARAM_NAMES},
            "delay_s": {"u_l": 0, "u_m": 0, "u_n": 0, "omega": 0},
            "point_of_interest": {"dx": 0.0, "dy": 0.0}}

@@ -88,7 +88,7 @@ def test_a_crashing_draw_is_reported_with_its_seed(tiny, monkeypatch):
         return real(recipe, scenario, artifacts, name, index, seed)
     monkeypatch.setattr(fly_mod, "fly", crash_on_one)
     recipe = load_recipe(tiny / "r.yaml")
-    table, summary = run_sweep(recipe, tiny / "synthesize", 3, 9, "serial", show_progress=False)
+    table, summary = run_sweep(recipe, tiny / "synthesize", 3, 9, "serial")
     assert summary["hover"]["kin"]["runs"] == 3 and summary["hover"]["kin"]["failed"] == 1
     bad = table[~table["ok"]]
     assert bad["draw"].tolist() == [1] and bad["seed"].tolist() == [9]
@@ -172,3 +172,17 @@ def test_sweep_and_replay_keys_refused_at_load(tmp_path):
         assert pytest.importorskip("re").search(pattern, err), err
     code, _, err = run_cli("validate", tmp_path / "r.yaml", "--backend", "spark")
     assert code == 2 and "--backend should be one of local, dask, serial" in err
+
+
+def test_quiet_prints_no_sweep_bar_and_progress_counts_the_draws(tiny):
+    # one progress path (quadsyn.progress): --quiet silences the sweep's count as the rest
+    code, _, err = run_cli("--quiet", "validate", tiny / "r.yaml", "--controllers",
+                           tiny / "synthesize", "--out", tiny / "quiet", "--runs", "2",
+                           "--backend", "serial")
+    assert code == 0, err
+    assert "sweep" not in err and "2/2" not in err and "━" not in err, err
+    code, _, err = run_cli("--progress", "validate", tiny / "r.yaml", "--controllers",
+                           tiny / "synthesize", "--out", tiny / "shown", "--runs", "2",
+                           "--backend", "serial")
+    assert code == 0, err
+    assert "sweep (serial): 2/2" in err, err
