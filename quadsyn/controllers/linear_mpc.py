@@ -114,7 +114,6 @@ class SubsystemMPC:
         self._PhiF = self.Hf @ Phi[(N - 1) * n:]
         Acon = np.vstack([self._Ax, rows_f])
         self.n_con = Acon.shape[0]
-        self._Acon = Acon
         self.qp_matrices = (2 * H, Acon)                     # kept for C export
         self.qp = dense_qp(2 * H, Acon, solver, via_casadi)
         self.ss_map = steady_state_map(A, B, C)

@@ -128,14 +128,6 @@ def u_ref_slice(layout: dict) -> slice:
     return slice(start, start + layout["nu"] * layout["N"])
 
 
-def unpack(w: np.ndarray, layout: dict):
-    """(X (N+1, 8), U (N, 4)) from the decision vector."""
-    nx, nu, N = layout["nx"], layout["nu"], layout["N"]
-    X = w[: nx * (N + 1)].reshape(N + 1, nx)
-    U = w[nx * (N + 1):].reshape(N, nu)
-    return X, U
-
-
 def simulate_ocp_model(model: VelocityModel, spec: OcpSpec, x0, hist, U) -> np.ndarray:
     """The OCP's own prediction for given inputs (for checks): X (N+1, 8).
 

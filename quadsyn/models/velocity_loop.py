@@ -30,7 +30,6 @@ import numpy as np
 
 from . import rigid_body as rb
 from .velocity import INPUT_NAMES
-from .velocity import STATE_NAMES as OBS_NAMES
 
 M100 = rb.M100       # the M100-class airframe (its sources are stated in rigid_body)
 
@@ -125,7 +124,6 @@ class VelocityLoopPlant:
         lag = self.loop.motor_tau > 0
         self.state_names = rb.STATE_NAMES + ("xi_l", "xi_m", "xi_n") + \
             (("u1_applied", "u2_applied", "u3_applied", "u4_applied") if lag else ())
-        self.observed_names = OBS_NAMES
         self.u_hover = np.zeros(4)                       # hover: zero velocity command
         self._hover_thrust = rb.trim(self.airframe)[1]
         self._kv, self._ki = np.asarray(self.loop.k_v, float), np.asarray(self.loop.k_i, float)
@@ -212,7 +210,6 @@ class AttitudeLoopPlant:
         lag = self.loop.motor_tau > 0
         self.state_names = rb.STATE_NAMES + \
             (("u1_applied", "u2_applied", "u3_applied", "u4_applied") if lag else ())
-        self.observed_names = ("x", "y", "z", "vx", "vy", "vz")
         self.u_hover = np.array([self.airframe.g, 0.0, 0.0])
         self.u_min = np.array([0.0, -self.loop.tilt_max, -self.loop.tilt_max])
         self.u_max = np.array([self.T_limit, self.loop.tilt_max, self.loop.tilt_max])

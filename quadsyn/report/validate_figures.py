@@ -27,7 +27,7 @@ def _stacked(fig, axs, title: str):
     style.legend_outside(fig, axs)
     return fig
 
-def paths(scen: str, traces: dict):
+def paths(traces: dict):
     """The path in the x-y and x-z planes with the reference."""
     fig, axs = plt.subplots(1, 2, figsize=(W, 3.4), layout="constrained")
     first = next(iter(traces.values()))
@@ -56,7 +56,7 @@ def _shade_windows(ax, windows: dict | None) -> None:
             ax.axvline(seg["t_start"], color="0.4", ls=":", lw=0.9)
 
 
-def tracking_errors(scen: str, traces: dict, metrics: dict):
+def tracking_errors(traces: dict, metrics: dict):
     """Reference minus actual per axis over time (x, y, z in m; yaw in deg), steady windows
     white and transient windows grey."""
     fig, axs = plt.subplots(4, 1, figsize=(W, 6.4), sharex=True, layout="constrained")
@@ -100,7 +100,7 @@ def _draw_bounds(ax, constraints, names, i, scale) -> None:
                 _bound_lines(ax, c, [v], scale, False)
 
 
-def inputs(scen: str, traces: dict, inputs_of: list, constraints: dict):
+def inputs(traces: dict, inputs_of: list, constraints: dict):
     """The commands sent (held between control instants) with each controller's input bounds."""
     n = len(inputs_of)
     fig, axs = plt.subplots(n, 1, figsize=(W, 1.35 * n + 1.0), sharex=True,
@@ -127,7 +127,7 @@ def control_samples(df, period: float | None):
     return ct, np.minimum(np.searchsorted(t, ct - 1e-9), len(t) - 1)
 
 
-def input_rates(scen: str, traces: dict, inputs_of: list, constraints: dict, metrics: dict):
+def input_rates(traces: dict, inputs_of: list, constraints: dict, metrics: dict):
     """Change of each command per control step of the controllers that state rate limits, with
     the limits; None when no controller of the scenario states one."""
     limited = [c for c in traces if constraints.get(c) is not None
@@ -163,7 +163,7 @@ def input_rates(scen: str, traces: dict, inputs_of: list, constraints: dict, met
     return _stacked(fig, axs, "change of the command per control step, with the rate limits")
 
 
-def bounded_states(scen: str, traces: dict, constraints: dict):
+def bounded_states(traces: dict, constraints: dict):
     """States that a controller bounds (e.g. roll and pitch of the motor level), with the
     bounds, or None when no controller bounds a state of the trace."""
     cols = []
@@ -194,7 +194,7 @@ def bounded_states(scen: str, traces: dict, constraints: dict):
     return _stacked(fig, axs, "states the controllers bound, with their bounds")
 
 
-def solve_time_cdf(scen: str, metrics: dict):
+def solve_time_cdf(metrics: dict):
     """Empirical distribution of the controller step time, with each control period marked
     (a step that takes longer than the period would miss its deadline on a flight computer)."""
     fig, ax = plt.subplots(figsize=(W, 3.4), layout="constrained")

@@ -246,18 +246,18 @@ def family_figures(artifacts: dict, traces: dict) -> list[tuple[str, list]]:
     return out
 
 
-def scenario_figures(scen: str, entry: dict, traces: dict, constraints: dict) -> list:
+def scenario_figures(entry: dict, traces: dict, constraints: dict) -> list:
     cs = entry["controllers"]
     first = next(iter(traces.values()))
     in_names = [c for c in first.columns if c in _input_columns(traces)]
     # in pairs, side by side: errors | commands, path | step times, rates | bounded states
-    figs = [("tracking error per axis", vf.tracking_errors(scen, traces, cs)),
-            ("commands with their bounds", vf.inputs(scen, traces, in_names, constraints)),
-            ("path", vf.paths(scen, traces)),
-            ("step time distribution", vf.solve_time_cdf(scen, cs)),
-            ("change of the commands per step", vf.input_rates(scen, traces, in_names,
+    figs = [("tracking error per axis", vf.tracking_errors(traces, cs)),
+            ("commands with their bounds", vf.inputs(traces, in_names, constraints)),
+            ("path", vf.paths(traces)),
+            ("step time distribution", vf.solve_time_cdf(cs)),
+            ("change of the commands per step", vf.input_rates(traces, in_names,
                                                                constraints, cs)),
-            ("bounded states", vf.bounded_states(scen, traces, constraints))]
+            ("bounded states", vf.bounded_states(traces, constraints))]
     return [(t, f) for t, f in figs if f is not None]
 
 
@@ -298,7 +298,7 @@ def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | No
                 published_table(entry), scenario_tables(entry), sweep_section(scen, entry, draws)]
         body.append("<div class='grid'>" + "".join(
             plotting.figure_html(fig, f"{scen}: {title}")
-            for title, fig in scenario_figures(scen, entry, sr, constraints)) + "</div>")
+            for title, fig in scenario_figures(entry, sr, constraints)) + "</div>")
         bodies.append("".join(body))
     fam = family_figures(artifacts, traces)
     if fam:

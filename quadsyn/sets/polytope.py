@@ -69,10 +69,6 @@ class Polytope:
     def intersect(self, other: Polytope) -> Polytope:
         return Polytope(np.vstack([self.A, other.A]), np.concatenate([self.b, other.b]))
 
-    def scaled(self, lam: float) -> Polytope:
-        """lam * P = {x : A x <= lam b}."""
-        return Polytope(self.A, lam * self.b)
-
     def contains(self, x, tol: float = 1e-9) -> np.ndarray | bool:
         """Whether x (n,) or each row of x (k, n) satisfies A x <= b + tol."""
         x = np.asarray(x, float)

@@ -341,7 +341,10 @@ def _unwrapped(p: np.ndarray) -> np.ndarray:
     return p
 
 
+# the logs read in this process, by their reading arguments (not by the recipe key, which only
+# names them in errors); bounded: past LOGS_KEPT the oldest is dropped (read again if needed)
 _LOGS: dict = {}
+LOGS_KEPT = 16
 
 
 def _read_log(path, fmt, columns, variables, time, key):
@@ -358,6 +361,8 @@ def _read_log(path, fmt, columns, variables, time, key):
         if log.desired is None:
             raise RecipeError(f"{key}.path: {path} has no desired trajectory (map x_d, y_d, z_d, "
                               "psi_d with variables or columns)")
+        while len(_LOGS) >= LOGS_KEPT:
+            _LOGS.pop(next(iter(_LOGS)))
         _LOGS[k] = log
     return _LOGS[k]
 

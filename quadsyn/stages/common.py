@@ -9,8 +9,6 @@ from ..errors import RecipeError
 from ..models.velocity import VelocityModel
 from ..recipe import Recipe
 
-STAGES = ("identify", "synthesize", "validate")
-
 
 def stage_dir(recipe: Recipe, stage: str, out: Path | None) -> Path:
     """The stage's folder: ``out`` or runs/<recipe>/<stage>."""
