@@ -24,23 +24,13 @@ or rate limits, b is relaxed to what the saturated u_aux achieves, so u_aux (sat
 feasible; it is also the fallback when a solve fails.
 
 ``lyapunov.form: per_axis`` (the default) asks the same decrease of every axis' share of V
-(:meth:`LyapunovNMPC._axis_bounds`), four bounds on u_0 whose sum is the half-space above. The
-summed form (``form: sum``) lets the axis whose command is cheapest in the cost pay for the
-others' deficit: on the Table 2 run that is omega_ref, which then alternates between about -1.8
-and +1.7 rad/s from one step to the next (ipopt does the same: it is the problem, not the
-solver) and turns the vehicle off psi_ref; per axis, no axis can pay for another.
-
+(:meth:`LyapunovNMPC._axis_bounds`), four bounds on u_0 whose sum is the half-space above; the
+summed form (``form: sum``) lets the axis whose command is cheapest pay for the others' deficit.
 Per axis, the decrease is asked twice: at the instant (V_dot_j as above) and over the period T
 the command is held (the controller is sampled-data): V_j at the end of the hold no higher than
-under u_aux. The instantaneous condition alone asks nothing of an axis at mu_tilde_j = 0
-(V_dot_j = 0 for every u, e.g. yaw at rest on psi_ref), and its feasible side flips from one
-side of u_aux_j to the other as mu_tilde_j changes sign. On the Table 2 run the first step is
-the only one of 600 with mu_tilde_omega = 0: the NMPC (ipopt too: the OCP's optimum steers with
-yaw, with or without the body-frame box) turned omega_ref to -0.77 rad/s, and the yaw-axis
-bound, active from the next step on, let psi return only at the auxiliary loop's rate (peak
-0.085 rad at 1.2 s, yaw RMSE 0.018 rad where both baselines hold psi = 0 exactly); u_m_ref
-reversed from step to step as mu_tilde_m changed sign. The hold condition is continuous in
-mu_tilde_j and holds an axis at mu_tilde_j = 0 at u_aux_j.
+under u_aux. The hold condition is continuous in mu_tilde_j and holds an axis at mu_tilde_j = 0
+at u_aux_j, where the instantaneous one asks nothing. Why both forms and both conditions were
+needed, as measured on the Table 2 run: ``benchmarks/README.md`` (Lyapunov-constrained NMPC).
 
 Deterministic by default (``deadline: iterations``): a solve has an iteration budget (RTI: one
 Gauss-Newton step, ``warmup_iterations`` on a cold start; ipopt: ``max_iter``), and only a solve
@@ -55,11 +45,10 @@ linearization and condensing generated as C, DAQP for the dense QP; several step
 start). ``hessian_refresh: n`` condenses and factors the Gauss-Newton Hessian H_c every n-th
 step and keeps it in between (default 5; 1: every step, the plain RTI; both are exported to C);
 gradient, prediction and constraints are exact at every step, so the iteration's fixed points are
-the NLP's KKT points (on Table 2 the closed loop's RMSE agrees with ipopt's to 1e-5 m for n = 1
-and 5; n = 5 takes the median step from 0.48 to 0.18 ms, ``benchmarks/bench_rti_parts.py``).
-``ipopt`` solves the NLP to convergence, warm-started from the shifted solution. Their measured
-step times and closed-loop agreement are in ``benchmarks/README.md`` (``benchmarks/bench_nmpc.py``
-regenerates them; ``benchmarks/bench_rti_parts.py`` splits a ``fast`` step into its parts).
+the NLP's KKT points. ``ipopt`` solves the NLP to convergence, warm-started from the shifted
+solution. Their measured step times and closed-loop agreement are in ``benchmarks/README.md``
+(``benchmarks/bench_nmpc.py`` regenerates them; ``benchmarks/bench_rti_parts.py`` splits a
+``fast`` step into its parts).
 """
 
 from __future__ import annotations
