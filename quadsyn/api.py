@@ -464,7 +464,7 @@ def read_controller(path: PathLike) -> Controller:
         of the wrong kind or shape, a control period out of range).
     """
     from .controllers.artifact import build_controller
-    from .stages.common import read_controller as read
+    from .controllers.artifact import read_controller as read
     path = _path(path, "path")
     if not path.is_file():
         raise RecipeError(f"{path}: " + ("is not a regular file (expected a synthesized "

@@ -34,17 +34,16 @@ from ..spec import (  # noqa: F401  (array, block, finite_tree: the families' ar
     text,
     vector,
 )
+from .period import PERIOD_RANGE_S, PERIOD_WHY
 
 FORMAT = 1                              # the controller-artifact format this version writes
-PERIOD_RANGE_S = (1e-3, 10.0)           # a control loop runs at 0.1 Hz to 1 kHz
 LEVELS = ("velocity", "thrust_attitude", "motor")
 
 
 def period_check(v, k):
     """A control period [s] in :data:`PERIOD_RANGE_S`."""
     lo, hi = PERIOD_RANGE_S
-    return number(positive=True, minimum=lo, maximum=hi,
-                  why="s; a loop runs at 0.1 Hz to 1 kHz")(v, k)
+    return number(positive=True, minimum=lo, maximum=hi, why=PERIOD_WHY)(v, k)
 
 
 def _format(v, k):
@@ -130,3 +129,22 @@ def build_controller(name: str, art: dict, where: str | None = None):
         return family.build(art)
     except QuadsynError as exc:          # e.g. a model with a negative delay
         raise RecipeError(f"{where}: {exc}") from None
+
+
+def read_controller(path, error=RecipeError) -> dict:
+    """A synthesized controller YAML, checked by its family's artifact spec (exit 2 naming the
+    file and key), its ``model_source.path`` resolved against the folder it was read from
+    (written relative to it; absolute in artifacts of older versions)."""
+    from pathlib import Path
+
+    from ..artifacts import read_yaml, resolve_artifact_path
+    doc = read_yaml(path, error=error)
+    try:
+        parse_artifact(artifact_family(doc, str(path)), doc, str(path))
+    except RecipeError as exc:
+        raise error(str(exc)) from None
+    src = doc.get("model_source")
+    if isinstance(src, dict) and isinstance(src.get("path"), str) and src["path"]:
+        doc["model_source"] = {**src, "path": str(resolve_artifact_path(src["path"],
+                                                                         Path(path).parent))}
+    return doc

@@ -51,6 +51,7 @@ from ..spec import (
 )
 from .artifact import ArtifactSpec, array, block, period_check
 from .base import Constraints
+from .period import PERIOD_RANGE_S
 
 SET_TOL = 1e-9      # the LP, sampling and subset tests of quadsyn.sets decide to 1e-9
 MOTOR_TOL = 1e-12   # a motor exactly at its limit over the input box is allowed
@@ -121,7 +122,8 @@ class MotorSpec(TypedSpec):
     name: str = required(identifier(), doc="the controller's name (artifact file name)")
     airframe: Any = option(_airframe, "default",
                            doc="a shipped airframe name or {base, <overrides>}")
-    Ts: float = option(number(positive=True, minimum=1e-3, maximum=10.0,
+    Ts: float = option(number(positive=True, minimum=PERIOD_RANGE_S[0],
+                              maximum=PERIOD_RANGE_S[1],
                               why="s; a control loop runs at 0.1 Hz to 1 kHz"), 0.2,
                        doc="sampling time of the controller", unit="s")
     N: int = option(integer(minimum=1, maximum=500, why="prediction steps"), 20,
@@ -360,9 +362,9 @@ def motor_constraints(artifact: dict) -> Constraints:
 
 
 def motor_figures(artifacts: dict, traces: dict) -> list:
-    """The motor families' report figures (:mod:`quadsyn.report.motor_figures`, imported
+    """The motor families' report figures (:mod:`quadsyn.controllers.motor_figures`, imported
     here so that importing the controllers does not import matplotlib)."""
-    from ..report.motor_figures import figures
+    from .motor_figures import figures
     return figures(artifacts, traces)
 
 

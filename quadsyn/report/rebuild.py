@@ -17,8 +17,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..controllers.artifact import read_controller
 from ..errors import OutputError, RecipeError
-from ..stages.common import read_controller
 from . import verdict
 from .html import page, text
 
@@ -40,7 +40,7 @@ def load_run(run_dir: Path) -> tuple[Path, dict, dict, dict]:
         metrics = json.loads((folder / "metrics.json").read_text())
     except ValueError as exc:
         raise RecipeError(f"{folder / 'metrics.json'}: is not valid JSON ({exc})") from None
-    from ..stages.metrics_file import check_metrics
+    from ..evaluate.metrics_file import check_metrics
     check_metrics(metrics, str(folder / "metrics.json"))
     synth = folder.parent / "synthesize"
     artifacts, traces = {}, {}

@@ -16,13 +16,14 @@ from __future__ import annotations
 import html
 import re
 
+from .. import plotting
 from ..controllers import REGISTRY
-from . import style, verdict
+from ..evaluate.metrics import AXES, TOL, stated_constraints
+from ..evaluate.windows import SETTLE_FLOOR, SETTLE_FRACTION, STEADY_SEGMENT_FRACTION
 from . import validate_figures as vf
+from . import verdict
 from .certificates import certificates_section
 from .html import fmt, page, table_html, text
-from .metrics import AXES, TOL, stated_constraints
-from .windows import SETTLE_FLOOR, SETTLE_FRACTION, STEADY_SEGMENT_FRACTION
 
 
 def anchor(name: str) -> str:
@@ -245,18 +246,18 @@ def family_figures(artifacts: dict, traces: dict) -> list[tuple[str, list]]:
     return out
 
 
-def scenario_figures(scen: str, entry: dict, traces: dict, constraints: dict) -> list:
+def scenario_figures(entry: dict, traces: dict, constraints: dict) -> list:
     cs = entry["controllers"]
     first = next(iter(traces.values()))
     in_names = [c for c in first.columns if c in _input_columns(traces)]
     # in pairs, side by side: errors | commands, path | step times, rates | bounded states
-    figs = [("tracking error per axis", vf.tracking_errors(scen, traces, cs)),
-            ("commands with their bounds", vf.inputs(scen, traces, in_names, constraints)),
-            ("path", vf.paths(scen, traces)),
-            ("step time distribution", vf.solve_time_cdf(scen, cs)),
-            ("change of the commands per step", vf.input_rates(scen, traces, in_names,
+    figs = [("tracking error per axis", vf.tracking_errors(traces, cs)),
+            ("commands with their bounds", vf.inputs(traces, in_names, constraints)),
+            ("path", vf.paths(traces)),
+            ("step time distribution", vf.solve_time_cdf(cs)),
+            ("change of the commands per step", vf.input_rates(traces, in_names,
                                                                constraints, cs)),
-            ("bounded states", vf.bounded_states(scen, traces, constraints))]
+            ("bounded states", vf.bounded_states(traces, constraints))]
     return [(t, f) for t, f in figs if f is not None]
 
 
@@ -268,6 +269,7 @@ def _input_columns(traces: dict) -> set:
     return INPUT_COLUMNS & set(next(iter(traces.values())).columns)
 
 
+@plotting.style()               # the figures drawn and saved on the page take the look
 def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | None = None,
                     draws=None) -> str:
     """HTML for ``validate/report.html`` from metrics.json, the artifacts and the traces.
@@ -278,7 +280,7 @@ def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | No
     """
     from .sweep_figures import sweep_section
     prov = metrics.get("provenance", {})
-    style.use([c for e in metrics["scenarios"].values() for c in e["controllers"]])
+    plotting.use([c for e in metrics["scenarios"].values() for c in e["controllers"]])
     constraints = {n: stated_constraints(a) for n, a in artifacts.items()}
     items = [("verdict", "Verdict")]
     verdicts, bodies = [], []
@@ -295,8 +297,8 @@ def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | No
                      f"{verdict.describe(key)}."),
                 published_table(entry), scenario_tables(entry), sweep_section(scen, entry, draws)]
         body.append("<div class='grid'>" + "".join(
-            style.figure_html(fig, f"{scen}: {title}")
-            for title, fig in scenario_figures(scen, entry, sr, constraints)) + "</div>")
+            plotting.figure_html(fig, f"{scen}: {title}")
+            for title, fig in scenario_figures(entry, sr, constraints)) + "</div>")
         bodies.append("".join(body))
     fam = family_figures(artifacts, traces)
     if fam:
@@ -314,6 +316,6 @@ def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | No
         sections.append("<h2 id='family-figures'>Figures of the controller families</h2>")
         for heading, figs in fam:
             sections.append(f"<h3>{html.escape(heading)}</h3>")
-            sections.extend(style.figure_html(f, t) for t, f in figs)
+            sections.extend(plotting.figure_html(f, t) for t, f in figs)
     sections.append(certificates_section(artifacts))
     return page(f"quadsyn validate — {prov.get('recipe', '')}", sections)

@@ -4,35 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..artifacts import read_yaml, resolve_artifact_path
-from ..controllers.artifact import artifact_family, parse_artifact
-from ..errors import RecipeError
 from ..models.model_file import read_model_file
 from ..models.velocity import VelocityModel
 from ..recipe import Recipe
-
-STAGES = ("identify", "synthesize", "validate")
 
 
 def stage_dir(recipe: Recipe, stage: str, out: Path | None) -> Path:
     """The stage's folder: ``out`` or runs/<recipe>/<stage>."""
     return Path(out) if out is not None else Path("runs") / recipe.name / stage
-
-
-def read_controller(path: Path, error=RecipeError) -> dict:
-    """A synthesized controller YAML, checked by its family's artifact spec (exit 2 naming the
-    file and key), its ``model_source.path`` resolved against the folder it was read from
-    (written relative to it; absolute in artifacts of older versions)."""
-    doc = read_yaml(path, error=error)
-    try:
-        parse_artifact(artifact_family(doc, str(path)), doc, str(path))
-    except RecipeError as exc:
-        raise error(str(exc)) from None
-    src = doc.get("model_source")
-    if isinstance(src, dict) and isinstance(src.get("path"), str) and src["path"]:
-        doc["model_source"] = {**src, "path": str(resolve_artifact_path(src["path"],
-                                                                         Path(path).parent))}
-    return doc
 
 
 def load_model(path: Path) -> VelocityModel:

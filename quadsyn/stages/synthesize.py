@@ -20,7 +20,7 @@ def synthesize_all(recipe: Recipe, model_path: Path | None = None,
     A controller built on a velocity model records it as ``model_source: {path, sha256}``, the
     path relative to the synthesize folder (``out``, else runs/<recipe>/synthesize) by the rule
     of :func:`quadsyn.artifacts.artifact_path`; readers resolve it against the folder the
-    controller YAML is read from (:func:`quadsyn.stages.common.read_controller`).
+    controller YAML is read from (:func:`quadsyn.controllers.artifact.read_controller`).
     """
     folder = stage_dir(recipe, "synthesize", out)
     if not recipe.controllers:

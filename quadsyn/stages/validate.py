@@ -12,12 +12,15 @@ import pandas as pd
 from .. import progress
 from ..artifacts import check_output, staged_dir, write_json
 from ..checks import short
+from ..controllers.artifact import read_controller
 from ..errors import QuadsynError, RecipeError, ReplayWarning
+from ..evaluate.metrics_file import FORMAT as METRICS_FORMAT
+from ..evaluate.replay_band import summarize_band
+from ..evaluate.sweep_stats import calibration, summarize
 from ..recipe import Recipe, Scenario
-from ..sim.sweep import run_draws, summarize
-from .common import read_controller, stage_dir
+from ..sim.sweep import run_draws
+from .common import stage_dir
 from .fly import SWEEP_METRICS, build_controller, flown_metrics, fly, fly_task
-from .metrics_file import FORMAT as METRICS_FORMAT
 
 
 def load_controllers(recipe: Recipe, folder: Path | None, out: Path | None) -> dict[str, dict]:
@@ -88,12 +91,12 @@ def sweep_tasks(recipe: Recipe, folder: Path, runs: int, seed: int) -> list[tupl
 
 
 def run_sweep(recipe: Recipe, folder: Path, runs: int, seed: int, backend: str = "local",
-              scheduler: str | None = None, workers: int | None = None,
-              show_progress: bool = True):
-    """(draws table, {scenario: {controller: summary}}) of the sweep."""
+              scheduler: str | None = None, workers: int | None = None):
+    """(draws table, {scenario: {controller: summary}}) of the sweep; its progress goes through
+    :mod:`quadsyn.progress` (silent unless the command line installed a reporter)."""
     import pandas as pd
     tasks = sweep_tasks(recipe, folder, runs, seed)
-    with _progress(len(tasks), f"sweep ({backend})", show_progress) as tick:
+    with progress.counter(f"sweep ({backend})", len(tasks)) as tick:
         draws = run_draws(fly_task, tasks, backend, scheduler=scheduler, workers=workers,
                           progress=tick)
     rows, groups = [], {}
@@ -110,7 +113,6 @@ def run_sweep(recipe: Recipe, folder: Path, runs: int, seed: int, backend: str =
         return [m for m in SWEEP_METRICS if any(m in (d.get("value") or {}) for d in ds)]
     summary = {scen: {name: summarize(ds, present(ds)) for name, ds in by.items()}
                for scen, by in groups.items()}
-    from ..sim.replay_band import summarize_band
     for scenario in recipe.validate.scenarios:       # compare: flown: the band of traces
         for name, ds in groups.get(scenario.name, {}).items():
             recs = [d["value"]["band"] for d in ds if d["ok"] and "band" in d["value"]]
@@ -118,31 +120,6 @@ def run_sweep(recipe: Recipe, folder: Path, runs: int, seed: int, backend: str =
                 summary[scenario.name][name]["band"] = summarize_band(
                     recs, scenario.duration_s, scenario.steady_after_s)
     return pd.DataFrame(rows), summary
-
-
-class _progress:
-    """A rich progress bar on stderr (silent when ``show`` is False or stderr is no terminal
-    and the sweep is short)."""
-
-    def __init__(self, total: int, label: str, show: bool):
-        self.total, self.label, self.show = total, label, show
-
-    def __enter__(self):
-        if not self.show:
-            return lambda done, total: None
-        from rich.console import Console
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
-        self.bar = Progress("[progress.description]{task.description}", BarColumn(),
-                            MofNCompleteColumn(), TimeElapsedColumn(),
-                            console=Console(stderr=True), transient=False)
-        self.bar.start()
-        task = self.bar.add_task(self.label, total=self.total)
-        return lambda done, total: self.bar.update(task, completed=done)
-
-    def __exit__(self, *exc):
-        if self.show:
-            self.bar.stop()
-        return False
 
 
 def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | None = None,
@@ -190,7 +167,6 @@ def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | No
             for name, block in by.items():
                 metrics["scenarios"][scen]["controllers"][name]["sweep"] = {
                     "seed": seed, **block}
-        from ..report.sweep_figures import calibration
         for entry in metrics["scenarios"].values():
             if entry.get("flown"):
                 entry["calibration"] = {n: calibration(entry["flown"], c["sweep"])

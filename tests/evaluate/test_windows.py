@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from quadsyn.report.windows import control_period, segments, settling_time, window_metrics
+from quadsyn.evaluate.windows import control_period, segments, settling_time, window_metrics
 from quadsyn.sim.result import SimResult
 
 
@@ -74,7 +74,8 @@ def test_control_period_requested_and_actual():
     r = _run(t, np.zeros((101, 4)), np.zeros((101, 4)), control_t=ct)
     p = control_period(r, {"type": "kinematic", "period_s": 1 / 30})
     assert p["requested"] == pytest.approx(1 / 30) and p["actual"] == pytest.approx(1 / 30)
-    assert control_period(r, {"type": "lyapunov_nmpc", "horizon_s": 1.0, "steps": 20})["requested"] == 0.05
+    shooting = {"type": "lyapunov_nmpc", "horizon_s": 1.0, "steps": 20}
+    assert control_period(r, shooting)["requested"] == 0.05
 
 
 def test_a_disturbance_from_rest_is_judged_on_position_not_yaw():
