@@ -293,6 +293,32 @@ def load_recipe(path, identify_logs=None, simulate_log_only: bool = False) -> Re
         raise type(exc)(f"{path}: {exc}") from None
 
 
+IDENTIFIED_BLOCKS = {"disturbance": ("gauss_markov", "spectral"), "sensing": ("spectral",)}
+
+
+def check_identified_blocks(validate, identify, model: Path | None) -> None:
+    """A plant option ``disturbance: identified`` (or ``sensing: identified``) needs that block
+    in the model.yaml the plant is built on: checked at load time where the recipe decides it
+    (the plant's own ``path``, the recipe's ``model``, or the identify section it will run);
+    only a model found through the synthesized controllers is left to validate."""
+    from .models.model_file import read_model_file
+    for scenario in validate.scenarios:
+        plant = scenario.plant
+        for name, how in IDENTIFIED_BLOCKS.items():
+            if getattr(plant, name, "none") != "identified":
+                continue
+            key = f"{scenario.key}.plant.{name}"
+            source = getattr(plant, "resolved", None) or model
+            if source is not None:
+                if not read_model_file(source).get(name):
+                    raise RecipeError(f"{key}: identified, but {source} has no {name} block "
+                                      f"(identify with disturbance: {' or '.join(how)})")
+            elif identify is not None and identify.disturbance not in how:
+                raise RecipeError(f"{key}: identified, but identify.disturbance is "
+                                  f"{short(identify.disturbance)}: the model it writes has no "
+                                  f"{name} block (set it to {' or '.join(how)})")
+
+
 def _recipe(path: Path, data) -> Recipe:
     from .controllers import REGISTRY
     data = check_keys(data, "recipe", TOP_KEYS, required=("name",))
@@ -320,6 +346,8 @@ def _recipe(path: Path, data) -> Recipe:
     validate = ValidateConfig.parse(data["validate"], "validate",
                                     ValidateContext(base, levels)) \
         if data.get("validate") is not None else None
+    if validate is not None:
+        check_identified_blocks(validate, identify, model)
     simulate_log = None
     if data.get("simulate_log") is not None:
         simulate_log = SimulateLogConfig.parse(data["simulate_log"], "simulate_log",
