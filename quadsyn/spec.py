@@ -383,3 +383,16 @@ def array(shape: tuple | None = None) -> FieldCheck:
             raise RecipeError(f"{k} has shape {a.shape} but should be {tuple(shape)}")
         return v
     return FieldCheck(check, "array" if shape is None else f"array {tuple(shape)}", "finite")
+
+
+def format_version(current: int, what: str, stage: str, error: type[Exception] = RecipeError
+                   ) -> FieldCheck:
+    """The ``format`` of an artifact read back: an integer from 1 to ``current`` (a file a newer
+    quadsyn wrote is refused, naming the ``stage`` that writes ``what`` again)."""
+    def check(v, k):
+        n = check_int(v, k, minimum=1)
+        if n > current:
+            raise error(f"{k} is {n} but this quadsyn reads {what} of format {current} at "
+                        f"most; {stage} again with this version")
+        return n
+    return FieldCheck(check, "integer", f"1 to {current}")

@@ -17,20 +17,16 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import RecipeError
-from ..spec import (  # noqa: F401  (array, block, finite_tree: the families' artifact checks)
+from ..spec import (
     Spec,
-    array,
     block,
     choice,
-    finite_tree,
+    format_version,
     identifier,
-    integer,
-    mapping,
     number,
     option,
     optional,
     required,
-    short,
     text,
     vector,
 )
@@ -46,12 +42,7 @@ def period_check(v, k):
     return number(positive=True, minimum=lo, maximum=hi, why=PERIOD_WHY)(v, k)
 
 
-def _format(v, k):
-    n = integer(minimum=1)(v, k)
-    if n > FORMAT:
-        raise RecipeError(f"{k} is {n} but this quadsyn reads controller artifacts of format "
-                          f"{FORMAT} at most; synthesize again with this version")
-    return n
+_format = format_version(FORMAT, "controller artifacts", "synthesize")
 
 
 def velocity_model(v, k):

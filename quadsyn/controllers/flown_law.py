@@ -37,6 +37,7 @@ from ..errors import RecipeError
 from ..sim.references import LogSpec
 from ..spec import (
     TypedSpec,
+    block,
     choice,
     described,
     identifier,
@@ -47,7 +48,7 @@ from ..spec import (
     optional,
     required,
 )
-from .artifact import block, gains, kept
+from .artifact import gains, kept
 from .base import Family, register
 from .baseline import (
     COMMAND_DERIVATIVES,

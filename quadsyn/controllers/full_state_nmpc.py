@@ -22,8 +22,7 @@ import numpy as np
 from ..certificates import certificate, check
 from ..models import rigid_body as rb
 from ..sim.rk4 import rk4_step
-from ..spec import choice, integer, number, option, required, vector
-from .artifact import array
+from ..spec import array, choice, integer, number, option, required, vector
 from .base import Family, SynthesisContext, register
 from .motor_design import (
     MotorArtifact,

@@ -38,6 +38,8 @@ from ..sets.invariant import (
 from ..sets.polytope import Polytope
 from ..spec import (
     TypedSpec,
+    array,
+    block,
     choice,
     described,
     flag,
@@ -49,7 +51,7 @@ from ..spec import (
     required,
     text,
 )
-from .artifact import ArtifactSpec, array, block, period_check
+from .artifact import ArtifactSpec, period_check
 from .base import Constraints
 from .period import PERIOD_RANGE_S
 

@@ -22,8 +22,7 @@ from scipy.signal import place_poles
 from ..certificates import check
 from ..checks import check_vector
 from ..errors import RecipeError, SynthesisError
-from ..spec import Spec, choice, described, flag, number, option, required, vector
-from .artifact import block
+from ..spec import Spec, block, choice, described, flag, number, option, required, vector
 from .base import Family, SynthesisContext, register
 from .linear_mpc import LinearMPC
 from .motor_design import (

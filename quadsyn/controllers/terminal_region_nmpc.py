@@ -21,6 +21,8 @@ from ..sets import certificate as cert
 from ..sets import terminal_region as tr
 from ..spec import (
     TypedSpec,
+    array,
+    block,
     choice,
     described,
     either,
@@ -37,7 +39,7 @@ from ..spec import (
     vector,
     weight,
 )
-from .artifact import ArtifactSpec, array, block, kept, period_check
+from .artifact import ArtifactSpec, kept, period_check
 from .base import Family, SynthesisContext, input_constraints, register
 from .terminal_set_controller import THRUST_COSTS, TerminalSetNMPC
 

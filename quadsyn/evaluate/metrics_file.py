@@ -11,17 +11,22 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..errors import RecipeError
-from ..spec import Spec, block, identifier, integer, number, option, optional, required, text
+from ..spec import (
+    Spec,
+    block,
+    format_version,
+    identifier,
+    number,
+    option,
+    optional,
+    required,
+    text,
+)
 
 FORMAT = 1
 
 
-def _format(v, k):
-    n = integer(minimum=1)(v, k)
-    if n > FORMAT:
-        raise RecipeError(f"{k} is {n} but this quadsyn reads metrics files of format {FORMAT} "
-                          "at most; validate again with this version")
-    return n
+_format = format_version(FORMAT, "metrics files", "validate")
 
 
 def named(check):

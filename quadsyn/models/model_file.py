@@ -15,17 +15,22 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ModelError, QuadsynError
-from ..spec import Spec, block, choice, finite_tree, integer, number, option, optional, text
+from ..spec import (
+    Spec,
+    block,
+    choice,
+    finite_tree,
+    format_version,
+    number,
+    option,
+    optional,
+    text,
+)
 
 FORMAT = 1
 
 
-def _format(v, k):
-    n = integer(minimum=1)(v, k)
-    if n > FORMAT:
-        raise ModelError(f"{k} is {n} but this quadsyn reads model files of format {FORMAT} "
-                         "at most; identify again with this version")
-    return n
+_format = format_version(FORMAT, "model files", "identify", ModelError)
 
 
 def _listed(v, k):
