@@ -32,7 +32,8 @@ def _result(err_x, t, U=None, diagnostics=None):
 def test_metrics_of_a_trace_with_known_errors():
     t = np.linspace(0.0, 10.0, 1001)
     e = 2.0 * np.exp(-t)                        # x error only
-    m = run_metrics(_result(e, t), {"type": "kinematic"}, _Plant(), steady_after_s=5.0)
+    m = run_metrics(_result(e, t), {"type": "kinematic", "period_s": 0.1}, _Plant(),
+                    steady_after_s=5.0)
     # RMSE = sqrt(mean(4 e^{-2t})) on the grid
     assert m["rmse"]["x"] == pytest.approx(np.sqrt(np.mean(4 * np.exp(-2 * t))))
     assert m["rmse"]["y"] == 0.0
@@ -75,7 +76,8 @@ def test_run_metrics_reads_the_constraints_the_family_states():
     t = np.linspace(0, 1, 11)
     U = np.zeros((11, 2))
     U[5:, 0] = 0.6
-    art = {"type": "lyapunov_nmpc", "u_min": None, "u_max": None, "du_max": [0.5, 0.5],
+    art = {"type": "lyapunov_nmpc", "period_s": 0.1, "u_min": None, "u_max": None,
+           "du_max": [0.5, 0.5],
            "state_bounds": {"x": [-1.0, 1.0]}}
     assert run_metrics(_result(np.zeros(11), t, U), art, _Plant(), 0.5)[
         "constraint_violations"] == 1
@@ -85,8 +87,8 @@ def test_solver_failures_count_failed_statuses():
     t = np.linspace(0, 1, 5)
     diags = [{"status": s, "fallback": s == "failed", "iterations": i}
              for i, s in enumerate(("solved", "failed", "relaxed", "over_budget", "solved"))]
-    m = run_metrics(_result(np.zeros(5), t, diagnostics=diags), {"type": "kinematic"},
-                    _Plant(), 0.5)
+    art = {"type": "kinematic", "period_s": 0.1}
+    m = run_metrics(_result(np.zeros(5), t, diagnostics=diags), art, _Plant(), 0.5)
     assert m["solver_failures"] == 2                  # failed and relaxed
     assert is_failure("failed") and not is_failure("over_budget") and not is_failure(None)
     d = m["diagnostics"]
