@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import warnings
@@ -48,7 +49,10 @@ def _main_options(quiet: bool = QUIET,
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
-    print(f"warning: {message}", file=sys.stderr)
+    try:                            # a warning never aborts a stage, wherever stderr went
+        print(f"warning: {message}", file=sys.stderr)
+    except (OSError, ValueError):
+        pass
 
 
 LONG_WORD = 120     # a path or value in an error message longer than this is shown elided
@@ -243,8 +247,52 @@ def export_cmd(controller: Path = typer.Argument(..., help="A synthesized contro
     _guard(stage)
 
 
+SIGPIPE_EXIT = 128 + 13     # as a shell reports a tool ended by SIGPIPE (`yes | head -1`)
+
+
+def _standard_streams() -> None:
+    """Point a closed stdin, stdout or stderr (``2>&-``) at os.devnull before anything opens a
+    file: the next file opened would otherwise take descriptor 2 and receive what is written to
+    stderr (Python then also sets ``sys.stderr`` to None, and ``print(file=None)`` writes to
+    stdout)."""
+    for fd, name in ((0, "stdin"), (1, "stdout"), (2, "stderr")):
+        try:
+            os.fstat(fd)
+        except OSError:
+            null = os.open(os.devnull, os.O_RDWR)      # the lowest free descriptor: fd itself
+            if null != fd:
+                os.dup2(null, fd)
+                os.close(null)
+        if getattr(sys, name) is None:
+            setattr(sys, name, open(os.devnull, "r" if fd == 0 else "w", encoding="utf-8"))
+
+
 def main():
-    app()
+    """The ``quadsyn`` command. A closed stdout or stderr (``quadsyn run r.yaml | head -1``, a
+    reader gone, ``2>&-``) never stops the work or loses an artifact: what is written to it is
+    dropped, every stage finishes. The exit code is the stage's; when it is 0 but stdout was
+    closed before quadsyn wrote all of its lines it is 141 (128 + SIGPIPE, as for any Unix tool
+    whose reader went away) and every artifact is written; 2 when stdout could not be written
+    for another reason (a full disk), said on stderr."""
+    _standard_streams()
+    from .progress import SafeStream
+    out = sys.stdout = SafeStream(sys.stdout, 1)
+    sys.stderr = SafeStream(sys.stderr, 2)
+    try:
+        app()
+        code = 0
+    except SystemExit as exc:
+        code = exc.code
+    out.flush()
+    if code in (0, None) and out.broken:
+        if isinstance(out.error, BrokenPipeError):
+            code = SIGPIPE_EXIT
+        else:                       # e.g. stdout redirected to a full disk
+            print(f"error: stdout: cannot write ({out.error.strerror}): the result lines are "
+                  "lost; the command finished and wrote its artifacts", file=sys.stderr)
+            code = 2
+    sys.stderr.flush()
+    sys.exit(code)
 
 
 if __name__ == "__main__":

@@ -4,11 +4,14 @@ Library code announces what it does through :func:`task`, :func:`counter` and :f
 (this module is the one path of progress); by default
 nothing is shown (tests, scripts, a notebook). The command line installs a :class:`Reporter`
 (rich progress bars on a terminal, one plain line per event otherwise) unless ``--quiet``.
-Progress never reaches an artifact: it is written to stderr only.
+Progress never reaches an artifact: it is written to stderr only. A reader that goes away (a
+closed pipe) never stops the work: the stream becomes a :class:`SafeStream` that drops what is
+written once the pipe is closed.
 """
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from contextlib import contextmanager
@@ -16,12 +19,65 @@ from contextlib import contextmanager
 _reporter = None
 
 
+class SafeStream:
+    """A text stream (stdout, stderr) whose reader may go away. Once a write or a flush fails
+    (a closed pipe, ``BrokenPipeError``; a descriptor that is not writable) every later write is
+    dropped and ``error`` holds the first failure; for a closed pipe with ``fd`` given, that
+    descriptor is pointed at ``os.devnull`` too (the Python documentation's advice for
+    SIGPIPE), so what is still buffered, or written by C code, goes nowhere instead of failing
+    again at exit. Everything else is the wrapped stream's."""
+
+    def __init__(self, stream, fd: int | None = None):
+        self._stream = stream
+        self._fd = fd
+        self.error: OSError | None = None
+
+    @property
+    def broken(self) -> bool:
+        return self.error is not None
+
+    def write(self, text):
+        if self.error is None:
+            try:
+                return self._stream.write(text)
+            except OSError as exc:
+                self._failed(exc)
+        return len(text)
+
+    def writelines(self, lines):
+        for line in lines:
+            self.write(line)
+
+    def flush(self):
+        if self.error is None:
+            try:
+                self._stream.flush()
+            except OSError as exc:
+                self._failed(exc)
+
+    def _failed(self, exc: OSError):
+        self.error = exc
+        if isinstance(exc, BrokenPipeError) and self._fd is not None:
+            try:
+                null = os.open(os.devnull, os.O_WRONLY)
+                os.dup2(null, self._fd)
+                os.close(null)
+            except OSError:
+                pass
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
 class Reporter:
     """Shows tasks and compiles on stderr: rich bars on a terminal, plain lines otherwise."""
 
     def __init__(self, stream=None):
         from rich.console import Console
-        self.console = Console(file=stream or sys.stderr, highlight=False)
+        stream = stream or sys.stderr
+        if not isinstance(stream, SafeStream):       # progress never aborts a stage
+            stream = SafeStream(stream)
+        self.console = Console(file=stream, highlight=False)
         self.live = self.console.is_terminal
         self._progress = None
 
