@@ -9,6 +9,7 @@ cross-references between them and the files they name checked.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -185,6 +186,7 @@ class IdentifyConfig(Spec):
         base = getattr(ctx, "base_dir", None)
         entries = self._resolved(self.logs, base)
         ventries = self._resolved(self.validation_logs, base)
+        _distinct_logs((*entries, *ventries))
         return self.replace(logs=tuple(e.path for e in entries),
                             validation_logs=tuple(e.path for e in ventries),
                             log_entries=entries, validation_entries=ventries)
@@ -200,6 +202,25 @@ class IdentifyConfig(Spec):
             check_file(path, f"{e.key}.path", "a flight log", folder_ok=True)
             out.append(e.replace(path=path, **defaults))
         return tuple(out)
+
+
+def _distinct_logs(entries: tuple[LogEntry, ...]) -> None:
+    """Each log file once (by the file itself: a second spelling, a symlink or a hard link is
+    the same log): a training log given twice is fitted twice, and a validation log the fit saw
+    is not held out."""
+    seen: dict[tuple[int, int], LogEntry] = {}
+    for e in entries:
+        try:
+            st = os.stat(e.path)
+        except OSError:
+            continue                    # check_file has said what is wrong with it
+        first = seen.setdefault((st.st_dev, st.st_ino), e)
+        if first is not e:
+            why = ("a validation log must be one the fit does not see"
+                   if "validation" in e.key and "validation" not in first.key
+                   else "a log given twice is fitted twice")
+            raise RecipeError(f"{e.key}: {e.path} is the log of {first.key} again "
+                              f"({why})")
 
 
 @dataclass(frozen=True)
@@ -263,8 +284,13 @@ def _controllers(d, dx: float, dy: float, base: Path | None = None
             if k not in c:
                 raise RecipeError(f"{key}: missing required key '{k}'")
         name = check_name(c["name"], f"{key}.name")
-        if name in earlier:
-            raise RecipeError(f"{key}.name: controller name '{name}' is used twice")
+        same = [j for j, e in enumerate(earlier) if e.casefold() == name.casefold()]
+        if same:
+            other = list(earlier)[same[0]]
+            case = "" if other == name else (f" as '{other}'; names that differ only in case "
+                                             "are one file on macOS and Windows")
+            raise RecipeError(f"{key}.name: controller name '{name}' is used twice (also "
+                              f"synthesize.controllers[{same[0]}]{case})")
         family = REGISTRY[check_choice(c["type"], f"{key}.type", sorted(REGISTRY))]
         spec = family.spec.parse(c, key, LoadContext(dx, dy, dict(earlier), base))
         earlier[name] = family.type

@@ -228,9 +228,15 @@ class ValidateConfig(Spec):
         out, seen = [], {}
         for i, s in enumerate(self.scenarios):
             scenario = Scenario.parse(s, f"{key}.scenarios[{i}]", ctx)
-            if scenario.name in seen:
+            folded = scenario.name.casefold()        # traces/<scenario>/ is a folder
+            if folded in seen:
+                j = seen[folded]
+                other = out[j].name
+                case = "" if other == scenario.name else (
+                    f" as '{other}'; names that differ only in case are one folder on macOS and "
+                    "Windows")
                 raise RecipeError(f"{key}.scenarios[{i}].name: scenario name '{scenario.name}' "
-                                  f"is used twice (also scenarios[{seen[scenario.name]}])")
-            seen[scenario.name] = i
+                                  f"is used twice (also scenarios[{j}]{case})")
+            seen[folded] = i
             out.append(scenario)
         return self.replace(scenarios=tuple(out))

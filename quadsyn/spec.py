@@ -282,12 +282,19 @@ def nested(spec: type[Spec]) -> FieldCheck:
 
 
 def names() -> FieldCheck:
-    """A non-empty list of user-chosen names, each checked by ``check_name``."""
+    """A non-empty list of distinct user-chosen names, each checked by ``check_name``."""
     def check(v, k):
         if not isinstance(v, list) or not v:
             raise RecipeError(f"{k} should be a non-empty list of names but is {short(v)}")
-        return tuple(check_name(x, f"{k}[{i}]") for i, x in enumerate(v))
-    return FieldCheck(check, "list of names", "non-empty")
+        out: list[str] = []
+        for i, x in enumerate(v):
+            name = check_name(x, f"{k}[{i}]")
+            if name in out:
+                raise RecipeError(f"{k}[{i}]: '{name}' is listed twice (also "
+                                  f"{k.rpartition('.')[2]}[{out.index(name)}])")
+            out.append(name)
+        return tuple(out)
+    return FieldCheck(check, "list of names", "non-empty, distinct")
 
 
 def name_map() -> FieldCheck:

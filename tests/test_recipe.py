@@ -167,6 +167,12 @@ CASES = [
      r"synthesize\.controllers\[0\]\.type should be one of .* \(did you mean 'kinematic'\?\)"),
     ("controller", patched(VELOCITY, ((*C, 1, "name"), "kin")),
      r"synthesize\.controllers\[1\]\.name: controller name 'kin' is used twice"),
+    ("controller", patched(VELOCITY, ((*C, 1, "name"), "Kin")),
+     r"synthesize\.controllers\[1\]\.name: controller name 'Kin' is used twice \(also "
+     r"synthesize\.controllers\[0\] as 'kin'; names that differ only in case are one file"),
+    ("controller", patched(VELOCITY, ((*C, 2, "name"), "kin")),
+     r"synthesize\.controllers\[2\]\.name: controller name 'kin' is used twice \(also "
+     r"synthesize\.controllers\[0\]\)$"),
     ("controller", patched(VELOCITY, ((*C, 0, "name"), "a/b")),
      r"synthesize\.controllers\[0\]\.name should be a name of 1-64 letters"),
     # -- cross-references --------------------------------------------------------------------
@@ -280,6 +286,25 @@ CASES = [
     ("scenario", patched(VELOCITY, (("validate", "scenarios"),
                                     [VELOCITY["validate"]["scenarios"][0]] * 2)),
      r"validate\.scenarios\[1\]\.name: scenario name 'liss' is used twice"),
+    ("scenario", patched(VELOCITY, (("validate", "scenarios"),
+                                    [VELOCITY["validate"]["scenarios"][0],
+                                     {**VELOCITY["validate"]["scenarios"][0], "name": "Liss"}])),
+     r"validate\.scenarios\[1\]\.name: scenario name 'Liss' is used twice \(also "
+     r"scenarios\[0\] as 'liss'; names that differ only in case are one folder"),
+    ("scenario", patched(VELOCITY, ((*S, "controllers"), ["kin", "dyn", "kin"])),
+     r"validate\.scenarios\[0\]\.controllers\[2\]: 'kin' is listed twice \(also "
+     r"controllers\[0\]\)$"),
+    ("scenario", patched(VELOCITY, ((*S, "controllers"), ["kin", "kin", "dyn"])),
+     r"validate\.scenarios\[0\]\.controllers\[1\]: 'kin' is listed twice \(also "
+     r"controllers\[0\]\)$"),
+    ("identify", patched(IDENT, (("identify", "logs"), ["bad.csv", "./bad.csv"])),
+     r"identify\.logs\[1\]: /\S*/bad\.csv is the log of identify\.logs\[0\] again \(a log "
+     r"given twice is fitted twice\)$"),
+    ("identify", patched(IDENT, (("identify", "logs"), ["bad.csv", {"path": "bad.csv"}])),
+     r"identify\.logs\[1\]: .* is the log of identify\.logs\[0\] again"),
+    ("identify", patched(IDENT, (("identify", "validation_logs"), ["./bad.csv"])),
+     r"identify\.validation_logs\[0\]: .* is the log of identify\.logs\[0\] again \(a "
+     r"validation log must be one the fit does not see\)$"),
     ("validate", patched(VELOCITY, (("validate", "dt"), 0)),
      r"validate\.dt should be positive but is 0"),
     ("validate", patched(VELOCITY, (("validate", "dt"), 3)),

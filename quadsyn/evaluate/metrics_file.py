@@ -9,6 +9,7 @@ infinity anywhere is refused with its key path). ``format`` is :data:`FORMAT` (a
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 from ..errors import RecipeError
 from ..spec import (
@@ -24,6 +25,13 @@ from ..spec import (
 )
 
 FORMAT = 1
+
+
+def trace_path(validate_dir, scenario: str, controller: str) -> Path:
+    """``traces/<scenario>/<controller>.csv`` of a validate folder: a folder per scenario, so
+    every (scenario, controller) pair has its own file (names hold no '/'; a flat
+    ``<scenario>__<controller>.csv`` gave ``s`` x ``x__kin`` and ``s__x`` x ``kin`` one file)."""
+    return Path(validate_dir) / "traces" / scenario / f"{controller}.csv"
 
 
 _format = format_version(FORMAT, "metrics files", "validate")

@@ -40,19 +40,26 @@ def load_run(run_dir: Path) -> tuple[Path, dict, dict, dict]:
         metrics = json.loads((folder / "metrics.json").read_text())
     except ValueError as exc:
         raise RecipeError(f"{folder / 'metrics.json'}: is not valid JSON ({exc})") from None
-    from ..evaluate.metrics_file import check_metrics
+    from ..evaluate.metrics_file import check_metrics, trace_path
     check_metrics(metrics, str(folder / "metrics.json"))
     synth = folder.parent / "synthesize"
     artifacts, traces = {}, {}
-    for scen, entry in metrics["scenarios"].items():
-        for ctrl in entry["controllers"]:
-            csv = folder / "traces" / f"{scen}__{ctrl}.csv"
-            if not csv.is_file():
-                raise RecipeError(f"{csv}: is missing (the trace of {scen} × {ctrl})")
-            traces[(scen, ctrl)] = pd.read_csv(csv)
-            art = synth / f"{ctrl}.yaml"
-            if ctrl not in artifacts and art.is_file():
-                artifacts[ctrl] = read_controller(art)
+    pairs = [(s, c) for s, entry in metrics["scenarios"].items() for c in entry["controllers"]]
+    flat = [f"{s}__{c}" for s, c in pairs]
+    for scen, ctrl in pairs:
+        csv = trace_path(folder, scen, ctrl)
+        if not csv.is_file() and len(set(flat)) == len(flat):
+            # the flat layout of a run validated before traces/<scenario>/ (its names must map
+            # one-to-one to files: `s` x `x__kin` and `s__x` x `kin` once shared one)
+            legacy = folder / "traces" / f"{scen}__{ctrl}.csv"
+            csv = legacy if legacy.is_file() else csv
+        if not csv.is_file():
+            raise RecipeError(f"{csv}: is missing (the trace of {scen} × {ctrl})")
+        traces[(scen, ctrl)] = pd.read_csv(csv)
+    for ctrl in dict.fromkeys(c for _, c in pairs):
+        art = synth / f"{ctrl}.yaml"
+        if art.is_file():
+            artifacts[ctrl] = read_controller(art)
     return folder, metrics, dict(sorted(artifacts.items())), traces   # the stage's order
 
 

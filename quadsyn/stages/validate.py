@@ -15,6 +15,7 @@ from ..checks import short
 from ..controllers.artifact import read_controller
 from ..errors import QuadsynError, RecipeError, ReplayWarning
 from ..evaluate.metrics_file import FORMAT as METRICS_FORMAT
+from ..evaluate.metrics_file import trace_path
 from ..evaluate.replay_band import summarize_band
 from ..evaluate.sweep_stats import calibration, summarize
 from ..recipe import Recipe, Scenario
@@ -125,8 +126,9 @@ def run_sweep(recipe: Recipe, folder: Path, runs: int, seed: int, backend: str =
 def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | None = None,
                  runs: int | None = None, backend: str = "local",
                  scheduler: str | None = None, workers: int | None = None) -> Path:
-    """Fly every scenario; write metrics.json, traces/*.csv and report.html (and, for a sweep
-    of ``runs`` draws per scenario x controller, draws.csv and the metrics' ``sweep`` blocks)."""
+    """Fly every scenario; write metrics.json, traces/<scenario>/<controller>.csv and
+    report.html (and, for a sweep of ``runs`` draws per scenario x controller, draws.csv and the
+    metrics' ``sweep`` blocks)."""
     target = check_output(stage_dir(recipe, "validate", out))   # refused before any work
     if recipe.validate is None:
         raise RecipeError(f"{recipe.path}: has no validate section")
@@ -184,6 +186,8 @@ def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | No
             table.to_csv(tmp / "draws.csv", index=False, float_format="%.6g")
         (tmp / "traces").mkdir()
         for (scen, name), text in csv.items():
-            (tmp / "traces" / f"{scen}__{name}.csv").write_text(text)
+            path = trace_path(tmp, scen, name)
+            path.parent.mkdir(exist_ok=True)
+            path.write_text(text)
         (tmp / "report.html").write_text(page)
     return target

@@ -98,7 +98,7 @@ def test_regulation_metrics_from_2m_and_45deg(quick_run):
     assert r["solver_failures"] == 0 and not r["diverged"]
     assert r["settling_time_s"] is not None and r["settling_time_s"] <= 8.0
     # the trace, at every integration step: each subsystem back, bounds held throughout
-    df = pd.read_csv(quick_run / "validate" / "traces" / "regulate__lmpc.csv")
+    df = pd.read_csv(quick_run / "validate" / "traces" / "regulate" / "lmpc.csv")
     late = df[df["t"] >= 7.5]
     assert np.abs(late[["x", "y", "z"]].to_numpy()).max() < 0.1          # 5 % of 2 m
     assert np.abs(late["gamma"]).max() < 0.05 * np.pi / 4

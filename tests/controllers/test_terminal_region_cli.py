@@ -146,4 +146,4 @@ def test_run_closed_loops_meet_the_terminal_constraint(small_run):
     for alt in ("terminal_sets_qv",):
         assert re.search(rf'<img alt="{alt}" src="data:image/png;base64,', html), alt
     assert "C2_returning_zoh" in html and "C2_invariance_zoh" in html       # certificate tables
-    assert (root / "validate" / "traces" / "far-moving__trn.csv").is_file()
+    assert (root / "validate" / "traces" / "far-moving" / "trn.csv").is_file()

@@ -42,7 +42,7 @@ def test_run_writes_every_stage(quickstart_run):
     # with delay compensation, dynamic compensation beats the kinematic law in steady state
     for a in ("x", "y"):
         assert run["dyn"]["steady_max_abs_error"][a] < run["kin"]["steady_max_abs_error"][a]
-    assert (out / "validate" / "traces" / "lissajous__dyn.csv").is_file()
+    assert (out / "validate" / "traces" / "lissajous" / "dyn.csv").is_file()
     page = (out / "validate" / "report.html").read_text()
     # per scenario: errors, commands, path, step-time CDF
     assert page.count("data:image/png") == 4 * len(m["scenarios"])
@@ -205,7 +205,7 @@ def test_two_runs_into_different_folders_write_the_same_artifacts(sibling_runs):
     timed = {"validate/metrics.json", "identify/report.html", "validate/report.html",
              "manifest.json"}
     assert {"identify/model.yaml", "identify/metrics.json", "synthesize/kin.yaml",
-            "synthesize/dyn.yaml", "validate/traces/lissajous__dyn.csv"} <= set(files) - timed
+            "synthesize/dyn.yaml", "validate/traces/lissajous/dyn.csv"} <= set(files) - timed
     for f in set(files) - timed:
         assert (a / f).read_bytes() == (b / f).read_bytes(), f
     ma, mb = (json.loads((d / "validate" / "metrics.json").read_text()) for d in (a, b))

@@ -106,7 +106,7 @@ def test_a_second_order_model_is_a_plant(tmp_path):
     (tmp_path / "r.yaml").write_text(text)
     code, _, err = run_cli("run", tmp_path / "r.yaml", "--out", tmp_path / "run")
     assert code == 0, err
-    trace = pd.read_csv(tmp_path / "run" / "validate" / "traces" / "hover__kin.csv")
+    trace = pd.read_csv(tmp_path / "run" / "validate" / "traces" / "hover" / "kin.csv")
     so_states = [c for c in trace.columns if c not in ("t",)][:12]
     assert len(so.state_names) == 12 and set(so.state_names) <= set(trace.columns), so_states
     m = json.loads((tmp_path / "run" / "validate" / "metrics.json").read_text())
