@@ -12,6 +12,7 @@ at test time. Everything is deterministic: running this again rewrites identical
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import struct
 import sys
@@ -611,6 +612,121 @@ def file_kind_cases():
          stderr=r"ref\.csv.*regular file")
 
 
+def yaml_and_name_cases():
+    """Issue 20, items 8 and 9: YAML as people write it (merge keys taken; the YAML 1.1 number
+    forms nobody means refused, saying how they were read) and names that map one-to-one to
+    files (names with the old separator '__' flown, duplicated names refused)."""
+    fam = "recipe"
+    dyn = ("{name: dyn, type: dynamic_compensation, kinematic: kin, K3: [1, 1, 1, 1], "
+           "K4: [1, 1, 1, 1]}")
+    base = velocity_recipe([KIN, dyn], validate=validate_section(controllers="[kin, dyn]"))
+    # -- YAML 1.1 numbers: every spelling in several places
+    spellings = {"sexagesimal-1-30": ("1:30", "base-60"), "sexagesimal-neg": ("-1:30", "base-60"),
+                 "sexagesimal-hms": ("1:00:00", "base-60"),
+                 "sexagesimal-float": ("2:05.5", "base-60"), "octal-010": ("010", "octal"),
+                 "octal-neg": ("-010", "octal"), "octal-007": ("007", "octal"),
+                 "octal-underscore": ("0_10", "octal")}
+    places = {"duration": ("duration_s: 2", "duration_s: {}"),
+              "gain": ("K1: [1, 1, 1, 1]", "K1: [1, {}, 1, 1]"),
+              "dt": ("dt: 0.01", "dt: {}")}
+    for sid, (value, kind) in spellings.items():
+        for pid, (old, new) in places.items():
+            case(f"yaml11-{sid}-{pid}", fam, "YAML 1.1 numbers", ["check", "r.yaml"],
+                 {"r.yaml": base.replace(old, new.format(value), 1)},
+                 stderr=rf"r\.yaml: line \d+: {re.escape(value)} is read by YAML 1\.1 as the "
+                        rf"{kind} number")
+    case("yaml11-octal-name", fam, "YAML 1.1 numbers", ["check", "r.yaml"],
+         {"r.yaml": base.replace("name: c", "name: 0100", 1)},
+         stderr=r"r\.yaml: line 1: 0100 is read by YAML 1\.1 as the octal number 64")
+    for sid, text in (("quoted", base.replace("duration_s: 2", "duration_s: '1:30'")),
+                      ("hex", base.replace("K1: [1, 1, 1, 1]", "K1: [0x1, 1, 1, 1]")),
+                      ("underscore", base.replace("duration_s: 2", "duration_s: 1_0")),
+                      ("zero", base.replace("K1: [1, 1, 1, 1]", "K1: [1, 1, 1, 0.5]"))):
+        exit_ = 2 if sid == "quoted" else 0
+        case(f"yaml11-not-refused-{sid}", fam, "YAML 1.1 numbers (accepted)",
+             ["check", "r.yaml"], {"r.yaml": text}, exit=exit_,
+             stderr=r"duration_s should be a number but is '1:30'" if exit_ else None)
+    # -- merge keys: the ways people keep a recipe short, all loaded
+    kin_anchor = "{name: kin, type: kinematic, K1: [1, 1, 1, 1], K2: [2, 2, 2, 10]}"
+    merged = {
+        "controller": velocity_recipe(
+            [f"&kin {kin_anchor}", "{<<: *kin, name: kin2, K2: [4, 4, 4, 10]}"],
+            validate=validate_section(controllers="[kin, kin2]")),
+        "scenario": velocity_recipe(validate=validate_section().replace(
+            "    - name: s\n", "    - &s\n      name: s\n") + "    - {<<: *s, name: s2}\n"),
+        "list": None,
+        "nested": None,
+        "block": velocity_recipe(
+            ["&kin\n      name: kin\n      type: kinematic\n      K1: [1, 1, 1, 1]\n"
+             "      K2: [2, 2, 2, 10]",
+             "<<: *kin\n      name: kin2"],
+            validate=validate_section(controllers="[kin, kin2]")),
+    }
+    merged["list"] = velocity_recipe(
+        [f"&kin {kin_anchor}", "&k1 {<<: *kin, name: k1, K1: [2, 2, 2, 2]}",
+         "{<<: [*k1, *kin], name: k2}"],
+        validate=validate_section(controllers="[kin, k1, k2]"))
+    merged["nested"] = velocity_recipe(
+        [f"&kin {kin_anchor}", "&k1 {<<: *kin, name: k1}", "{<<: *k1, name: k2, K2: [1, 1, 1, 1]}"],
+        validate=validate_section(controllers="[k2]"))
+    for mid, text in merged.items():
+        case(f"merge-keys-{mid}", fam, "YAML merge keys (accepted)", ["check", "r.yaml"],
+             {"r.yaml": text}, exit=0, stderr=None)
+    case("merge-keys-run", fam, "YAML merge keys (accepted)", ["run", "r.yaml", "--out", "out"],
+         {"r.yaml": merged["controller"]}, exit=0, stderr=None)
+    for mid, (text, stderr) in {
+        "duplicate-own-key": (merged["controller"].replace("name: kin2,", "name: kin2, K2: 1,"),
+                              r"duplicate key 'K2'"),
+        "two-merge-keys": (merged["controller"].replace("{<<: *kin,", "{<<: *kin, <<: *kin,"),
+                           r"duplicate key '<<'"),
+        "merge-a-scalar": (merged["controller"].replace("{<<: *kin,", "{<<: 3,"),
+                           r"not valid YAML.*mapping or list of mappings for merging"),
+        "merge-unknown-alias": (merged["controller"].replace("*kin", "*nope"),
+                                r"not valid YAML.*undefined alias"),
+    }.items():
+        case(f"merge-keys-{mid}", fam, "YAML merge keys misused", ["check", "r.yaml"],
+             {"r.yaml": text}, stderr=rf"r\.yaml.*{stderr}")
+    # -- duplicated names, in every list of names
+    for i, ctrls in enumerate(("[kin, kin]", "[kin, kin, dyn]", "[kin, dyn, kin]",
+                               "[dyn, kin, dyn]")):
+        first = ctrls.strip("[]").split(", ")
+        dup = next(j for j, c in enumerate(first) if c in first[:j])
+        case(f"duplicate-scenario-controller-{i}", fam, "duplicate names", ["check", "r.yaml"],
+             {"r.yaml": base.replace("controllers: [kin, dyn]", f"controllers: {ctrls}")},
+             stderr=rf"scenarios\[0\]\.controllers\[{dup}\]: '{first[dup]}' is listed twice")
+    for i, other in enumerate(("kin", "Kin", "KIN")):
+        case(f"duplicate-controller-name-{i}", fam, "duplicate names", ["check", "r.yaml"],
+             {"r.yaml": velocity_recipe([KIN, KIN.replace("name: kin", f"name: {other}")])},
+             stderr=rf"synthesize\.controllers\[1\]\.name: controller name '{other}' is used "
+                    r"twice")
+    for i, other in enumerate(("s", "S")):
+        second = validate_section().split("scenarios:\n")[1].replace("- name: s\n",
+                                                                      f"- name: {other}\n")
+        case(f"duplicate-scenario-name-{i}", fam, "duplicate names", ["check", "r.yaml"],
+             {"r.yaml": velocity_recipe(validate=validate_section() + second)},
+             stderr=rf"scenarios\[1\]\.name: scenario name '{other}' is used twice")
+    for i, (logs, extra, key) in enumerate((
+            ("../_shared/flight.csv, ../_shared/flight.csv", "", r"identify\.logs\[1\]"),
+            ("../_shared/flight.csv, ./../_shared/flight.csv", "", r"identify\.logs\[1\]"),
+            ("../_shared/flight.csv, {path: ../_shared/flight.csv}", "", r"identify\.logs\[1\]"),
+            ("../_shared/flight.csv", "  validation_logs: [../_shared/../_shared/flight.csv]\n",
+             r"identify\.validation_logs\[0\]"))):
+        case(f"duplicate-log-{i}", fam, "duplicate names", ["identify", "r.yaml"],
+             {"r.yaml": identify_recipe(log=logs, extra=extra)},
+             stderr=rf"{key}: .*flight\.csv is the log of identify\.logs\[0\] again")
+    # -- names holding the old trace separator: every pair flown, one trace each
+    for i, (c1, c2, s1, s2) in enumerate((("kin", "x__kin", "s__x", "s"),
+                                          ("a_", "_b", "s", "s_"))):
+        ctrls = [KIN.replace("name: kin", f"name: {c1}"), KIN.replace("name: kin", f"name: {c2}")]
+        val = (validate_section(duration=0.5, controllers=f"[{c1}]").replace("name: s\n",
+                                                                              f"name: {s1}\n")
+               + validate_section(duration=0.5, controllers=f"[{c2}]").split("scenarios:\n")[1]
+               .replace("name: s\n", f"name: {s2}\n"))
+        case(f"trace-names-separator-{i}", fam, "names with '__' (accepted)",
+             ["run", "r.yaml", "--out", "out"], {"r.yaml": velocity_recipe(ctrls, validate=val)},
+             exit=0, stderr=None)
+
+
 def out_cases():
     fam = "cli/out"
     syn = velocity_recipe()
@@ -696,6 +812,7 @@ def main(target: Path | None = None):
     model_cases()
     controller_cases(kin)
     file_kind_cases()
+    yaml_and_name_cases()
     out_cases()
     header = ("# The hostile-input corpus (issue 14), written by tests/hostile/make_corpus.py and\n"
               "# replayed by tests/hostile/test_corpus.py. Each case runs `quadsyn <command>` in\n"

@@ -1258,6 +1258,444 @@
   stderr: ref\.csv.*regular file
   setup:
     fifo: ref.csv
+- id: yaml11-sexagesimal-1-30-duration
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: 1:30 is read by YAML 1\.1 as the base-60 number'
+- id: yaml11-sexagesimal-1-30-gain
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: 1:30 is read by YAML 1\.1 as the base-60 number'
+- id: yaml11-sexagesimal-1-30-dt
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: 1:30 is read by YAML 1\.1 as the base-60 number'
+- id: yaml11-sexagesimal-neg-duration
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: \-1:30 is read by YAML 1\.1 as the base-60 number'
+- id: yaml11-sexagesimal-neg-gain
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: \-1:30 is read by YAML 1\.1 as the base-60 number'
+- id: yaml11-sexagesimal-neg-dt
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: \-1:30 is read by YAML 1\.1 as the base-60 number'
+- id: yaml11-sexagesimal-hms-duration
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: 1:00:00 is read by YAML 1\.1 as the base-60 number'
+- id: yaml11-sexagesimal-hms-gain
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: 1:00:00 is read by YAML 1\.1 as the base-60 number'
+- id: yaml11-sexagesimal-hms-dt
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: 1:00:00 is read by YAML 1\.1 as the base-60 number'
+- id: yaml11-sexagesimal-float-duration
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: 2:05\.5 is read by YAML 1\.1 as the base-60 number'
+- id: yaml11-sexagesimal-float-gain
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: 2:05\.5 is read by YAML 1\.1 as the base-60 number'
+- id: yaml11-sexagesimal-float-dt
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: 2:05\.5 is read by YAML 1\.1 as the base-60 number'
+- id: yaml11-octal-010-duration
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: 010 is read by YAML 1\.1 as the octal number'
+- id: yaml11-octal-010-gain
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: 010 is read by YAML 1\.1 as the octal number'
+- id: yaml11-octal-010-dt
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: 010 is read by YAML 1\.1 as the octal number'
+- id: yaml11-octal-neg-duration
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: \-010 is read by YAML 1\.1 as the octal number'
+- id: yaml11-octal-neg-gain
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: \-010 is read by YAML 1\.1 as the octal number'
+- id: yaml11-octal-neg-dt
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: \-010 is read by YAML 1\.1 as the octal number'
+- id: yaml11-octal-007-duration
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: 007 is read by YAML 1\.1 as the octal number'
+- id: yaml11-octal-007-gain
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: 007 is read by YAML 1\.1 as the octal number'
+- id: yaml11-octal-007-dt
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: 007 is read by YAML 1\.1 as the octal number'
+- id: yaml11-octal-underscore-duration
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: 0_10 is read by YAML 1\.1 as the octal number'
+- id: yaml11-octal-underscore-gain
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: 0_10 is read by YAML 1\.1 as the octal number'
+- id: yaml11-octal-underscore-dt
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line \d+: 0_10 is read by YAML 1\.1 as the octal number'
+- id: yaml11-octal-name
+  family: recipe
+  class: YAML 1.1 numbers
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'r\.yaml: line 1: 0100 is read by YAML 1\.1 as the octal number 64'
+- id: yaml11-not-refused-quoted
+  family: recipe
+  class: YAML 1.1 numbers (accepted)
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: duration_s should be a number but is '1:30'
+- id: yaml11-not-refused-hex
+  family: recipe
+  class: YAML 1.1 numbers (accepted)
+  command:
+  - check
+  - r.yaml
+  exit: 0
+  stderr: null
+- id: yaml11-not-refused-underscore
+  family: recipe
+  class: YAML 1.1 numbers (accepted)
+  command:
+  - check
+  - r.yaml
+  exit: 0
+  stderr: null
+- id: yaml11-not-refused-zero
+  family: recipe
+  class: YAML 1.1 numbers (accepted)
+  command:
+  - check
+  - r.yaml
+  exit: 0
+  stderr: null
+- id: merge-keys-controller
+  family: recipe
+  class: YAML merge keys (accepted)
+  command:
+  - check
+  - r.yaml
+  exit: 0
+  stderr: null
+- id: merge-keys-scenario
+  family: recipe
+  class: YAML merge keys (accepted)
+  command:
+  - check
+  - r.yaml
+  exit: 0
+  stderr: null
+- id: merge-keys-list
+  family: recipe
+  class: YAML merge keys (accepted)
+  command:
+  - check
+  - r.yaml
+  exit: 0
+  stderr: null
+- id: merge-keys-nested
+  family: recipe
+  class: YAML merge keys (accepted)
+  command:
+  - check
+  - r.yaml
+  exit: 0
+  stderr: null
+- id: merge-keys-block
+  family: recipe
+  class: YAML merge keys (accepted)
+  command:
+  - check
+  - r.yaml
+  exit: 0
+  stderr: null
+- id: merge-keys-run
+  family: recipe
+  class: YAML merge keys (accepted)
+  command:
+  - run
+  - r.yaml
+  - --out
+  - out
+  exit: 0
+  stderr: null
+- id: merge-keys-duplicate-own-key
+  family: recipe
+  class: YAML merge keys misused
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: r\.yaml.*duplicate key 'K2'
+- id: merge-keys-two-merge-keys
+  family: recipe
+  class: YAML merge keys misused
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: r\.yaml.*duplicate key '<<'
+- id: merge-keys-merge-a-scalar
+  family: recipe
+  class: YAML merge keys misused
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: r\.yaml.*not valid YAML.*mapping or list of mappings for merging
+- id: merge-keys-merge-unknown-alias
+  family: recipe
+  class: YAML merge keys misused
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: r\.yaml.*not valid YAML.*undefined alias
+- id: duplicate-scenario-controller-0
+  family: recipe
+  class: duplicate names
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'scenarios\[0\]\.controllers\[1\]: ''kin'' is listed twice'
+- id: duplicate-scenario-controller-1
+  family: recipe
+  class: duplicate names
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'scenarios\[0\]\.controllers\[1\]: ''kin'' is listed twice'
+- id: duplicate-scenario-controller-2
+  family: recipe
+  class: duplicate names
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'scenarios\[0\]\.controllers\[2\]: ''kin'' is listed twice'
+- id: duplicate-scenario-controller-3
+  family: recipe
+  class: duplicate names
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'scenarios\[0\]\.controllers\[2\]: ''dyn'' is listed twice'
+- id: duplicate-controller-name-0
+  family: recipe
+  class: duplicate names
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'synthesize\.controllers\[1\]\.name: controller name ''kin'' is used twice'
+- id: duplicate-controller-name-1
+  family: recipe
+  class: duplicate names
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'synthesize\.controllers\[1\]\.name: controller name ''Kin'' is used twice'
+- id: duplicate-controller-name-2
+  family: recipe
+  class: duplicate names
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'synthesize\.controllers\[1\]\.name: controller name ''KIN'' is used twice'
+- id: duplicate-scenario-name-0
+  family: recipe
+  class: duplicate names
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'scenarios\[1\]\.name: scenario name ''s'' is used twice'
+- id: duplicate-scenario-name-1
+  family: recipe
+  class: duplicate names
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'scenarios\[1\]\.name: scenario name ''S'' is used twice'
+- id: duplicate-log-0
+  family: recipe
+  class: duplicate names
+  command:
+  - identify
+  - r.yaml
+  exit: 2
+  stderr: 'identify\.logs\[1\]: .*flight\.csv is the log of identify\.logs\[0\] again'
+- id: duplicate-log-1
+  family: recipe
+  class: duplicate names
+  command:
+  - identify
+  - r.yaml
+  exit: 2
+  stderr: 'identify\.logs\[1\]: .*flight\.csv is the log of identify\.logs\[0\] again'
+- id: duplicate-log-2
+  family: recipe
+  class: duplicate names
+  command:
+  - identify
+  - r.yaml
+  exit: 2
+  stderr: 'identify\.logs\[1\]: .*flight\.csv is the log of identify\.logs\[0\] again'
+- id: duplicate-log-3
+  family: recipe
+  class: duplicate names
+  command:
+  - identify
+  - r.yaml
+  exit: 2
+  stderr: 'identify\.validation_logs\[0\]: .*flight\.csv is the log of identify\.logs\[0\] again'
+- id: trace-names-separator-0
+  family: recipe
+  class: names with '__' (accepted)
+  command:
+  - run
+  - r.yaml
+  - --out
+  - out
+  exit: 0
+  stderr: null
+- id: trace-names-separator-1
+  family: recipe
+  class: names with '__' (accepted)
+  command:
+  - run
+  - r.yaml
+  - --out
+  - out
+  exit: 0
+  stderr: null
 - id: out-user-file-identify
   family: cli/out
   class: user file in --out
