@@ -32,8 +32,31 @@ GAP_WARN = 3.0      # steps longer than this many median steps are reported
 GAP_REFUSE = 10.0   # ... and longer than this are refused: the hold assumption breaks across them
 MAX_BAD_FRACTION = 0.2
 PERIOD_RANGE_S = (1e-4, 0.5)   # plausible median sample period of a flight log [s]
-MOTION_MPS = 0.1               # below this RMS speed the velocity/position check says nothing
-SPEED_RATIO = (0.25, 4.0)      # RMS |d position / dt| over RMS |velocity| must lie within
+# The velocity scale check (:func:`_check_velocity`): per logged velocity column, the
+# least-squares ratio of the logged velocity to the derivative of the logged pose, both averaged
+# over VELOCITY_WINDOW_S (the derivative is then a difference of positions across the window:
+# no noise amplification; the first null of the window is at 2 Hz, above the velocity loops'
+# bandwidth). On the real logs of ../shared/data (M100 Test1-4 and its closed-loop flight,
+# measured and nominal time; hexacopter Prueba9 and Prueba1; benchmarks/unit_mistakes.py
+# prints them) every moving axis lies within 0.62-1.09 (the M100's y axis of Test4 is the
+# lowest: its velocity reads 0.65 of its position's derivative, a logger matter, not a unit).
+VELOCITY_WINDOW_S = 0.5
+MOTION_MPS = 0.1          # an axis moving less (RMS, m/s or rad/s) is not checked: too little
+SCALE_OK = (0.55, 1.4)    # outside: a DataWarning. x2 and x0.5 of every clean log leave it on
+#   at least one axis (clean per-log max x 2 >= 1.71, clean per-log min x 0.5 <= 0.49), and
+#   the clean 0.62-1.09 keeps 13 % / 28 % to its edges
+SCALE_REFUSE = (0.4, 2.5)  # outside: a LogError. km/h (x3.6) puts the slowest clean log's
+#   fastest axis at 3.1; a clean axis is 55 % / 130 % inside
+SHAPE_MIN = 0.7           # correlation of the two below which only SCALE_REFUSE applies (to
+#   their RMS ratio): the clean M100 and hexacopter axes agree at 0.78-1.00; the PX4 sample's
+#   6.5 s hop at 0.49 (its vz estimate lags the position by ~1.5 s while the EKF settles)
+UNIT_FACTORS = {2.0: "x2", 0.5: "x0.5", 3.6: "in km/h (x3.6)", 1 / 3.6: "x1/3.6", 10.0: "x10",
+                0.1: "x0.1", 100.0: "x100", 0.01: "x0.01", 1000.0: "in mm/s (x1000)",
+                0.001: "x0.001"}
+YAW_FACTORS = {**{k: v for k, v in UNIT_FACTORS.items() if k not in (3.6, 1 / 3.6, 1000.0)},
+               180 / np.pi: "in degrees (x57.3)", np.pi / 180: "x1/57.3 (radians read as "
+                                                                "degrees)"}
+UNIT_MATCH = 1.3          # a measured factor within this factor of a known one is named
 PRE_HISTORY_S = 1.0  # commands kept from before a cut: longer than any input delay we search
 
 
@@ -219,8 +242,9 @@ def make_flight_log(source: str, t, eta, mu_ref, mu=None, v_world=None,
     eta = eta.copy()
     _check_yaw_unit(source, eta[:, 3], vel[:, 3], dt, notes)
     eta[:, 3] = np.unwrap(eta[:, 3])
-    mu = vel if mu is not None else world_to_body(eta[:, 3], vel)
-    _check_velocity(source, t, eta, mu)
+    body = mu is not None
+    mu = vel if body else world_to_body(eta[:, 3], vel)
+    _check_velocity(source, t, eta, mu if body else vel, body, med, notes)
     opt = {k: None if v is None else v.copy() for k, v in opt.items()}
     if opt["desired"] is not None:
         opt["desired"][:, 3] = np.unwrap(opt["desired"][:, 3])
@@ -272,21 +296,84 @@ def _check_yaw_unit(source: str, psi, rate, dt, notes: list) -> None:
                              "is in degrees, convert it to radians")
 
 
-def _check_velocity(source: str, t, eta, mu) -> None:
-    """Refuse velocities that do not match the differentiated positions (units, columns)."""
-    c, s = np.cos(eta[:-1, 3]), np.sin(eta[:-1, 3])
-    v = 0.5 * (mu[:-1, :3] + mu[1:, :3])
-    vw = np.column_stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1], v[:, 2]])
-    dp = np.diff(eta[:, :3], axis=0) / np.diff(t)[:, None]
-    rms_v = float(np.sqrt(np.mean(np.sum(vw ** 2, axis=1))))
-    rms_dp = float(np.sqrt(np.mean(np.sum(dp ** 2, axis=1))))
-    if max(rms_v, rms_dp) < MOTION_MPS:
+def unit_guess(factor: float, what: str, yaw: bool = False) -> str:
+    """What a scale ``factor`` found on ``what`` (e.g. "the velocities") most likely is."""
+    if not factor > 0:
+        return (f"{what} have the opposite sign: check the frame (NED against quadsyn's z-up "
+                "world) and which columns hold what")
+    table = YAW_FACTORS if yaw else UNIT_FACTORS
+    k = min(table, key=lambda f: abs(np.log(factor / f)))
+    if abs(np.log(factor / k)) <= np.log(UNIT_MATCH):
+        return f"are {what} {table[k]}?"
+    return f"are {what} scaled by {factor:.3g}?"
+
+
+def window_mean(t: np.ndarray, y: np.ndarray, width: float):
+    """(centres, means): the mean of each column of ``y`` over [t - width/2, t + width/2] for
+    every sample whose window lies inside the log (trapezoids on the irregular grid)."""
+    steps = 0.5 * (y[1:] + y[:-1]) * np.diff(t)[:, None]
+    cum = np.vstack([np.zeros((1, y.shape[1])), np.cumsum(steps, axis=0)])
+    inside = (t - width / 2 >= t[0]) & (t + width / 2 <= t[-1])
+    lo, hi = t[inside] - width / 2, t[inside] + width / 2
+    return inside, np.column_stack([(np.interp(hi, t, cum[:, j]) - np.interp(lo, t, cum[:, j]))
+                                    / width for j in range(y.shape[1])])
+
+
+def velocity_scales(t, eta, vel, body: bool, width: float):
+    """Per logged velocity column: (scale, rms_ratio, shape), NaN where the axis does not move.
+
+    ``scale`` is the least-squares ratio of the logged velocity to the derivative of the logged
+    pose (in the frame the velocity was logged in), both averaged over ``width`` seconds;
+    ``rms_ratio`` the ratio of their RMS; ``shape`` their correlation (how far the two agree
+    in shape, which the least-squares ratio needs to mean a scale)."""
+    inside, v = window_mean(t, vel, width)
+    lo, hi = t[inside] - width / 2, t[inside] + width / 2
+    d = np.column_stack([(np.interp(hi, t, eta[:, j]) - np.interp(lo, t, eta[:, j])) / width
+                         for j in range(4)])
+    if body:                                  # the pose's derivative into the body frame
+        d = world_to_body(eta[inside, 3], d)
+    rms_d, rms_v = np.sqrt(np.mean(d ** 2, 0)), np.sqrt(np.mean(v ** 2, 0))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        scale = np.sum(v * d, 0) / np.sum(d * d, 0)
+        shape = np.sum(v * d, 0) / np.sqrt(np.sum(d * d, 0) * np.sum(v * v, 0))
+        rms_ratio = rms_v / np.maximum(rms_d, 1e-12)
+    scale[rms_d < MOTION_MPS] = np.nan
+    shape[rms_d < MOTION_MPS] = np.nan
+    rms_ratio[np.maximum(rms_d, rms_v) < MOTION_MPS] = np.nan
+    return scale, rms_ratio, shape
+
+
+def _check_velocity(source: str, t, eta, vel, body: bool, med: float, notes: list) -> None:
+    """Refuse (LogError) or warn about velocities whose scale does not match the differentiated
+    positions (a unit: km/h, mm/s, x2; a sign; a column mix-up): see SCALE_OK, SCALE_REFUSE.
+    Where the two do not agree in shape (SHAPE_MIN) only the ratio of their RMS is checked,
+    against SCALE_REFUSE."""
+    if t.shape[0] < 4 or t[-1] - t[0] < 4 * VELOCITY_WINDOW_S:
         return
-    ratio = rms_dp / max(rms_v, 1e-12)
-    if not SPEED_RATIO[0] <= ratio <= SPEED_RATIO[1]:
-        raise LogError(f"{source}: the differentiated positions move {ratio:.3g} times as fast "
-                       f"as the logged velocities (RMS {rms_dp:.3g} vs {rms_v:.3g} m/s): check "
-                       "the time unit and which columns hold positions and velocities")
+    scale, rms_ratio, shape = velocity_scales(t, eta, vel, body,
+                                              max(VELOCITY_WINDOW_S, 4 * med))
+    names = MU if body else MU_WORLD
+    refuse, warn = [], []
+    for j in range(4):
+        shaped = shape[j] >= SHAPE_MIN
+        r = scale[j] if shaped else rms_ratio[j]
+        if np.isnan(r):
+            continue
+        what = "the yaw rates" if j == 3 else "the velocities"
+        how = "" if shaped else " in RMS"
+        msg = (f"{names[j]}: the logged velocity is{how} {r:.3g} times the derivative of the "
+               f"logged {'yaw' if j == 3 else 'position'} (a clean log is within "
+               f"{SCALE_OK[0]:g}-{SCALE_OK[1]:g}): " + unit_guess(r, what, yaw=j == 3))
+        if not SCALE_REFUSE[0] <= r <= SCALE_REFUSE[1]:
+            refuse.append(msg)
+        elif shaped and not SCALE_OK[0] <= r <= SCALE_OK[1]:
+            warn.append(msg)
+    if refuse:
+        raise LogError(f"{source}: {refuse[0]} (refused beyond {SCALE_REFUSE[0]:g}-"
+                       f"{SCALE_REFUSE[1]:g}; check the units, the time column and which columns "
+                       "hold positions and velocities)")
+    for msg in warn:
+        _note(notes, source, msg + " (the identified gains scale with it)")
 
 
 def _note(notes: list, source: str, text: str) -> None:

@@ -16,6 +16,7 @@ from ..identify.closed_loop import detect
 from ..identify.disturbance import gauss_markov
 from ..identify.fit import DELAY_STEP_S, IdentifyOptions, hold_out, identify
 from ..identify.freerun import pooled_metrics
+from ..identify.plausibility import plausibility_warnings
 from ..identify.residuals import correlations
 from ..identify.spectral import spectral_blocks
 from ..logs.flightlog import DataWarning
@@ -42,9 +43,9 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", DataWarning)
         train = [read_entry(e) for e in entries]
-        if cfg.validation_entries:
-            val = [read_entry(e) for e in cfg.validation_entries]
-        else:
+        val = [read_entry(e) for e in cfg.validation_entries]
+        hashes = _distinct_logs(entries + list(cfg.validation_entries))
+        if not val:
             train, val = hold_out(train, cfg.holdout)
             for log in train + val:
                 if log.n < 20:
@@ -66,6 +67,8 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
             result.model.check_invertible("identified model")
         except ModelError as exc:
             raise LogError(f"{', '.join(map(str, paths))}: {exc}") from None
+        plausibility_warnings(result.model, f"the model identified from "
+                                            f"{', '.join(map(str, paths))}")
         train_m, train_sims = pooled_metrics(result.model, train)
         val_m, val_sims = pooled_metrics(result.model, val)
     notes = [str(w.message) for w in caught if issubclass(w.category, DataWarning)]
@@ -73,8 +76,8 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
         warnings.warn(n, DataWarning, stacklevel=2)
 
     # every path written is relative to the identify folder (quadsyn.artifacts.artifact_path)
-    sources = [{"path": artifact_path(p, target), "sha256": _source_hash(Path(p))}
-               for p in paths + list(cfg.validation_logs)]
+    sources = [{"path": artifact_path(p, target), "sha256": h}
+               for p, h in zip(paths + list(cfg.validation_logs), hashes)]
     model_doc = result.model.to_dict()
     model_doc["stderr"] = result.stderr
     model_doc["stderr_delay_s"] = result.stderr_delay
@@ -144,6 +147,25 @@ def relative_paths(obj, paths, folder):
             return [fix(x) for x in v]
         return v
     return fix(obj)
+
+
+def _distinct_logs(entries) -> list[str | None]:
+    """The content hash of each log entry; a log given twice (by content, whatever its name) is
+    a LogError naming both entries: fitting on two copies halves the variance the standard
+    errors see (they shrink by sqrt(2)), and validating on a training log is no validation."""
+    seen: dict[str, str] = {}
+    out = []
+    for e in entries:
+        h = _source_hash(Path(e.path))
+        name = f"{e.key} ({e.path})" if e.key != "--log" else f"--log {e.path}"
+        if h is not None and h in seen:
+            raise LogError(f"{name} holds the same log as {seen[h]} (sha256 {h[:12]}): give "
+                           "each flight once (a copy shrinks the standard errors by sqrt(2) "
+                           "without adding data)")
+        if h is not None:
+            seen[h] = name
+        out.append(h)
+    return out
 
 
 def _source_hash(path: Path) -> str | None:
