@@ -409,9 +409,11 @@ def run(recipe: PathLike | Recipe, out: PathLike | None = None, *, force: bool =
     QuadsynError
         Bad input to any stage (its subclasses name the file and key).
     """
+    from .scenario import check_work
     from .stages.run import run_all
     rec = _recipe(recipe)
     _sweep_args(backend, scheduler, runs)
+    check_work(rec.validate, runs, "runs")            # before identify and synthesize
     root = _path(out, "out") if out is not None else Path("runs") / rec.name
     for _line in run_all(rec, root, force, runs, backend, scheduler):
         pass

@@ -172,9 +172,12 @@ def run_cmd(recipe: Path = RECIPE,
     """Run identify (if the recipe has it), synthesize and validate in order."""
     def stage():
         from .recipe import load_recipe
+        from .scenario import check_work
         from .stages.run import run_all
         _sweep_args(backend, scheduler)
-        for line in run_all(load_recipe(recipe), out, force, runs, backend, scheduler):
+        rec = load_recipe(recipe)
+        check_work(rec.validate, runs, "--runs")          # before identify and synthesize
+        for line in run_all(rec, out, force, runs, backend, scheduler):
             print(line, flush=True)
     _guard(stage, quiet=quiet)
 

@@ -246,6 +246,9 @@ class Recipe:
         raise RecipeError(f"{self.path}: no controller named '{name}'")
 
 
+MAX_CONTROLLERS = 100   # synthesize.controllers: a fast NMPC compiles C for seconds to a minute
+
+
 def _controllers(d, dx: float, dy: float, base: Path | None = None
                  ) -> tuple[ControllerEntry, ...]:
     from .controllers import REGISTRY, LoadContext  # registers every family
@@ -253,6 +256,10 @@ def _controllers(d, dx: float, dy: float, base: Path | None = None
     entries = d["controllers"]
     if not isinstance(entries, list) or not entries:
         raise RecipeError("synthesize.controllers should be a non-empty list")
+    if len(entries) > MAX_CONTROLLERS:
+        raise RecipeError(f"synthesize.controllers has {len(entries):,} entries, more than the "
+                          f"{MAX_CONTROLLERS} quadsyn synthesizes from one recipe (each may "
+                          "compile a solver); split the recipe")
     earlier: dict[str, str] = {}
     out = []
     for i, c in enumerate(entries):

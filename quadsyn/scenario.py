@@ -107,6 +107,14 @@ class ValidateContext:
 
 
 MAX_STEPS = 2_000_000        # integration steps per run: about a minute of simulation
+# The amount of work one validate may ask for, bounded when the recipe is loaded (issue 20):
+MAX_RUNS = 10_000            # sweep draws per scenario x controller: the p5/p95 the report
+#   shows have a sampling error of 0.2 percentile points at 10,000 draws; more add nothing seen
+MAX_SCENARIOS = 100          # scenarios in validate.scenarios (each a section of the report)
+MAX_SCENARIO_CONTROLLERS = 50   # controllers flown in one scenario (one table, one figure)
+MAX_FLIGHTS = 100_000        # flights (scenarios x controllers x max(runs, 1)) in one validate:
+#   each a closed-loop simulation of up to MAX_STEPS steps; at a second a flight (a 30 s
+#   scenario at dt 0.01) that is a day of one core
 
 
 @described('mapping or from_log', "the plant's initial-state keys")
@@ -129,7 +137,9 @@ class Scenario(Spec):
     initial: Any = required(_initial,
                             doc="the initial state, by name for the plant (see Plants), or "
                                 "from_log")
-    controllers: tuple = required(names(), doc="the controllers flown, by name")
+    controllers: tuple = required(names(maximum=MAX_SCENARIO_CONTROLLERS,
+                                        why="controllers flown in one scenario"),
+                                  doc="the controllers flown, by name")
     plant: Any = option(described("string or mapping", "a plant type or {type, options}")(
                             lambda v, k: v), "model",
                         doc="the plant, a type or {type, options} (see Plants)")
@@ -196,7 +206,9 @@ class SweepSpec(Spec):
     """``validate.sweep: {runs, seed}``: every scenario x controller flown ``runs`` times, draw i
     seeded from (recipe, scenario, i, seed) (:func:`quadsyn.sim.sweep.draw_seed`)."""
 
-    runs: int = option(integer(minimum=1), 20, doc="draws per scenario and controller")
+    runs: int = option(integer(minimum=1, maximum=MAX_RUNS,
+                               why="draws per scenario x controller"), 20,
+                       doc="draws per scenario and controller")
     seed: int = option(integer(minimum=0), 0, doc="seed of the draws")
 
 
@@ -204,7 +216,28 @@ class SweepSpec(Spec):
 def _scenarios(value, key):
     if not isinstance(value, list) or not value:
         raise RecipeError(f"{key} should be a non-empty list of scenarios but is {short(value)}")
+    if len(value) > MAX_SCENARIOS:
+        raise RecipeError(f"{key} has {len(value):,} scenarios, more than the {MAX_SCENARIOS} "
+                          "quadsyn flies in one validate; split the recipe")
     return value
+
+
+def check_work(validate, runs: int | None = None, key: str = "validate.sweep.runs") -> None:
+    """Refuse a validate whose draws (``runs``, default the sweep's) exceed MAX_RUNS or whose
+    flights exceed MAX_FLIGHTS, naming ``key``; before any stage runs."""
+    if validate is None:
+        return
+    if runs is None:
+        runs = validate.sweep.runs if validate.sweep is not None else None
+    if runs is not None and runs > MAX_RUNS:
+        raise RecipeError(f"{key} should be at most {MAX_RUNS:,} (draws per scenario x "
+                          f"controller) but is {runs:,}")
+    pairs = sum(len(s.controllers) for s in validate.scenarios)
+    flights = pairs * max(runs or 1, 1)
+    if flights > MAX_FLIGHTS:
+        raise RecipeError(f"{key}: {pairs:,} scenario x controller pairs x {runs or 1:,} "
+                          f"draws is {flights:,} flights, more than the {MAX_FLIGHTS:,} one "
+                          "validate flies; fewer draws or fewer controllers")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -233,4 +266,6 @@ class ValidateConfig(Spec):
                                   f"is used twice (also scenarios[{seen[scenario.name]}])")
             seen[scenario.name] = i
             out.append(scenario)
-        return self.replace(scenarios=tuple(out))
+        checked = self.replace(scenarios=tuple(out))
+        check_work(checked, None, f"{key}.sweep.runs")
+        return checked

@@ -281,13 +281,18 @@ def nested(spec: type[Spec]) -> FieldCheck:
     return FieldCheck(lambda v, k: spec.parse(v, k), "mapping", "", spec)
 
 
-def names() -> FieldCheck:
-    """A non-empty list of user-chosen names, each checked by ``check_name``."""
+def names(maximum: int | None = None, why: str = "") -> FieldCheck:
+    """A non-empty list of user-chosen names, each checked by ``check_name`` (at most
+    ``maximum`` of them, ``why`` saying what bounds it)."""
     def check(v, k):
         if not isinstance(v, list) or not v:
             raise RecipeError(f"{k} should be a non-empty list of names but is {short(v)}")
+        if maximum is not None and len(v) > maximum:
+            raise RecipeError(f"{k} has {len(v):,} names, more than {maximum}"
+                              f"{f' ({why})' if why else ''}")
         return tuple(check_name(x, f"{k}[{i}]") for i, x in enumerate(v))
-    return FieldCheck(check, "list of names", "non-empty")
+    return FieldCheck(check, "list of names",
+                      "non-empty" + (f", at most {maximum}" if maximum is not None else ""))
 
 
 def name_map() -> FieldCheck:

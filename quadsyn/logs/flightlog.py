@@ -27,6 +27,9 @@ OPTIONAL = {"desired": (DESIRED, "desired trajectory"),
             "mu_c": (MU_CMD, "kinematic command")}   # FlightLog field -> (names, what)
 
 MIN_SAMPLES = 50
+MAX_LOG_ROWS = 1_000_000   # samples in one log: an hour at 100 Hz is 360,000; this is 2.8 h
+#   at 100 Hz (9 h at 30 Hz). Each identify pass (delay grid, output error) is linear in it:
+#   benchmarks/large_logs.py times the reading and identify at this size
 MIN_DURATION_S = 5.0
 GAP_WARN = 3.0      # steps longer than this many median steps are reported
 GAP_REFUSE = 10.0   # ... and longer than this are refused: the hold assumption breaks across them
@@ -186,6 +189,9 @@ def make_flight_log(source: str, t, eta, mu_ref, mu=None, v_world=None,
     notes = list(notes)
     t = np.asarray(t, dtype=float).ravel()
     n = t.shape[0]
+    if n > MAX_LOG_ROWS:
+        raise LogError(f"{source}: has {n:,} samples, more than the {MAX_LOG_ROWS:,} quadsyn "
+                       "fits in one log; cut the flight into pieces (or resample it)")
     eta = _as_columns("position/yaw (x, y, z, psi)", eta, n, source)
     mu_ref = _as_columns("commands (u_l_ref, u_m_ref, u_n_ref, omega_ref)", mu_ref, n, source)
     if (mu is None) == (v_world is None):

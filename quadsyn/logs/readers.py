@@ -12,6 +12,7 @@ from .flightlog import (
     DESIRED,
     DESIRED_RATE,
     ETA,
+    MAX_LOG_ROWS,
     MU,
     MU_CMD,
     MU_REF,
@@ -24,6 +25,17 @@ from .flightlog import (
 FORMATS = ("auto", "csv", "mat", "ulog", "rosbag")
 _SUFFIX = {".csv": "csv", ".mat": "mat", ".ulg": "ulog", ".bag": "rosbag", ".mcap": "rosbag",
            ".db3": "rosbag"}
+# The work a log may ask for is bounded before it is parsed (issue 20): a log larger than
+# MAX_LOG_BYTES is refused from its size alone (a stat), and a CSV or the header of a binary
+# log whose sampled blocks hold bytes no such file has (NUL, control bytes) is refused from
+# those blocks (SNIFF_BLOCKS reads of SNIFF_BLOCK_BYTES: milliseconds, whatever the size).
+# MAX_LOG_BYTES: MAX_LOG_ROWS rows of a wide CSV (20 columns of ~25 characters, ~500 bytes a
+# row, a 10 h flight at 30 Hz); the largest MATLAB or ULog flight of that length is smaller.
+MAX_LOG_BYTES = 512 * 2 ** 20
+SNIFF_BLOCK_BYTES = 4096
+SNIFF_BLOCKS = 16              # the first block, the last, and 14 spread evenly between
+CONTROL_MAX = 0.01             # fraction of control bytes (other than tab, CR, LF) a text has
+_TEXT_BYTES = bytes(range(32, 256)) + b"\t\n\r"
 _MAPPING_FORMAT = {"columns": "csv", "variables": "mat", "topics": "rosbag", "instances": "ulog"}
 
 
@@ -93,6 +105,7 @@ def read_log(path, fmt: str = "auto", columns: dict | None = None,
             raise LogError(f"{path}: is not a regular file (expected a flight log)")
         raise LogError(f"{path}: no such log file (or ROS 2 bag folder)")
     fmt = resolve_format(path, fmt)
+    check_log_bytes(path, fmt)
     if instances and fmt != "ulog":
         raise LogError(f"{path}: identify.instances applies to PX4 ULog files only")
     if time == "nominal" and fmt != "mat":
@@ -119,12 +132,51 @@ def read_log(path, fmt: str = "auto", columns: dict | None = None,
     raise LogError(f"{path}: unknown format {fmt!r} (expected one of {', '.join(FORMATS)})")
 
 
+def check_log_bytes(path: Path, fmt: str) -> None:
+    """Refuse, before parsing, a log larger than MAX_LOG_BYTES (a ROS 2 bag folder: its files
+    together) and one whose sampled blocks are not what its format holds: a CSV with NUL or
+    control bytes, a binary log whose first block is all NUL bytes."""
+    files = [path] if path.is_file() else [q for q in path.rglob("*") if q.is_file()]
+    size = sum(q.stat().st_size for q in files)
+    if size > MAX_LOG_BYTES:
+        raise LogError(f"{path}: is {size / 2 ** 20:,.0f} MB, more than the "
+                       f"{MAX_LOG_BYTES // 2 ** 20} MB quadsyn reads in one log (about "
+                       f"{MAX_LOG_ROWS:,} rows of a wide CSV); cut the flight into pieces or "
+                       "keep only the signals identify needs")
+    if not path.is_file() or size == 0:
+        return
+    last = max(size - SNIFF_BLOCK_BYTES, 0)
+    offsets = sorted({last * i // (SNIFF_BLOCKS - 1) for i in range(SNIFF_BLOCKS)})
+    with open(path, "rb") as fh:
+        for off in offsets if fmt == "csv" else [0]:
+            fh.seek(off)
+            block = fh.read(SNIFF_BLOCK_BYTES)
+            if fmt != "csv":
+                if block and not block.strip(b"\0"):
+                    raise LogError(f"{path}: starts with {len(block)} NUL bytes: not a {fmt} "
+                                   "file (an unwritten or zero-filled file?)")
+                return
+            if b"\0" in block:
+                at = off + block.index(b"\0")
+                raise LogError(f"{path}: holds NUL bytes (the first sampled at byte "
+                               f"{at:,}): not a text CSV file (binary "
+                               "data, or a file preallocated and never written)")
+            control = len(block.translate(None, _TEXT_BYTES))
+            if control > CONTROL_MAX * len(block):
+                raise LogError(f"{path}: {control} of {len(block)} bytes at byte {off:,} are "
+                               "control characters: not a text CSV file")
+
+
 def read_csv(path: Path, columns: dict) -> FlightLog:
-    """CSV with a header; canonical column names, or others mapped by ``columns``."""
+    """CSV with a header; canonical column names, or others mapped by ``columns``. At most
+    MAX_LOG_ROWS rows are parsed: a longer log is refused without reading the rest."""
     try:
-        df = pd.read_csv(path)
+        df = pd.read_csv(path, nrows=MAX_LOG_ROWS + 1)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
         raise LogError(f"{path}: not a readable CSV file ({str(exc).splitlines()[0]})") from None
+    if len(df) > MAX_LOG_ROWS:
+        raise LogError(f"{path}: has more than {MAX_LOG_ROWS:,} rows, the most quadsyn reads "
+                       "in one log; cut the flight into pieces (or resample it)")
     known = ("t", *ETA, *MU, *MU_WORLD, *MU_REF, *DESIRED, *DESIRED_RATE, *MU_CMD)
     for canon, col in columns.items():
         if canon not in known:

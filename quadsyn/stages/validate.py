@@ -18,6 +18,7 @@ from ..evaluate.metrics_file import FORMAT as METRICS_FORMAT
 from ..evaluate.replay_band import summarize_band
 from ..evaluate.sweep_stats import calibration, summarize
 from ..recipe import Recipe, Scenario
+from ..scenario import check_work
 from ..sim.sweep import run_draws
 from .common import stage_dir
 from .fly import SWEEP_METRICS, build_controller, flown_metrics, fly, fly_task
@@ -130,6 +131,7 @@ def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | No
     target = check_output(stage_dir(recipe, "validate", out))   # refused before any work
     if recipe.validate is None:
         raise RecipeError(f"{recipe.path}: has no validate section")
+    check_work(recipe.validate, runs, "--runs")
     folder = controllers if controllers is not None else stage_dir(
         recipe, "synthesize", None if out is None else Path(out).parent / "synthesize")
     artifacts = load_controllers(recipe, folder, None)
