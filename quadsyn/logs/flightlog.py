@@ -361,7 +361,7 @@ def _check_velocity(source: str, t, eta, vel, body: bool, med: float, notes: lis
     names = MU if body else MU_WORLD
     refuse, warn = [], []
     for j in range(4):
-        shaped = shape[j] >= SHAPE_MIN
+        shaped = abs(shape[j]) >= SHAPE_MIN          # a sign flip agrees in shape too
         r = scale[j] if shaped else rms_ratio[j]
         if np.isnan(r):
             continue
