@@ -7,8 +7,9 @@ import pytest
 import yaml
 from helpers import run_cli
 
-from quadsyn.recipe import MAX_CONTROLLERS
-from quadsyn.scenario import MAX_FLIGHTS, MAX_RUNS, MAX_SCENARIO_CONTROLLERS, MAX_SCENARIOS
+# the stated bounds (quadsyn.scenario, quadsyn.recipe)
+MAX_RUNS, MAX_FLIGHTS, MAX_SCENARIOS, MAX_SCENARIO_CONTROLLERS, MAX_CONTROLLERS = \
+    10_000, 100_000, 100, 50, 100
 
 MODEL = {"kind": "velocity", "structure": "diagonal",
          "params": {f"p{i}": (1.0 if i in (1, 3, 5, 8, 9, 11, 13, 18) else 0.0)

@@ -384,7 +384,7 @@ def csv_cases(d):
     one("csv-yaw-degrees", "plausibility", csv_text(
         t, np.column_stack([eta[:, :3], np.rad2deg(eta[:, 3])]), mu, mu_ref), "degrees")
     one("csv-velocity-swapped", "plausibility",
-        csv_text(t, eta, mu * 10, mu_ref), r"differentiated positions")
+        csv_text(t, eta, mu * 10, mu_ref), r"derivative of the logged position")
     one("csv-decreasing-time", "plausibility",
         csv_text(t[::-1], eta, mu, mu_ref), r"not increasing")
     td = t.copy()
@@ -678,6 +678,94 @@ def synthesized_kin(shared: Path) -> str:
     return (shared / "ctrl" / "kin.yaml").read_text()
 
 
+def unit_cases(d):
+    """Issue 20, item 4: velocities and commands in the wrong unit, a log given twice."""
+    fam = "csv"
+    t, eta, mu, mu_ref = d["t"], d["eta"], d["mu"], d["mu_ref"]
+    lin = lambda f: np.array([f, f, f, 1.0])  # noqa: E731
+    for f, guess, code in ((2.0, r"x2\?", 0), (0.5, r"x0\.5\?", 0), (1.6, r"scaled by 1\.6", 0),
+                           (3.6, r"in km/h \(x3\.6\)\?", 2), (10.0, r"x10\?", 2),
+                           (1000.0, r"in mm/s", 2), (-1.0, r"opposite sign", 2)):
+        case(f"csv-velocities-x{f:g}", fam, "unit mistakes", ["identify", "r.yaml", "--out", "out"],
+             {"r.yaml": identify_recipe(log="log.csv"),
+              "log.csv": csv_text(t, eta, mu * lin(f), mu_ref)}, exit=code,
+             stderr=rf"u_l: the logged velocity is .*{guess}")
+    yaw = mu.copy()
+    yaw[:, 3] = np.rad2deg(yaw[:, 3])
+    case("csv-yaw-rate-degrees", fam, "unit mistakes", ["identify", "r.yaml", "--out", "out"],
+         {"r.yaml": identify_recipe(log="log.csv"), "log.csv": csv_text(t, eta, yaw, mu_ref)},
+         stderr=r"omega: .*are the yaw rates in degrees")
+    for f in (10, 100):
+        case(f"csv-commands-x{f}", fam, "unit mistakes", ["identify", "r.yaml", "--out", "out"],
+             {"r.yaml": identify_recipe(log="log.csv"),
+              "log.csv": csv_text(t, eta, mu, mu_ref * f)}, exit=0,
+             stderr=rf"u_l's static gain 1/C is .*are the commands x{f}\?")
+    text = csv_text(t, eta, mu, mu_ref)
+    case("csv-same-log-twice", fam, "unit mistakes", ["identify", "r.yaml", "--out", "out"],
+         {"r.yaml": identify_recipe(log="log.csv, copy.csv"), "log.csv": text, "copy.csv": text},
+         stderr=r"identify\.logs\[1\] \(.*copy\.csv\) holds the same log as identify\.logs\[0\]")
+    case("csv-validation-is-training", fam, "unit mistakes",
+         ["identify", "r.yaml", "--out", "out"],
+         {"r.yaml": identify_recipe(log="log.csv", extra="  validation_logs: [v.csv]\n"),
+          "log.csv": text, "v.csv": text},
+         stderr=r"identify\.validation_logs\[0\] .* holds the same log as identify\.logs\[0\]")
+    # oversized and garbage logs: only their first bytes are committed, the rest is a sparse
+    # hole the test makes (setup sparse: name -> size)
+    header = "t,x,y,z,psi,u_l,u_m,u_n,omega,u_l_ref,u_m_ref,u_n_ref,omega_ref\n"
+    for id_, name, head, size, stderr in (
+            ("log-sparse-2gb-csv", "log.csv", header, 2 ** 31, r"2,048 MB, more than the 512 MB"),
+            ("log-sparse-600mb-mat", "log.mat", "MATLAB 5.0 MAT-file", 600 * 2 ** 20,
+             r"600 MB, more than the 512 MB"),
+            ("log-sparse-1tb-ulg", "log.ulg", "ULog", 2 ** 40, r"1,048,576 MB, more than"),
+            ("log-header-then-nul", "log.csv", header, 511 * 2 ** 20, r"holds NUL bytes"),
+            ("log-nul-mat", "log.mat", "", 300 * 2 ** 20, r"starts with 4096 NUL bytes"),
+            ("log-nul-ulg", "log.ulg", "", 300 * 2 ** 20, r"starts with 4096 NUL bytes")):
+        case(id_, fam if name.endswith(".csv") else name.rsplit(".", 1)[1].replace("ulg", "ulog"),
+             "oversized and garbage logs", ["identify", "r.yaml", "--out", "out"],
+             {"r.yaml": identify_recipe(log=name), name: head.encode()},
+             setup={"sparse": {name: size}}, stderr=stderr,
+             note="the file is extended to its size at test time (a sparse hole)")
+    case("csv-control-bytes", fam, "oversized and garbage logs",
+         ["identify", "r.yaml", "--out", "out"],
+         {"r.yaml": identify_recipe(log="log.csv"),
+          "log.csv": header.encode() + bytes(range(1, 9)) * 2000},
+         stderr=r"control characters: not a text CSV")
+
+
+def bound_cases():
+    """Issue 20, item 5: work beyond the stated bounds is refused at load, naming the key."""
+    fam = "recipe"
+    many = lambda n: "[" + ", ".join(f"k{i}" for i in range(n)) + "]"  # noqa: E731
+    kins = lambda n: [KIN.replace("name: kin", f"name: k{i}") for i in range(n)]  # noqa: E731
+    for runs in ("1e21", "100000", "1000000000000000000000"):
+        case(f"sweep-runs-{runs[:8]}", fam, "unbounded work", ["check", "r.yaml"],
+             {"r.yaml": velocity_recipe() + f"  sweep: {{runs: {runs}}}\n"},
+             stderr=r"validate\.sweep\.runs should be (at most 10000|an integer)")
+    for runs in ("1000000000", "10001"):
+        for cmd in ("validate", "run"):
+            case(f"cli-runs-{runs}-{cmd}", fam, "unbounded work",
+                 [cmd, "r.yaml", "--runs", runs, "--out", "out"], {"r.yaml": velocity_recipe()},
+                 stderr=r"--runs should be at most 10,000")
+    case("scenario-51-controllers", fam, "unbounded work", ["check", "r.yaml"],
+         {"r.yaml": velocity_recipe(kins(51), validate_section(controllers=many(51)))},
+         stderr=r"scenarios\[0\]\.controllers has 51 names, more than 50")
+    case("recipe-101-controllers", fam, "unbounded work", ["check", "r.yaml"],
+         {"r.yaml": velocity_recipe(kins(101), validate_section(controllers="[k0]"))},
+         stderr=r"synthesize\.controllers has 101 entries, more than the 100")
+    scen = validate_section()
+    body = scen.split("    - name: s\n", 1)[1]
+    text = velocity_recipe(validate="validate:\n  dt: 0.01\n  scenarios:\n" + "".join(
+        f"    - name: s{i}\n" + body for i in range(101)))
+    case("recipe-101-scenarios", fam, "unbounded work", ["check", "r.yaml"], {"r.yaml": text},
+         stderr=r"validate\.scenarios has 101 scenarios, more than the 100")
+    text = velocity_recipe(kins(50), "validate:\n  dt: 0.01\n  sweep: {runs: 1000}\n"
+                           "  scenarios:\n" + "".join(
+                               f"    - name: s{i}\n" + body.replace("[kin]", many(50))
+                               for i in range(3)))
+    case("sweep-150000-flights", fam, "unbounded work", ["check", "r.yaml"], {"r.yaml": text},
+         stderr=r"150,000 flights, more than the 100,000")
+
+
 def main(target: Path | None = None):
     global CORPUS
     CORPUS = Path(target) if target is not None else HERE / "corpus"
@@ -697,6 +785,8 @@ def main(target: Path | None = None):
     controller_cases(kin)
     file_kind_cases()
     out_cases()
+    unit_cases(d)
+    bound_cases()
     header = ("# The hostile-input corpus (issue 14), written by tests/hostile/make_corpus.py and\n"
               "# replayed by tests/hostile/test_corpus.py. Each case runs `quadsyn <command>` in\n"
               "# its folder; exit is the expected code, stderr a regex the one stderr line must\n"

@@ -88,6 +88,9 @@ def prepare(case: dict, scratch: Path) -> tuple[Path, list[Path]]:
         p.parent.mkdir(parents=True, exist_ok=True)
         p.write_text(USER_TEXT)
         users.append(p)
+    for name, size in (setup.get("sparse") or {}).items():   # a hole up to size: no disk used
+        with open(cwd / name, "ab") as fh:
+            fh.truncate(size)
     for name, size in (setup.get("pad") or {}).items():
         with open(cwd / name, "a") as fh:
             fh.write(("#" + "x" * 78 + "\n") * (size // 80 + 1))

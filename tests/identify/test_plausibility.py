@@ -10,13 +10,13 @@ import pytest
 import yaml
 from helpers import run_cli
 
-from quadsyn.identify.plausibility import plausibility_warnings
 from quadsyn.logs.flightlog import DataWarning
 from quadsyn.models.velocity import VelocityModel, diagonal_params
 from quadsyn.synthetic import TRUE_DELAY, TRUE_PARAMS, synthetic_flight, to_csv_frame
 
 
 def _said(m, c, delay=TRUE_DELAY):
+    from quadsyn.identify.plausibility import plausibility_warnings
     model = VelocityModel(diagonal_params(m, c), np.asarray(delay, float))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DataWarning)

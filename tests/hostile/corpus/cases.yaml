@@ -597,7 +597,7 @@
   - --out
   - out
   exit: 2
-  stderr: differentiated positions
+  stderr: derivative of the logged position
 - id: csv-decreasing-time
   family: csv
   class: plausibility
@@ -1500,3 +1500,321 @@
   - o
   exit: 2
   stderr: '/dev/null: is not a regular file'
+- id: csv-velocities-x2
+  family: csv
+  class: unit mistakes
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 0
+  stderr: 'u_l: the logged velocity is .*x2\?'
+- id: csv-velocities-x0.5
+  family: csv
+  class: unit mistakes
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 0
+  stderr: 'u_l: the logged velocity is .*x0\.5\?'
+- id: csv-velocities-x1.6
+  family: csv
+  class: unit mistakes
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 0
+  stderr: 'u_l: the logged velocity is .*scaled by 1\.6'
+- id: csv-velocities-x3.6
+  family: csv
+  class: unit mistakes
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 2
+  stderr: 'u_l: the logged velocity is .*in km/h \(x3\.6\)\?'
+- id: csv-velocities-x10
+  family: csv
+  class: unit mistakes
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 2
+  stderr: 'u_l: the logged velocity is .*x10\?'
+- id: csv-velocities-x1000
+  family: csv
+  class: unit mistakes
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 2
+  stderr: 'u_l: the logged velocity is .*in mm/s'
+- id: csv-velocities-x-1
+  family: csv
+  class: unit mistakes
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 2
+  stderr: 'u_l: the logged velocity is .*opposite sign'
+- id: csv-yaw-rate-degrees
+  family: csv
+  class: unit mistakes
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 2
+  stderr: 'omega: .*are the yaw rates in degrees'
+- id: csv-commands-x10
+  family: csv
+  class: unit mistakes
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 0
+  stderr: u_l's static gain 1/C is .*are the commands x10\?
+- id: csv-commands-x100
+  family: csv
+  class: unit mistakes
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 0
+  stderr: u_l's static gain 1/C is .*are the commands x100\?
+- id: csv-same-log-twice
+  family: csv
+  class: unit mistakes
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 2
+  stderr: identify\.logs\[1\] \(.*copy\.csv\) holds the same log as identify\.logs\[0\]
+- id: csv-validation-is-training
+  family: csv
+  class: unit mistakes
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 2
+  stderr: identify\.validation_logs\[0\] .* holds the same log as identify\.logs\[0\]
+- id: log-sparse-2gb-csv
+  family: csv
+  class: oversized and garbage logs
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 2
+  stderr: 2,048 MB, more than the 512 MB
+  setup:
+    sparse:
+      log.csv: 2147483648
+  note: the file is extended to its size at test time (a sparse hole)
+- id: log-sparse-600mb-mat
+  family: mat
+  class: oversized and garbage logs
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 2
+  stderr: 600 MB, more than the 512 MB
+  setup:
+    sparse:
+      log.mat: 629145600
+  note: the file is extended to its size at test time (a sparse hole)
+- id: log-sparse-1tb-ulg
+  family: ulog
+  class: oversized and garbage logs
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 2
+  stderr: 1,048,576 MB, more than
+  setup:
+    sparse:
+      log.ulg: 1099511627776
+  note: the file is extended to its size at test time (a sparse hole)
+- id: log-header-then-nul
+  family: csv
+  class: oversized and garbage logs
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 2
+  stderr: holds NUL bytes
+  setup:
+    sparse:
+      log.csv: 535822336
+  note: the file is extended to its size at test time (a sparse hole)
+- id: log-nul-mat
+  family: mat
+  class: oversized and garbage logs
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 2
+  stderr: starts with 4096 NUL bytes
+  setup:
+    sparse:
+      log.mat: 314572800
+  note: the file is extended to its size at test time (a sparse hole)
+- id: log-nul-ulg
+  family: ulog
+  class: oversized and garbage logs
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 2
+  stderr: starts with 4096 NUL bytes
+  setup:
+    sparse:
+      log.ulg: 314572800
+  note: the file is extended to its size at test time (a sparse hole)
+- id: csv-control-bytes
+  family: csv
+  class: oversized and garbage logs
+  command:
+  - identify
+  - r.yaml
+  - --out
+  - out
+  exit: 2
+  stderr: 'control characters: not a text CSV'
+- id: sweep-runs-1e21
+  family: recipe
+  class: unbounded work
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: validate\.sweep\.runs should be (at most 10000|an integer)
+- id: sweep-runs-100000
+  family: recipe
+  class: unbounded work
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: validate\.sweep\.runs should be (at most 10000|an integer)
+- id: sweep-runs-10000000
+  family: recipe
+  class: unbounded work
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: validate\.sweep\.runs should be (at most 10000|an integer)
+- id: cli-runs-1000000000-validate
+  family: recipe
+  class: unbounded work
+  command:
+  - validate
+  - r.yaml
+  - --runs
+  - '1000000000'
+  - --out
+  - out
+  exit: 2
+  stderr: --runs should be at most 10,000
+- id: cli-runs-1000000000-run
+  family: recipe
+  class: unbounded work
+  command:
+  - run
+  - r.yaml
+  - --runs
+  - '1000000000'
+  - --out
+  - out
+  exit: 2
+  stderr: --runs should be at most 10,000
+- id: cli-runs-10001-validate
+  family: recipe
+  class: unbounded work
+  command:
+  - validate
+  - r.yaml
+  - --runs
+  - '10001'
+  - --out
+  - out
+  exit: 2
+  stderr: --runs should be at most 10,000
+- id: cli-runs-10001-run
+  family: recipe
+  class: unbounded work
+  command:
+  - run
+  - r.yaml
+  - --runs
+  - '10001'
+  - --out
+  - out
+  exit: 2
+  stderr: --runs should be at most 10,000
+- id: scenario-51-controllers
+  family: recipe
+  class: unbounded work
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: scenarios\[0\]\.controllers has 51 names, more than 50
+- id: recipe-101-controllers
+  family: recipe
+  class: unbounded work
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: synthesize\.controllers has 101 entries, more than the 100
+- id: recipe-101-scenarios
+  family: recipe
+  class: unbounded work
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: validate\.scenarios has 101 scenarios, more than the 100
+- id: sweep-150000-flights
+  family: recipe
+  class: unbounded work
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 150,000 flights, more than the 100,000

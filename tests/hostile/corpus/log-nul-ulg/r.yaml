@@ -1,0 +1,4 @@
+name: c
+identify:
+  logs: [log.ulg]
+  holdout: 0.25

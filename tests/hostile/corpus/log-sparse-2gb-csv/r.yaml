@@ -1,0 +1,4 @@
+name: c
+identify:
+  logs: [log.csv]
+  holdout: 0.25
