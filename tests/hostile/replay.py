@@ -48,6 +48,9 @@ class Outcome:
     lost: list[str] = field(default_factory=list)        # user files that did not survive
 
 
+HASH_MAX_BYTES = 64 * 2 ** 20   # larger files (the sparse ones setup makes) by size and mtime
+
+
 def snapshot(root: Path) -> dict[str, tuple]:
     """Every entry under ``root``: kind and, for regular files, size and content hash."""
     out = {}
@@ -60,6 +63,8 @@ def snapshot(root: Path) -> dict[str, tuple]:
                 out[rel] = ("link", os.readlink(p))
             elif p.is_dir():
                 out[rel] = ("dir",)
+            elif p.is_file() and st.st_size > HASH_MAX_BYTES:     # a sparse oversized log:
+                out[rel] = ("file", st.st_size, st.st_mtime_ns)    # hashing it is the hang
             elif p.is_file():
                 out[rel] = ("file", st.st_size, sha256(p))
             else:
