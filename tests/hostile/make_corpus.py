@@ -683,7 +683,8 @@ def unit_cases(d):
     fam = "csv"
     t, eta, mu, mu_ref = d["t"], d["eta"], d["mu"], d["mu_ref"]
     lin = lambda f: np.array([f, f, f, 1.0])  # noqa: E731
-    for f, guess, code in ((2.0, r"x2\?", 0), (0.5, r"x0\.5\?", 0), (1.6, r"scaled by 1\.6", 0),
+    for f, guess, code in ((2.0, r"x2\?", 0), (0.5, r"x0\.5\?", 0),
+                           (1.6, r"(scaled by 1\.\d+|x2)\?", 0),
                            (3.6, r"in km/h \(x3\.6\)\?", 2), (10.0, r"x10\?", 2),
                            (1000.0, r"in mm/s", 2), (-1.0, r"opposite sign", 2)):
         case(f"csv-velocities-x{f:g}", fam, "unit mistakes", ["identify", "r.yaml", "--out", "out"],

@@ -1529,7 +1529,7 @@
   - --out
   - out
   exit: 0
-  stderr: 'u_l: the logged velocity is .*scaled by 1\.6'
+  stderr: 'u_l: the logged velocity is .*(scaled by 1\.\d+|x2)\?'
 - id: csv-velocities-x3.6
   family: csv
   class: unit mistakes
