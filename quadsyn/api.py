@@ -225,9 +225,9 @@ def identify_model(logs=None, recipe: PathLike | Recipe | None = None, *,
     """
     import tempfile
 
-    from .recipe import IDENTIFY_KEYS
+    from .recipe import IdentifyConfig
     check_options("identify_model", options,
-                  [k for k in IDENTIFY_KEYS if k != "logs"] + ["vehicle"])
+                  [k for k in IdentifyConfig.keys() if k != "logs"] + ["vehicle"])
     base = _recipe(recipe) if recipe is not None else None
     if logs is None and (base is None or base.identify is None):
         raise RecipeError("identify_model() needs logs (paths or DataFrames) or a recipe with an "
@@ -409,9 +409,11 @@ def run(recipe: PathLike | Recipe, out: PathLike | None = None, *, force: bool =
     QuadsynError
         Bad input to any stage (its subclasses name the file and key).
     """
+    from .scenario import check_work
     from .stages.run import run_all
     rec = _recipe(recipe)
     _sweep_args(backend, scheduler, runs)
+    check_work(rec.validate, runs, "runs")            # before identify and synthesize
     root = _path(out, "out") if out is not None else Path("runs") / rec.name
     for _line in run_all(rec, root, force, runs, backend, scheduler):
         pass

@@ -48,6 +48,9 @@ class Outcome:
     lost: list[str] = field(default_factory=list)        # user files that did not survive
 
 
+HASH_MAX_BYTES = 64 * 2 ** 20   # larger files (the sparse ones setup makes) by size and mtime
+
+
 def snapshot(root: Path) -> dict[str, tuple]:
     """Every entry under ``root``: kind and, for regular files, size and content hash."""
     out = {}
@@ -60,6 +63,8 @@ def snapshot(root: Path) -> dict[str, tuple]:
                 out[rel] = ("link", os.readlink(p))
             elif p.is_dir():
                 out[rel] = ("dir",)
+            elif p.is_file() and st.st_size > HASH_MAX_BYTES:     # a sparse oversized log:
+                out[rel] = ("file", st.st_size, st.st_mtime_ns)    # hashing it is the hang
             elif p.is_file():
                 out[rel] = ("file", st.st_size, sha256(p))
             else:
@@ -88,6 +93,9 @@ def prepare(case: dict, scratch: Path) -> tuple[Path, list[Path]]:
         p.parent.mkdir(parents=True, exist_ok=True)
         p.write_text(USER_TEXT)
         users.append(p)
+    for name, size in (setup.get("sparse") or {}).items():   # a hole up to size: no disk used
+        with open(cwd / name, "ab") as fh:
+            fh.truncate(size)
     for name, size in (setup.get("pad") or {}).items():
         with open(cwd / name, "a") as fh:
             fh.write(("#" + "x" * 78 + "\n") * (size // 80 + 1))
