@@ -4,7 +4,8 @@
 
 Every ``*.yaml`` and ``*.json`` is compared as data: numbers exactly, except the keys that hold
 wall-clock figures (solve and step times, dates, the git commit; :data:`TIMING`) and the keys
-given with ``--ignore-key`` (e.g. ``format``, a key the change adds). Every trace
+given with ``--ignore-key`` (e.g. ``format``, a key the change adds); ``--replace OLD=NEW``
+rewrites BEFORE's text first (the two source trees' folder names in recorded paths). Every trace
 ``traces/*.csv`` and ``draws.csv`` is compared cell by cell, exactly, except its timing columns.
 Reports (``*.html``) are not compared (they carry the date and timings as text). Prints one
 line per file that differs (the first differing key path) and a summary; exit 1 when any does.
@@ -54,8 +55,11 @@ def first_difference(a, b, path="", ignore=()) -> str | None:
     return None if a == b else f"{path} ({str(a)[:40]} vs {str(b)[:40]})"
 
 
-def _load(p: Path):
-    return json.loads(p.read_text()) if p.suffix == ".json" else yaml.safe_load(p.read_text())
+def _load(p: Path, replace=()):
+    text = p.read_text()
+    for old, new in replace:            # e.g. the two source trees' folder names
+        text = text.replace(old, new)
+    return json.loads(text) if p.suffix == ".json" else yaml.safe_load(text)
 
 
 def compare_csv(a: Path, b: Path) -> str | None:
@@ -72,7 +76,7 @@ def compare_csv(a: Path, b: Path) -> str | None:
     return None
 
 
-def compare(before: Path, after: Path, ignore=()) -> tuple[int, list[str]]:
+def compare(before: Path, after: Path, ignore=(), replace=()) -> tuple[int, list[str]]:
     """(files compared, lines naming each difference)."""
     out, n = [], 0
     files = sorted({p.relative_to(before) for p in before.rglob("*") if p.is_file()}
@@ -86,7 +90,7 @@ def compare(before: Path, after: Path, ignore=()) -> tuple[int, list[str]]:
             continue
         n += 1
         if rel.suffix in (".yaml", ".json"):
-            d = first_difference(_load(a), _load(b), "", set(ignore))
+            d = first_difference(_load(a, replace), _load(b), "", set(ignore))
         elif rel.suffix == ".csv":
             d = compare_csv(a, b)
         else:
@@ -101,8 +105,11 @@ def main(argv=None) -> int:
     ap.add_argument("before", type=Path)
     ap.add_argument("after", type=Path)
     ap.add_argument("--ignore-key", action="append", default=[])
+    ap.add_argument("--replace", action="append", default=[], metavar="OLD=NEW",
+                    help="replace OLD by NEW in BEFORE's YAML/JSON text (two trees' paths)")
     args = ap.parse_args(argv)
-    n, diffs = compare(args.before, args.after, args.ignore_key)
+    pairs = [tuple(r.split("=", 1)) for r in args.replace]
+    n, diffs = compare(args.before, args.after, args.ignore_key, pairs)
     for line in diffs:
         print(line)
     print(f"{n} files compared, {len(diffs)} differ (ignored keys: timing"
