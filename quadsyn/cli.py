@@ -69,6 +69,13 @@ def _on_sigterm(signum, frame):
     raise Terminated
 
 
+def _writer(folder: Path):
+    """The one-writer lock of the folder a command writes into (quadsyn.artifacts.writer_lock):
+    taken before any work, so that a second writer is refused at once, naming the first."""
+    from .artifacts import writer_lock
+    return writer_lock(folder)
+
+
 def _guard(fn, *args, quiet: bool = False):
     """Run a stage: bad input -> exit 2 with one line; anything else -> exit 1. Progress goes
     to stderr when it is a terminal (or with ``--progress``), never with ``--quiet``; a script
@@ -122,8 +129,11 @@ def identify_cmd(recipe: Path = RECIPE,
     """Fit the velocity-input model (eq. 20, with input delays) to flight logs."""
     def stage():
         from .recipe import load_recipe
+        from .stages.common import stage_dir
         from .stages.identify import run_identify
-        target = run_identify(load_recipe(recipe, log), log, out)
+        r = load_recipe(recipe, log)
+        with _writer(stage_dir(r, "identify", out).parent):
+            target = run_identify(r, log, out)
         print(f"identify: wrote model.yaml, metrics.json and {target / 'report.html'}")
     _guard(stage, quiet=quiet)
 
@@ -137,9 +147,12 @@ def synthesize_cmd(recipe: Path = RECIPE,
     """Build every controller of the recipe and certify it; one YAML per controller."""
     def stage():
         from .recipe import load_recipe
+        from .stages.common import stage_dir
         from .stages.run import stage_summary
         from .stages.synthesize import run_synthesize
-        target = run_synthesize(load_recipe(recipe), model, out)
+        r = load_recipe(recipe)
+        with _writer(stage_dir(r, "synthesize", out).parent):
+            target = run_synthesize(r, model, out)
         print(f"synthesize: wrote {stage_summary('synthesize', target)}")
     _guard(stage, quiet=quiet)
 
@@ -154,9 +167,12 @@ def validate_cmd(recipe: Path = RECIPE,
     """Fly every scenario x controller in closed-loop RK4 simulation; write metrics and report."""
     def stage():
         from .recipe import load_recipe
+        from .stages.common import stage_dir
         from .stages.validate import run_validate
         _sweep_args(backend, scheduler)
-        target = run_validate(load_recipe(recipe), controllers, out, runs, backend, scheduler)
+        r = load_recipe(recipe)
+        with _writer(stage_dir(r, "validate", out).parent):
+            target = run_validate(r, controllers, out, runs, backend, scheduler)
         print(f"validate: wrote metrics.json, traces/ and {target / 'report.html'}")
     _guard(stage, quiet=quiet)
 
@@ -183,13 +199,16 @@ def run_cmd(recipe: Path = RECIPE,
 def report_cmd(run_dirs: list[Path] = typer.Argument(..., help="Run folders (runs/<name>/ or "
                                                      "their validate/ folder)."),
                out: Path = typer.Option(Path("report-compare.html"), "--out", help="The "
-                                        "side-by-side page, when several runs are given."),
+                                        "side-by-side page, when several runs are given "
+                                        "(an existing file only if quadsyn report wrote it)."),
                quiet: bool = QUIET):
     """Rebuild each run's validate/report.html from its artifacts; compare runs side by side."""
     def stage():
-        from .report.rebuild import compare, rebuild
+        from .report.rebuild import check_compare_out, compare, rebuild
         from .stages.validate import report_date
         date = report_date()
+        if len(run_dirs) > 1:
+            check_compare_out(out)          # refused before any page is redrawn
         for d in run_dirs:
             print(f"report: wrote {rebuild(d, date)}", flush=True)
         if len(run_dirs) > 1:
@@ -237,7 +256,8 @@ def export_cmd(controller: Path = typer.Argument(..., help="A synthesized contro
     harness)."""
     def stage():
         from .export import export_controller
-        target, info = export_controller(controller, out)
+        with _writer(Path(out).parent):
+            target, info = export_controller(controller, out)
         print(f"export: wrote {target} ({info['prefix']}.h; make builds lib{info['prefix']}.a "
               "and harness)")
     _guard(stage)

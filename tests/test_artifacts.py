@@ -13,10 +13,17 @@ from quadsyn.artifacts import (
     STAMP,
     artifact_path,
     check_output,
+    remove_stale,
     resolve_artifact_path,
     staged_dir,
 )
 from quadsyn.errors import OutputError
+
+
+def _mark(folder, pid, nonce=None):
+    """Give ``folder`` the mark quadsyn writes into a folder it makes beside an output."""
+    (folder / STAGING).write_text(json.dumps({"tool": "quadsyn", "pid": int(pid),
+                                              "nonce": nonce or folder.name}))
 
 QUICKSTART = ROOT / "recipes" / "quickstart.yaml"
 
@@ -77,21 +84,56 @@ def test_a_failing_stage_leaves_nothing(tmp_path):
 
 
 def test_staging_left_by_a_killed_run_is_removed_at_the_next_start(tmp_path):
-    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
-                          capture_output=True, text=True).stdout.strip()
+    dead = _dead_pid()
     stale = tmp_path / ".validate.abc123"
     stale.mkdir()
-    (stale / STAGING).write_text(dead)
+    _mark(stale, dead)
     (stale / "trace.csv").write_text("")
     live = tmp_path / ".validate.live00"                 # a concurrent writer: kept
     live.mkdir()
-    (live / STAGING).write_text(str(os.getpid()))
+    _mark(live, os.getpid())
     foreign = tmp_path / ".validate.user"                # not quadsyn's: kept
     foreign.mkdir()
     with staged_dir(tmp_path / "validate") as tmp:
         (tmp / "m.json").write_text("{}")
     assert sorted(p.name for p in tmp_path.iterdir()) == [".validate.live00", ".validate.user",
                                                          "validate"]
+
+
+@pytest.mark.parametrize("make", ["no mark", "bare pid (earlier layout)", "copied mark",
+                                  "not quadsyn", "pid is text", "stamped old folder",
+                                  "replaced folder with a user's file"])
+def test_only_a_folder_quadsyn_marked_as_its_own_is_removed(tmp_path, make):
+    """A folder beside an output is removed only with quadsyn's mark naming the folder itself
+    and a dead writer -- never for its name (.validate.old, .validate.<anything>)."""
+    dead = _dead_pid()
+    folder = tmp_path / (".validate.old" if make in ("no mark", "stamped old folder")
+                         else ".validate.x1y2z3")
+    folder.mkdir()
+    (folder / "notes.txt").write_text("mine")
+    if make == "bare pid (earlier layout)":
+        (folder / STAGING).write_text(dead)
+    elif make == "copied mark":
+        _mark(folder, dead, nonce=".validate.other")
+    elif make == "not quadsyn":
+        (folder / STAGING).write_text(json.dumps({"tool": "x", "pid": int(dead),
+                                                  "nonce": folder.name}))
+    elif make == "pid is text":
+        (folder / STAGING).write_text(json.dumps({"tool": "quadsyn", "pid": dead,
+                                                  "nonce": folder.name}))
+    elif make == "stamped old folder":
+        (folder / STAMP).write_text(json.dumps({"tool": "quadsyn", "files": []}))
+    elif make == "replaced folder with a user's file":
+        _mark(folder, dead)
+        (folder / "notes.txt").unlink()
+        (folder / "validate").mkdir()
+        (folder / "validate" / "notes.txt").write_text("mine")
+    assert remove_stale(tmp_path, "validate") == []
+    for _ in range(2):                                    # a stage written, then replaced
+        with staged_dir(tmp_path / "validate") as tmp:
+            (tmp / "m.json").write_text("{}")
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([folder.name, "validate"])
+    assert [p.read_text() for p in folder.rglob("notes.txt")] == ["mine"]
 
 
 def test_folders_get_the_users_umask(tmp_path):
@@ -141,9 +183,8 @@ def test_a_run_folder_a_kill_left_without_manifest_is_quadsyns(tmp_path):
         (tmp / "model.yaml").write_text("kind: velocity\n")
     staging = root / ".synthesize.abc123"                  # killed while writing
     staging.mkdir()
-    (staging / STAGING).write_text(_dead_pid())
+    _mark(staging, _dead_pid())
     (staging / "kin.yaml").write_text("")
-    (root / "manifest.tmp").write_text("{")               # killed while writing the manifest
     assert check_output(root, root=True) == root
     (root / "identify" / "notes.txt").write_text("mine")  # a user's file in a stage folder
     with pytest.raises(OutputError, match="no manifest.json"):
@@ -181,9 +222,8 @@ def test_run_resumes_in_a_folder_a_kill_left_before_the_manifest(tmp_path):
         (out / "identify" / p.name).write_bytes(p.read_bytes())
     staging = out / ".synthesize.k1ll3d"
     staging.mkdir()
-    (staging / STAGING).write_text(_dead_pid())
+    _mark(staging, _dead_pid())
     (staging / "kin.yaml").write_text("")
-    (out / "manifest.tmp").write_text("{")
     code, stdout, err = run_cli("run", recipe, "--out", out)
     assert code == 0, err
     assert stdout.count("wrote") == 2                     # no manifest: every stage reruns
@@ -203,7 +243,8 @@ def test_run_writes_its_manifest_before_the_first_stage(tmp_path):
     recipe.write_text(KILLED_RECIPE.format(log=log))
     code, _, err = run_cli("run", recipe, "--out", tmp_path / "out")
     assert code == 2, err
-    assert json.loads((tmp_path / "out" / "manifest.json").read_text()) == {}
+    assert json.loads((tmp_path / "out" / "manifest.json").read_text()) == {
+        "quadsyn_run": 1, "stages": {}}
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["manifest.json"]
 
 
@@ -213,7 +254,7 @@ def test_a_kill_between_the_renames_is_cleaned_at_the_next_start(tmp_path, monke
         (tmp / "a.txt").write_text("one")
     real = type(out).rename
 
-    def killed(self, target):                 # interrupted after out -> .stage.old
+    def killed(self, target):                 # interrupted after out -> .stage.XXXX/stage
         if type(out)(target) == out:
             raise KeyboardInterrupt
         return real(self, target)
@@ -223,11 +264,13 @@ def test_a_kill_between_the_renames_is_cleaned_at_the_next_start(tmp_path, monke
             (tmp / "a.txt").write_text("two")
     monkeypatch.undo()
     left = sorted(p.name for p in tmp_path.iterdir())     # no stage/ for the moment
-    staging = [n for n in left if n != ".stage.old"]
-    assert ".stage.old" in left and len(staging) == 1 and staging[0].startswith(".stage.")
-    mark = tmp_path / staging[0] / STAGING
-    assert mark.read_text() == str(os.getpid())           # still marked as this writer's
-    mark.write_text(_dead_pid())                          # the killed process is gone
+    assert len(left) == 2 and all(n.startswith(".stage.") for n in left), left
+    trash = [tmp_path / n for n in left if (tmp_path / n / "stage").is_dir()]
+    assert len(trash) == 1 and (trash[0] / "stage" / "a.txt").read_text() == "one"
+    for n in left:                                        # both marked as this writer's
+        mark = json.loads((tmp_path / n / STAGING).read_text())
+        assert mark == {"tool": "quadsyn", "pid": os.getpid(), "nonce": n}
+        _mark(tmp_path / n, _dead_pid())                  # the killed process is gone
     with staged_dir(out) as tmp:
         (tmp / "a.txt").write_text("three")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["stage"]
@@ -244,3 +287,69 @@ def test_a_stage_folder_killed_before_dropping_its_mark_is_replaced(tmp_path):
         (tmp / "a.txt").write_text("two")
     assert sorted(p.name for p in out.iterdir()) == [STAMP, "a.txt"]
     assert json.loads((out / STAMP).read_text())["files"] == ["a.txt"]
+
+
+# -- a run folder is quadsyn's only when its manifest.json carries quadsyn's marker -------------
+SHA = "0" * 64
+FOREIGN_MANIFESTS = {
+    "text": "my notes\n", "empty": "", "empty object": "{}", "list": "[1, 2]",
+    "stages only": '{"stages": {}}', "format key": '{"format": 1, "stages": {}}',
+    "marker not a version": '{"quadsyn_run": "yes", "stages": {}}',
+    "marker zero": '{"quadsyn_run": 0, "stages": {}}',
+    "earlier layout, no stage folder": json.dumps({"identify": {"inputs": SHA, "outputs": {}}}),
+    "earlier layout, extra key": json.dumps({"identify": {"inputs": SHA, "outputs": {}}, "x": 1}),
+    "foreign json": '{"name": "flight 3", "identify": "done"}',
+}
+
+
+@pytest.mark.parametrize("name", sorted(FOREIGN_MANIFESTS))
+def test_a_manifest_quadsyn_did_not_write_does_not_make_a_run_folder(tmp_path, name):
+    root = tmp_path / "run"
+    root.mkdir()
+    (root / "manifest.json").write_text(FOREIGN_MANIFESTS[name])
+    with pytest.raises(OutputError, match=r"run/manifest\.json: .*(not a quadsyn run manifest|"
+                       r"quadsyn_run should be).*choose another --out"):
+        check_output(root, root=True)
+    assert (root / "manifest.json").read_text() == FOREIGN_MANIFESTS[name]
+
+
+def test_run_refuses_a_folder_with_a_foreign_manifest_and_leaves_it(tmp_path):
+    recipe = tmp_path / "r.yaml"
+    recipe.write_text(KILLED_RECIPE.format(log=ROOT / "data" / "quickstart_flight.csv"))
+    out = tmp_path / "out"
+    out.mkdir()
+    mine = '{"experiment": "hover", "identify": {"note": "mine"}}\n'
+    (out / "manifest.json").write_text(mine)
+    for extra in ([], ["--force"]):
+        code, _, err = run_cli("run", recipe, "--out", out, *extra)
+        assert code == 2, err
+        assert len(err.strip().splitlines()) == 1
+        assert "manifest.json: is not a quadsyn run manifest (no 'quadsyn_run' key)" in err
+        assert (out / "manifest.json").read_text() == mine
+        assert sorted(p.name for p in out.iterdir()) == ["manifest.json"]
+
+
+def test_a_manifest_of_a_newer_quadsyn_is_refused(tmp_path):
+    (tmp_path / "manifest.json").write_text('{"quadsyn_run": 2, "stages": {}}')
+    (tmp_path / "x").write_text("")
+    with pytest.raises(OutputError, match=r"quadsyn_run is 2 but this quadsyn writes run "
+                                          r"folders of format 1"):
+        check_output(tmp_path, root=True)
+
+
+def test_the_earlier_manifest_layout_is_read_where_it_is_recognisable(tmp_path):
+    """An earlier quadsyn's manifest (no marker) whose every stage is a folder quadsyn
+    stamped is read, and written back in the new layout at the next record."""
+    from quadsyn.stages.run import Manifest
+    root = tmp_path / "run"
+    with staged_dir(root / "identify") as tmp:
+        (tmp / "model.yaml").write_text("kind: velocity\n")
+    old = {"identify": {"inputs": SHA, "outputs": {"model.yaml": SHA}}}
+    (root / "manifest.json").write_text(json.dumps(old))
+    assert check_output(root, root=True) == root
+    m = Manifest(root / "manifest.json")
+    assert m.data == old
+    m.record("identify", SHA, root / "identify")
+    doc = json.loads((root / "manifest.json").read_text())
+    assert doc["quadsyn_run"] == 1 and set(doc["stages"]) == {"identify"}
+    assert sorted(p.name for p in root.iterdir()) == ["identify", "manifest.json"]

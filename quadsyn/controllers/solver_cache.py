@@ -29,6 +29,7 @@ from pathlib import Path
 import casadi as ca
 
 from .. import progress
+from ..artifacts import made_mark, mark_made
 
 BUILD_PREFIX = ".build-"
 _swept: set[Path] = set()          # cache folders this process has cleared of killed builds
@@ -73,6 +74,7 @@ def _build(fn: ca.Function, name: str, cc: str, flags: tuple[str, ...], path: Pa
     """Generate and compile ``fn`` into ``path`` through a build folder marked with our pid."""
     with tempfile.TemporaryDirectory(prefix=f"{BUILD_PREFIX}{os.getpid()}-",
                                      dir=path.parent) as tmp:
+        mark_made(Path(tmp))                        # what lets a later start remove it
         src = Path(tmp) / f"{name}.c"
         cwd = os.getcwd()
         try:
@@ -93,18 +95,19 @@ def _build(fn: ca.Function, name: str, cc: str, flags: tuple[str, ...], path: Pa
 
 
 def _remove_stale_builds(folder: Path) -> None:
-    """Build folders of compiles that were killed (their pid is gone) are removed."""
+    """Build folders of compiles that were killed are removed: only those carrying the mark
+    this module writes into each one it makes, naming the folder, whose pid is gone."""
     if not folder.is_dir():
         return
     for p in folder.glob(f"{BUILD_PREFIX}*"):
-        try:
-            pid = int(p.name[len(BUILD_PREFIX):].split("-", 1)[0])
-            os.kill(pid, 0)
-        except ValueError:
+        mark = made_mark(p) if p.is_dir() and not p.is_symlink() else None
+        if mark is None:
             continue
+        try:
+            os.kill(mark["pid"], 0)
         except ProcessLookupError:
             shutil.rmtree(p, ignore_errors=True)
-        except PermissionError:
+        except (PermissionError, OverflowError):
             pass
 
 

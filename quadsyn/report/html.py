@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import html
+import re
 
 STYLE = """body{font-family:system-ui,sans-serif;max-width:1150px;margin:2em auto;color:#222}
 h1{font-size:1.5em}h2{font-size:1.2em;border-bottom:1px solid #ccc;margin-top:1.6em}
@@ -38,8 +39,26 @@ def table_html(header, rows, digits: int = 4) -> str:
     return f"<table><tr>{head}</tr>{body}</table>"
 
 
-def page(title: str, sections: list[str]) -> str:
-    return (f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
+PAGE_FORMAT = 1       # the format of the marker every page quadsyn writes carries in its head
+_MARKER = re.compile(r"<meta name='generator' content='quadsyn (\w+) page, format (\d+)'>")
+
+
+def marker(kind: str) -> str:
+    """The head tag that marks a page as quadsyn's (``kind``: identify, validate, compare)."""
+    return f"<meta name='generator' content='quadsyn {kind} page, format {PAGE_FORMAT}'>"
+
+
+def page_kind(head: str) -> str | None:
+    """The kind of quadsyn page ``head`` (the start of an HTML file) is, from its marker in the
+    ``<head>``; None when it carries none (a page quadsyn did not write, or any other file)."""
+    end = head.find("</head>")
+    m = _MARKER.search(head if end < 0 else head[:end])
+    return m.group(1) if m else None
+
+
+def page(title: str, sections: list[str], kind: str = "page") -> str:
+    return (f"<!doctype html><html><head><meta charset='utf-8'>{marker(kind)}"
+            f"<title>{html.escape(title)}</title>"
             f"<style>{STYLE}</style></head><body><h1>{html.escape(title)}</h1>"
             + "\n".join(sections) + "</body></html>")
 

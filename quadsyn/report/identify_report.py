@@ -233,4 +233,4 @@ def identify_report(result, metrics: dict, train, train_sims, val, val_sims, not
             sections.append(f"<h3>{html.escape(title)}</h3>"
                             + figure_html(_log_figure(log, sim, title), title,
                                           dpi=COMPACT_DPI, caption=False))
-    return page("quadsyn identify — velocity-input model", sections)
+    return page("quadsyn identify — velocity-input model", sections, kind="identify")

@@ -5,6 +5,12 @@ Its page is drawn again from ``metrics.json``, ``traces/*.csv`` and the synthesi
 the sibling ``synthesize/`` (without them the page has no bounds, family figures or
 certificates), exactly as the validate stage draws it. Several runs give one more page: per
 scenario, each controller's ranking criterion and flags in every run, side by side.
+
+A page is written only where quadsyn may: ``report.html`` of a validate folder quadsyn stamped
+(the page listed in the stamp, or carrying quadsyn's marker), and a side-by-side page that is
+new or was written by ``quadsyn report`` before (its ``<head>`` carries the compare marker,
+:func:`quadsyn.report.html.marker`); any other existing file is refused, never replaced. Each
+write holds the writer lock of the folder it writes into.
 """
 
 from __future__ import annotations
@@ -17,10 +23,11 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..artifacts import STAMP, _stamped_files, writer_lock
 from ..controllers.artifact import read_controller
 from ..errors import OutputError, RecipeError
 from . import verdict
-from .html import page, text
+from .html import page, page_kind, text
 
 
 def validate_folder(run_dir: Path) -> Path:
@@ -56,8 +63,33 @@ def load_run(run_dir: Path) -> tuple[Path, dict, dict, dict]:
     return folder, metrics, dict(sorted(artifacts.items())), traces   # the stage's order
 
 
+def _head(path: Path) -> str:
+    with open(path, "rb") as fh:
+        return fh.read(4096).decode("utf-8", errors="replace")
+
+
+def _may_replace(path: Path, kind: str, listed: bool = False) -> None:
+    """Refuse to write ``path`` unless it is new or a ``kind`` page quadsyn wrote (``listed``:
+    the stamp of its folder names it)."""
+    try:
+        if not path.exists() and not path.is_symlink():
+            return
+        if path.is_symlink() or not path.is_file():
+            raise OutputError(f"{path}: exists and is not a regular file; quadsyn never replaces "
+                              "it: choose another --out")
+        if listed or page_kind(_head(path)) == kind:
+            return
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot read it to check it is quadsyn's page "
+                          f"({exc.strerror}); choose another --out") from None
+    raise OutputError(f"{path}: exists and is not a {kind} page quadsyn wrote (no quadsyn "
+                      "marker in its head); quadsyn never replaces a file it did not write: "
+                      "move it or choose another --out")
+
+
 def _write(path: Path, content: str) -> Path:
     path = Path(path)
+    tmp = None
     try:
         fd, tmp = tempfile.mkstemp(prefix=".report-", dir=path.parent)
         with os.fdopen(fd, "w") as f:
@@ -65,15 +97,28 @@ def _write(path: Path, content: str) -> Path:
         os.chmod(tmp, 0o644)
         os.replace(tmp, path)
     except OSError as exc:
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)         # made by this call: ours
         raise OutputError(f"{path}: cannot write ({exc.strerror})") from None
     return path
 
 
 def rebuild(run_dir: Path, date: str | None = None) -> Path:
-    """Draw ``validate/report.html`` of a run again from its artifacts; returns the page."""
+    """Draw ``validate/report.html`` of a run again from its artifacts; returns the page. The
+    validate folder must be one quadsyn wrote (its stamp)."""
     from .validate_report import validate_report
     folder, metrics, artifacts, traces = load_run(run_dir)
-    return _write(folder / "report.html", validate_report(metrics, artifacts, traces, date))
+    target = folder / "report.html"
+    with writer_lock(folder.parent):
+        mine = _stamped_files(folder)
+        if mine is None:
+            raise OutputError(f"{folder}: is not a validate folder quadsyn wrote (no {STAMP} "
+                              "in it); quadsyn report redraws pages only in its own folders")
+        _may_replace(target, "validate", listed="report.html" in mine)
+        if "report.html" not in mine:
+            raise OutputError(f"{folder}: its stamp does not list report.html; run validate "
+                              "again to write it")
+        return _write(target, validate_report(metrics, artifacts, traces, date))
 
 
 def compare_html(runs: list[tuple[str, dict, str]], date: str | None = None) -> str:
@@ -125,15 +170,25 @@ def compare_html(runs: list[tuple[str, dict, str]], date: str | None = None) -> 
         sections.extend(f"<p class='note'><b>{html.escape(lab)}</b>: "
                         f"{html.escape(verdict.sentence(scen, e['controllers'], key))}</p>"
                         for lab, e in present)
-    return page("quadsyn report — runs side by side", sections)
+    return page("quadsyn report — runs side by side", sections, kind="compare")
+
+
+def check_compare_out(out: Path) -> Path:
+    """Refuse ``out`` for the side-by-side page unless it is new or such a page quadsyn wrote."""
+    _may_replace(Path(out), "compare")
+    return Path(out)
 
 
 def compare(run_dirs: list[Path], out: Path, date: str | None = None) -> Path:
-    """Write the side-by-side page of several runs to ``out``."""
+    """Write the side-by-side page of several runs to ``out`` (new, or a side-by-side page
+    quadsyn wrote before)."""
     runs = []
     out = Path(out)
+    _may_replace(out, "compare")                       # refused before any work
     for d in run_dirs:
         folder = validate_folder(d)
         link = os.path.relpath(folder / "report.html", out.resolve().parent)
         runs.append((str(Path(d)), json.loads((folder / "metrics.json").read_text()), link))
-    return _write(out, compare_html(runs, date))
+    with writer_lock(out.parent):
+        _may_replace(out, "compare")
+        return _write(out, compare_html(runs, date))

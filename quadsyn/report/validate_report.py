@@ -318,4 +318,4 @@ def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | No
             sections.append(f"<h3>{html.escape(heading)}</h3>")
             sections.extend(plotting.figure_html(f, t) for t, f in figs)
     sections.append(certificates_section(artifacts))
-    return page(f"quadsyn validate — {prov.get('recipe', '')}", sections)
+    return page(f"quadsyn validate — {prov.get('recipe', '')}", sections, kind="validate")

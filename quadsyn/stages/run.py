@@ -1,24 +1,39 @@
 """``quadsyn run``: identify (if the recipe has it), synthesize and validate, through artifacts.
 
-A manifest (``<out>/manifest.json``) records, per stage, a hash of everything the stage read (its
-recipe section, the vehicle block, the files it used, quadsyn's version) and the sha256 of every
-file it wrote. A stage whose inputs hash the same and whose outputs are still as written is
-skipped; ``--force`` runs every stage.
+A manifest (``<out>/manifest.json``, ``{"quadsyn_run": 1, "stages": {...}}``) records, per
+stage, a hash of everything the stage read (its recipe section, the vehicle block, the files it
+used, quadsyn's version) and the sha256 of every file it wrote. A stage whose inputs hash the
+same and whose outputs are still as written is skipped; ``--force`` runs every stage. The
+``quadsyn_run`` marker (the format version) is what makes a folder a quadsyn run folder: a
+``manifest.json`` without it is a user's file, and the folder is refused
+(:func:`quadsyn.artifacts.run_manifest`). The whole run holds the run folder's writer lock.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import os
+import tempfile
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 from .. import __version__
-from ..artifacts import MANIFEST_TMP, artifact_path, check_output, plain, sha256
+from ..artifacts import (
+    MANIFEST_TMP,
+    RUN_FORMAT,
+    RUN_MARKER,
+    artifact_path,
+    check_output,
+    plain,
+    run_manifest,
+    sha256,
+    writer_lock,
+)
 from ..errors import OutputError, RecipeError
 from ..recipe import Recipe
-from ..spec import Spec, nested, option, optional, required, short
+from ..spec import Spec, format_version, nested, option, optional, required, short
 from .identify import run_identify
 from .synthesize import run_synthesize
 from .validate import run_validate
@@ -39,9 +54,6 @@ def _files(paths, root: Path) -> list:
     rule of :func:`quadsyn.artifacts.artifact_path`), so the digest is the same for two run
     folders side by side and for a run folder moved as a whole."""
     return [[artifact_path(p, root), sha256(p) if Path(p).is_file() else None] for p in paths]
-
-
-STAGE_NAMES = ("identify", "synthesize", "validate")
 
 
 def _hex64(v, k):
@@ -68,8 +80,8 @@ class ManifestEntry(Spec):
 
 
 @dataclass(frozen=True)
-class ManifestFile(Spec):
-    """``manifest.json``: one entry per stage that ran."""
+class ManifestStages(Spec):
+    """``manifest.json``'s ``stages``: one entry per stage that ran."""
 
     identify: ManifestEntry | None = option(optional(nested(ManifestEntry)), None,
                                             doc="identify's record")
@@ -79,27 +91,33 @@ class ManifestFile(Spec):
                                             doc="validate's record")
 
 
+@dataclass(frozen=True)
+class ManifestFile(Spec):
+    """``manifest.json``: the run-folder marker and format, and the stages' records."""
+
+    quadsyn_run: int = required(format_version(RUN_FORMAT, "run folders", "run"),
+                                doc="the marker of a quadsyn run folder: its format version")
+    stages: ManifestStages = required(nested(ManifestStages), doc="one record per stage")
+
+
 class Manifest:
-    """The run folder's record of what each stage read and wrote. A manifest that does not
-    parse (edited by hand, another version's) records nothing: every stage runs again, and a
-    warning names the file and the key (none when ``quiet``: ``--force`` reruns them anyway)."""
+    """The run folder's record of what each stage read and wrote.
+
+    Only a manifest quadsyn wrote is read (:func:`quadsyn.artifacts.run_manifest`: the
+    ``quadsyn_run`` marker, or the earlier unmarked layout where it is recognisable); any other
+    ``manifest.json`` raises :class:`OutputError` and is never rewritten. A marked manifest
+    whose records do not parse (edited by hand) records nothing: every stage runs again, and a
+    warning names the file and the key (none when ``quiet``: ``--force`` reruns them anyway).
+    """
 
     def __init__(self, path: Path, quiet: bool = False):
-        self.path = path
-        try:
-            text = path.read_text()
-        except OSError:
-            text = None
+        self.path = Path(path)
+        doc = run_manifest(self.path.parent)
         self.data = {}
-        if text is not None:
+        if doc is not None:
             try:
-                data = json.loads(text)
-                ManifestFile.parse(data, f"{path}:")
-                self.data = data
-            except ValueError as exc:
-                if not quiet:
-                    warnings.warn(f"{path}: is not valid JSON ({str(exc)[:80]}); every stage "
-                                  "runs again", stacklevel=2)
+                ManifestFile.parse(doc, f"{self.path}:")
+                self.data = dict(doc["stages"])
             except RecipeError as exc:
                 if not quiet:
                     warnings.warn(f"{exc}; every stage runs again", stacklevel=2)
@@ -114,10 +132,17 @@ class Manifest:
         self.write()
 
     def write(self) -> None:
-        """Replace the manifest file atomically (a killed write leaves the old one)."""
-        tmp = self.path.with_name(MANIFEST_TMP)
-        tmp.write_text(json.dumps(self.data, indent=2))
-        tmp.replace(self.path)
+        """Replace the manifest file atomically (a killed write leaves the old one), through a
+        temporary file of a name only this call holds."""
+        doc = {RUN_MARKER: RUN_FORMAT, "stages": self.data}
+        fd, tmp = tempfile.mkstemp(prefix=MANIFEST_TMP, dir=self.path.parent)
+        try:
+            with os.fdopen(fd, "w") as fh:
+                fh.write(json.dumps(doc, indent=2))
+            os.replace(tmp, self.path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)         # made by this call: ours
+            raise
 
 
 def run_all(recipe: Recipe, out: Path | None = None, force: bool = False,
@@ -129,9 +154,14 @@ def run_all(recipe: Recipe, out: Path | None = None, force: bool = False,
         root.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise OutputError(f"{root}: cannot create the run folder ({exc.strerror})") from None
+    with writer_lock(root):
+        yield from _run_locked(recipe, check_output(root, root=True), force, runs, backend,
+                               scheduler)
+
+
+def _run_locked(recipe: Recipe, root: Path, force: bool, runs, backend, scheduler):
     manifest = Manifest(root / "manifest.json", quiet=force)   # --force: runs every stage anyway
     try:
-        (root / MANIFEST_TMP).unlink(missing_ok=True)    # left by a run killed while writing
         if not manifest.path.is_file():
             manifest.write()        # the folder is recognisably quadsyn's before any stage runs
     except OSError as exc:

@@ -14,10 +14,13 @@ psi_rate in the world frame, u_l_ref ... omega_ref) that ``quadsyn identify`` re
 
 from __future__ import annotations
 
+import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from ..artifacts import _umask
 from ..errors import OutputError, RecipeError
 from ..sim.closed_loop import simulate
 from ..sim.perturbations import realize, streams
@@ -104,12 +107,16 @@ def run_simulate_log(recipe, out: Path | None = None, force: bool = False) -> Pa
             raise OutputError(f"{target}: exists; simulate-log does not replace a file unless "
                               "given --force (or choose another --out)")
     d = simulated_flight(cfg, PlantSource.from_file("simulate_log.plant", recipe.model))
-    tmp = target.with_name(f".{target.name}.tmp")
+    tmp = None
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
-        tmp.write_text(to_csv_frame(d).to_csv(index=False, float_format="%.6f"))
-        tmp.replace(target)                          # no partial log is ever left behind
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+        with os.fdopen(fd, "w") as fh:               # a name only this call holds
+            fh.write(to_csv_frame(d).to_csv(index=False, float_format="%.6f"))
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, target)                      # no partial log is ever left behind
     except OSError as exc:
-        tmp.unlink(missing_ok=True)
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)        # made by this call: ours
         raise OutputError(f"{target}: cannot write the simulated log ({exc.strerror})") from None
     return target
