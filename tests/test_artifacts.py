@@ -248,6 +248,26 @@ def test_run_writes_its_manifest_before_the_first_stage(tmp_path):
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["manifest.json"]
 
 
+@pytest.mark.parametrize("name", [".synthesize.old", ".identify.old", ".synthesize.bak",
+                                  ".synthesize.tmp0001"])
+def test_run_force_keeps_a_users_folder_beside_the_stages(tmp_path, name):
+    """`run --force` deleted the user's out/.synthesize.old/ (issue 20): a name quadsyn might
+    use is not proof that quadsyn made the folder."""
+    recipe = tmp_path / "r.yaml"
+    recipe.write_text(KILLED_RECIPE.format(log=ROOT / "data" / "quickstart_flight.csv"))
+    out = tmp_path / "out"
+    code, _, err = run_cli("run", recipe, "--out", out)
+    assert code == 0, err
+    (out / name).mkdir()
+    (out / name / "notes.txt").write_text("mine")
+    code, stdout, err = run_cli("run", recipe, "--out", out, "--force")
+    assert code == 0, err
+    assert stdout.count("wrote") == 2
+    assert (out / name / "notes.txt").read_text() == "mine"
+    assert sorted(p.name for p in out.iterdir()) == sorted(
+        ["identify", "manifest.json", "synthesize", name])
+
+
 def test_a_kill_between_the_renames_is_cleaned_at_the_next_start(tmp_path, monkeypatch):
     out = tmp_path / "stage"
     with staged_dir(out) as tmp:
@@ -353,3 +373,81 @@ def test_the_earlier_manifest_layout_is_read_where_it_is_recognisable(tmp_path):
     doc = json.loads((root / "manifest.json").read_text())
     assert doc["quadsyn_run"] == 1 and set(doc["stages"]) == {"identify"}
     assert sorted(p.name for p in root.iterdir()) == ["identify", "manifest.json"]
+
+
+# -- one writer per folder ---------------------------------------------------------------------
+HOLD = ("import sys\nfrom quadsyn.artifacts import writer_lock\n"
+        "with writer_lock(sys.argv[1]):\n    print('locked', flush=True)\n    sys.stdin.read()\n")
+
+
+class Holder:
+    """Another process holding the writer lock of ``folder`` until it is released."""
+
+    def __init__(self, folder):
+        self.p = subprocess.Popen([sys.executable, "-c", HOLD, str(folder)], text=True,
+                                  stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+        assert self.p.stdout.readline().strip() == "locked"
+        self.pid = self.p.pid
+
+    def release(self):
+        self.p.stdin.close()
+        self.p.wait(30)
+
+
+CTRL = ROOT / "tests" / "hostile" / "corpus" / "_shared" / "ctrl" / "kin.yaml"
+
+
+@pytest.mark.parametrize("command", ["run", "run-force", "identify", "synthesize", "validate",
+                                     "validate-default", "export"])
+def test_a_second_writer_is_refused_naming_the_first(tmp_path, command):
+    """`validate` during `run --force` on one run folder (issue 20, item 10): the second writer
+    exits 2 at once, naming the first one's pid, and writes nothing."""
+    recipe = tmp_path / "r.yaml"
+    recipe.write_text(KILLED_RECIPE.format(log=ROOT / "data" / "quickstart_flight.csv")
+                      .replace("name: killed", "name: q"))
+    root = tmp_path / ("runs/q" if command == "validate-default" else "out")
+    root.mkdir(parents=True)
+    args = {"run": ["run", recipe, "--out", root],
+            "run-force": ["run", recipe, "--out", root, "--force"],
+            "identify": ["identify", recipe, "--out", root / "identify"],
+            "synthesize": ["synthesize", recipe, "--out", root / "synthesize"],
+            "validate": ["validate", QUICKSTART, "--out", root / "validate"],
+            "validate-default": ["validate", recipe],
+            "export": ["export", CTRL, "--out", root / "c"]}[command]
+    holder = Holder(root)
+    try:
+        before = sorted(tmp_path.rglob("*"))
+        code, _, err = run_cli(*args, cwd=tmp_path)
+        assert code == 2, err
+        shown = root.relative_to(tmp_path) if command == "validate-default" else root
+        assert err.strip() == (f"error: {shown}: is being written by quadsyn (pid {holder.pid}); "
+                               "wait for it or choose another --out")
+        assert sorted(tmp_path.rglob("*")) == before
+    finally:
+        holder.release()
+
+
+TRY = ("import sys\nfrom quadsyn.artifacts import writer_lock\nfrom quadsyn.errors import "
+       "OutputError\ntry:\n    with writer_lock(sys.argv[1]):\n        print('ok')\n"
+       "except OutputError as e:\n    print(e)\n")
+
+
+def test_the_lock_is_reentrant_in_a_process_and_gone_with_its_holder(tmp_path):
+    from quadsyn.artifacts import writer_lock
+
+    def other():
+        return subprocess.run([sys.executable, "-c", TRY, str(tmp_path)], capture_output=True,
+                              text=True).stdout.strip()
+    with writer_lock(tmp_path), writer_lock(tmp_path / "stage"):   # run, then its stage
+        assert other() == (f"{tmp_path}: is being written by quadsyn (pid {os.getpid()}); "
+                           "wait for it or choose another --out")
+    assert other() == "ok"                                       # released
+    holder = Holder(tmp_path)
+    with pytest.raises(OutputError, match=rf"is being written by quadsyn \(pid {holder.pid}\)"):
+        with writer_lock(tmp_path):
+            pass
+    holder.p.kill()                                              # killed: the kernel drops it
+    holder.p.wait(30)
+    with writer_lock(tmp_path):
+        pass
+    assert list(tmp_path.iterdir()) == []                        # no lock file, ever

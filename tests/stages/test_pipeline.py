@@ -153,8 +153,9 @@ def test_run_skips_up_to_date_stages_and_reruns_changed_ones(tmp_path):
     code, stdout, _ = run_cli("run", p, "--out", out, "--force")
     assert stdout.count("wrote") == 3
     manifest = json.loads((out / "manifest.json").read_text())
-    assert set(manifest) == {"identify", "synthesize", "validate"}
-    assert "model.yaml" in manifest["identify"]["outputs"]
+    assert manifest["quadsyn_run"] == 1 and set(manifest) == {"quadsyn_run", "stages"}
+    assert set(manifest["stages"]) == {"identify", "synthesize", "validate"}
+    assert "model.yaml" in manifest["stages"]["identify"]["outputs"]
 
 
 # -- paths inside artifacts are relative to the folder of the artifact --------------------------
@@ -211,7 +212,7 @@ def test_two_runs_into_different_folders_write_the_same_artifacts(sibling_runs):
     ma, mb = (json.loads((d / "validate" / "metrics.json").read_text()) for d in (a, b))
     assert _untimed(ma) == _untimed(mb)
     # the manifest: same input digests; same outputs but for the files that hold timings
-    man_a, man_b = (json.loads((d / "manifest.json").read_text()) for d in (a, b))
+    man_a, man_b = (json.loads((d / "manifest.json").read_text())["stages"] for d in (a, b))
     for stage in ("identify", "synthesize", "validate"):
         assert man_a[stage]["inputs"] == man_b[stage]["inputs"], stage
         same = {k: v for k, v in man_a[stage]["outputs"].items() if f"{stage}/{k}" not in timed}
