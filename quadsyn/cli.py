@@ -204,15 +204,21 @@ def report_cmd(run_dirs: list[Path] = typer.Argument(..., help="Run folders (run
                quiet: bool = QUIET):
     """Rebuild each run's validate/report.html from its artifacts; compare runs side by side."""
     def stage():
-        from .report.rebuild import check_compare_out, compare, rebuild
+        from contextlib import ExitStack
+
+        from .report.rebuild import check_compare_out, compare, rebuild, validate_folder
         from .stages.validate import report_date
         date = report_date()
-        if len(run_dirs) > 1:
-            check_compare_out(out)          # refused before any page is redrawn
-        for d in run_dirs:
-            print(f"report: wrote {rebuild(d, date)}", flush=True)
-        if len(run_dirs) > 1:
-            print(f"report: wrote {compare(run_dirs, out, date)}")
+        with ExitStack() as locks:          # every folder written into, before any page
+            if len(run_dirs) > 1:
+                check_compare_out(out)      # refused before any page is redrawn
+                locks.enter_context(_writer(out.parent))
+            for d in run_dirs:
+                locks.enter_context(_writer(validate_folder(d).parent))
+            for d in run_dirs:
+                print(f"report: wrote {rebuild(d, date)}", flush=True)
+            if len(run_dirs) > 1:
+                print(f"report: wrote {compare(run_dirs, out, date)}")
     _guard(stage, quiet=quiet)
 
 

@@ -11,7 +11,9 @@ at test time. Everything is deterministic: running this again rewrites identical
 
 from __future__ import annotations
 
+import json
 import os
+import re
 import shutil
 import struct
 import sys
@@ -629,7 +631,7 @@ def out_cases():
          setup={"user_file": "keep/synthesize/notes.txt"}, stderr=r"keep.*did not write")
     case("out-user-file-in-run-stage", fam, "user file in --out",
          ["run", "r.yaml", "--out", "keep", "--force"],
-         {"r.yaml": syn, "keep/manifest.json": '{"stages": {}}\n'},
+         {"r.yaml": syn, "keep/manifest.json": RUN_MANIFEST},
          setup={"user_file": "keep/synthesize/notes.txt"},
          stderr=r"keep/synthesize.*did not write.*notes\.txt")
     case("out-under-file", fam, "--out under a file",
@@ -659,6 +661,120 @@ def out_cases():
          setup={"user_file": "f"}, stderr=r"\bf\b.*not a folder")
     case("export-controller-dev-null", fam, "file kinds",
          ["export", "/dev/null", "--out", "o"], {}, stderr=r"/dev/null: is not a regular file")
+
+
+# ------------------------------------------------ files and folders of the user's (issue 20)
+
+DEAD_PID = "4194303"          # pid_max - 1 on 64-bit Linux: no process in a test run has it
+RUN_MANIFEST = '{"quadsyn_run": 1, "stages": {}}\n'
+STAMP_EMPTY = '{"tool": "quadsyn", "files": []}'
+SHA0 = "0" * 64
+# what a user may keep under the name manifest.json: none of it is quadsyn's marker
+FOREIGN_MANIFESTS = {
+    "text": "my notes about this flight\n",
+    "empty": "",
+    "empty-object": "{}\n",
+    "list": "[1, 2, 3]\n",
+    "stages-only": '{"stages": {}}\n',
+    "format-key": '{"format": 1, "stages": {"identify": {}}}\n',
+    "marker-string": '{"quadsyn_run": "1", "stages": {}}\n',
+    "marker-zero": '{"quadsyn_run": 0, "stages": {}}\n',
+    "marker-float": '{"quadsyn_run": 1.0, "stages": {}}\n',
+    "stage-keys": '{"identify": "done", "validate": {"by": "me"}}\n',
+    "earlier-layout-no-folder": json.dumps({"synthesize": {"inputs": SHA0, "outputs": {}}}),
+    "npm": '{"name": "flight-tools", "version": "1.0.0", "dependencies": {}}\n',
+    "latin1": "caf\u00e9 \u00fe\u00ff\n",
+}
+# a user's file given (or defaulted) as report's side-by-side page
+REPORT_FILES = {
+    "thesis.tex": "\\documentclass{article}\n\\begin{document}my thesis\\end{document}\n",
+    "report-compare.html": "<!doctype html><html><head><title>mine</title></head><body>"
+                           "my comparison</body></html>\n",
+    "results.html": "<html><head></head><body>quadsyn report \u2014 runs side by side</body>"
+                    "</html>\n",
+    "validate-page.html": "<!doctype html><html><head><meta charset='utf-8'><meta "
+                          "name='generator' content='quadsyn validate page, format 1'></head>"
+                          "<body></body></html>\n",
+    "marker-in-body.html": "<html><head></head><body><meta name='generator' content='quadsyn "
+                           "compare page, format 1'></body></html>\n",
+    "notes.md": "# notes\n",
+    "empty.html": "",
+}
+# a user's folder beside the stage folders, named as quadsyn's staging or replaced folders were
+BACKUP_FOLDERS = {
+    "synthesize-old": (".synthesize.old", {}),
+    "validate-old": (".validate.old", {}),
+    "synthesize-random": (".synthesize.k2v9x1", {}),
+    "bare-pid-mark": (".synthesize.u1s2r3", {".quadsyn-staging": DEAD_PID + "\n"}),
+    "copied-mark": (".validate.c0p1ed", {".quadsyn-staging": json.dumps(
+        {"tool": "quadsyn", "pid": int(DEAD_PID), "nonce": ".validate.other"})}),
+    "stamped-old": (".synthesize.old", {".quadsyn-stage": STAMP_EMPTY}),
+}
+
+
+def ownership_cases():
+    """Issue 20, items 1 and 10: a user's manifest.json, report page and backup-like folder are
+    never replaced or deleted, and a second writer is refused naming the first."""
+    fam = "cli/out"
+    syn = velocity_recipe()
+    for name, text in FOREIGN_MANIFESTS.items():
+        for force in ([], ["--force"]) if name in ("empty-object", "stages-only") else ([],):
+            case(f"manifest-foreign-{name}{'-force' if force else ''}", fam,
+                 "foreign manifest.json in run --out", ["run", "r.yaml", "--out", "keep", *force],
+                 {"r.yaml": syn}, setup={"user_files": {"keep/manifest.json": text}},
+                 stderr=r"keep/manifest\.json: .*(not a quadsyn run manifest|quadsyn_run "
+                        r"should be).*choose another --out")
+    case("manifest-newer-format", fam, "foreign manifest.json in run --out",
+         ["run", "r.yaml", "--out", "keep"], {"r.yaml": syn},
+         setup={"user_files": {"keep/manifest.json": '{"quadsyn_run": 7, "stages": {}}\n'}},
+         stderr=r"keep/manifest\.json: quadsyn_run is 7 but this quadsyn writes run folders "
+                r"of format 1")
+    case("manifest-is-folder", fam, "foreign manifest.json in run --out",
+         ["run", "r.yaml", "--out", "keep"], {"r.yaml": syn},
+         setup={"user_files": {"keep/manifest.json/notes.txt": USER_NOTE}},
+         stderr=r"keep/manifest\.json: is not a regular file")
+    for name, text in REPORT_FILES.items():
+        out = [] if name == "report-compare.html" else ["--out", name]
+        case(f"report-out-user-{name.replace('.', '-')}", fam, "user file as report --out",
+             ["report", "a", "b", *out], {}, setup={"runs": ["a", "b"],
+                                                    "user_files": {name: text}},
+             stderr=rf"{re.escape(name)}: exists and is not a compare page quadsyn wrote")
+    case("report-out-own-page", fam, "user file as report --out",
+         ["report", "a", "b", "--out", "cmp.html"],
+         {"cmp.html": "<!doctype html><html><head><meta charset='utf-8'><meta name='generator' "
+                      "content='quadsyn compare page, format 1'></head><body></body></html>\n"},
+         setup={"runs": ["a", "b"]}, exit=0, stderr=None,
+         note="quadsyn's own earlier side-by-side page (its marker) is replaced")
+    run_folder = {"keep/manifest.json": RUN_MANIFEST, "keep/synthesize/.quadsyn-stage":
+                  STAMP_EMPTY, "keep/validate/.quadsyn-stage": STAMP_EMPTY}
+    for name, (folder, extra) in BACKUP_FOLDERS.items():
+        files = {"r.yaml": syn, **run_folder,
+                 **{f"keep/{folder}/{k}": v for k, v in extra.items()}}
+        case(f"run-force-keeps-{name}", fam, "user folder named like quadsyn's backup",
+             ["run", "r.yaml", "--out", "keep", "--force"], files,
+             setup={"user_files": {f"keep/{folder}/notes.txt": USER_NOTE}}, exit=0,
+             stderr=None, note="the run succeeds and the user's folder stays as it was")
+    writers = {
+        "run": (["run", "r.yaml", "--out", "keep"], "keep"),
+        "run-force": (["run", "r.yaml", "--out", "keep", "--force"], "keep"),
+        "synthesize": (["synthesize", "r.yaml", "--out", "keep/synthesize"], "keep"),
+        "validate": (["validate", "r.yaml", "--controllers", "../_shared/ctrl", "--out",
+                      "keep/validate"], "keep"),
+        "validate-default": (["validate", "r.yaml", "--controllers", "../_shared/ctrl"],
+                             "runs/c"),
+        "identify": (["identify", "i.yaml", "--out", "keep/identify"], "keep"),
+        "export": (["export", "../_shared/ctrl/kin.yaml", "--out", "keep/c"], "keep"),
+        "report": (["report", "a", "b", "--out", "keep/cmp.html"], "keep"),
+    }
+    for name, (cmd, locked) in writers.items():
+        case(f"second-writer-{name}", fam, "second writer on one folder", cmd,
+             {"r.yaml": syn, "i.yaml": identify_recipe()},
+             setup={"lock": [locked], **({"runs": ["a", "b"]} if name == "report" else {})},
+             stderr=rf"{re.escape(locked)}: is being written by quadsyn \(pid \d+\); wait for "
+                    r"it or choose another --out")
+
+
+USER_NOTE = "the user's notes: quadsyn must never remove them\n"
 
 
 def synthesized_kin(shared: Path) -> str:
@@ -697,6 +813,7 @@ def main(target: Path | None = None):
     controller_cases(kin)
     file_kind_cases()
     out_cases()
+    ownership_cases()
     header = ("# The hostile-input corpus (issue 14), written by tests/hostile/make_corpus.py and\n"
               "# replayed by tests/hostile/test_corpus.py. Each case runs `quadsyn <command>` in\n"
               "# its folder; exit is the expected code, stderr a regex the one stderr line must\n"

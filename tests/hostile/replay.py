@@ -67,9 +67,55 @@ def snapshot(root: Path) -> dict[str, tuple]:
     return out
 
 
+HOLD = ("import sys\nfrom quadsyn.artifacts import writer_lock\n"
+        "with writer_lock(sys.argv[1]):\n    print('locked', flush=True)\n    sys.stdin.read()\n")
+_HOLDERS: list[subprocess.Popen] = []     # writers started by setup ``lock``, ended by replay
+_RUNS: dict[str, Path] = {}              # the run folder built once per process (setup ``runs``)
+
+
+def _hold(folder: Path) -> None:
+    """Start another process that holds quadsyn's writer lock of ``folder`` (a concurrent
+    writer) until :func:`_release`."""
+    folder.mkdir(parents=True, exist_ok=True)
+    p = subprocess.Popen([sys.executable, "-c", HOLD, str(folder)], text=True,
+                         stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+    _HOLDERS.append(p)
+    assert p.stdout.readline().strip() == "locked"
+
+
+def _release() -> None:
+    while _HOLDERS:
+        p = _HOLDERS.pop()
+        p.stdin.close()
+        p.wait(30)
+
+
+def _run_folder() -> Path:
+    """A validated run of the shared kinematic controller (validate/ only), built once."""
+    if "run" not in _RUNS:
+        import tempfile
+        d = Path(tempfile.mkdtemp(prefix="quadsyn-corpus-run-"))
+        shared = CORPUS / "_shared"
+        (d / "r.yaml").write_text(
+            f"name: c\nmodel: {shared / 'model.yaml'}\nsynthesize:\n  controllers:\n"
+            "    - {name: kin, type: kinematic, K1: [1, 1, 1, 1], K2: [2, 2, 2, 10]}\n"
+            "validate:\n  dt: 0.05\n  scenarios:\n    - name: s\n      duration_s: 1\n"
+            "      reference: {type: lissajous, x: [1, 0.4, 0], y: [1, 0.8, 0], "
+            "z: [0.5, 0.2, 1], psi: 0}\n"
+            "      initial: {eta: [0, 0, 1, 0], mu: [0, 0, 0, 0]}\n"
+            "      plant: model\n      controllers: [kin]\n")
+        code, _, err = invoke(["validate", "r.yaml", "--controllers", str(shared / "ctrl"),
+                               "--out", "run/validate"], d)
+        assert code == 0, err
+        _RUNS["run"] = d / "run"
+    return _RUNS["run"]
+
+
 def prepare(case: dict, scratch: Path) -> tuple[Path, list[Path]]:
     """Copy the case (and the shared files) into ``scratch``; make its setup. Returns the
-    working directory and the user files that must survive."""
+    working directory and the user files that must survive (``setup``: ``user_file`` with the
+    standard text, ``user_files`` {path: text}, ``fifo``, ``pad``, ``runs`` [names of run
+    folders to copy in], ``lock`` [folders another writer holds while the case runs])."""
     base = scratch / "corpus"
     base.mkdir(parents=True, exist_ok=True)
     if not (base / "_shared").exists():
@@ -83,14 +129,21 @@ def prepare(case: dict, scratch: Path) -> tuple[Path, list[Path]]:
     setup = case.get("setup") or {}
     if "fifo" in setup:
         os.mkfifo(cwd / setup["fifo"])
+    files = dict(setup.get("user_files") or {})
     if "user_file" in setup:
-        p = cwd / setup["user_file"]
+        files[setup["user_file"]] = USER_TEXT
+    for name, text in files.items():
+        p = cwd / name
         p.parent.mkdir(parents=True, exist_ok=True)
-        p.write_text(USER_TEXT)
-        users.append(p)
+        p.write_text(text)
+        users.append((p, text))
     for name, size in (setup.get("pad") or {}).items():
         with open(cwd / name, "a") as fh:
             fh.write(("#" + "x" * 78 + "\n") * (size // 80 + 1))
+    for name in setup.get("runs") or []:
+        shutil.copytree(_run_folder(), cwd / name)
+    for name in setup.get("lock") or []:
+        _hold(cwd / name)
     return cwd, users
 
 
@@ -147,13 +200,16 @@ def invoke(args: list[str], cwd: Path, timeout: float = 60.0,
 
 def replay(case: dict, scratch: Path, timeout: float = 60.0,
            subprocess_run: bool = False) -> Outcome:
-    cwd, users = prepare(case, scratch)
-    before = snapshot(scratch)
-    code, out, err = invoke(case["command"], cwd, timeout, subprocess_run)
-    after = snapshot(scratch)
+    try:
+        cwd, users = prepare(case, scratch)
+        before = snapshot(scratch)
+        code, out, err = invoke(case["command"], cwd, timeout, subprocess_run)
+        after = snapshot(scratch)
+    finally:
+        _release()
     changed = sorted(k for k in set(before) | set(after) if before.get(k) != after.get(k))
-    lost = [str(p.relative_to(scratch)) for p in users
-            if not p.is_file() or p.read_text() != USER_TEXT]
+    lost = [str(p.relative_to(scratch)) for p, text in users
+            if not p.is_file() or p.read_text() != text]
     return Outcome(code, out, err, changed, lost)
 
 

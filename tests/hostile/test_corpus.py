@@ -22,8 +22,9 @@ BY_ID = {c["id"]: c for c in CASES}
 # the cases whose former failure was a hang, a FIFO, a memory blow-up or a user's file lost,
 # once more in a real process with a deadline
 SUBPROCESS = ("recipe-alias-bomb-run", "recipe-deep-lists", "log-is-fifo",
-              "controller-period-1e-9", "out-user-file-run")
-COMMANDS = {"identify", "synthesize", "validate", "run", "check", "export"}
+              "controller-period-1e-9", "out-user-file-run", "manifest-foreign-npm",
+              "second-writer-validate-default")
+COMMANDS = {"identify", "synthesize", "validate", "run", "check", "export", "report"}
 FAMILIES = {"recipe", "csv", "mat", "ulog", "model yaml", "controller yaml", "file kinds",
             "cli/out"}
 
@@ -56,7 +57,10 @@ def test_manifest_is_well_formed():
     for cls in ("text decoding", "YAML construction", "field types", "numeric ranges",
                 "log encodings", "missing fields", "file kinds", "time units", "plausibility",
                 "names and paths", "user file in --out", "--out is a file", "--out under a file",
-                "--out '.'", "--out ''", "unwritable --out"):
+                "--out '.'", "--out ''", "unwritable --out",
+                # issue 20, items 1 and 10
+                "foreign manifest.json in run --out", "user file as report --out",
+                "user folder named like quadsyn's backup", "second writer on one folder"):
         assert cls in classes, cls
 
 

@@ -1500,3 +1500,615 @@
   - o
   exit: 2
   stderr: '/dev/null: is not a regular file'
+- id: manifest-foreign-text
+  family: cli/out
+  class: foreign manifest.json in run --out
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  exit: 2
+  stderr: 'keep/manifest\.json: .*(not a quadsyn run manifest|quadsyn_run should be).*choose another --out'
+  setup:
+    user_files:
+      keep/manifest.json: 'my notes about this flight
+
+        '
+- id: manifest-foreign-empty
+  family: cli/out
+  class: foreign manifest.json in run --out
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  exit: 2
+  stderr: 'keep/manifest\.json: .*(not a quadsyn run manifest|quadsyn_run should be).*choose another --out'
+  setup:
+    user_files:
+      keep/manifest.json: ''
+- id: manifest-foreign-empty-object
+  family: cli/out
+  class: foreign manifest.json in run --out
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  exit: 2
+  stderr: 'keep/manifest\.json: .*(not a quadsyn run manifest|quadsyn_run should be).*choose another --out'
+  setup:
+    user_files:
+      keep/manifest.json: '{}
+
+        '
+- id: manifest-foreign-empty-object-force
+  family: cli/out
+  class: foreign manifest.json in run --out
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  - --force
+  exit: 2
+  stderr: 'keep/manifest\.json: .*(not a quadsyn run manifest|quadsyn_run should be).*choose another --out'
+  setup:
+    user_files:
+      keep/manifest.json: '{}
+
+        '
+- id: manifest-foreign-list
+  family: cli/out
+  class: foreign manifest.json in run --out
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  exit: 2
+  stderr: 'keep/manifest\.json: .*(not a quadsyn run manifest|quadsyn_run should be).*choose another --out'
+  setup:
+    user_files:
+      keep/manifest.json: '[1, 2, 3]
+
+        '
+- id: manifest-foreign-stages-only
+  family: cli/out
+  class: foreign manifest.json in run --out
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  exit: 2
+  stderr: 'keep/manifest\.json: .*(not a quadsyn run manifest|quadsyn_run should be).*choose another --out'
+  setup:
+    user_files:
+      keep/manifest.json: '{"stages": {}}
+
+        '
+- id: manifest-foreign-stages-only-force
+  family: cli/out
+  class: foreign manifest.json in run --out
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  - --force
+  exit: 2
+  stderr: 'keep/manifest\.json: .*(not a quadsyn run manifest|quadsyn_run should be).*choose another --out'
+  setup:
+    user_files:
+      keep/manifest.json: '{"stages": {}}
+
+        '
+- id: manifest-foreign-format-key
+  family: cli/out
+  class: foreign manifest.json in run --out
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  exit: 2
+  stderr: 'keep/manifest\.json: .*(not a quadsyn run manifest|quadsyn_run should be).*choose another --out'
+  setup:
+    user_files:
+      keep/manifest.json: '{"format": 1, "stages": {"identify": {}}}
+
+        '
+- id: manifest-foreign-marker-string
+  family: cli/out
+  class: foreign manifest.json in run --out
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  exit: 2
+  stderr: 'keep/manifest\.json: .*(not a quadsyn run manifest|quadsyn_run should be).*choose another --out'
+  setup:
+    user_files:
+      keep/manifest.json: '{"quadsyn_run": "1", "stages": {}}
+
+        '
+- id: manifest-foreign-marker-zero
+  family: cli/out
+  class: foreign manifest.json in run --out
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  exit: 2
+  stderr: 'keep/manifest\.json: .*(not a quadsyn run manifest|quadsyn_run should be).*choose another --out'
+  setup:
+    user_files:
+      keep/manifest.json: '{"quadsyn_run": 0, "stages": {}}
+
+        '
+- id: manifest-foreign-marker-float
+  family: cli/out
+  class: foreign manifest.json in run --out
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  exit: 2
+  stderr: 'keep/manifest\.json: .*(not a quadsyn run manifest|quadsyn_run should be).*choose another --out'
+  setup:
+    user_files:
+      keep/manifest.json: '{"quadsyn_run": 1.0, "stages": {}}
+
+        '
+- id: manifest-foreign-stage-keys
+  family: cli/out
+  class: foreign manifest.json in run --out
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  exit: 2
+  stderr: 'keep/manifest\.json: .*(not a quadsyn run manifest|quadsyn_run should be).*choose another --out'
+  setup:
+    user_files:
+      keep/manifest.json: '{"identify": "done", "validate": {"by": "me"}}
+
+        '
+- id: manifest-foreign-earlier-layout-no-folder
+  family: cli/out
+  class: foreign manifest.json in run --out
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  exit: 2
+  stderr: 'keep/manifest\.json: .*(not a quadsyn run manifest|quadsyn_run should be).*choose another --out'
+  setup:
+    user_files:
+      keep/manifest.json: '{"synthesize": {"inputs": "0000000000000000000000000000000000000000000000000000000000000000",
+        "outputs": {}}}'
+- id: manifest-foreign-npm
+  family: cli/out
+  class: foreign manifest.json in run --out
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  exit: 2
+  stderr: 'keep/manifest\.json: .*(not a quadsyn run manifest|quadsyn_run should be).*choose another --out'
+  setup:
+    user_files:
+      keep/manifest.json: '{"name": "flight-tools", "version": "1.0.0", "dependencies": {}}
+
+        '
+- id: manifest-foreign-latin1
+  family: cli/out
+  class: foreign manifest.json in run --out
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  exit: 2
+  stderr: 'keep/manifest\.json: .*(not a quadsyn run manifest|quadsyn_run should be).*choose another --out'
+  setup:
+    user_files:
+      keep/manifest.json: "caf\xE9 \xFE\xFF\n"
+- id: manifest-newer-format
+  family: cli/out
+  class: foreign manifest.json in run --out
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  exit: 2
+  stderr: 'keep/manifest\.json: quadsyn_run is 7 but this quadsyn writes run folders of format 1'
+  setup:
+    user_files:
+      keep/manifest.json: '{"quadsyn_run": 7, "stages": {}}
+
+        '
+- id: manifest-is-folder
+  family: cli/out
+  class: foreign manifest.json in run --out
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  exit: 2
+  stderr: 'keep/manifest\.json: is not a regular file'
+  setup:
+    user_files:
+      keep/manifest.json/notes.txt: 'the user''s notes: quadsyn must never remove them
+
+        '
+- id: report-out-user-thesis-tex
+  family: cli/out
+  class: user file as report --out
+  command:
+  - report
+  - a
+  - b
+  - --out
+  - thesis.tex
+  exit: 2
+  stderr: 'thesis\.tex: exists and is not a compare page quadsyn wrote'
+  setup:
+    runs:
+    - a
+    - b
+    user_files:
+      thesis.tex: '\documentclass{article}
+
+        \begin{document}my thesis\end{document}
+
+        '
+- id: report-out-user-report-compare-html
+  family: cli/out
+  class: user file as report --out
+  command:
+  - report
+  - a
+  - b
+  exit: 2
+  stderr: 'report\-compare\.html: exists and is not a compare page quadsyn wrote'
+  setup:
+    runs:
+    - a
+    - b
+    user_files:
+      report-compare.html: '<!doctype html><html><head><title>mine</title></head><body>my comparison</body></html>
+
+        '
+- id: report-out-user-results-html
+  family: cli/out
+  class: user file as report --out
+  command:
+  - report
+  - a
+  - b
+  - --out
+  - results.html
+  exit: 2
+  stderr: 'results\.html: exists and is not a compare page quadsyn wrote'
+  setup:
+    runs:
+    - a
+    - b
+    user_files:
+      results.html: "<html><head></head><body>quadsyn report \u2014 runs side by side</body></html>\n"
+- id: report-out-user-validate-page-html
+  family: cli/out
+  class: user file as report --out
+  command:
+  - report
+  - a
+  - b
+  - --out
+  - validate-page.html
+  exit: 2
+  stderr: 'validate\-page\.html: exists and is not a compare page quadsyn wrote'
+  setup:
+    runs:
+    - a
+    - b
+    user_files:
+      validate-page.html: '<!doctype html><html><head><meta charset=''utf-8''><meta name=''generator''
+        content=''quadsyn validate page, format 1''></head><body></body></html>
+
+        '
+- id: report-out-user-marker-in-body-html
+  family: cli/out
+  class: user file as report --out
+  command:
+  - report
+  - a
+  - b
+  - --out
+  - marker-in-body.html
+  exit: 2
+  stderr: 'marker\-in\-body\.html: exists and is not a compare page quadsyn wrote'
+  setup:
+    runs:
+    - a
+    - b
+    user_files:
+      marker-in-body.html: '<html><head></head><body><meta name=''generator'' content=''quadsyn compare
+        page, format 1''></body></html>
+
+        '
+- id: report-out-user-notes-md
+  family: cli/out
+  class: user file as report --out
+  command:
+  - report
+  - a
+  - b
+  - --out
+  - notes.md
+  exit: 2
+  stderr: 'notes\.md: exists and is not a compare page quadsyn wrote'
+  setup:
+    runs:
+    - a
+    - b
+    user_files:
+      notes.md: '# notes
+
+        '
+- id: report-out-user-empty-html
+  family: cli/out
+  class: user file as report --out
+  command:
+  - report
+  - a
+  - b
+  - --out
+  - empty.html
+  exit: 2
+  stderr: 'empty\.html: exists and is not a compare page quadsyn wrote'
+  setup:
+    runs:
+    - a
+    - b
+    user_files:
+      empty.html: ''
+- id: report-out-own-page
+  family: cli/out
+  class: user file as report --out
+  command:
+  - report
+  - a
+  - b
+  - --out
+  - cmp.html
+  exit: 0
+  stderr: null
+  setup:
+    runs:
+    - a
+    - b
+  note: quadsyn's own earlier side-by-side page (its marker) is replaced
+- id: run-force-keeps-synthesize-old
+  family: cli/out
+  class: user folder named like quadsyn's backup
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  - --force
+  exit: 0
+  stderr: null
+  setup:
+    user_files:
+      keep/.synthesize.old/notes.txt: 'the user''s notes: quadsyn must never remove them
+
+        '
+  note: the run succeeds and the user's folder stays as it was
+- id: run-force-keeps-validate-old
+  family: cli/out
+  class: user folder named like quadsyn's backup
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  - --force
+  exit: 0
+  stderr: null
+  setup:
+    user_files:
+      keep/.validate.old/notes.txt: 'the user''s notes: quadsyn must never remove them
+
+        '
+  note: the run succeeds and the user's folder stays as it was
+- id: run-force-keeps-synthesize-random
+  family: cli/out
+  class: user folder named like quadsyn's backup
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  - --force
+  exit: 0
+  stderr: null
+  setup:
+    user_files:
+      keep/.synthesize.k2v9x1/notes.txt: 'the user''s notes: quadsyn must never remove them
+
+        '
+  note: the run succeeds and the user's folder stays as it was
+- id: run-force-keeps-bare-pid-mark
+  family: cli/out
+  class: user folder named like quadsyn's backup
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  - --force
+  exit: 0
+  stderr: null
+  setup:
+    user_files:
+      keep/.synthesize.u1s2r3/notes.txt: 'the user''s notes: quadsyn must never remove them
+
+        '
+  note: the run succeeds and the user's folder stays as it was
+- id: run-force-keeps-copied-mark
+  family: cli/out
+  class: user folder named like quadsyn's backup
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  - --force
+  exit: 0
+  stderr: null
+  setup:
+    user_files:
+      keep/.validate.c0p1ed/notes.txt: 'the user''s notes: quadsyn must never remove them
+
+        '
+  note: the run succeeds and the user's folder stays as it was
+- id: run-force-keeps-stamped-old
+  family: cli/out
+  class: user folder named like quadsyn's backup
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  - --force
+  exit: 0
+  stderr: null
+  setup:
+    user_files:
+      keep/.synthesize.old/notes.txt: 'the user''s notes: quadsyn must never remove them
+
+        '
+  note: the run succeeds and the user's folder stays as it was
+- id: second-writer-run
+  family: cli/out
+  class: second writer on one folder
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  exit: 2
+  stderr: 'keep: is being written by quadsyn \(pid \d+\); wait for it or choose another --out'
+  setup:
+    lock:
+    - keep
+- id: second-writer-run-force
+  family: cli/out
+  class: second writer on one folder
+  command:
+  - run
+  - r.yaml
+  - --out
+  - keep
+  - --force
+  exit: 2
+  stderr: 'keep: is being written by quadsyn \(pid \d+\); wait for it or choose another --out'
+  setup:
+    lock:
+    - keep
+- id: second-writer-synthesize
+  family: cli/out
+  class: second writer on one folder
+  command:
+  - synthesize
+  - r.yaml
+  - --out
+  - keep/synthesize
+  exit: 2
+  stderr: 'keep: is being written by quadsyn \(pid \d+\); wait for it or choose another --out'
+  setup:
+    lock:
+    - keep
+- id: second-writer-validate
+  family: cli/out
+  class: second writer on one folder
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ../_shared/ctrl
+  - --out
+  - keep/validate
+  exit: 2
+  stderr: 'keep: is being written by quadsyn \(pid \d+\); wait for it or choose another --out'
+  setup:
+    lock:
+    - keep
+- id: second-writer-validate-default
+  family: cli/out
+  class: second writer on one folder
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ../_shared/ctrl
+  exit: 2
+  stderr: 'runs/c: is being written by quadsyn \(pid \d+\); wait for it or choose another --out'
+  setup:
+    lock:
+    - runs/c
+- id: second-writer-identify
+  family: cli/out
+  class: second writer on one folder
+  command:
+  - identify
+  - i.yaml
+  - --out
+  - keep/identify
+  exit: 2
+  stderr: 'keep: is being written by quadsyn \(pid \d+\); wait for it or choose another --out'
+  setup:
+    lock:
+    - keep
+- id: second-writer-export
+  family: cli/out
+  class: second writer on one folder
+  command:
+  - export
+  - ../_shared/ctrl/kin.yaml
+  - --out
+  - keep/c
+  exit: 2
+  stderr: 'keep: is being written by quadsyn \(pid \d+\); wait for it or choose another --out'
+  setup:
+    lock:
+    - keep
+- id: second-writer-report
+  family: cli/out
+  class: second writer on one folder
+  command:
+  - report
+  - a
+  - b
+  - --out
+  - keep/cmp.html
+  exit: 2
+  stderr: 'keep: is being written by quadsyn \(pid \d+\); wait for it or choose another --out'
+  setup:
+    lock:
+    - keep
+    runs:
+    - a
+    - b
