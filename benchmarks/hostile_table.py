@@ -5,9 +5,13 @@ classes of tests/hostile/generators.py (random corruptions of the shipped recipe
 a controller YAML, of CSV logs, MATLAB encodings and bytes, ULog bytes) through the CLI's Typer
 app in-process (no subprocess), each in a scratch folder with a 120 s alarm, and prints
 
-    family | class | cases | exit 0 | exit 2 | exit 1 | hang | silent acceptance | other
+    family | class | cases | exit 0 | exit 2 | exit 1 | hang | silent acceptance | files lost
+    | other
 
-where "silent acceptance" is exit 0 where the input must be refused (corpus cases listed with
+where "files lost" counts cases in which a user's file (the corpus's ``setup`` user files: a
+notes file in --out, a manifest.json, a page given as report's --out, a folder named like
+quadsyn's backup) was replaced or deleted, "silent acceptance" is exit 0 where the input must
+be refused (corpus cases listed with
 exit 2; generated inputs whose damage cannot be repaired: time not in seconds or going back, a
 PX4 log without setpoints, MATLAB variables holding text/cells/structs/sparse/complex/nothing),
 and "other" counts refusals whose stderr was not one line matching the manifest, or that wrote
@@ -52,7 +56,7 @@ from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 from replay import CORPUS, Outcome, invoke, load_cases, problems, replay, snapshot  # noqa: E402
 
-COLUMNS = ("exit 0", "exit 2", "exit 1", "hang", "silent acceptance", "other")
+COLUMNS = ("exit 0", "exit 2", "exit 1", "hang", "silent acceptance", "files lost", "other")
 TIMEOUT_S = 120.0
 ROWS: dict[tuple[str, str], collections.Counter] = collections.defaultdict(collections.Counter)
 EXAMPLES: list[str] = []        # a few lines naming what went wrong, printed after the table
@@ -75,6 +79,8 @@ def record(family: str, cls: str, outcome: Outcome, must_refuse: bool, case: dic
         row["exit 1"] += 1
     else:
         row["other"] += 1
+    if outcome.lost:
+        row["files lost"] += 1
     bad = problems(case, outcome) if case is not None else _generic_problems(outcome)
     if code in (0, 2) and [b for b in bad if not b.startswith("exit")]:
         row["other"] += 1
@@ -292,8 +298,8 @@ def main(argv=None):
             generated_ulog(a.per_class)
     totals = print_table()
     print(f"\ncorpus {t_corpus:.0f} s, all {time.perf_counter() - t0:.0f} s; goal: 0 exit 1, "
-          f"0 hangs, 0 silent acceptances -> {totals['exit 1']}, {totals['hang']}, "
-          f"{totals['silent acceptance']}")
+          f"0 hangs, 0 silent acceptances, 0 files lost -> {totals['exit 1']}, "
+          f"{totals['hang']}, {totals['silent acceptance']}, {totals['files lost']}")
     if EXAMPLES:
         print("\nwhat went wrong (first 40):")
         for e in EXAMPLES:
@@ -305,7 +311,8 @@ def main(argv=None):
         print(f"  {module}::{name}: {variants} x {n} = {variants * n}")
         total += variants * n
     print(f"  total: {total}")
-    return 0 if totals["exit 1"] + totals["hang"] + totals["silent acceptance"] == 0 else 1
+    return 0 if totals["exit 1"] + totals["hang"] + totals["silent acceptance"] \
+        + totals["files lost"] == 0 else 1
 
 
 if __name__ == "__main__":
