@@ -110,6 +110,7 @@ def _csv(pa: Path, pb: Path) -> list[str]:
 
 def _manifest(pa: Path, pb: Path) -> list[str]:
     a, b = json.loads(pa.read_text()), json.loads(pb.read_text())
+    a, b = (d["stages"] if "quadsyn_run" in d else d for d in (a, b))   # or the earlier layout
     shape = [{s: sorted(e.get("outputs") or {}) for s, e in d.items()} for d in (a, b)]
     out: list[str] = []
     walk(shape[0], shape[1], "", out)
