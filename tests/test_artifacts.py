@@ -128,7 +128,11 @@ def test_only_a_folder_quadsyn_marked_as_its_own_is_removed(tmp_path, make):
         (folder / "notes.txt").unlink()
         (folder / "validate").mkdir()
         (folder / "validate" / "notes.txt").write_text("mine")
-    assert remove_stale(tmp_path, "validate") == []
+    genuine = tmp_path / ".validate.g3nu1n"               # what quadsyn itself leaves
+    genuine.mkdir()
+    _mark(genuine, dead)
+    (genuine / "trace.csv").write_text("")
+    assert remove_stale(tmp_path, "validate") == [genuine]
     for _ in range(2):                                    # a stage written, then replaced
         with staged_dir(tmp_path / "validate") as tmp:
             (tmp / "m.json").write_text("{}")
@@ -248,8 +252,7 @@ def test_run_writes_its_manifest_before_the_first_stage(tmp_path):
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["manifest.json"]
 
 
-@pytest.mark.parametrize("name", [".synthesize.old", ".identify.old", ".synthesize.bak",
-                                  ".synthesize.tmp0001"])
+@pytest.mark.parametrize("name", [".synthesize.old", ".identify.old", ".synthesize.a1b2c3"])
 def test_run_force_keeps_a_users_folder_beside_the_stages(tmp_path, name):
     """`run --force` deleted the user's out/.synthesize.old/ (issue 20): a name quadsyn might
     use is not proof that quadsyn made the folder."""
@@ -260,6 +263,8 @@ def test_run_force_keeps_a_users_folder_beside_the_stages(tmp_path, name):
     assert code == 0, err
     (out / name).mkdir()
     (out / name / "notes.txt").write_text("mine")
+    if not name.endswith(".old"):           # a bare pid, as an earlier quadsyn marked staging
+        (out / name / STAGING).write_text(_dead_pid())
     code, stdout, err = run_cli("run", recipe, "--out", out, "--force")
     assert code == 0, err
     assert stdout.count("wrote") == 2
