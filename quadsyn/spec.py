@@ -28,6 +28,7 @@ import copy
 import dataclasses
 import math
 from collections.abc import Callable, Iterable, Mapping
+from pathlib import PurePath
 from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
@@ -171,6 +172,13 @@ class Spec:
         """The spec as a plain mapping of field name -> value."""
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
                 if not f.metadata.get("internal")}
+
+    def files(self) -> tuple:
+        """Every file this spec reads, as resolved when the recipe was loaded: each ``Path``
+        value of its fields, of nested specs and of their lists and mappings
+        (:func:`named_files`). A spec that reads a file it does not hold as a ``Path`` field
+        overrides this; ``quadsyn run`` hashes what it returns to decide what is up to date."""
+        return named_files([getattr(self, f.name) for f in dataclasses.fields(self)])
 
 
 @dataclasses.dataclass(frozen=True)
@@ -396,3 +404,36 @@ def format_version(current: int, what: str, stage: str, error: type[Exception] =
                         f"most; {stage} again with this version")
         return n
     return FieldCheck(check, "integer", f"1 to {current}")
+
+
+# -- the files a parsed recipe names ---------------------------------------------------------
+def named_files(obj: Any, depth: int = 0) -> tuple:
+    """The ``Path`` values held anywhere in ``obj`` (dataclasses -- specs and the recipe's
+    entries --, lists, tuples and mappings), once each in the order met. A :class:`Spec` is asked
+    through :meth:`Spec.files`, so a spec that knows better (a file named by a string) says so.
+    Paths are what the loader resolved (against the recipe's folder) and checked to exist."""
+    out: list = []
+
+    def add(p):
+        if p not in out:
+            out.append(p)
+    if depth > 12:
+        return ()
+    if isinstance(obj, PurePath):
+        add(obj)
+    elif isinstance(obj, Spec) and depth > 0:
+        for p in obj.files():
+            add(p)
+    elif dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        for f in dataclasses.fields(obj):
+            for p in named_files(getattr(obj, f.name), depth + 1):
+                add(p)
+    elif isinstance(obj, (list, tuple)):
+        for v in obj:
+            for p in named_files(v, depth + 1):
+                add(p)
+    elif isinstance(obj, Mapping):
+        for v in obj.values():
+            for p in named_files(v, depth + 1):
+                add(p)
+    return tuple(out)

@@ -18,7 +18,7 @@ from .. import __version__
 from ..artifacts import MANIFEST_TMP, artifact_path, check_output, plain, sha256
 from ..errors import OutputError, RecipeError
 from ..recipe import Recipe
-from ..spec import Spec, nested, option, optional, required, short
+from ..spec import Spec, named_files, nested, option, optional, required, short
 from .identify import run_identify
 from .synthesize import run_synthesize
 from .validate import run_validate
@@ -34,11 +34,36 @@ def _outputs(folder: Path) -> dict:
             if p.is_file()}
 
 
+def _content(path: Path) -> str | None:
+    """sha256 of a file; of a folder (a ROS 2 bag), of its files' names and sha256; None when
+    missing."""
+    path = Path(path)
+    if path.is_file():
+        return sha256(path)
+    if path.is_dir():
+        listing = [[str(p.relative_to(path)), sha256(p)] for p in sorted(path.rglob("*"))
+                   if p.is_file()]
+        return hashlib.sha256(json.dumps(listing).encode()).hexdigest()
+    return None
+
+
 def _files(paths, root: Path) -> list:
-    """[path, sha256] of each input file, the path relative to the run folder ``root`` (the
-    rule of :func:`quadsyn.artifacts.artifact_path`), so the digest is the same for two run
-    folders side by side and for a run folder moved as a whole."""
-    return [[artifact_path(p, root), sha256(p) if Path(p).is_file() else None] for p in paths]
+    """[path, content sha256] of each input file (or folder), the path relative to the run
+    folder ``root`` (the rule of :func:`quadsyn.artifacts.artifact_path`), so the digest is the
+    same for two run folders side by side and for a run folder moved as a whole."""
+    return [[artifact_path(p, root), _content(p)] for p in paths]
+
+
+def stage_files(section, *extra) -> list:
+    """Every file a stage reads: those its parsed recipe ``section`` names (each ``Path`` in
+    its specs, :func:`quadsyn.spec.named_files`: logs, validation logs, plant models, reference
+    CSVs and logs, flown_law logs, and whatever a new spec resolves) and the ``extra`` ones
+    (the model file)."""
+    out = []
+    for p in (*named_files(section), *(e for e in extra if e is not None)):
+        if p not in out:
+            out.append(p)
+    return out
 
 
 STAGE_NAMES = ("identify", "synthesize", "validate")
@@ -141,23 +166,22 @@ def run_all(recipe: Recipe, out: Path | None = None, force: bool = False,
     model = recipe.model
     stages = []
     if recipe.identify is not None and recipe.model is None:
-        cfg = recipe.identify
-        logs = list(cfg.logs) + list(cfg.validation_logs)
         stages.append(("identify", root / "identify",
                        lambda: run_identify(recipe, None, root / "identify"),
-                       lambda: _digest(common, raw.get("identify"), _files(logs, root))))
+                       lambda: _digest(common, raw.get("identify"),
+                                       _files(stage_files(recipe.identify), root))))
         model = root / "identify" / "model.yaml"
     if recipe.controllers:
         stages.append(("synthesize", root / "synthesize",
                        lambda: run_synthesize(recipe, model, root / "synthesize"),
                        lambda: _digest(common, raw.get("synthesize"),
-                                       _files([model] if model else [], root))))
+                                       _files(stage_files(recipe.controllers, model), root))))
     if recipe.validate is not None:
         stages.append(("validate", root / "validate",
                        lambda: run_validate(recipe, root / "synthesize", root / "validate",
                                             runs, backend, scheduler),
                        lambda: _digest(common, raw.get("validate"), raw.get("model"), runs,
-                                       _files([model] if model else [], root),
+                                       _files(stage_files(recipe.validate, model), root),
                                        _outputs(root / "synthesize")
                                        if (root / "synthesize").is_dir() else {})))
     for stage, folder, run, inputs in stages:
