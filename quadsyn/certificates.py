@@ -66,3 +66,45 @@ def check_passed(c: Mapping) -> bool:
 def is_gating(c: Mapping) -> bool:
     """Whether a check gates the guarantee (every check does unless marked ``gating: False``)."""
     return c.get("gating", True) is not False
+
+
+def disagreements(cert: Mapping, recomputed: Mapping[str, float] | None = None,
+                  rtol: float = 1e-9) -> list[str]:
+    """What a certificate read back states that its own numbers do not give, one phrase each
+    (empty: it is consistent). Each check's ``passed`` must be the one its ``margin`` gives
+    (:func:`check_passed`), the certificate's ``passed`` the conjunction of its gating checks,
+    and, for the checks in ``recomputed`` (margins the family computed again from the artifact's
+    own values), the stored margin must be that one."""
+    out = []
+    checks = cert.get("checks")
+    if not isinstance(checks, Mapping):
+        return ["certificate.checks is missing"]
+    for name, c in checks.items():
+        if not isinstance(c, Mapping):
+            out.append(f"certificate.checks.{name} is not a check")
+            continue
+        if "margin" in c and c.get("margin") is not None and bool(c.get("passed")) != \
+                check_passed(c):
+            out.append(f"certificate.checks.{name}.passed is {_yes(c.get('passed'))} but its "
+                       f"margin {c['margin']!r} gives {_yes(check_passed(c))}")
+    for name, margin in (recomputed or {}).items():
+        c = checks.get(name)
+        if not isinstance(c, Mapping):
+            out.append(f"certificate.checks.{name} is missing")
+            continue
+        stored = c.get("margin")
+        tol = float(c.get("tolerance", 0.0) or 0.0)
+        ok = isinstance(stored, (int, float)) and not isinstance(stored, bool) and \
+            np.isfinite(margin) and abs(stored - (margin + tol)) <= rtol * max(1.0, abs(margin))
+        if not ok:
+            out.append(f"certificate.checks.{name}.margin is {stored!r} but the artifact's "
+                       f"own values give {margin + tol:.6g}")
+    gating = [check_passed(c) for c in checks.values() if isinstance(c, Mapping) and is_gating(c)]
+    if bool(cert.get("passed")) != all(gating):
+        out.append(f"certificate.passed is {_yes(cert.get('passed'))} but its checks give "
+                   f"{_yes(all(gating))}")
+    return out
+
+
+def _yes(v) -> str:
+    return "true" if bool(v) else "false"

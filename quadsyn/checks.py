@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import difflib
 import re
+import sys
 from collections.abc import Iterable, Mapping
 from typing import Any
 
@@ -23,6 +24,21 @@ import numpy as np
 from .errors import RecipeError
 
 NAME_CHARS = "letters, digits, '_', '-' and '.' (not leading)"
+
+
+def too_big(value: Any) -> bool:
+    """An integer beyond the range of a float (YAML reads 400 digits as an exact int, which
+    ``float`` then refuses with OverflowError)."""
+    return (isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+            and abs(int(value)) > sys.float_info.max)
+
+
+def too_big_error(key: str, value: int, error: type[Exception] = RecipeError) -> Exception:
+    """The error for an integer :func:`too_big` for a float, with its size (not its digits)."""
+    v = abs(int(value))
+    digits = len(str(v)) if v.bit_length() < 14000 else int(v.bit_length() * 0.30103) + 1
+    return error(f"{key} should be a finite number but is an integer of about {digits} digits "
+                 "(beyond the range of a float)")
 
 
 def _is_number(v: Any) -> bool:
@@ -36,6 +52,8 @@ def _shape_of(value: Any, key: str, error: type[Exception]) -> tuple[int, ...]:
     strings, mappings and deep nesting are refused with the key path.
     """
     if _is_number(value):
+        if too_big(value):
+            raise too_big_error(key, value, error)
         return ()
     if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
         return value.shape
@@ -122,6 +140,8 @@ def check_float(value: Any, key: str, *, positive: bool = False, nonnegative: bo
     [``minimum``, ``maximum``] (``why`` says where the limit comes from)."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise error(f"{key} should be a number but is {short(value)}")
+    if too_big(value):
+        raise too_big_error(key, value, error)
     value = float(value)
     if not np.isfinite(value):
         raise error(f"{key} should be finite but is {value}")

@@ -46,6 +46,8 @@ from .checks import (
     check_weight,
     not_one_of,
     short,
+    too_big,
+    too_big_error,
 )
 from .errors import RecipeError
 
@@ -357,6 +359,8 @@ def finite_tree(v: Any, k: str, depth: int = 0) -> Any:
     if isinstance(v, bool) or v is None or isinstance(v, str):
         return v
     if isinstance(v, (int, float)):
+        if too_big(v):
+            raise too_big_error(k, v)
         if not math.isfinite(v):
             raise RecipeError(f"{k} should be a finite number but is {short(v)}")
         return v

@@ -16,6 +16,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from ..errors import RecipeError
 from ..spec import (
     Spec,
@@ -23,6 +25,7 @@ from ..spec import (
     choice,
     format_version,
     identifier,
+    nested,
     number,
     option,
     optional,
@@ -67,6 +70,34 @@ def kept(check):
     return lambda v, k: (check(v, k), v)[1]
 
 
+MODEL_FILE_MAX_BYTES = 16 << 20        # a model.yaml is a few kB; a bigger file is not one
+MODEL_SUFFIXES = (".yaml", ".yml")
+
+
+def _sha256_hex(v, k):
+    if not (isinstance(v, str) and len(v) == 64 and all(c in "0123456789abcdef" for c in v)):
+        from ..checks import short
+        raise RecipeError(f"{k} should be a sha256 (64 hex digits) but is {short(v)}")
+    return v
+
+
+def _model_path(v, k):
+    text()(v, k)
+    if not v or not v.lower().endswith(MODEL_SUFFIXES):
+        from ..checks import short
+        raise RecipeError(f"{k} should name the model .yaml the controller was synthesized "
+                          f"on but is {short(v)}")
+    return v
+
+
+@dataclass(frozen=True)
+class ModelSource(Spec):
+    """``model_source``: the model file a velocity controller was synthesized on."""
+
+    path: str = required(_model_path, doc="the model .yaml, relative to the artifact's folder")
+    sha256: str = required(_sha256_hex, doc="its sha256 when the controller was synthesized")
+
+
 @dataclass(frozen=True, kw_only=True)
 class ArtifactSpec(Spec):
     """The keys every controller artifact has. A family's subclass adds its own."""
@@ -76,7 +107,7 @@ class ArtifactSpec(Spec):
     level: str = required(choice(*LEVELS), doc="what it commands")
     format: int = option(_format, 1, doc="the artifact format (absent: 1)")
     certificate: dict = required(block(), doc="the synthesis checks and what they guarantee")
-    model_source: dict | None = option(optional(block()), None,
+    model_source: dict | None = option(optional(kept(nested(ModelSource))), None,
                                        doc="the model file it was synthesized on and its sha256")
 
 
@@ -103,7 +134,24 @@ def parse_artifact(family, doc: Any, where: str) -> ArtifactSpec:
         raise RecipeError(f"{where}: level is {spec.level!r} but a {family.type} controller "
                           f"commands {family.level!r}")
     period_check(family.period(doc), f"{where}: control period")
+    verify_certificate(family, doc, where)
     return spec
+
+
+def verify_certificate(family, doc: dict, where: str) -> None:
+    """Refuse a certificate its own artifact does not bear out: a check whose ``passed``
+    disagrees with its margin, a ``passed`` its gating checks do not give, or (families with a
+    ``recertify`` hook) a margin the artifact's own values do not give."""
+    from ..certificates import disagreements
+    from ..errors import QuadsynError
+    try:
+        recomputed = family.recertify(doc) if family.recertify is not None else None
+    except QuadsynError as exc:
+        raise RecipeError(f"{where}: {exc}") from None
+    problems = disagreements(doc["certificate"], recomputed)
+    if problems:
+        raise RecipeError(f"{where}: {problems[0]}: the certificate does not hold for this file "
+                          "(edited after synthesis?); synthesize again")
 
 
 def build_controller(name: str, art: dict, where: str | None = None):
@@ -125,17 +173,62 @@ def build_controller(name: str, art: dict, where: str | None = None):
 def read_controller(path, error=RecipeError) -> dict:
     """A synthesized controller YAML, checked by its family's artifact spec (exit 2 naming the
     file and key), its ``model_source.path`` resolved against the folder it was read from
-    (written relative to it; absolute in artifacts of older versions)."""
+    (written relative to it; absolute in artifacts of older versions) and checked
+    (:func:`check_model_source`)."""
     from pathlib import Path
 
     from ..artifacts import read_yaml, resolve_artifact_path
     doc = read_yaml(path, error=error)
     try:
         parse_artifact(artifact_family(doc, str(path)), doc, str(path))
+        src = doc.get("model_source")
+        if isinstance(src, dict):
+            doc["model_source"] = {**src, "path": str(resolve_artifact_path(src["path"],
+                                                                             Path(path).parent))}
+            check_model_source(doc, str(path))
     except RecipeError as exc:
         raise error(str(exc)) from None
-    src = doc.get("model_source")
-    if isinstance(src, dict) and isinstance(src.get("path"), str) and src["path"]:
-        doc["model_source"] = {**src, "path": str(resolve_artifact_path(src["path"],
-                                                                         Path(path).parent))}
     return doc
+
+
+def check_model_source(doc: dict, where: str) -> None:
+    """The model file ``model_source`` names (path resolved) is the one the controller was
+    synthesized on: a file that is there must be a regular YAML file of model size whose sha256
+    is the recorded one and whose velocity model is the embedded ``model`` (a file that has
+    gone is allowed: the embedded model is used). Nothing else is read: a path that does not
+    name a ``.yaml`` was refused by :class:`ModelSource` before any file was opened."""
+    from pathlib import Path
+
+    from ..artifacts import sha256
+    from ..errors import QuadsynError
+    src = doc["model_source"]
+    p = Path(src["path"])
+    try:
+        if not p.exists():
+            return
+        if not p.is_file() or p.stat().st_size > MODEL_FILE_MAX_BYTES:
+            raise RecipeError(f"{where}: model_source.path {p} is not a model file (a regular "
+                              "YAML file of a few kB); synthesize again")
+        digest = sha256(p)
+    except OSError as exc:
+        raise RecipeError(f"{where}: model_source.path {p} cannot be read ({exc.strerror})"
+                          ) from None
+    if digest != src["sha256"]:
+        raise RecipeError(f"{where}: was synthesized on a model file of another content than "
+                          f"{p} has now (model_source.sha256 {src['sha256'][:12]}..., the file's "
+                          f"{digest[:12]}...): synthesize again on it, or restore it")
+    if isinstance(doc.get("model"), dict):
+        from ..models.model_file import read_model_file
+        from ..models.velocity import VelocityModel
+        try:
+            named = VelocityModel.from_dict(read_model_file(p), str(p))
+            embedded = VelocityModel.from_dict(doc["model"], f"{where}: model")
+        except QuadsynError as exc:
+            raise RecipeError(str(exc)) from None
+        same = (np.allclose(named.params, embedded.params, rtol=1e-12, atol=0.0)
+                and np.allclose(named.first_order().delay_s, embedded.delay_s, rtol=1e-12,
+                                atol=0.0)
+                and (named.dx, named.dy) == (embedded.dx, embedded.dy))
+        if not same:
+            raise RecipeError(f"{where}: model is not the model of {p} it names in "
+                              "model_source (edited after synthesis?); synthesize again")

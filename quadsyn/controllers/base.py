@@ -134,7 +134,12 @@ class Family:
     - ``constraints(artifact) -> Constraints``: what metrics count as violations;
     - ``figures(artifacts, traces) -> [(title, Figure)]``: the family's report figures
       (families that register the same function are drawn by one call with all their
-      artifacts; import matplotlib inside it, so that importing the controllers stays cheap).
+      artifacts; import matplotlib inside it, so that importing the controllers stays cheap);
+    - ``recertify(artifact) -> {check name: margin}`` or None: the certificate's margins the
+      family can compute again, cheaply, from the artifact's own values (gains positive
+      definite, the model's diagonals); every reader compares them with the stored ones, and
+      every family's stored ``passed`` is re-derived from its margins
+      (:func:`quadsyn.certificates.disagreements`), so an edited certificate is refused.
     """
 
     type: str
@@ -148,6 +153,7 @@ class Family:
     constraints: Callable[[dict], Constraints] = input_constraints
     figures: Callable[[dict, dict], list] | None = None
     needs_model: bool = False
+    recertify: Callable[[dict], dict] | None = None
 
 
 REGISTRY: dict[str, Family] = {}
@@ -202,6 +208,9 @@ def contract_violations(family: Family) -> list[str]:
             out.append(f"it has no {hook} hook: {hook}=<{what}>")
         elif _arity(fn) not in (None, n):
             out.append(f"its {hook} hook should take {n} argument{'s' * (n > 1)}: {what}")
+    if family.recertify is not None and _arity(family.recertify) not in (None, 1):
+        out.append("its recertify hook should take 1 argument: recertify(artifact) -> "
+                   "{check: margin}")
     if family.export is not None and _arity(family.export) not in (None, 3):
         out.append("its export hook should take 3 arguments: export(artifact, controller, "
                    "folder) -> dict")

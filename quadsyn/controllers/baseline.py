@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..certificates import certificate, check
-from ..checks import check_vector
+from ..checks import check_vector, short
 from ..errors import RecipeError
 from ..models.velocity import VelocityModel
 from ..spec import (
@@ -429,7 +429,30 @@ class DynamicArtifact(KinematicArtifact):
                                     doc="the law's own diagonals {M, C}, or null")
     command_derivative: str = option(choice(*COMMAND_DERIVATIVES), "exact",
                                      doc="mu_c_dot: exact (chain rule) or backward_difference")
-    M_diagonal: list = required(kept(vector(4)), doc="the model's inertia diagonal used")
+    M_diagonal: list = required(kept(vector(4, positive=True)),
+                                doc="the model's inertia diagonal used (p1, p3, p5, p8)")
+
+    def check(self, key, ctx):
+        m = VelocityModel.from_dict(self.model, f"{key.removesuffix(':')}: model")
+        if not np.allclose(self.M_diagonal, m.M_diagonal, rtol=1e-9, atol=0.0):
+            raise RecipeError(f"{key} M_diagonal is {short(self.M_diagonal)} but the embedded "
+                              f"model's p1, p3, p5, p8 are {short(m.M_diagonal.tolist())}")
+        return None
+
+
+def recertify(artifact: dict) -> dict:
+    """The margins of a baseline certificate computed again from the artifact's own values:
+    each gain's ``<K>_positive_definite`` (its smallest entry), ``M_bar_diagonal_positive_
+    definite`` from ``M_diagonal``, and the ``law_model_*`` checks against the embedded model
+    (kinematic, dynamic_compensation and flown_law artifacts)."""
+    out = {f"{k}_positive_definite": float(np.min(artifact[k]))
+           for k in ("K1", "K2", "K3", "K4") if artifact.get(k) is not None}
+    if artifact.get("M_diagonal") is not None:
+        out["M_bar_diagonal_positive_definite"] = float(np.min(artifact["M_diagonal"]))
+    if artifact.get("law_model") is not None:
+        checks = law_model_checks(artifact["law_model"], _model_of(artifact))
+        out.update({n: c["margin"] for n, c in checks.items()})
+    return out
 
 
 def period_s(artifact: dict) -> float:
@@ -443,7 +466,8 @@ def _export(artifact, controller, folder):
 
 
 register(Family("kinematic", "velocity", KinematicSpec, synthesize_kinematic, build_kinematic,
-                artifact=KinematicArtifact, period=period_s, export=_export, needs_model=True))
+                artifact=KinematicArtifact, period=period_s, export=_export, needs_model=True,
+                recertify=recertify))
 register(Family("dynamic_compensation", "velocity", DynamicSpec, synthesize_dynamic,
                 build_dynamic, artifact=DynamicArtifact, period=period_s, export=_export,
-                needs_model=True))
+                needs_model=True, recertify=recertify))

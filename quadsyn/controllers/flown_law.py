@@ -65,6 +65,7 @@ from .baseline import (
     law_model_checks,
     law_statement,
     period_s,
+    recertify,
 )
 
 STAGES = ("kinematic", "compensation")
@@ -217,4 +218,5 @@ class FlownArtifact(KinematicArtifact):
 
 
 register(Family("flown_law", "velocity", FlownLawSpec, synthesize_flown, build_flown,
-                artifact=FlownArtifact, period=period_s, export=_export, needs_model=True))
+                artifact=FlownArtifact, period=period_s, export=_export, needs_model=True,
+                recertify=recertify))

@@ -15,10 +15,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..artifacts import check_output, read_yaml, staged_dir, write_json
+from ..artifacts import check_output, staged_dir, write_json
 from ..controllers import REGISTRY
-from ..controllers.artifact import artifact_family, build_controller
+from ..controllers.artifact import artifact_family, build_controller, read_controller
 from ..errors import RecipeError
+from .c_files import non_finite_constants
 
 
 def exportable() -> list[str]:
@@ -42,10 +43,15 @@ def export_controller(path: Path, out: Path) -> tuple[Path, dict]:
         raise RecipeError(f"{path}: " + ("is not a regular file (expected a synthesized "
                                          "controller YAML)" if path.exists() else
                                          "no such controller file"))
-    art = read_yaml(path, error=RecipeError)
+    art = read_controller(path)                        # checked as every reader does
     family, ctrl = _build(art, path)
     with staged_dir(target) as tmp:
         info = family.export(art, ctrl, tmp)
+        bad = non_finite_constants(tmp)
+        if bad:
+            raise RecipeError(f"{path}: its C step would hold a non-finite constant (NaN or "
+                              f"infinity, in {bad[0]}); the controller's values are out of "
+                              "range: synthesize it again")
         info = {"controller": art["name"], "type": art["type"], "source": str(path), **info}
         write_json(tmp / "export.json", info)
     return target, info

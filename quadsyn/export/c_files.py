@@ -159,3 +159,20 @@ int main(int argc, char **argv) {{
     return 0;
 }}
 """
+
+
+_NON_FINITE = re.compile(r"(?<![A-Za-z0-9_.])(?:nan|inf)(?![A-Za-z0-9_])|"
+                         r"=\s*casadi_nan\b|[-+*/(,]\s*casadi_nan\b")
+
+
+def non_finite_constants(folder: Path) -> list[str]:
+    """The C files quadsyn wrote in ``folder`` (the vendored ``daqp/`` copy aside) that hold a
+    non-finite constant: Python's ``nan``/``inf`` spelt into a literal, or CasADi's
+    ``casadi_nan`` used as a value. An export holding one is refused, never written."""
+    out = []
+    for f in sorted(Path(folder).rglob("*.[ch]")):
+        if "daqp" in f.relative_to(folder).parts:
+            continue
+        if _NON_FINITE.search(f.read_text(errors="replace")):
+            out.append(f.name)
+    return out

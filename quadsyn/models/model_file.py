@@ -33,6 +33,16 @@ FORMAT = 1
 _format = format_version(FORMAT, "model files", "identify", ModelError)
 
 
+def _stderr(v, k):
+    """Standard errors by name: each a non-negative finite number, or null (not identified)."""
+    from ..checks import check_float
+    block()(v, k)
+    for name, x in v.items():
+        if x is not None:
+            check_float(x, f"{k}.{name}", nonnegative=True, error=ModelError)
+    return v
+
+
 def _listed(v, k):
     if not isinstance(v, list):
         raise ModelError(f"{k} should be a list but is {type(v).__name__}")
@@ -55,10 +65,10 @@ class ModelFile(Spec):
                                                 doc="the stated first-order reduction")
     reduced_from: dict | None = option(optional(block()), None,
                                        doc="the second-order model this one reduces")
-    stderr: dict | None = option(optional(block()), None, doc="standard errors of the params")
-    stderr_delay_s: dict | None = option(optional(block()), None,
+    stderr: dict | None = option(optional(_stderr), None, doc="standard errors of the params")
+    stderr_delay_s: dict | None = option(optional(_stderr), None,
                                          doc="standard errors of the delays [s]")
-    stderr_J2: dict | None = option(optional(block()), None, doc="standard errors of J2")
+    stderr_J2: dict | None = option(optional(_stderr), None, doc="standard errors of J2")
     filter_lambda: float | None = option(optional(number(positive=True)), None,
                                          doc="the regressor filter's pole [1/s]")
     estimator: str | None = option(optional(text()), None, doc="the estimator used")

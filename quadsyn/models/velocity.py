@@ -16,12 +16,16 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..checks import short
+from ..checks import short, too_big, too_big_error
 from ..errors import ModelError
 
 PARAM_NAMES = tuple(f"p{i}" for i in range(1, 19))
 AXES = ("u_l", "u_m", "u_n", "omega")
 MODEL_DELAY_MAX_S = 10.0   # an input delay of a velocity loop [s]; the predictor's history grows
+# |p| of every parameter read from a file: M's diagonal is a velocity loop's time constant over
+# its gain [s], C's its inverse gain; 1e4 is a 10,000 s time constant at unit gain, far beyond
+# any vehicle, and keeps M^-1 C and every product in the predictor and the solvers finite
+PARAM_BOUND = 1e4
 STATE_NAMES = ("x", "y", "z", "psi", "u_l", "u_m", "u_n", "omega")
 INPUT_NAMES = ("u_l_ref", "u_m_ref", "u_n_ref", "omega_ref")
 # per axis: (inertia-like parameter on the diagonal of M, damping-like one on that of C)
@@ -275,13 +279,36 @@ class VelocityModel:
                 raise ModelError(f"{source}: J2 should map {', '.join(AXES)} to positive numbers")
             try:
                 j2 = np.array([float(j2d[a]) for a in AXES])
-            except (TypeError, ValueError):
+            except (TypeError, ValueError, OverflowError):
                 raise ModelError(f"{source}: J2 holds a non-numeric value") from None
             if not np.all(j2 > 0):
                 raise ModelError(f"{source}: J2 should be positive but is {j2.tolist()}")
         elif data.get("structure") == "second_order":
             raise ModelError(f"{source}: structure is second_order but J2 is missing")
-        return cls(p, d, dx, dy, structure=str(data.get("structure", "diagonal")), j2=j2)
+        model = cls(p, d, dx, dy, structure=str(data.get("structure", "diagonal")), j2=j2)
+        model.check_physical(source)
+        return model
+
+    def check_physical(self, source: str) -> None:
+        """Refuse parameters no vehicle has, naming ``source`` and the parameter: the inertia
+        terms of M's diagonal (p1, p3, p5, p8) must be positive, the drag terms of C's diagonal
+        (p9, p11, p13, p18) non-negative, and every |p| at most :data:`PARAM_BOUND`. Every model
+        read from a file (model.yaml, a plant's model, a controller's embedded model) passes
+        here; synthesize asks more (:meth:`check_invertible`: C positive, M invertible)."""
+        for i, name in enumerate(PARAM_NAMES):
+            v = self.params[i]
+            if abs(v) > PARAM_BOUND:
+                raise ModelError(f"{source}: params.{name} should be at most {PARAM_BOUND:g} in "
+                                 f"magnitude (a velocity loop's time constant over its gain "
+                                 f"[s] or its inverse gain) but is {v:g}")
+        for name, v in zip((m for m, _ in DIAGONAL_PAIRS), self.M_diagonal):
+            if not v > 0:
+                raise ModelError(f"{source}: params.{name} should be positive (an inertia term "
+                                 f"on the diagonal of M, eq. 20) but is {v:g}")
+        for name, v in zip((c for _, c in DIAGONAL_PAIRS), self.C_diagonal):
+            if not v >= 0:
+                raise ModelError(f"{source}: params.{name} should be non-negative (a drag term "
+                                 f"on the diagonal of C, eq. 20) but is {v:g}")
 
     def check_invertible(self, source: str, omega_max: float = 3.0) -> None:
         """Refuse a model whose M is singular (or nearly) for |omega| <= omega_max."""
@@ -303,6 +330,8 @@ def _number(value, key: str, lo: float | None = None, hi: float | None = None,
     """``value`` as a finite float within [lo, hi], or a ModelError naming the file and key."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ModelError(f"{key} should be a number but is {short(value)}")
+    if too_big(value):                     # an integer of hundreds of digits
+        raise too_big_error(key, value, ModelError)
     v = float(value)
     if not np.isfinite(v) or (lo is not None and v < lo) or (hi is not None and v > hi):
         span = "finite" if lo is None else f"between {lo:g} and {hi:g} ({why})"
