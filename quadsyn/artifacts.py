@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .errors import ModelError, OutputError
+from .errors import ModelError, OutputError, environment_fault
 from .safe_yaml import load_yaml
 
 
@@ -204,27 +204,70 @@ def staged_dir(out: Path):
         out.parent.mkdir(parents=True, exist_ok=True)
         remove_stale(out.parent, out.name)
         tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    except OSError as exc:
+        raise environment_fault(exc, "create a folder for the stage's files", out.parent
+                                ) from None
+    try:
         os.chmod(tmp, 0o777 & ~_umask())
         (tmp / STAGING).write_text(str(os.getpid()))
-    except OSError as exc:
-        raise OutputError(f"{out}: cannot write here ({exc.strerror})") from None
-    try:
         yield tmp
         files = [e for e in _entries(tmp) if e != STAGING]
         (tmp / STAMP).write_text(json.dumps({"tool": "quadsyn", "files": files}))
         check_output(out)                 # nothing foreign appeared while we worked
+    except OSError as exc:                # the disk is full, the folder unwritable, ...
+        left = _discard(tmp)
+        raise environment_fault(exc, f"write {out}{left}",
+                                exc.filename if exc.filename is not None else out) from None
     except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
+        _discard(tmp)
         raise
-    if out.exists():
-        old = out.with_name(f".{out.name}.old")
-        shutil.rmtree(old, ignore_errors=True)
-        out.rename(old)
+    _install(tmp, out)
+    try:
+        (out / STAGING).unlink()          # a kill just before: check_output ignores the mark
+    except OSError:
+        pass
+
+
+def _discard(tmp: Path) -> str:
+    """Remove the staging folder ``tmp`` (read-only parts made writable first); '' when it is
+    gone, else a phrase naming what is left for the user to remove."""
+    shutil.rmtree(tmp, ignore_errors=True)
+    if os.path.lexists(tmp):                     # a part made read-only: make it writable
+        for root, dirs, _files in os.walk(tmp):
+            for d in (root, *(os.path.join(root, d) for d in dirs)):
+                with contextlib.suppress(OSError):
+                    os.chmod(d, 0o700)
+        shutil.rmtree(tmp, ignore_errors=True)
+    if os.path.lexists(tmp):
+        return f" (and {tmp}, the unfinished folder, could not be removed: remove it by hand)"
+    return ""
+
+
+def _install(tmp: Path, out: Path) -> None:
+    """Put the finished folder ``tmp`` in the place of ``out``: the old ``out`` goes aside,
+    ``tmp`` takes its name, the old one is removed. A rename the file system refuses
+    (permissions, an immutable folder, a full disk) puts the old ``out`` back, removes ``tmp``
+    and says why: nothing half-replaced, nothing left behind."""
+    old = out.with_name(f".{out.name}.old")
+    moved = False
+    try:
+        if out.exists():
+            shutil.rmtree(old, ignore_errors=True)
+            out.rename(old)
+            moved = True
         tmp.rename(out)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        tmp.rename(out)
-    (out / STAGING).unlink()              # a kill just before: check_output ignores the mark
+    except OSError as exc:
+        restored = ""
+        if moved:
+            try:
+                old.rename(out)
+            except OSError:
+                restored = f" (the previous {out.name} is kept as {old})"
+        left = _discard(tmp)
+        raise environment_fault(exc, f"put the new {out.name} in place{restored}{left}",
+                                out) from None
+    if moved:
+        _discard(old)
 
 
 def write_yaml(path: Path, data) -> None:

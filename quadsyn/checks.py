@@ -242,6 +242,20 @@ def check_name_map(value: Any, key: str, error: type[Exception] = RecipeError) -
     return dict(value)
 
 
+def check_utf8_name(path, key: str, error: type[Exception] = RecipeError) -> None:
+    """Refuse a path whose name is not valid UTF-8 (a file named on another system): every
+    path quadsyn reads is written into its UTF-8 artifacts and pages."""
+    import os
+    text = os.fsdecode(path) if isinstance(path, bytes) else str(path)
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        shown = os.fsencode(text).decode("utf-8", "backslashreplace")
+        raise error(f"{key}: the file name {shown} is not valid UTF-8; quadsyn writes every "
+                    "path into UTF-8 artifacts: rename the file (e.g. with convmv) and run "
+                    "again") from None
+
+
 def check_file(path, key: str, expected: str, *, folder_ok: bool = False,
                error: type[Exception] = RecipeError):
     """``path`` if it names an existing regular file (or folder, with ``folder_ok``).
@@ -253,6 +267,7 @@ def check_file(path, key: str, expected: str, *, folder_ok: bool = False,
     shown = text if len(text) <= 200 else text[:100] + "..." + text[-40:]
     if "\x00" in text:
         raise error(f"{key}: the path holds a NUL character (expected {expected})")
+    check_utf8_name(path, key, error)
     try:
         p = Path(path)
         if not p.exists():

@@ -94,6 +94,12 @@ def _guard(fn, *args, quiet: bool = False):
               "finished stages are kept", file=sys.stderr)
         raise typer.Exit(128 + (signal.SIGTERM if term else signal.SIGINT)) from None
     except Exception as exc:  # an internal error: still one line, but exit code 1
+        if isinstance(exc, OSError) and not isinstance(exc, BrokenPipeError):
+            # the machine refused (disk full, permissions, ...): the user's to fix, exit 2
+            from .errors import environment_fault
+            print(f"error: {one_line(str(environment_fault(exc, 'read or write it')))}",
+                  file=sys.stderr)
+            raise typer.Exit(2) from None
         print(f"internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
         raise typer.Exit(1) from None
 

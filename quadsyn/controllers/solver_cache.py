@@ -35,7 +35,19 @@ _swept: set[Path] = set()          # cache folders this process has cleared of k
 
 
 def cache_dir() -> Path:
-    return Path(os.environ.get("QUADSYN_CACHE", Path.home() / ".cache" / "quadsyn"))
+    """``$QUADSYN_CACHE`` (set and not empty: an empty value is unset, never the working
+    folder), else ``~/.cache/quadsyn``."""
+    env = os.environ.get("QUADSYN_CACHE", "")
+    return Path(env) if env.strip() else Path.home() / ".cache" / "quadsyn"
+
+
+def _cache_fault(exc: OSError, folder: Path):
+    from ..errors import environment_fault
+    where = ("QUADSYN_CACHE=" if os.environ.get("QUADSYN_CACHE", "").strip() else "") + \
+        str(folder)
+    return environment_fault(exc, "use it as the compiled-solver cache", where,
+                             "set QUADSYN_CACHE to a writable folder (or unset it for "
+                             "~/.cache/quadsyn)")
 
 
 def problem_hash(key: dict, fn: ca.Function | None = None) -> str:
@@ -59,13 +71,18 @@ def compiled(fn: ca.Function, key: dict, flags: tuple[str, ...] = ("-O2",)) -> c
             warnings.warn(f"no C compiler found: {name} runs in CasADi's virtual machine "
                           "(slower)", RuntimeWarning, stacklevel=2)
             return fn
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with open(path.with_suffix(".lock"), "w") as lock:
-            fcntl.flock(lock, fcntl.LOCK_EX)        # one compile per library; others wait
-            if not path.is_file():
-                with progress.compiling(name):
-                    if not _build(fn, name, cc, flags, path):
-                        return fn
+        try:
+            if path.parent.exists() and not path.parent.is_dir():
+                raise NotADirectoryError(20, "Not a directory", str(path.parent))
+            path.parent.mkdir(parents=True, exist_ok=True)
+            with open(path.with_suffix(".lock"), "w") as lock:
+                fcntl.flock(lock, fcntl.LOCK_EX)        # one compile per library; others wait
+                if not path.is_file():
+                    with progress.compiling(name):
+                        if not _build(fn, name, cc, flags, path):
+                            return fn
+        except OSError as exc:
+            raise _cache_fault(exc, path.parent) from None
     return ca.external(name, str(path))
 
 

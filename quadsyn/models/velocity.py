@@ -302,6 +302,9 @@ class VelocityModel:
                                  f"magnitude (a velocity loop's time constant over its gain "
                                  f"[s] or its inverse gain) but is {v:g}")
         for name, v in zip((m for m, _ in DIAGONAL_PAIRS), self.M_diagonal):
+            if v == 0:
+                raise ModelError(f"{source}: the inertia matrix M of eq. 20 is singular: "
+                                 f"params.{name} is 0 (p1, p3, p5, p8 should be positive)")
             if not v > 0:
                 raise ModelError(f"{source}: params.{name} should be positive (an inertia term "
                                  f"on the diagonal of M, eq. 20) but is {v:g}")

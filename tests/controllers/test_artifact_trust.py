@@ -44,7 +44,8 @@ def _check(name, **kw):
 TAMPERED = [
     ("negative-inertia", _param("p1", -0.155), None,
      r"kin\.yaml: model: params\.p1 should be positive \(an inertia term"),
-    ("zero-inertia", _param("p8", 0.0), None, r"kin\.yaml: model: params\.p8 should be positive"),
+    ("zero-inertia", _param("p8", 0.0), None,
+     r"kin\.yaml: model: the inertia matrix M of eq\. 20 is singular: params\.p8 is 0"),
     ("negative-drag", _param("p13", -0.5), None,
      r"kin\.yaml: model: params\.p13 should be non-negative \(a drag term"),
     ("p9-1e308", _param("p9", 1e308), None,
