@@ -205,7 +205,7 @@ def staged_dir(out: Path):
         remove_stale(out.parent, out.name)
         tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     except OSError as exc:
-        raise environment_fault(exc, "create a folder for the stage's files", out.parent
+        raise environment_fault(exc, f"create the folder for its files in {out.parent}", out
                                 ) from None
     try:
         os.chmod(tmp, 0o777 & ~_umask())

@@ -526,6 +526,30 @@ def model_cases():
     one("model-alias-bomb", "YAML construction", "a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1]\n" + "".join(
         f"{chr(98 + i)}: &{chr(98 + i)} [{', '.join(['*' + chr(97 + i)] * 9)}]\n"
         for i in range(8)), r"m\.yaml.*alias")
+    # physically impossible values (issue 20): every axis, each kind of term
+    for axis, (m, c) in zip(("u_l", "u_m", "u_n", "omega"),
+                            (("p1", "p9"), ("p3", "p11"), ("p5", "p13"), ("p8", "p18"))):
+        one(f"model-negative-inertia-{axis}", "physical bounds",
+            edit(lambda d, m=m: d["params"].update({m: -0.2})),
+            rf"m\.yaml: params\.{m} should be positive \(an inertia term")
+        one(f"model-negative-drag-{axis}", "physical bounds",
+            edit(lambda d, c=c: d["params"].update({c: -0.5})),
+            rf"m\.yaml: params\.{c} should be non-negative \(a drag term")
+    one("model-zero-inertia", "physical bounds", edit(lambda d: d["params"].update(p5=0.0)),
+        r"m\.yaml: the inertia matrix M of eq\. 20 is singular: params\.p5 is 0")
+    for name, value in (("p9", 1e308), ("p1", 1e5), ("p2", -1e12), ("p14", 3e4)):
+        one(f"model-{name}-{value:g}".replace("+", ""), "physical bounds",
+            edit(lambda d, n=name, v=value: d["params"].update({n: v})),
+            rf"m\.yaml: params\.{name} should be at most 10000 in magnitude")
+    one("model-param-400-digits", "numeric ranges",
+        edit(lambda d: d["params"].update(p9=int("9" * 400))),
+        r"m\.yaml: params\.p9 should be a finite number but is an integer of about 400 digits")
+    one("model-stderr-negative", "physical bounds",
+        edit(lambda d: d.update(stderr={"p1": -0.01, "p9": 0.01})),
+        r"m\.yaml: stderr\.p1 should be non-negative")
+    one("model-stderr-delay-negative", "physical bounds",
+        edit(lambda d: d.update(stderr_delay_s={"u_l": 0.01, "u_m": -1.0})),
+        r"m\.yaml: stderr_delay_s\.u_m should be non-negative")
     case("model-is-dev-null", fam, "file kinds",
          ["synthesize", "r.yaml", "--model", "/dev/null"], {"r.yaml": bare},
          stderr=r"/dev/null.*regular file")
@@ -580,9 +604,66 @@ def controller_cases(kin_yaml: str):
              lambda c: c["model"]["delay_s"].update(u_l=-0.3), r"kin\.yaml.*delay_s\.u_l")):
         case(id_, fam, cls, ["export", "ctrl/kin.yaml", "--out", "o"],
              {"ctrl/kin.yaml": edit(fn)}, stderr=stderr)
+    tampered_controller_cases(kin_yaml, r, edit)
     case("controller-missing-file", fam, "missing fields",
          ["validate", "r.yaml", "--controllers", "ctrl"], {"r.yaml": r, "ctrl/dyn.yaml": kin_yaml},
          stderr=r"kin\.yaml")
+
+
+def tampered_controller_cases(kin_yaml: str, recipe: str, edit):
+    """Controllers edited after synthesis (issue 20): refused by validate and by export. The case
+    folder holds the model file the controller names (``model_source.path`` ../model.yaml), the
+    shared one byte for byte unless the case edits it."""
+    fam = "controller yaml"
+    model = (CORPUS / "_shared" / "model.yaml").read_text()
+    edited_model = model.replace("p9: 0.97", "p9: 0.9")
+    params = lambda **kw: lambda c: c["model"]["params"].update(kw)     # noqa: E731
+    check = lambda name, **kw: lambda c: c["certificate"]["checks"][name].update(kw)  # noqa: E731
+    cases = [
+        ("negative-inertia", "physical bounds", params(p1=-0.155), model,
+         r"kin\.yaml: model: params\.p1 should be positive"),
+        ("negative-drag", "physical bounds", params(p13=-0.971), model,
+         r"kin\.yaml: model: params\.p13 should be non-negative"),
+        ("p9-1e308", "physical bounds", params(p9=1e308), model,
+         r"kin\.yaml: model: params\.p9 should be at most 10000"),
+        ("model-file-edited", "tampered artifacts", lambda c: None, edited_model,
+         r"kin\.yaml: was synthesized on a model file of another content than .*model\.yaml"),
+        ("sha-edited", "tampered artifacts",
+         lambda c: c["model_source"].update(sha256="f" * 64), model,
+         r"kin\.yaml: was synthesized on a model file of another content"),
+        ("embedded-model-edited", "tampered artifacts", params(p11=0.5), model,
+         r"kin\.yaml: model is not the model of .*model\.yaml it names"),
+        ("source-etc-passwd", "names and paths",
+         lambda c: c["model_source"].update(path="/etc/passwd"), model,
+         r"kin\.yaml: model_source\.path should name the model \.yaml"),
+        ("source-dotdot-hosts", "names and paths",
+         lambda c: c["model_source"].update(path="../../../../../../etc/hosts"), model,
+         r"kin\.yaml: model_source\.path should name the model \.yaml"),
+        ("source-sha-short", "tampered artifacts",
+         lambda c: c["model_source"].update(sha256="abc"), model,
+         r"kin\.yaml: model_source\.sha256 should be a sha256"),
+        ("certificate-flipped", "tampered artifacts",
+         lambda c: c["certificate"].update(passed=False), model,
+         r"kin\.yaml: certificate\.passed is false but its checks give true"),
+        ("check-negative-margin", "tampered artifacts",
+         check("K1_positive_definite", margin=-1.0), model,
+         r"kin\.yaml: certificate\.checks\.K1_positive_definite\.passed is true but its margin"),
+        ("gain-edited-margin-kept", "tampered artifacts", lambda c: c.update(K2=[0.5, 2, 2, 10]),
+         model, r"kin\.yaml: certificate\.checks\.K2_positive_definite\.margin is 2\.0 but"),
+        ("check-removed", "tampered artifacts",
+         lambda c: c["certificate"]["checks"].pop("K1_positive_definite"), model,
+         r"kin\.yaml: certificate\.checks\.K1_positive_definite is missing"),
+        ("gain-400-digits", "numeric ranges", lambda c: c.update(K1=[int("9" * 400), 1, 1, 1]),
+         model, r"kin\.yaml: K1\[0\] should be a finite number but is an integer of about 400"),
+        ("gain-negative", "numeric ranges", lambda c: c.update(K1=[1, -1, 1, 1]), model,
+         r"kin\.yaml: K1 should be positive"),
+    ]
+    for id_, cls, fn, model_text, stderr in cases:
+        case(f"controller-{id_}", fam, cls, ["validate", "r.yaml", "--controllers", "ctrl"],
+             {"r.yaml": recipe, "ctrl/kin.yaml": edit(fn), "model.yaml": model_text},
+             stderr=stderr)
+        case(f"export-{id_}", fam, cls, ["export", "ctrl/kin.yaml", "--out", "o"],
+             {"ctrl/kin.yaml": edit(fn), "model.yaml": model_text}, stderr=stderr)
 
 
 def file_kind_cases():

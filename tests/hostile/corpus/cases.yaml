@@ -984,6 +984,134 @@
   - r.yaml
   exit: 2
   stderr: m\.yaml.*alias
+- id: model-negative-inertia-u_l
+  family: model yaml
+  class: physical bounds
+  command:
+  - synthesize
+  - r.yaml
+  exit: 2
+  stderr: 'm\.yaml: params\.p1 should be positive \(an inertia term'
+- id: model-negative-drag-u_l
+  family: model yaml
+  class: physical bounds
+  command:
+  - synthesize
+  - r.yaml
+  exit: 2
+  stderr: 'm\.yaml: params\.p9 should be non-negative \(a drag term'
+- id: model-negative-inertia-u_m
+  family: model yaml
+  class: physical bounds
+  command:
+  - synthesize
+  - r.yaml
+  exit: 2
+  stderr: 'm\.yaml: params\.p3 should be positive \(an inertia term'
+- id: model-negative-drag-u_m
+  family: model yaml
+  class: physical bounds
+  command:
+  - synthesize
+  - r.yaml
+  exit: 2
+  stderr: 'm\.yaml: params\.p11 should be non-negative \(a drag term'
+- id: model-negative-inertia-u_n
+  family: model yaml
+  class: physical bounds
+  command:
+  - synthesize
+  - r.yaml
+  exit: 2
+  stderr: 'm\.yaml: params\.p5 should be positive \(an inertia term'
+- id: model-negative-drag-u_n
+  family: model yaml
+  class: physical bounds
+  command:
+  - synthesize
+  - r.yaml
+  exit: 2
+  stderr: 'm\.yaml: params\.p13 should be non-negative \(a drag term'
+- id: model-negative-inertia-omega
+  family: model yaml
+  class: physical bounds
+  command:
+  - synthesize
+  - r.yaml
+  exit: 2
+  stderr: 'm\.yaml: params\.p8 should be positive \(an inertia term'
+- id: model-negative-drag-omega
+  family: model yaml
+  class: physical bounds
+  command:
+  - synthesize
+  - r.yaml
+  exit: 2
+  stderr: 'm\.yaml: params\.p18 should be non-negative \(a drag term'
+- id: model-zero-inertia
+  family: model yaml
+  class: physical bounds
+  command:
+  - synthesize
+  - r.yaml
+  exit: 2
+  stderr: 'm\.yaml: the inertia matrix M of eq\. 20 is singular: params\.p5 is 0'
+- id: model-p9-1e308
+  family: model yaml
+  class: physical bounds
+  command:
+  - synthesize
+  - r.yaml
+  exit: 2
+  stderr: 'm\.yaml: params\.p9 should be at most 10000 in magnitude'
+- id: model-p1-100000
+  family: model yaml
+  class: physical bounds
+  command:
+  - synthesize
+  - r.yaml
+  exit: 2
+  stderr: 'm\.yaml: params\.p1 should be at most 10000 in magnitude'
+- id: model-p2--1e12
+  family: model yaml
+  class: physical bounds
+  command:
+  - synthesize
+  - r.yaml
+  exit: 2
+  stderr: 'm\.yaml: params\.p2 should be at most 10000 in magnitude'
+- id: model-p14-30000
+  family: model yaml
+  class: physical bounds
+  command:
+  - synthesize
+  - r.yaml
+  exit: 2
+  stderr: 'm\.yaml: params\.p14 should be at most 10000 in magnitude'
+- id: model-param-400-digits
+  family: model yaml
+  class: numeric ranges
+  command:
+  - synthesize
+  - r.yaml
+  exit: 2
+  stderr: 'm\.yaml: params\.p9 should be a finite number but is an integer of about 400 digits'
+- id: model-stderr-negative
+  family: model yaml
+  class: physical bounds
+  command:
+  - synthesize
+  - r.yaml
+  exit: 2
+  stderr: 'm\.yaml: stderr\.p1 should be non-negative'
+- id: model-stderr-delay-negative
+  family: model yaml
+  class: physical bounds
+  command:
+  - synthesize
+  - r.yaml
+  exit: 2
+  stderr: 'm\.yaml: stderr_delay_s\.u_m should be non-negative'
 - id: model-is-dev-null
   family: model yaml
   class: file kinds
@@ -1166,6 +1294,306 @@
   - o
   exit: 2
   stderr: kin\.yaml.*delay_s\.u_l
+- id: controller-negative-inertia
+  family: controller yaml
+  class: physical bounds
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'kin\.yaml: model: params\.p1 should be positive'
+- id: export-negative-inertia
+  family: controller yaml
+  class: physical bounds
+  command:
+  - export
+  - ctrl/kin.yaml
+  - --out
+  - o
+  exit: 2
+  stderr: 'kin\.yaml: model: params\.p1 should be positive'
+- id: controller-negative-drag
+  family: controller yaml
+  class: physical bounds
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'kin\.yaml: model: params\.p13 should be non-negative'
+- id: export-negative-drag
+  family: controller yaml
+  class: physical bounds
+  command:
+  - export
+  - ctrl/kin.yaml
+  - --out
+  - o
+  exit: 2
+  stderr: 'kin\.yaml: model: params\.p13 should be non-negative'
+- id: controller-p9-1e308
+  family: controller yaml
+  class: physical bounds
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'kin\.yaml: model: params\.p9 should be at most 10000'
+- id: export-p9-1e308
+  family: controller yaml
+  class: physical bounds
+  command:
+  - export
+  - ctrl/kin.yaml
+  - --out
+  - o
+  exit: 2
+  stderr: 'kin\.yaml: model: params\.p9 should be at most 10000'
+- id: controller-model-file-edited
+  family: controller yaml
+  class: tampered artifacts
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'kin\.yaml: was synthesized on a model file of another content than .*model\.yaml'
+- id: export-model-file-edited
+  family: controller yaml
+  class: tampered artifacts
+  command:
+  - export
+  - ctrl/kin.yaml
+  - --out
+  - o
+  exit: 2
+  stderr: 'kin\.yaml: was synthesized on a model file of another content than .*model\.yaml'
+- id: controller-sha-edited
+  family: controller yaml
+  class: tampered artifacts
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'kin\.yaml: was synthesized on a model file of another content'
+- id: export-sha-edited
+  family: controller yaml
+  class: tampered artifacts
+  command:
+  - export
+  - ctrl/kin.yaml
+  - --out
+  - o
+  exit: 2
+  stderr: 'kin\.yaml: was synthesized on a model file of another content'
+- id: controller-embedded-model-edited
+  family: controller yaml
+  class: tampered artifacts
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'kin\.yaml: model is not the model of .*model\.yaml it names'
+- id: export-embedded-model-edited
+  family: controller yaml
+  class: tampered artifacts
+  command:
+  - export
+  - ctrl/kin.yaml
+  - --out
+  - o
+  exit: 2
+  stderr: 'kin\.yaml: model is not the model of .*model\.yaml it names'
+- id: controller-source-etc-passwd
+  family: controller yaml
+  class: names and paths
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'kin\.yaml: model_source\.path should name the model \.yaml'
+- id: export-source-etc-passwd
+  family: controller yaml
+  class: names and paths
+  command:
+  - export
+  - ctrl/kin.yaml
+  - --out
+  - o
+  exit: 2
+  stderr: 'kin\.yaml: model_source\.path should name the model \.yaml'
+- id: controller-source-dotdot-hosts
+  family: controller yaml
+  class: names and paths
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'kin\.yaml: model_source\.path should name the model \.yaml'
+- id: export-source-dotdot-hosts
+  family: controller yaml
+  class: names and paths
+  command:
+  - export
+  - ctrl/kin.yaml
+  - --out
+  - o
+  exit: 2
+  stderr: 'kin\.yaml: model_source\.path should name the model \.yaml'
+- id: controller-source-sha-short
+  family: controller yaml
+  class: tampered artifacts
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'kin\.yaml: model_source\.sha256 should be a sha256'
+- id: export-source-sha-short
+  family: controller yaml
+  class: tampered artifacts
+  command:
+  - export
+  - ctrl/kin.yaml
+  - --out
+  - o
+  exit: 2
+  stderr: 'kin\.yaml: model_source\.sha256 should be a sha256'
+- id: controller-certificate-flipped
+  family: controller yaml
+  class: tampered artifacts
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'kin\.yaml: certificate\.passed is false but its checks give true'
+- id: export-certificate-flipped
+  family: controller yaml
+  class: tampered artifacts
+  command:
+  - export
+  - ctrl/kin.yaml
+  - --out
+  - o
+  exit: 2
+  stderr: 'kin\.yaml: certificate\.passed is false but its checks give true'
+- id: controller-check-negative-margin
+  family: controller yaml
+  class: tampered artifacts
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'kin\.yaml: certificate\.checks\.K1_positive_definite\.passed is true but its margin'
+- id: export-check-negative-margin
+  family: controller yaml
+  class: tampered artifacts
+  command:
+  - export
+  - ctrl/kin.yaml
+  - --out
+  - o
+  exit: 2
+  stderr: 'kin\.yaml: certificate\.checks\.K1_positive_definite\.passed is true but its margin'
+- id: controller-gain-edited-margin-kept
+  family: controller yaml
+  class: tampered artifacts
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'kin\.yaml: certificate\.checks\.K2_positive_definite\.margin is 2\.0 but'
+- id: export-gain-edited-margin-kept
+  family: controller yaml
+  class: tampered artifacts
+  command:
+  - export
+  - ctrl/kin.yaml
+  - --out
+  - o
+  exit: 2
+  stderr: 'kin\.yaml: certificate\.checks\.K2_positive_definite\.margin is 2\.0 but'
+- id: controller-check-removed
+  family: controller yaml
+  class: tampered artifacts
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'kin\.yaml: certificate\.checks\.K1_positive_definite is missing'
+- id: export-check-removed
+  family: controller yaml
+  class: tampered artifacts
+  command:
+  - export
+  - ctrl/kin.yaml
+  - --out
+  - o
+  exit: 2
+  stderr: 'kin\.yaml: certificate\.checks\.K1_positive_definite is missing'
+- id: controller-gain-400-digits
+  family: controller yaml
+  class: numeric ranges
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'kin\.yaml: K1\[0\] should be a finite number but is an integer of about 400'
+- id: export-gain-400-digits
+  family: controller yaml
+  class: numeric ranges
+  command:
+  - export
+  - ctrl/kin.yaml
+  - --out
+  - o
+  exit: 2
+  stderr: 'kin\.yaml: K1\[0\] should be a finite number but is an integer of about 400'
+- id: controller-gain-negative
+  family: controller yaml
+  class: numeric ranges
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'kin\.yaml: K1 should be positive'
+- id: export-gain-negative
+  family: controller yaml
+  class: numeric ranges
+  command:
+  - export
+  - ctrl/kin.yaml
+  - --out
+  - o
+  exit: 2
+  stderr: 'kin\.yaml: K1 should be positive'
 - id: controller-missing-file
   family: controller yaml
   class: missing fields
