@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .errors import ModelError, OutputError
+from .errors import ModelError, OutputError, environment_fault
 from .safe_yaml import load_yaml
 
 
@@ -295,30 +295,74 @@ def staged_dir(out: Path):
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise OutputError(f"{out}: cannot write here ({exc.strerror})") from None
+        raise environment_fault(exc, f"create the folder for its files in {out.parent}", out
+                                ) from None
     with writer_lock(out.parent):
         try:
             remove_stale(out.parent, out.name)
             tmp = _make_marked(out.parent, f".{out.name}.")
             os.chmod(tmp, 0o777 & ~_umask())
         except OSError as exc:
-            raise OutputError(f"{out}: cannot write here ({exc.strerror})") from None
+            raise environment_fault(exc, f"create the folder for its files in {out.parent}",
+                                    out) from None
         try:
             yield tmp
             files = [e for e in _entries(tmp) if e != STAGING]
             (tmp / STAMP).write_text(json.dumps({"tool": "quadsyn", "files": files}))
             check_output(out)                 # nothing foreign appeared while we worked
+        except OSError as exc:                # the disk is full, the folder unwritable, ...
+            left = _discard(tmp)              # made by this call: ours
+            raise environment_fault(exc, f"write {out}{left}",
+                                    exc.filename if exc.filename is not None else out) from None
         except BaseException:
-            shutil.rmtree(tmp, ignore_errors=True)    # made by this call: ours
+            _discard(tmp)
             raise
+        _install(tmp, out)
+        with contextlib.suppress(OSError):
+            (out / STAGING).unlink()     # our mark; a kill just before: check_output ignores it
+
+
+def _discard(tmp: Path) -> str:
+    """Remove ``tmp``, a folder this writer made and marked (read-only parts made writable
+    first); '' when it is gone, else a phrase naming what is left for the user to remove."""
+    shutil.rmtree(tmp, ignore_errors=True)
+    if os.path.lexists(tmp):                     # a part made read-only: make it writable
+        for root, dirs, _files in os.walk(tmp):
+            for d in (root, *(os.path.join(root, d) for d in dirs)):
+                with contextlib.suppress(OSError):
+                    os.chmod(d, 0o700)
+        shutil.rmtree(tmp, ignore_errors=True)
+    if os.path.lexists(tmp):
+        return f" (and {tmp}, the unfinished folder, could not be removed: remove it by hand)"
+    return ""
+
+
+def _install(tmp: Path, out: Path) -> None:
+    """Put the finished folder ``tmp`` in the place of ``out``: the old ``out`` is moved into a
+    second marked folder of this writer (never a name a user's folder could have), ``tmp``
+    takes its name, and only that marked folder is removed. A rename the file system refuses
+    (permissions, an immutable folder, a full disk) puts the old ``out`` back, removes ``tmp``
+    and says why: nothing half-replaced, nothing left behind."""
+    trash = None
+    try:
         if out.exists():
             trash = _make_marked(out.parent, f".{out.name}.")
             out.rename(trash / out.name)
-            tmp.rename(out)
-            shutil.rmtree(trash, ignore_errors=True)  # made by this call: ours
-        else:
-            tmp.rename(out)
-        (out / STAGING).unlink()     # our mark; a kill just before: check_output ignores it
+        tmp.rename(out)
+    except OSError as exc:
+        restored = ""
+        if trash is not None and (trash / out.name).exists():
+            try:
+                (trash / out.name).rename(out)
+            except OSError:
+                restored = f" (the previous {out.name} is kept in {trash})"
+        left = _discard(tmp)
+        if trash is not None and not restored:
+            _discard(trash)
+        raise environment_fault(exc, f"put the new {out.name} in place{restored}{left}",
+                                out) from None
+    if trash is not None:
+        _discard(trash)                    # made by this call: ours
 
 
 # -- one writer per folder ---------------------------------------------------------------------

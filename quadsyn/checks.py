@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import difflib
 import re
+import sys
 from collections.abc import Iterable, Mapping
 from typing import Any
 
@@ -23,6 +24,21 @@ import numpy as np
 from .errors import RecipeError
 
 NAME_CHARS = "letters, digits, '_', '-' and '.' (not leading)"
+
+
+def too_big(value: Any) -> bool:
+    """An integer beyond the range of a float (YAML reads 400 digits as an exact int, which
+    ``float`` then refuses with OverflowError)."""
+    return (isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+            and abs(int(value)) > sys.float_info.max)
+
+
+def too_big_error(key: str, value: int, error: type[Exception] = RecipeError) -> Exception:
+    """The error for an integer :func:`too_big` for a float, with its size (not its digits)."""
+    v = abs(int(value))
+    digits = len(str(v)) if v.bit_length() < 14000 else int(v.bit_length() * 0.30103) + 1
+    return error(f"{key} should be a finite number but is an integer of about {digits} digits "
+                 "(beyond the range of a float)")
 
 
 def _is_number(v: Any) -> bool:
@@ -36,6 +52,8 @@ def _shape_of(value: Any, key: str, error: type[Exception]) -> tuple[int, ...]:
     strings, mappings and deep nesting are refused with the key path.
     """
     if _is_number(value):
+        if too_big(value):
+            raise too_big_error(key, value, error)
         return ()
     if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
         return value.shape
@@ -122,6 +140,8 @@ def check_float(value: Any, key: str, *, positive: bool = False, nonnegative: bo
     [``minimum``, ``maximum``] (``why`` says where the limit comes from)."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise error(f"{key} should be a number but is {short(value)}")
+    if too_big(value):
+        raise too_big_error(key, value, error)
     value = float(value)
     if not np.isfinite(value):
         raise error(f"{key} should be finite but is {value}")
@@ -222,6 +242,20 @@ def check_name_map(value: Any, key: str, error: type[Exception] = RecipeError) -
     return dict(value)
 
 
+def check_utf8_name(path, key: str, error: type[Exception] = RecipeError) -> None:
+    """Refuse a path whose name is not valid UTF-8 (a file named on another system): every
+    path quadsyn reads is written into its UTF-8 artifacts and pages."""
+    import os
+    text = os.fsdecode(path) if isinstance(path, bytes) else str(path)
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        shown = os.fsencode(text).decode("utf-8", "backslashreplace")
+        raise error(f"{key}: the file name {shown} is not valid UTF-8; quadsyn writes every "
+                    "path into UTF-8 artifacts: rename the file (e.g. with convmv) and run "
+                    "again") from None
+
+
 def check_file(path, key: str, expected: str, *, folder_ok: bool = False,
                error: type[Exception] = RecipeError):
     """``path`` if it names an existing regular file (or folder, with ``folder_ok``).
@@ -233,6 +267,7 @@ def check_file(path, key: str, expected: str, *, folder_ok: bool = False,
     shown = text if len(text) <= 200 else text[:100] + "..." + text[-40:]
     if "\x00" in text:
         raise error(f"{key}: the path holds a NUL character (expected {expected})")
+    check_utf8_name(path, key, error)
     try:
         p = Path(path)
         if not p.exists():
