@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..artifacts import check_output, staged_dir, write_json
+from ..artifacts import check_output, read_yaml, staged_dir, write_json
 from ..controllers import REGISTRY
 from ..controllers.artifact import artifact_family, build_controller, read_controller
 from ..errors import RecipeError
@@ -27,12 +27,16 @@ def exportable() -> list[str]:
     return sorted(t for t, f in REGISTRY.items() if f.export is not None)
 
 
-def _build(art: dict, path: Path):
+def _exportable(art: dict, path: Path):
     family = artifact_family(art, str(path))
     if family.export is None:
         raise RecipeError(f"{path}: type {family.type!r} has no C export; exportable: "
                           f"{', '.join(exportable())}")
-    return family, build_controller(str(art.get("name")), art, str(path))
+    return family
+
+
+def _build(art: dict, path: Path):
+    return _exportable(art, path), build_controller(str(art.get("name")), art, str(path))
 
 
 def export_controller(path: Path, out: Path) -> tuple[Path, dict]:
@@ -43,6 +47,7 @@ def export_controller(path: Path, out: Path) -> tuple[Path, dict]:
         raise RecipeError(f"{path}: " + ("is not a regular file (expected a synthesized "
                                          "controller YAML)" if path.exists() else
                                          "no such controller file"))
+    _exportable(read_yaml(path, error=RecipeError), path)   # a family without C: say so first
     art = read_controller(path)                        # checked as every reader does
     family, ctrl = _build(art, path)
     with staged_dir(target) as tmp:
