@@ -22,7 +22,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-TIMING = ("solve_time", "step_time", "wall", "date", "git_commit", "elapsed",
+TIMING = ("solve_time", "step_time", "compute_time", "wall", "date", "git_commit", "elapsed",
           "duration_ms", "timing", "compile")
 
 
