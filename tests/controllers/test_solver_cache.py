@@ -27,16 +27,31 @@ def test_compiled_once_then_loaded_from_the_cache(tmp_path, monkeypatch):
         solver_cache.compiled(fn, {"case": 2})               # another problem hashes elsewhere
 
 
+def _killed_build(cache, pid: str, nonce: str):
+    """The build folder a compile of process ``pid`` leaves when it is killed: made by quadsyn
+    with its mark (the pid and the folder's own name), as ``solver_cache`` makes it."""
+    import json
+
+    from quadsyn.artifacts import STAGING
+    folder = cache / f"{solver_cache.BUILD_PREFIX}{pid}-{nonce}"
+    folder.mkdir()
+    (folder / STAGING).write_text(json.dumps({"tool": "quadsyn", "pid": int(pid),
+                                              "nonce": folder.name}))
+    return folder
+
+
 def test_a_killed_compile_leaves_nothing_after_the_next_one(tmp_path, monkeypatch):
     monkeypatch.setenv("QUADSYN_CACHE", str(tmp_path))
     dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
                           capture_output=True, text=True).stdout.strip()
-    stale = tmp_path / f"{solver_cache.BUILD_PREFIX}{dead}-abc"
-    stale.mkdir()
+    stale = _killed_build(tmp_path, dead, "abc")
     (stale / "half.c").write_text("int x")
+    lookalike = tmp_path / f"{solver_cache.BUILD_PREFIX}{dead}-mine"    # no mark: not ours
+    lookalike.mkdir()
     x = ca.SX.sym("x")
     solver_cache.compiled(ca.Function("tiny3", [x], [2 * x]), {"case": 3})
-    assert not stale.exists()
+    assert not stale.exists() and lookalike.is_dir()
+    lookalike.rmdir()
     assert [p.suffix for p in sorted(tmp_path.iterdir())] == [".lock", ".so"]
 
 
@@ -61,8 +76,7 @@ def test_a_killed_compile_is_removed_by_the_next_process_even_without_a_compile(
     solver_cache.compiled(fn, {"case": 4})
     dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
                           capture_output=True, text=True).stdout.strip()
-    stale = tmp_path / f"{solver_cache.BUILD_PREFIX}{dead}-xyz"
-    stale.mkdir()
+    stale = _killed_build(tmp_path, dead, "xyz")
     (stale / "other.c").write_text("int x")          # a kill while compiling another library
     monkeypatch.setattr(solver_cache, "_swept", set())   # as in a new process
 

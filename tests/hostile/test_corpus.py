@@ -72,7 +72,7 @@ def test_corpus_is_what_the_generator_writes(tmp_path):
            for p in (tmp_path / "corpus").rglob("*") if p.is_file()}
     assert sorted(mine) == sorted(new)
     assert [k for k in mine if mine[k] != new[k]] == []
-    assert sum(map(len, mine.values())) < 800_000       # a corpus of KBs, no copied logs
+    assert sum(map(len, mine.values())) < 1_200_000     # 331 cases of KBs, no copied logs
 
 
 def test_judge_catches_what_it_must(tmp_path):
