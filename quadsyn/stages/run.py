@@ -116,6 +116,9 @@ class ManifestStages(Spec):
                                             doc="validate's record")
 
 
+STAGE_NAMES = ManifestStages.keys()           # the stages of a run, in order
+
+
 @dataclass(frozen=True)
 class ManifestFile(Spec):
     """``manifest.json``: the run-folder marker and format, and the stages' records."""
