@@ -68,7 +68,7 @@ def test_a_stage_folder_that_cannot_be_renamed_is_restored_and_nothing_left(
     real = Path.rename
 
     def refuse(self, target):
-        if Path(target) == out and self.name != ".validate.old":   # the new one only
+        if Path(target) == out and self.name != "validate":   # the new one, not the old put back
             raise PermissionError(errno.EPERM, "Operation not permitted", str(self))
         return real(self, target)
     monkeypatch.setattr(Path, "rename", refuse)

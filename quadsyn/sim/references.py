@@ -302,9 +302,7 @@ class LogSpec(TypedSpec):
         base = getattr(ctx, "base_dir", None)
         if base is not None and not path.is_absolute():
             path = Path(base) / path
-        if not path.is_file():
-            raise RecipeError(f"{key}.path: file {path} does not exist (expected a logged "
-                              "flight with a desired trajectory)")
+        check_file(path, f"{key}.path", "a logged flight with a desired trajectory")
         spec = self.replace(resolved=path)
         spec.log(key)                                  # read and checked at load time
         return spec
