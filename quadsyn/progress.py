@@ -81,18 +81,22 @@ class Reporter:
         self.live = self.console.is_terminal
         self._progress = None
 
+    def _bar(self):
+        """A rich progress bar on this reporter's console (description, bar, n/N, time)."""
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+        )
+        return Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                        TimeElapsedColumn(), console=self.console, transient=False)
+
     @contextmanager
     def task(self, description: str, total: int):
         if self.live:
-            from rich.progress import (
-                BarColumn,
-                MofNCompleteColumn,
-                Progress,
-                TextColumn,
-                TimeElapsedColumn,
-            )
-            with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                          TimeElapsedColumn(), console=self.console, transient=False) as prog:
+            with self._bar() as prog:
                 tid = prog.add_task(description, total=total)
                 self._progress = prog
 
@@ -117,15 +121,7 @@ class Reporter:
     @contextmanager
     def counter(self, description: str, total: int):
         if self.live:
-            from rich.progress import (
-                BarColumn,
-                MofNCompleteColumn,
-                Progress,
-                TextColumn,
-                TimeElapsedColumn,
-            )
-            with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                          TimeElapsedColumn(), console=self.console, transient=False) as prog:
+            with self._bar() as prog:
                 tid = prog.add_task(description, total=total)
                 yield lambda done, total: prog.update(tid, completed=done)
         else:

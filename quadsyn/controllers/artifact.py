@@ -154,16 +154,18 @@ def verify_certificate(family, doc: dict, where: str) -> None:
                           "(edited after synthesis?); synthesize again")
 
 
-def build_controller(name: str, art: dict, where: str | None = None):
+def build_controller(name: str, art: dict, where: str | None = None, checked: bool = False):
     """The ready controller of artifact ``art`` (the file ``where``, default ``<name>.yaml``).
 
-    The artifact is parsed by its family's artifact spec first: a file edited by hand (a
-    missing or unknown key, a value of the wrong kind, shape or range, a NaN) is refused with
-    one line naming the file and the key."""
+    The artifact is parsed by its family's artifact spec first (``checked``: it came from
+    :func:`read_controller`, which did it): a file edited by hand (a missing or unknown key, a
+    value of the wrong kind, shape or range, a NaN) is refused with one line naming the file
+    and the key."""
     from ..errors import QuadsynError
     where = where or f"{name}.yaml"
     family = artifact_family(art, where)
-    parse_artifact(family, art, where)
+    if not checked:
+        parse_artifact(family, art, where)
     try:
         return family.build(art)
     except QuadsynError as exc:          # e.g. a model with a negative delay

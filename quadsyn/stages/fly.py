@@ -83,7 +83,7 @@ def fly(recipe, scenario, artifacts: dict, name: str, index: int = 0, seed: int 
     rngs = streams(draw_seed(recipe.name, scenario.name, index, seed))
     plant, factors = make_plant(scenario, recipe, artifacts, rngs)
     art = artifacts[name]
-    controller = build_controller(name, art)
+    controller = build_controller(name, art, checked=True)   # read by read_controller
     dt = recipe.validate.dt
     n_steps = int(round(scenario.duration_s / dt))
     spec = scenario.plant

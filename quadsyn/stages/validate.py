@@ -70,7 +70,8 @@ def law_agreements(scenario: Scenario, artifacts: dict) -> dict:
     log, ref = scenario.reference.log(), scenario.reference.make()
     out = {}
     for name in scenario.controllers:
-        agreement = law_agreement(build_controller(name, artifacts[name]), log, ref)
+        agreement = law_agreement(build_controller(name, artifacts[name], checked=True), log,
+                                  ref)
         if agreement is None:
             continue
         out[name] = agreement
