@@ -26,6 +26,8 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import hashlib
+import json
 import math
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import PurePath
@@ -190,6 +192,33 @@ class TypedSpec(Spec):
     (:func:`parse_typed`). Every class of a ``type`` registry derives from it."""
 
     extra_keys: ClassVar[tuple[str, ...]] = ("type",)
+
+
+def canonical(value: Any) -> Any:
+    """``value`` (a spec, or what a spec field holds) as plain JSON data, the same for equal
+    specifications: a spec becomes the mapping of :meth:`Spec.given`, tuples and arrays lists,
+    numpy scalars Python numbers, a path its file name (its content is digested elsewhere)."""
+    if isinstance(value, Spec):
+        return {k: canonical(v) for k, v in value.given().items()}
+    if isinstance(value, Mapping):
+        return {str(k): canonical(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [canonical(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, PurePath):
+        return value.name
+    return value
+
+
+def _refuse(value):
+    raise TypeError(f"{type(value).__name__} has no canonical form to digest")  # no repr: ids vary
+
+
+def digest(value: Any) -> str:
+    """sha256 of :func:`canonical` ``value`` serialized with sorted keys."""
+    text = json.dumps(canonical(value), sort_keys=True, separators=(",", ":"), default=_refuse)
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def subkey(key: str, name: str) -> str:

@@ -25,6 +25,7 @@ from ..spec import (
     choice,
     format_version,
     identifier,
+    names,
     nested,
     number,
     option,
@@ -98,6 +99,16 @@ class ModelSource(Spec):
     sha256: str = required(_sha256_hex, doc="its sha256 when the controller was synthesized")
 
 
+@dataclass(frozen=True)
+class RecipeEntry(Spec):
+    """``recipe_entry``: which recipe entry a controller was synthesized from."""
+
+    sha256: str = required(_sha256_hex, doc="digest of its synthesize.controllers entry as parsed "
+                           "(every key, defaults included) and of the entries it used "
+                           "(quadsyn.stages.synthesize.entry_digests)")
+    uses: tuple = option(names(), (), doc="the earlier controllers its synthesis read")
+
+
 @dataclass(frozen=True, kw_only=True)
 class ArtifactSpec(Spec):
     """The keys every controller artifact has. A family's subclass adds its own."""
@@ -109,6 +120,9 @@ class ArtifactSpec(Spec):
     certificate: dict = required(block(), doc="the synthesis checks and what they guarantee")
     model_source: dict | None = option(optional(kept(nested(ModelSource))), None,
                                        doc="the model file it was synthesized on and its sha256")
+    recipe_entry: dict | None = option(optional(kept(nested(RecipeEntry))), None,
+                                       doc="the recipe entry it was synthesized from (validate "
+                                           "refuses it for a recipe whose entry differs)")
 
 
 def artifact_family(doc: Any, where: str):

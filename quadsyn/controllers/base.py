@@ -81,6 +81,26 @@ class LoadContext:
     base_dir: Any = None                             # the recipe's folder: relative paths
 
 
+class UsedArtifacts(Mapping):
+    """The earlier artifacts, recording which ones a synthesis reads (``used``): an artifact
+    built from another is stale when that one's recipe entry changes."""
+
+    def __init__(self, artifacts: Mapping[str, dict]):
+        self._artifacts, self.used = artifacts, set()
+
+    def __getitem__(self, name):
+        value = self._artifacts[name]
+        self.used.add(name)
+        return value
+
+    def __iter__(self):
+        self.used.update(self._artifacts)          # iterating reads every one
+        return iter(self._artifacts)
+
+    def __len__(self):
+        return len(self._artifacts)
+
+
 @dataclass(frozen=True)
 class SynthesisContext:
     """What a family's ``synthesize`` may use besides its own spec."""

@@ -8,9 +8,23 @@ from .. import progress
 from ..artifacts import artifact_path, check_output, sha256, staged_dir, write_yaml
 from ..controllers import REGISTRY, SynthesisContext
 from ..controllers.artifact import FORMAT, parse_artifact
+from ..controllers.base import UsedArtifacts
 from ..errors import QuadsynError, RecipeError
 from ..recipe import Recipe
+from ..spec import digest
 from .common import resolve_model, stage_dir
+
+
+def entry_digests(recipe: Recipe, uses: dict[str, tuple]) -> dict[str, str]:
+    """Digest of every ``synthesize.controllers`` entry, by name: its name, type and parsed
+    spec (:func:`quadsyn.spec.digest`) and the digests of the earlier entries its synthesis
+    read (``uses[name]``), so an artifact built on another goes stale with it."""
+    out: dict[str, str] = {}
+    for entry in recipe.controllers:
+        used = {u: out.get(u) for u in uses.get(entry.name, ())}
+        out[entry.name] = digest({"name": entry.name, "type": entry.type, "spec": entry.spec,
+                                  "uses": used})
+    return out
 
 
 def synthesize_all(recipe: Recipe, model_path: Path | None = None,
@@ -34,10 +48,12 @@ def synthesize_all(recipe: Recipe, model_path: Path | None = None,
                           "first_order.yaml identify wrote beside it (its stated first-order "
                           "reduction) or use identify.structure: diagonal")
     artifacts: dict[str, dict] = {}
+    uses: dict[str, tuple] = {}
     with progress.task("synthesize", len(recipe.controllers)) as step:
         for entry in recipe.controllers:
             family = REGISTRY[entry.type]
-            context = SynthesisContext(entry.key, model, artifacts, folder)
+            earlier = UsedArtifacts(artifacts)
+            context = SynthesisContext(entry.key, model, earlier, folder)
             step(f"{entry.name} ({entry.type})")
             try:
                 artifact = family.synthesize(entry.spec, context)
@@ -47,6 +63,10 @@ def synthesize_all(recipe: Recipe, model_path: Path | None = None,
             if family.needs_model and source is not None:
                 artifact["model_source"] = {"path": artifact_path(source, folder),
                                             "sha256": sha256(source)}
+            uses[entry.name] = tuple(sorted(earlier.used))
+            artifact["recipe_entry"] = {"sha256": entry_digests(recipe, uses)[entry.name]}
+            if uses[entry.name]:
+                artifact["recipe_entry"]["uses"] = list(uses[entry.name])
             artifact["format"] = FORMAT
             try:                          # the family's artifact spec holds what it wrote
                 parse_artifact(family, artifact, f"{entry.name}.yaml")

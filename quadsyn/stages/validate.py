@@ -23,6 +23,7 @@ from ..scenario import check_work
 from ..sim.sweep import run_draws
 from .common import stage_dir
 from .fly import SWEEP_METRICS, build_controller, flown_metrics, fly, fly_task
+from .synthesize import entry_digests
 
 
 def load_controllers(recipe: Recipe, folder: Path | None, out: Path | None) -> dict[str, dict]:
@@ -46,7 +47,37 @@ def load_controllers(recipe: Recipe, folder: Path | None, out: Path | None) -> d
         if arts[name].get("type") != want:
             raise RecipeError(f"{path}: is a {arts[name].get('type')!r} controller but the recipe "
                               f"says {want!r}; synthesize again")
+    check_recipe_entries(recipe, arts, Path(folder))
     return arts
+
+
+def check_recipe_entries(recipe: Recipe, arts: dict[str, dict], folder: Path) -> None:
+    """Refuse an artifact synthesized from another recipe entry than ``recipe``'s (another
+    recipe's run, an entry edited since, or an earlier controller it used that changed)."""
+    uses = {}
+    for name in {c.name for c in recipe.controllers} & set(arts):
+        entry = arts[name].get("recipe_entry")
+        if entry is None:
+            raise RecipeError(f"{folder / (name + '.yaml')}: has no recipe_entry (written by an "
+                              "older quadsyn, or edited): synthesize again")
+        uses[name] = tuple(entry.get("uses", ()))
+    for used in list(uses.values()):      # what they used must come from this recipe too
+        for u in used:
+            if u not in uses:
+                path = folder / f"{u}.yaml"
+                art = read_controller(path) if path.is_file() else {}
+                uses[u] = tuple((art.get("recipe_entry") or {}).get("uses", ()))
+    expected = entry_digests(recipe, uses)
+    for name in sorted(set(uses) & set(arts)):
+        got = arts[name]["recipe_entry"]["sha256"]
+        if got != expected[name]:
+            used = ", ".join(uses[name])
+            raise RecipeError(
+                f"{folder / (name + '.yaml')}: was synthesized from a different entry than "
+                f"{recipe.path} {recipe.controller(name).key} (recipe_entry.sha256 "
+                f"{got[:12]}… but the recipe gives {expected[name][:12]}…"
+                + (f"; it was built on {used}" if used else "")
+                + "): another recipe's run, or the entry changed since; synthesize again")
 
 
 def simulate_scenario(recipe: Recipe, scenario: Scenario, artifacts: dict, dt: float,

@@ -607,6 +607,16 @@ def controller_cases(kin_yaml: str):
         case(id_, fam, cls, ["export", "ctrl/kin.yaml", "--out", "o"],
              {"ctrl/kin.yaml": edit(fn)}, stderr=stderr)
     tampered_controller_cases(kin_yaml, r, edit)
+    case("controller-from-another-recipe", fam, "stale results",
+         ["validate", "r.yaml", "--controllers", "ctrl"],
+         {"r.yaml": velocity_recipe(KIN.replace("K2: [2, 2, 2, 10]", "K2: [3, 3, 3, 10]")),
+          "ctrl/kin.yaml": kin_yaml},
+         stderr=r"ctrl/kin\.yaml: was synthesized from a different entry than r\.yaml "
+                r"synthesize\.controllers\[0\]")
+    case("controller-recipe-entry-removed", fam, "stale results",
+         ["validate", "r.yaml", "--controllers", "ctrl"],
+         {"r.yaml": r, "ctrl/kin.yaml": edit(lambda c: c.pop("recipe_entry"))},
+         stderr=r"ctrl/kin\.yaml: has no recipe_entry")
     case("controller-missing-file", fam, "missing fields",
          ["validate", "r.yaml", "--controllers", "ctrl"], {"r.yaml": r, "ctrl/dyn.yaml": kin_yaml},
          stderr=r"kin\.yaml")

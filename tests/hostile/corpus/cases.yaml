@@ -1594,6 +1594,26 @@
   - o
   exit: 2
   stderr: 'kin\.yaml: K1 should be positive'
+- id: controller-from-another-recipe
+  family: controller yaml
+  class: stale results
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'ctrl/kin\.yaml: was synthesized from a different entry than r\.yaml synthesize\.controllers\[0\]'
+- id: controller-recipe-entry-removed
+  family: controller yaml
+  class: stale results
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'ctrl/kin\.yaml: has no recipe_entry'
 - id: controller-missing-file
   family: controller yaml
   class: missing fields

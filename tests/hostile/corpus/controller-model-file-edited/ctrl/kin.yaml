@@ -58,4 +58,6 @@ certificate:
 model_source:
   path: ../model.yaml
   sha256: 315242d10017fce581e3c29e8e24feef1de56edb454f15319034084f9033abac
+recipe_entry:
+  sha256: f16db262637b54f2dffdb624e006ca5f669fc2b81d8ad372c990e1936aa1db19
 format: 1
