@@ -85,6 +85,15 @@ def test_log_option_overrides_recipe_logs(tmp_path):
     assert code == 0, err
     m = json.loads((tmp_path / "o" / "metrics.json").read_text())
     assert m["validation"]["rmse"]["u_l"] < 0.146
+    # the adequacy line of each axis flags exactly the baselines the model loses to on Test4
+    for a, row in m["adequacy"].items():
+        for key, label in (("arx22", "ARX(2, 2)"), ("command", "response = command")):
+            loses = m["validation"]["rmse"][a] > m["baselines"][key]["validation"]["rmse"][a]
+            assert any(f.startswith(f"loses to {label}") for f in row["flags"]) == loses, a
+        assert row["excitation"]["beyond"] == []           # the recipe has no scenarios
+    page = (tmp_path / "o" / "report.html").read_text()
+    assert "Is the model good enough?" in page and page.count("flag: ") == sum(
+        len(r["flags"]) for r in m["adequacy"].values())
 
 
 def _bad_csv(tmp_path, mutate):

@@ -49,6 +49,23 @@ def _listed(v, k):
     return finite_tree(v, k)
 
 
+def _ranges(v, k):
+    """``excitation``: per axis, ``command`` and ``velocity`` as [low, high], low <= high."""
+    block()(v, k)
+    for axis, r in v.items():
+        block()(r, f"{k}.{axis}")
+        for name, pair in r.items():
+            where = f"{k}.{axis}.{name}"
+            finite_tree(pair, where)
+            numbers = isinstance(pair, list) and len(pair) == 2 and all(
+                isinstance(x, (int, float)) and not isinstance(x, bool) for x in pair)
+            if not (numbers and pair[0] <= pair[1]):
+                from ..checks import short
+                raise ModelError(f"{where} should be [low, high] with low <= high but is "
+                                 f"{short(pair)}")
+    return v
+
+
 @dataclass(frozen=True)
 class ModelFile(Spec):
     """The keys of ``model.yaml``."""
@@ -77,6 +94,9 @@ class ModelFile(Spec):
                                       doc="the identified input disturbance")
     sensing: dict | None = option(optional(block()), None,
                                   doc="the identified position/velocity sensing errors")
+    excitation: dict | None = option(optional(_ranges), None,
+                                     doc="per axis, the range of the commands and velocities "
+                                         "the model was identified on (0.5-99.5 %)")
     sources: list | None = option(optional(_listed), None, doc="the logs and their sha256")
     format: int = option(_format, 1, doc="the model-file format (absent: 1)")
 

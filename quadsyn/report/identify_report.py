@@ -102,6 +102,55 @@ def _spectrum_figure(model, logs, sims, dist: dict, sensing: dict | None):
     return fig
 
 
+def _test(t: dict | None) -> str:
+    if not t:
+        return "–"
+    return f"{'passed' if t['passed'] else 'failed'} (p = {t['p']:.2g})"
+
+
+def _versus(row: dict, key: str) -> str:
+    b = row.get(key)
+    if not b:
+        return "–"
+    return (f"{'better' if b['model_wins'] else 'WORSE'}: {b['model_rmse']:.3g} vs "
+            f"{b['rmse']:.3g}")
+
+
+def adequacy_section(adequacy: dict) -> str:
+    """"Is the model good enough?": one line per axis and each flag as a sentence
+    (:mod:`quadsyn.identify.adequacy`); an axis with a flag is marked."""
+    rows, flags = [], []
+    for a, r in adequacy.items():
+        ex = r["excitation"]
+        lo, hi = ex["identified"]
+        asked = [d for d in ex["demand"].values()]
+        demand = (f"{min(d[0] for d in asked):.3g} to {max(d[1] for d in asked):.3g}"
+                  if asked else "–")
+        verdict = "adequate" if not r["flags"] else f"{len(r['flags'])} flag(s)"
+        rows.append((not r["flags"], [a, _test(r.get("whiteness")),
+                                      _test(r.get("independence")), _versus(r, "arx22"),
+                                      _versus(r, "command"), f"{lo:.3g} to {hi:.3g}", demand,
+                                      verdict]))
+        flags += [f"{a}: {f}" for f in r["flags"]]
+    head = ["axis", "residual white (Ljung–Box)", "residual independent of the command",
+            "model vs ARX(2, 2), validation RMSE", "model vs response = command",
+            "identified range (command, velocity)", "scenarios ask for", "verdict"]
+    body = "".join(f"<tr{'' if ok else ' class=notmet'}>"
+                   + "".join(f"<td>{html.escape(str(c))}</td>" for c in cells) + "</tr>"
+                   for ok, cells in rows)
+    table = ("<table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in head) + "</tr>"
+             + body + "</table>")
+    why = text("Tests on the validation logs' free-run residual at the 5 % level; the "
+               "independence test prewhitens command and residual by the command's AR(10) "
+               "filter. A residual that is not white is common in flight (wind, the vehicle's "
+               "own loops: the disturbance model carries its colour); one correlated with the "
+               "command, a loss to a baseline, or a scenario beyond the identified range is a "
+               "reason to distrust the model there. Ranges: 0.5–99.5 % of the training logs; "
+               "the scenarios' body-frame velocity of their reference.")
+    return ("<h2>Is the model good enough?</h2>" + table
+            + "".join(text("flag: " + f, "warn") for f in flags) + why)
+
+
 def _window(log) -> str:
     return f"t = {log.t[0]:.1f}–{log.t[-1]:.1f} s"
 
@@ -121,6 +170,8 @@ def identify_report(result, metrics: dict, train, train_sims, val, val_sims, not
             ["date", header["date"]],
             *[[f"log {i + 1}", f"{s['path']}  sha256 {s['sha256']}"]
               for i, s in enumerate(header["sources"])]]))
+    if metrics.get("adequacy"):
+        sections.append(adequacy_section(metrics["adequacy"]))
     sections.append(text(f"structure: {structure}"
                          + (" (J2 mu_ddot + M mu_dot + C mu = mu_ref(t − tau) per axis, eq. S1)"
                             if m.is_second_order else " (eq. 20)")))

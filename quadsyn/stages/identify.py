@@ -11,6 +11,7 @@ from pathlib import Path
 from .. import __version__, progress
 from ..artifacts import artifact_path, check_output, sha256, staged_dir, write_json, write_yaml
 from ..errors import LogError, ModelError, RecipeError
+from ..identify.adequacy import adequacy, body_demand, excitation
 from ..identify.baselines import baselines
 from ..identify.closed_loop import detect
 from ..identify.disturbance import gauss_markov
@@ -103,6 +104,9 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
                "delay_search": model_doc["delay_search"]}
     # the messages and per-log blocks name each log as the recipe resolved it; written, they
     # name it relative to the identify folder too
+    model_doc["excitation"] = excitation(train)
+    metrics["adequacy"] = adequacy(metrics, val, val_sims, model_doc["excitation"],
+                                   scenario_demands(recipe))
     metrics = relative_paths(metrics, paths + list(cfg.validation_logs), target)
     notes = metrics["warnings"]
     from ..provenance import file_sha256, git_commit
@@ -126,6 +130,18 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
         write_json(tmp / "metrics.json", metrics)
         (tmp / "report.html").write_text(page)
     return target
+
+
+def scenario_demands(recipe: Recipe) -> dict:
+    """Scenario name -> the body-frame velocity range its reference asks for
+    (:func:`quadsyn.identify.adequacy.body_demand`, on a 0.01 s grid)."""
+    import numpy as np
+    out = {}
+    for sc in recipe.validate.scenarios if recipe.validate is not None else ():
+        t = np.linspace(0.0, sc.duration_s, max(2, int(round(sc.duration_s / 0.01)) + 1))
+        p, dp, _ = sc.reference.make().eval(t)
+        out[sc.name] = body_demand(p, dp)
+    return out
 
 
 def relative_paths(obj, paths, folder):
