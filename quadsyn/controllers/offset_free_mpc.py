@@ -6,9 +6,9 @@ The z subsystem is augmented with a constant disturbance d on its input (the tot
 
 and a Luenberger observer  z_hat+ = A_bar z_hat + B_bar u + L (C_bar z_hat - y)  estimates d,
 with L by pole placement (scipy.signal.place_poles on the dual) or as the steady-state gain of a
-Kalman filter (filterpy, iterated to convergence). The steady-state target and the prediction
-use d_hat: [[I - A, -B], [C, 0]] [x_s; u_s] = [B d_hat; r], so a constant thrust bias leaves no
-offset in z once d_hat has converged.
+Kalman filter (its a-priori covariance from the DARE, scipy.linalg.solve_discrete_are). The
+steady-state target and the prediction use d_hat: [[I - A, -B], [C, 0]] [x_s; u_s] =
+[B d_hat; r], so a constant thrust bias leaves no offset in z once d_hat has converged.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from filterpy.kalman import KalmanFilter
+from scipy.linalg import solve_discrete_are
 from scipy.signal import place_poles
 
 from ..certificates import check
@@ -52,26 +52,40 @@ def observer_pole_placement(Ab, Cb, poles) -> np.ndarray:
     return -res.gain_matrix.T
 
 
-def observer_kalman(Ab, Bb, Cb, q_x, q_d, r_y, iterations=5000, tol=1e-12) -> np.ndarray:
-    """Steady-state Kalman gain from filterpy's KalmanFilter iterated until P settles,
-    returned in the observer convention L (z_hat+ = A z_hat + B u + L (C z_hat - y))."""
-    nz, ny = Ab.shape[0], Cb.shape[0]
-    kf = KalmanFilter(dim_x=nz, dim_z=ny, dim_u=1)
-    kf.F, kf.B, kf.H = Ab, Bb, Cb
-    kf.Q = np.diag(np.concatenate([q_x, [q_d]]))
-    kf.R = np.diag(r_y)
-    kf.P = np.eye(nz)
-    prev = None
-    for _ in range(iterations):
-        kf.predict(u=np.zeros(1))
-        kf.update(np.zeros(ny))
-        if prev is not None and np.max(np.abs(kf.K - prev)) < tol:
-            break
-        prev = kf.K.copy()
-    else:
-        raise SynthesisError("observer: the Kalman gain did not converge")
-    # the filter's one-step predictor: z+ = A z + B u + A K (y - C z)
-    return -Ab @ kf.K
+def observer_kalman(Ab, Bb, Cb, q_x, q_d, r_y) -> np.ndarray:
+    """Steady-state Kalman gain in the observer convention L (z_hat+ = A z_hat + B u
+    + L (C z_hat - y)).
+
+    The a-priori covariance P solves the filter's DARE, P = A P A' - A P C' (C P C' + R)^-1
+    C P A' + Q (scipy's control DARE on the dual pair (A', C')); K = P C' (C P C' + R)^-1 is
+    the gain a predict/update Kalman filter settles to, and the one-step predictor
+    z+ = A z + B u + A K (y - C z) gives L = -A K.
+
+    Parameters
+    ----------
+    Ab, Bb, Cb : ndarray
+        The augmented z subsystem (:func:`augmented`); ``Bb`` is not needed by the gain and is
+        taken for the symmetry with the filter's model.
+    q_x : array_like, shape (2,)
+        Process-noise variances on (v_z, z).
+    q_d : float
+        Random-walk variance of the disturbance.
+    r_y : array_like, shape (2,)
+        Measurement-noise variances on (v_z, z).
+    """
+    del Bb                                   # the gain does not depend on the input
+    Q = np.diag(np.concatenate([np.asarray(q_x, float), [float(q_d)]]))
+    R = np.diag(np.asarray(r_y, float))
+    try:
+        P = solve_discrete_are(Ab.T, Cb.T, Q, R)
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise SynthesisError(f"observer: no steady-state Kalman gain (the Riccati equation has "
+                             f"no stabilizing solution: {exc})") from None
+    K = np.linalg.solve(Cb @ P @ Cb.T + R, Cb @ P).T      # P C' (C P C' + R)^-1, S symmetric
+    L = -Ab @ K
+    if not np.all(np.isfinite(L)):
+        raise SynthesisError("observer: the steady-state Kalman gain is not finite")
+    return L
 
 
 @described('vector of 3', 'distinct, each in (-1, 1)')

@@ -8,7 +8,7 @@ from test_linear_mpc import StepRef, rk4_loop
 from quadsyn.controllers import linear_mpc as lm
 from quadsyn.controllers import offset_free_mpc as of
 from quadsyn.controllers import synthesize_entry
-from quadsyn.errors import RecipeError
+from quadsyn.errors import RecipeError, SynthesisError
 from quadsyn.models import rigid_body as rb
 
 A = np.array([[1.0, 0.0], [0.2, 1.0]])          # z subsystem shape: (v_z, z) with v_z' = F/m
@@ -29,7 +29,43 @@ def test_kalman_gain_matches_the_dual_riccati_solution():
     W, V = np.diag([*q, qd]), np.diag(r)
     Pp = solve_discrete_are(Ab.T, Cb.T, W, V)              # a-priori covariance
     K = Pp @ Cb.T @ np.linalg.inv(Cb @ Pp @ Cb.T + V)
-    np.testing.assert_allclose(L, -Ab @ K, rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(L, -Ab @ K, rtol=1e-12, atol=0)
+
+
+def iterated_kalman_gain(Ab, Bb, Cb, q_x, q_d, r_y, iterations=5000, tol=1e-13):
+    """The gain a filterpy KalmanFilter settles to by predict/update, in the observer
+    convention (the way quadsyn computed it before the DARE)."""
+    from filterpy.kalman import KalmanFilter
+    kf = KalmanFilter(dim_x=3, dim_z=2, dim_u=1)
+    kf.F, kf.B, kf.H = Ab, Bb, Cb
+    kf.Q, kf.R, kf.P = np.diag([*q_x, q_d]), np.diag(r_y), np.eye(3)
+    prev = None
+    for k in range(iterations):
+        kf.predict(u=np.zeros(1))
+        kf.update(np.zeros(2))
+        if prev is not None and np.max(np.abs(kf.K - prev)) < tol:
+            return -Ab @ kf.K, k
+        prev = kf.K.copy()
+    raise AssertionError("the iterated gain did not settle")
+
+
+@pytest.mark.parametrize("noise", [([1e-3, 1e-3], 1e-2, [1e-3, 1e-3]),
+                                   ([1e-4, 1e-4], 1e-1, [1e-4, 1e-4])])   # the defaults
+def test_dare_gain_equals_the_gain_predict_update_settles_to(noise):
+    Ab, Bb, Cb = of.augmented(A, B)
+    L = of.observer_kalman(Ab, Bb, Cb, *noise)
+    L_it, k = iterated_kalman_gain(Ab, Bb, Cb, *noise)
+    diff = np.max(np.abs(L - L_it))
+    print(f"DARE vs {k} predict/update iterations: max |L - L_iterated| = {diff:.3g} "
+          f"(|L| max {np.max(np.abs(L)):.3g})")
+    assert k > 10                                          # it really iterated
+    np.testing.assert_allclose(L, L_it, rtol=1e-9, atol=1e-12)
+
+
+def test_kalman_gain_without_a_detectable_disturbance_is_refused():
+    Ab, Bb, Cb = of.augmented(A, np.zeros((2, 1)))       # d never reaches the outputs
+    with pytest.raises(SynthesisError, match="observer: no steady-state Kalman gain"):
+        of.observer_kalman(Ab, Bb, Cb, [1e-3, 1e-3], 1e-2, [1e-3, 1e-3])
 
 
 @pytest.mark.parametrize("kind", ["pole_placement", "kalman"])
