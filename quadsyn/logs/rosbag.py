@@ -24,7 +24,8 @@ omega_ref); ``frame: world`` rotates linear.x, linear.y by Rz(psi)' with the yaw
 
 Time: the header stamp where the message has one, else the bag's receive time. The log's grid is
 the command times; the state topics are interpolated linearly onto it (yaw unwrapped first,
-quaternions component-wise then normalised) and commands outside the state's time span dropped.
+orientations by Slerp, which is blind to the q / -q sign a bag may flip between samples) and
+commands outside the state's time span dropped.
 """
 
 from __future__ import annotations
@@ -191,6 +192,28 @@ def euler_yaw_rate(q: np.ndarray, omega_body: np.ndarray) -> np.ndarray:
     return (omega_body[:, 1] * np.sin(phi) + omega_body[:, 2] * np.cos(phi)) / np.cos(theta)
 
 
+def slerp(t: np.ndarray, ts: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Unit quaternions (w, x, y, z) at times ``t`` by spherical linear interpolation of the
+    orientations ``q`` stamped ``ts`` (scipy's Slerp: along the shorter arc between neighbours,
+    so q and -q, the same orientation, interpolate alike). ``t`` outside [ts[0], ts[-1]] takes
+    the end value.
+
+    Parameters
+    ----------
+    t : ndarray, shape (n,)
+        Times to interpolate at [s].
+    ts : ndarray, shape (m,)
+        Increasing stamps of ``q`` [s].
+    q : ndarray, shape (m, 4)
+        Unit quaternions, scalar first.
+    """
+    from scipy.spatial.transform import Rotation, Slerp
+    if ts.shape[0] == 1:
+        return np.repeat(q[:1], t.shape[0], axis=0)
+    rot = Slerp(ts, Rotation.from_quat(q[:, [1, 2, 3, 0]]))(np.clip(t, ts[0], ts[-1]))
+    return rot.as_quat()[:, [3, 0, 1, 2]]
+
+
 def _interp(t, ts, values):
     return np.column_stack([np.interp(t, ts, v) for v in np.atleast_2d(values.T)])
 
@@ -212,8 +235,7 @@ def _assemble(source: str, roles: dict, s: dict) -> FlightLog:
         raise LogError(f"{source}: the commands ({roles['commands'][0]}) and the state topics "
                        "do not overlap in time")
     psi_p = np.unwrap(yaw(pose["q"]))
-    q = _interp(t, pose["t"], pose["q"])
-    q /= np.linalg.norm(q, axis=1)[:, None]
+    q = slerp(t, pose["t"], pose["q"])
     psi = np.interp(t, pose["t"], psi_p)
     eta = np.column_stack([_interp(t, pose["t"], pose["p"]), psi])
 

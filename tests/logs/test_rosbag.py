@@ -9,7 +9,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from quadsyn.errors import LogError
 from quadsyn.logs.readers import read_log
-from quadsyn.logs.rosbag import euler_yaw_rate, rotation, yaw
+from quadsyn.logs.rosbag import euler_yaw_rate, rotation, slerp, yaw
 from quadsyn.synthetic import synthetic_flight, to_csv_frame
 
 CMD = "/mavros/setpoint_velocity/cmd_vel_unstamped"
@@ -194,6 +194,46 @@ def test_tilted_body_twist_rotated_and_euler_yaw_rate():
     qq = quat_zyx(np.array([phi]), np.array([theta]), np.array([psi]))
     np.testing.assert_allclose(euler_yaw_rate(qq, (W @ e_dot)[None]), [0.7], atol=1e-12)
     np.testing.assert_allclose(yaw(qq), [psi], atol=1e-12)
+
+
+def test_slerp_through_a_sign_flip_gives_the_yaw_between():
+    """q and -q are one orientation: between yaw 30 deg and -(yaw 40 deg) the orientation at
+    the midpoint has yaw 35 deg; component-wise interpolation gives about -145 deg."""
+    q = quat_zyx(np.zeros(2), np.zeros(2), np.radians([30.0, 40.0]))
+    q[1] *= -1
+    mid = slerp(np.array([0.5]), np.array([0.0, 1.0]), q)
+    np.testing.assert_allclose(np.linalg.norm(mid), 1.0, atol=1e-15)
+    got = np.degrees(yaw(mid))[0]
+    naive = q.mean(axis=0)
+    naive_yaw = np.degrees(yaw((naive / np.linalg.norm(naive))[None]))[0]
+    print(f"yaw at the midpoint: Slerp {got:.6f} deg, component-wise {naive_yaw:.3f} deg")
+    assert got == pytest.approx(35.0, abs=1e-9)
+    assert naive_yaw == pytest.approx(-145.0, abs=1.0)     # what the reader used to give
+    ends = slerp(np.array([-1.0, 0.0, 1.0, 2.0]), np.array([0.0, 1.0]), q)
+    np.testing.assert_allclose(np.degrees(yaw(ends)), [30, 30, 40, 40], atol=1e-9)
+
+
+def test_odometry_with_flipping_quaternion_signs_reads_the_body_velocity(tmp_path):
+    """A pose whose quaternion changes sign every sample, commands between the samples: the
+    body twist comes back as it was sent (it is rotated to the world with the interpolated
+    attitude and back with the yaw), the yaw rate as the body yaw rate."""
+    m = Msgs(Stores.ROS2_HUMBLE)
+    t = np.arange(60) * 0.1
+    psi = 2.8 + 0.3 * t                                   # through +-pi as well
+    q = quat_zyx(np.zeros_like(t), np.zeros_like(t), psi) * np.where(np.arange(60) % 2, -1,
+                                                                     1)[:, None]
+    lin, r = np.array([1.0, 0.2, -0.1]), 0.3
+    pos = np.column_stack([(lin[0] * np.sin(psi) + lin[1] * np.cos(psi)) / r,   # int R(psi) lin
+                           (lin[1] * np.sin(psi) - lin[0] * np.cos(psi)) / r, 1.0 + lin[2] * t])
+    tc = t[:-1] + 0.05
+    streams = {CMD: ("geometry_msgs/msg/Twist", [(tk, m.twist([0.5, 0, 0], [0, 0, 0]))
+                                                 for tk in tc]),
+               ODOM: ("nav_msgs/msg/Odometry",
+                      [(tk, m.odom(tk, pk, qk, lin, [0, 0, r]))
+                       for tk, pk, qk in zip(t, pos, q)])}
+    log = read_log(write_bag(tmp_path / "flip", 2, streams), topics=TOPICS)
+    np.testing.assert_allclose(log.eta[:, 3], 2.8 + 0.3 * tc, atol=1e-9)
+    np.testing.assert_allclose(log.mu, np.tile([*lin, r], (tc.shape[0], 1)), atol=1e-9)
 
 
 def test_world_frame_commands_rotated_by_yaw(tmp_path, flight):
