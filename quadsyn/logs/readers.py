@@ -214,7 +214,8 @@ def read_csv(path: Path, columns: dict) -> FlightLog:
 
 
 _SETPOINT_TOPICS = ("trajectory_setpoint", "vehicle_local_position_setpoint")
-ULOG_TOPICS = ("vehicle_local_position", "vehicle_attitude", *_SETPOINT_TOPICS)
+RATES_TOPIC = "vehicle_angular_velocity"       # optional: the yaw rate from the gyro
+ULOG_TOPICS = ("vehicle_local_position", "vehicle_attitude", *_SETPOINT_TOPICS, RATES_TOPIC)
 
 
 def read_ulog(path: Path, instances: dict | None = None,
@@ -225,7 +226,9 @@ def read_ulog(path: Path, instances: dict | None = None,
     velocities are mapped x_enu = y_ned, y_enu = x_ned, z = -z_ned, psi = pi/2 - psi_ned. The
     setpoints are resampled onto the state's time grid by zero-order hold (a setpoint holds until
     the next) and their world-frame velocities rotated into the body frame with the same
-    sample's yaw.
+    sample's yaw. The yaw rate is the Euler rate of the body rates of vehicle_angular_velocity
+    where the log has them and vehicle_attitude (:func:`ulog_yaw_rate`), else the derivative of
+    the heading.
 
     A ULog may hold several instances of a topic (``multi_id`` 0, 1, ...: two estimators, a
     second publisher). ``instances`` (recipe key ``identify.instances``, or per log) maps a topic
@@ -322,8 +325,8 @@ def flight_log_from_ulog(source: str, topics: dict, instances: dict | None = Non
                        "vehicle_attitude is missing")
     psi = np.pi / 2 - np.unwrap(psi_ned)
     eta = np.column_stack([lp["y"], lp["x"], -np.asarray(lp["z"], float), psi])
-    v_world = np.column_stack([lp["vy"], lp["vx"], -np.asarray(lp["vz"], float),
-                               _yaw_rate(t, psi)])
+    psi_rate, rate_note = ulog_yaw_rate(source, topics, instances, key, t, psi)
+    v_world = np.column_stack([lp["vy"], lp["vx"], -np.asarray(lp["vz"], float), psi_rate])
 
     ts = np.asarray(sp["timestamp"], float) * 1e-6
     if ts.shape[0] == 0:
@@ -337,9 +340,70 @@ def flight_log_from_ulog(source: str, topics: dict, instances: dict | None = Non
     before = t < ts[0]
     if np.any(before):
         t, eta, v_world, mu_ref = t[~before], eta[~before], v_world[~before], mu_ref[~before]
-    notes = [f"commands from {sp_name}"]
+    notes = [f"commands from {sp_name}", rate_note]
     notes += [f"{n} instance {instances[n]}" for n in ULOG_TOPICS if n in instances]
     return make_flight_log(source, t, eta, mu_ref, v_world=v_world, notes=tuple(notes))
+
+
+def _fields(source: str, name: str, data: dict, fields: tuple) -> None:
+    missing = [f for f in fields if f not in data]
+    if missing:
+        raise LogError(f"{source}: topic {name} has no field {missing[0]} (needs "
+                       f"{', '.join(fields)})")
+
+
+def ulog_yaw_rate(source: str, topics: dict, instances: dict, key: str, t: np.ndarray,
+                  psi: np.ndarray) -> tuple[np.ndarray, str]:
+    """The ENU yaw rate on the state's times ``t``, and a note saying where it came from.
+
+    With vehicle_angular_velocity (body rates p, q, r, FRD) and vehicle_attitude in the log it
+    is the Euler yaw rate psi_dot_ned = (q sin(phi) + r cos(phi)) / cos(theta) (eq. R1; roll
+    and pitch from the attitude, interpolated onto the rates' stamps by Slerp), linearly
+    interpolated onto ``t``, and psi_dot = -psi_dot_ned (psi = pi/2 - psi_ned). Samples
+    outside the rates' time span, and logs without both topics, take the derivative of the
+    heading ``psi`` (:func:`_yaw_rate`).
+
+    Parameters
+    ----------
+    source : str
+        The file (named in every message).
+    topics : dict
+        The ULog topics, as :func:`flight_log_from_ulog` takes them.
+    instances : dict
+        Topic name -> the multi_id to read.
+    key : str
+        The recipe key of ``instances``.
+    t : ndarray, shape (N,)
+        The state's times [s].
+    psi : ndarray, shape (N,)
+        The ENU yaw on ``t``, unwrapped [rad].
+    """
+    from .rosbag import euler_yaw_rate, slerp
+    rate = _yaw_rate(t, psi)
+    if RATES_TOPIC not in topics or "vehicle_attitude" not in topics:
+        return rate, ("yaw rate differentiated from the heading (the log has no "
+                      f"{RATES_TOPIC if RATES_TOPIC not in topics else 'vehicle_attitude'})")
+    av = _instance(source, topics, RATES_TOPIC, instances, key)
+    att = _instance(source, topics, "vehicle_attitude", instances, key)
+    _fields(source, RATES_TOPIC, av, ("timestamp", "xyz[0]", "xyz[1]", "xyz[2]"))
+    _fields(source, "vehicle_attitude", att, ("timestamp", "q[0]", "q[1]", "q[2]", "q[3]"))
+    tr, first = np.unique(np.asarray(av["timestamp"], float) * 1e-6, return_index=True)
+    ta, a_first = np.unique(np.asarray(att["timestamp"], float) * 1e-6, return_index=True)
+    if tr.shape[0] < 2 or ta.shape[0] < 1:
+        return rate, f"yaw rate differentiated from the heading ({RATES_TOPIC} is empty)"
+    pqr = np.column_stack([np.asarray(av[f"xyz[{i}]"], float)[first] for i in range(3)])
+    q = np.column_stack([np.asarray(att[f"q[{i}]"], float)[a_first] for i in range(4)])
+    norm = np.linalg.norm(q, axis=1)
+    good = np.isfinite(pqr).all(axis=1)
+    if not np.all(norm > 1e-9) or good.sum() < 2:
+        raise LogError(f"{source}: topic vehicle_attitude holds a zero or non-finite "
+                       f"quaternion, or {RATES_TOPIC} non-finite rates")
+    ned = euler_yaw_rate(slerp(tr[good], ta, q / norm[:, None]), pqr[good])
+    inside = (t >= tr[good][0]) & (t <= tr[good][-1])
+    rate[inside] = -np.interp(t[inside], tr[good], ned)
+    where = "" if inside.all() else (f"; {int((~inside).sum())} sample(s) outside its time "
+                                     "span differentiated from the heading")
+    return rate, f"yaw rate from {RATES_TOPIC} and vehicle_attitude{where}"
 
 
 def _yaw_rate(t: np.ndarray, psi: np.ndarray) -> np.ndarray:

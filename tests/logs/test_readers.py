@@ -339,3 +339,103 @@ def test_folder_and_special_file_are_named_as_such(tmp_path):
         read_log("/dev/null")
     with pytest.raises(LogError, match=r"no such log file"):
         read_log(tmp_path / "absent.csv")
+
+
+# -- ULog yaw rate: the gyro's body rates where the log has them ------------------------------
+def _tilted_yawing_topics(noise=0.0, n=500, seed=0):
+    """A PX4 flight rolling, pitching and yawing (NED Euler angles known in closed form), its
+    heading at 50 Hz with white noise of ``noise`` rad, vehicle_angular_velocity at 250 Hz as
+    the body rates of those Euler rates: (p, q, r) = W(phi, theta) (phi', theta', psi')."""
+    def euler(t):
+        return (0.25 * np.sin(1.3 * t), 0.15 * np.cos(0.7 * t), 0.4 * t + 0.5 * np.sin(0.9 * t))
+
+    def euler_rate(t):
+        return (0.325 * np.cos(1.3 * t), -0.105 * np.sin(0.7 * t), 0.4 + 0.45 * np.cos(0.9 * t))
+
+    def quat(t):
+        phi, th, psi = euler(t)
+        cr, sr, cp, sp, cy, sy = (f(a / 2) for a in (phi, th, psi) for f in (np.cos, np.sin))
+        return {"q[0]": cr * cp * cy + sr * sp * sy, "q[1]": sr * cp * cy - cr * sp * sy,
+                "q[2]": cr * sp * cy + sr * cp * sy, "q[3]": cr * cp * sy - sr * sp * cy}
+    topics = _ulog_topics(n)
+    t = topics["vehicle_local_position"]["timestamp"] * 1e-6
+    rng = np.random.default_rng(seed)
+    topics["vehicle_local_position"]["heading"] = euler(t)[2] + noise * rng.standard_normal(n)
+    ta_us = np.arange(0, n * 20000, 7000)                   # attitude on its own stamps
+    topics["vehicle_attitude"] = {"timestamp": ta_us, **quat(ta_us * 1e-6)}
+    tr_us = np.arange(0, n * 20000, 4000) + 1500            # rates at 250 Hz, offset
+    tr = tr_us * 1e-6
+    (phi, th, _), (dphi, dth, dpsi) = euler(tr), euler_rate(tr)
+    p = dphi - np.sin(th) * dpsi
+    q = np.cos(phi) * dth + np.sin(phi) * np.cos(th) * dpsi
+    r = -np.sin(phi) * dth + np.cos(phi) * np.cos(th) * dpsi
+    topics["vehicle_angular_velocity"] = {"timestamp": tr_us, "xyz[0]": p, "xyz[1]": q,
+                                          "xyz[2]": r}
+    return topics, t, -euler_rate(t)[2]                     # ENU yaw rate = -NED yaw rate
+
+
+def test_ulog_yaw_rate_from_vehicle_angular_velocity():
+    """With the gyro in the log the yaw rate is the Euler rate of its body rates (tilted
+    flight: r alone would be off by the roll and pitch), not the derivative of a noisy
+    heading."""
+    topics, t, expected = _tilted_yawing_topics(noise=0.01)
+    log = flight_log_from_ulog("fake.ulg", topics)
+    inside = (t >= 0.0015) & (t <= t[-1])                   # the rates start 1.5 ms in
+    got = log.mu[inside[: log.n], 3]
+    err = np.max(np.abs(got - expected[inside]))
+    psi = np.pi / 2 - np.unwrap(topics["vehicle_local_position"]["heading"])
+    grad_err = np.max(np.abs(np.gradient(psi, t) - expected))
+    r_err = np.max(np.abs(np.interp(t, topics["vehicle_angular_velocity"]["timestamp"] * 1e-6,
+                                    -topics["vehicle_angular_velocity"]["xyz[2]"]) - expected))
+    print(f"ENU yaw rate max error: from the gyro {err:.2e} rad/s, -r alone {r_err:.3f}, "
+          f"gradient of the heading {grad_err:.3f}")
+    assert err < 1e-5                                      # linear interpolation at 250 Hz
+    assert grad_err > 0.3 and r_err > 0.02                 # what it is not
+    assert "yaw rate from vehicle_angular_velocity and vehicle_attitude; 1 sample(s) outside " \
+           "its time span differentiated from the heading" in log.notes
+    assert log.mu[0, 3] == pytest.approx(np.gradient(psi, t)[0])   # before the first rate
+
+
+def test_ulog_yaw_rate_falls_back_to_the_heading_derivative():
+    topics, t, _ = _tilted_yawing_topics(noise=0.01)
+    del topics["vehicle_angular_velocity"]
+    log = flight_log_from_ulog("fake.ulg", topics)
+    psi = np.pi / 2 - np.unwrap(topics["vehicle_local_position"]["heading"])
+    np.testing.assert_allclose(log.mu[:, 3], np.gradient(psi, t), rtol=0, atol=1e-12)
+    assert ("yaw rate differentiated from the heading (the log has no "
+            "vehicle_angular_velocity)") in log.notes
+    topics, t, _ = _tilted_yawing_topics()
+    del topics["vehicle_angular_velocity"]["xyz[2]"]
+    with pytest.raises(LogError, match=r"fake.ulg: topic vehicle_angular_velocity has no field "
+                                       r"xyz\[2\] \(needs timestamp, xyz\[0\], xyz\[1\], "
+                                       r"xyz\[2\]\)$"):
+        flight_log_from_ulog("fake.ulg", topics)
+
+
+def test_ulog_yaw_rate_through_a_written_ulog(tmp_path):
+    """The reader asks pyulog for vehicle_angular_velocity (float32 in the file)."""
+    topics, t, expected = _tilted_yawing_topics()
+    path = write_ulog(tmp_path, [(name, 0, data) for name, data in topics.items()])
+    log = read_log(path)
+    assert np.max(np.abs(log.mu[1:, 3] - expected[1:])) < 1e-3    # float32 rates and angles
+
+
+@pytest.mark.skipif(not PX4.is_file(), reason="PX4 sample log not found")
+def test_px4_sample_gyro_yaw_rate_has_the_heading_derivative_sign():
+    """The real log: the gyro's yaw rate follows the heading's derivative (a sign or axis
+    mistake would anti-correlate). Not equal: there the estimator's heading turns about 2.3
+    times what the bias-corrected gyro integrates to."""
+    from pyulog import ULog
+
+    from quadsyn.logs.readers import ulog_yaw_rate
+    u = ULog(str(PX4), ["vehicle_local_position", "vehicle_attitude",
+                        "vehicle_angular_velocity"])
+    topics = {d.name: d.data for d in u.data_list}
+    lp = topics["vehicle_local_position"]
+    t = lp["timestamp"] * 1e-6
+    psi = np.pi / 2 - np.unwrap(np.asarray(lp["heading"], float))
+    rate, note = ulog_yaw_rate(str(PX4), topics, {}, "identify.instances", t, psi)
+    corr = np.corrcoef(rate, np.gradient(psi, t))[0, 1]
+    print(f"PX4 sample: correlation of the gyro yaw rate with d heading/dt {corr:.3f}")
+    assert note.startswith("yaw rate from vehicle_angular_velocity")
+    assert corr > 0.8
