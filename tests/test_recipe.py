@@ -193,7 +193,7 @@ CASES = [
     ("identify", patched(IDENT, (("identify", "instances"), {"vehicle_gps_position": 0})),
      r"identify\.instances: unknown topic 'vehicle_gps_position' \(quadsyn reads "
      r"vehicle_local_position, vehicle_attitude, trajectory_setpoint, "
-     r"vehicle_local_position_setpoint\)"),
+     r"vehicle_local_position_setpoint, vehicle_angular_velocity\)"),
     ("identify", patched(IDENT, (("identify", "instances"), [0])),
      r"identify\.instances should map ULog topic names to instance numbers \(multi_id\)"),
     ("identify", patched(IDENT, (("identify", "logs"), [
