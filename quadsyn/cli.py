@@ -268,12 +268,25 @@ def recover_law_cmd(recipe: Path = RECIPE,
 
 
 @app.command("export")
-def export_cmd(controller: Path = typer.Argument(..., help="A synthesized controller YAML."),
+def export_cmd(controller: Path = typer.Argument(..., help="A synthesized controller YAML, or "
+                                                "a model.yaml (with --format)."),
                out: Path = typer.Option(..., "--out", help="Folder for the C library (created; "
-                                        "quadsyn replaces only a folder it wrote).")):
+                                        "quadsyn replaces only a folder it wrote)."),
+               fmt: str | None = typer.Option(None, "--format", help="For a model.yaml: "
+                                              "python-control | matlab | json (a model those "
+                                              "tools load; not for controllers).")):
     """Write a controller's step as a self-contained C library (header, sources, Makefile,
-    harness)."""
+    harness), or a model.yaml as a python-control, MATLAB or JSON model (--format)."""
     def stage():
+        from .export.model_formats import export_model, looks_like_model
+        if fmt is not None or looks_like_model(controller):
+            if fmt is None:
+                raise QuadsynError(f"{controller}: is a model file: --format python-control, "
+                                   "matlab or json says what to write")
+            with _writer(Path(out).parent):
+                target = export_model(controller, fmt, out)
+            print(f"export: wrote {target}")
+            return
         from .export import export_controller
         with _writer(Path(out).parent):
             target, info = export_controller(controller, out)

@@ -6,6 +6,13 @@ recipe's machinery (:mod:`quadsyn.spec`): unknown keys are refused with the clos
 velocity model itself by :meth:`VelocityModel.from_dict` (every parameter, delay and offset with
 its key), and every number of the fit's blocks (standard errors, disturbance, sensing) must be
 finite. ``format`` is :data:`FORMAT` (absent: 1, written before the key).
+
+Format 2 adds the ``equations`` block (:func:`quadsyn.models.equations.equations_block`: the
+equation, per axis its parameters and transfer function with its delay, the coupling terms by
+axis), which identify writes from params, delay_s, point_of_interest and J2. It is optional on
+read (files of format 1 have none; quadsyn models from params) and, when present, must be the
+block those keys give (:func:`quadsyn.models.equations.check_equations`). An older quadsyn refuses
+a format-2 file by its format, not by an unknown key.
 """
 
 from __future__ import annotations
@@ -27,7 +34,7 @@ from ..spec import (
     text,
 )
 
-FORMAT = 1
+FORMAT = 2
 
 
 _format = format_version(FORMAT, "model files", "identify", ModelError)
@@ -77,6 +84,10 @@ class ModelFile(Spec):
                                       doc="the identified input disturbance")
     sensing: dict | None = option(optional(block()), None,
                                   doc="the identified position/velocity sensing errors")
+    equations: dict | None = option(optional(block()), None,
+                                    doc="the equations' structure: transfer function and delay "
+                                        "per axis, coupling terms (format 2; checked against "
+                                        "params)")
     sources: list | None = option(optional(_listed), None, doc="the logs and their sha256")
     format: int = option(_format, 1, doc="the model-file format (absent: 1)")
 
@@ -91,7 +102,10 @@ def check_model_doc(doc: Any, where: str) -> dict:
         ModelFile.parse(doc, f"{where}:")
     except QuadsynError as exc:
         raise ModelError(str(exc)) from None
-    VelocityModel.from_dict(doc, where)
+    model = VelocityModel.from_dict(doc, where)
+    if doc.get("equations") is not None:
+        from .equations import check_equations
+        check_equations(doc["equations"], model, where)
     return doc
 
 

@@ -21,6 +21,7 @@ from ..identify.residuals import correlations
 from ..identify.spectral import spectral_blocks
 from ..logs.flightlog import DataWarning
 from ..logs.readers import read_entry
+from ..models.equations import equations_block
 from ..models.model_file import FORMAT as MODEL_FORMAT
 from ..recipe import LogEntry, Recipe
 from .common import stage_dir
@@ -92,6 +93,7 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
         model_doc["disturbance"] = gauss_markov(result.model, train)
     elif cfg.disturbance == "spectral":
         model_doc["disturbance"], model_doc["sensing"] = spectral_blocks(result.model, train)
+    model_doc["equations"] = equations_block(result.model)
     model_doc["sources"] = sources
     model_doc["format"] = MODEL_FORMAT
     metrics = {"train": train_m, "validation": val_m,
@@ -120,6 +122,7 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
             reduced = result.model.first_order().to_dict()
             reduced["reduced_from"] = {"structure": "second_order",
                                        "method": model_doc["first_order_reduction"]["method"]}
+            reduced["equations"] = equations_block(result.model.first_order())
             reduced["sources"] = sources
             reduced["format"] = MODEL_FORMAT
             write_yaml(tmp / "first_order.yaml", reduced)
