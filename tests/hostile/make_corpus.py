@@ -552,6 +552,28 @@ def model_cases():
     one("model-stderr-delay-negative", "physical bounds",
         edit(lambda d: d.update(stderr_delay_s={"u_l": 0.01, "u_m": -1.0})),
         r"m\.yaml: stderr_delay_s\.u_m should be non-negative")
+    # quadsyn export MODEL.yaml --format (issue 21): a handful
+    m_yaml = yaml.safe_dump(MODEL)
+    case("export-model-format-unknown", fam, "field types",
+         ["export", "m.yaml", "--format", "simulink", "--out", "o"], {"m.yaml": m_yaml},
+         stderr=r"--format should be one of python-control, matlab, json but is 'simulink'")
+    case("export-model-without-format", fam, "missing fields",
+         ["export", "m.yaml", "--out", "o"], {"m.yaml": m_yaml},
+         stderr=r"m\.yaml: is a model file: --format python-control, matlab or json")
+    case("export-model-dev-null", fam, "file kinds",
+         ["export", "/dev/null", "--format", "json", "--out", "o"], {},
+         stderr=r"/dev/null: is not a regular file \(expected a model\.yaml\)")
+    from quadsyn.models.equations import equations_block
+    from quadsyn.models.velocity import VelocityModel
+    with_block = {**MODEL, "equations": equations_block(VelocityModel.from_dict(MODEL)),
+                  "format": 2}
+    edited = yaml.safe_load(yaml.safe_dump(with_block))
+    edited["params"]["p9"] = 0.5                  # params edited, the equations block not
+    case("export-model-equations-disagree", fam, "plausibility",
+         ["export", "m.yaml", "--format", "matlab", "--out", "o"],
+         {"m.yaml": yaml.safe_dump(edited, sort_keys=False)},
+         stderr=r"m\.yaml: equations\.axes\.u_l\.transfer_function\.den\[1\] is 0\.97 but "
+                r"params, delay_s and point_of_interest give 0\.5")
     case("model-is-dev-null", fam, "file kinds",
          ["synthesize", "r.yaml", "--model", "/dev/null"], {"r.yaml": bare},
          stderr=r"/dev/null.*regular file")
@@ -855,6 +877,9 @@ def out_cases():
     case("export-out-file", fam, "--out is a file",
          ["export", "../_shared/ctrl/kin.yaml", "--out", "f"], {},
          setup={"user_file": "f"}, stderr=r"\bf\b.*not a folder")
+    case("export-controller-with-format", fam, "field types",
+         ["export", "../_shared/ctrl/kin.yaml", "--format", "json", "--out", "o"], {},
+         stderr=r"kin\.yaml: is a controller \(type 'kinematic'\); --format writes a model")
     case("export-controller-dev-null", fam, "file kinds",
          ["export", "/dev/null", "--out", "o"], {}, stderr=r"/dev/null: is not a regular file")
 

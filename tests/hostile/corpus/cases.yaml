@@ -1112,6 +1112,53 @@
   - r.yaml
   exit: 2
   stderr: 'm\.yaml: stderr_delay_s\.u_m should be non-negative'
+- id: export-model-format-unknown
+  family: model yaml
+  class: field types
+  command:
+  - export
+  - m.yaml
+  - --format
+  - simulink
+  - --out
+  - o
+  exit: 2
+  stderr: --format should be one of python-control, matlab, json but is 'simulink'
+- id: export-model-without-format
+  family: model yaml
+  class: missing fields
+  command:
+  - export
+  - m.yaml
+  - --out
+  - o
+  exit: 2
+  stderr: 'm\.yaml: is a model file: --format python-control, matlab or json'
+- id: export-model-dev-null
+  family: model yaml
+  class: file kinds
+  command:
+  - export
+  - /dev/null
+  - --format
+  - json
+  - --out
+  - o
+  exit: 2
+  stderr: '/dev/null: is not a regular file \(expected a model\.yaml\)'
+- id: export-model-equations-disagree
+  family: model yaml
+  class: plausibility
+  command:
+  - export
+  - m.yaml
+  - --format
+  - matlab
+  - --out
+  - o
+  exit: 2
+  stderr: 'm\.yaml: equations\.axes\.u_l\.transfer_function\.den\[1\] is 0\.97 but params, delay_s and
+    point_of_interest give 0\.5'
 - id: model-is-dev-null
   family: model yaml
   class: file kinds
@@ -2356,6 +2403,18 @@
   stderr: \bf\b.*not a folder
   setup:
     user_file: f
+- id: export-controller-with-format
+  family: cli/out
+  class: field types
+  command:
+  - export
+  - ../_shared/ctrl/kin.yaml
+  - --format
+  - json
+  - --out
+  - o
+  exit: 2
+  stderr: 'kin\.yaml: is a controller \(type ''kinematic''\); --format writes a model'
 - id: export-controller-dev-null
   family: cli/out
   class: file kinds
