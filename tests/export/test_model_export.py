@@ -23,7 +23,9 @@ import numpy as np
 import pytest
 import yaml
 from helpers import M100, needs_m100, run_cli
+from typer.testing import CliRunner
 
+from quadsyn.cli import app
 from quadsyn.errors import ModelError
 from quadsyn.models.equations import (
     COUPLING,
@@ -42,6 +44,12 @@ from quadsyn.sim.rk4 import simulate_open_loop
 
 control = pytest.importorskip("control")
 STEP_H, STEP_T = 2e-3, 3.0          # quadsyn's RK4 step and the horizon [s]
+
+
+def cli(*args):
+    """The CLI in-process (cheap): (exit code, stdout, stderr)."""
+    r = CliRunner().invoke(app, [str(a) for a in args])
+    return r.exit_code, r.stdout, r.stderr
 
 
 def coupled_model(second_order=False, seed=1):
@@ -74,7 +82,8 @@ def exported(m100_model, tmp_path_factory):
     for fmt, name in (("python-control", "quadsyn_model.py"), ("matlab", "quadsyn_model.m"),
                       ("json", "quadsyn_model.json")):
         folder = tmp_path_factory.mktemp(f"export-{fmt}") / "out"
-        code, stdout, err = run_cli("export", m100_model, "--format", fmt, "--out", folder)
+        run = run_cli if fmt == "python-control" else cli     # one as `python -m quadsyn.cli`
+        code, stdout, err = run("export", m100_model, "--format", fmt, "--out", folder)
         assert code == 0, err
         assert stdout.strip() == f"export: wrote {folder / name}"
         out[fmt] = folder / name
@@ -292,7 +301,7 @@ def test_export_dispatch_and_bad_input_exit_2(m100_model, controller_yaml, tmp_p
          r"none\.yaml: no such model file"),
     ]
     for args, message in cases:
-        code, stdout, err = run_cli(*args)
+        code, stdout, err = cli(*args)
         lines = err.strip().splitlines()
         assert code == 2 and len(lines) == 1 and re.search(message, lines[0]), (code, err)
         assert stdout == ""
@@ -300,12 +309,12 @@ def test_export_dispatch_and_bad_input_exit_2(m100_model, controller_yaml, tmp_p
     user = tmp_path / "mine"
     user.mkdir()
     (user / "notes.txt").write_text("mine")
-    code, _, err = run_cli("export", m100_model, "--format", "json", "--out", user)
+    code, _, err = cli("export", m100_model, "--format", "json", "--out", user)
     assert code == 2 and "holds files quadsyn did not write (e.g. 'notes.txt')" in err
     assert (user / "notes.txt").read_text() == "mine" and len(list(user.iterdir())) == 1
     again = tmp_path / "again"
     for _ in range(2):                                 # its own folder is replaced
-        code, _, err = run_cli("export", m100_model, "--format", "matlab", "--out", again)
+        code, _, err = cli("export", m100_model, "--format", "matlab", "--out", again)
         assert code == 0, err
     assert sorted(p.name for p in again.iterdir() if not p.name.startswith(".")) == \
         ["quadsyn_model.m"]
