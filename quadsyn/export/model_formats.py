@@ -28,7 +28,7 @@ from ..artifacts import artifact_path, check_output, read_yaml, sha256, staged_d
 from ..errors import ModelError, RecipeError
 from ..models.equations import axis_transfer_functions, coupling_terms, hover_linearization
 from ..models.model_file import read_model_file
-from ..models.velocity import PARAM_NAMES, VelocityModel
+from ..models.velocity import AXES, PARAM_NAMES, VelocityModel
 
 FORMATS = {"python-control": "quadsyn_model.py", "matlab": "quadsyn_model.m",
            "json": "quadsyn_model.json"}
@@ -89,7 +89,7 @@ def model_description(path: Path, folder: Path) -> dict:
         "model": {"kind": "velocity", "structure": model.structure,
                   "params": {k: float(v) for k, v in zip(PARAM_NAMES, model.params)},
                   "point_of_interest": {"dx": float(model.dx), "dy": float(model.dy)},
-                  **({"J2": dict(zip(lin["inputs"], map(float, model.j2)))}
+                  **({"J2": dict(zip(AXES, map(float, model.j2)))}
                      if model.j2 is not None else {})},
         "linearization": ("about hover (mu = 0, mu_ref = 0, psi = psi0): every coupling term "
                           "of M(omega) and C(omega) carries omega and vanishes there, so A, B "

@@ -182,13 +182,14 @@ def test_equations_block_checked_when_read(m100_model, tmp_path):
 # -- python-control and quadsyn's simulation --------------------------------------------------
 def quadsyn_steps(model: VelocityModel, T: np.ndarray) -> np.ndarray:
     """quadsyn's simulation of a unit step on each input from hover, sent at t = 0, on the
-    grid tau_j + T of input j: shape (8 states, 4 inputs, len(T))."""
-    out = np.empty((8, 4, T.shape[0]))
+    grid tau_j + T of input j: shape (states, 4 inputs, len(T))."""
+    nx = len(model.state_names)
+    out = np.empty((nx, 4, T.shape[0]))
     for j in range(4):
         t = np.concatenate([[0.0], model.delay_s[j] + T])
         u = np.zeros((t.shape[0], 4))
         u[:, j] = 1.0
-        X = simulate_open_loop(model.f, np.zeros(8), t, u, model.delay_s,
+        X = simulate_open_loop(model.f, np.zeros(nx), t, u, model.delay_s,
                                history=(np.array([-1.0]), np.zeros((1, 4))))
         out[:, j, :] = X[1:].T
     return out
@@ -224,6 +225,28 @@ def test_python_control_step_response_matches_quadsyn_to_1e_9(exported, quadsyn_
     # the response is not trivially zero: each axis reaches its gain 1 / c
     gains = 1.0 / model.params[[8, 10, 12, 17]]
     np.testing.assert_allclose(ours[[4, 5, 6, 7], [0, 1, 2, 3], -1], gains, rtol=1e-3)
+
+
+def test_second_order_model_exported_to_json_steps_as_quadsyn(tmp_path):
+    """A second_order model (12 states, J2 s^2 + m s + c per axis) written as identify writes
+    it, exported, loaded by python-control, stepped against quadsyn's simulation."""
+    from quadsyn.artifacts import write_yaml
+    from quadsyn.synthetic import TRUE_DELAY, TRUE_PARAMS
+    model = VelocityModel(TRUE_PARAMS, TRUE_DELAY, structure="second_order",
+                          j2=[0.01, 0.012, 0.02, 0.008])
+    doc = {**model.to_dict(), "equations": equations_block(model), "format": 2}
+    write_yaml(tmp_path / "model.yaml", doc)
+    code, _, err = cli("export", tmp_path / "model.yaml", "--format", "json", "--out",
+                       tmp_path / "o")
+    assert code == 0, err
+    d = json.loads((tmp_path / "o" / "quadsyn_model.json").read_text())
+    assert d["states"][8:] == ["u_l_dot", "u_m_dot", "u_n_dot", "omega_dot"]
+    assert d["transfer_functions"]["u_n"]["den"] == [0.02, TRUE_PARAMS[4], TRUE_PARAMS[12]]
+    sys_ = control.ss(d["A"], d["B"], d["C"], d["D"])
+    T = np.arange(0.0, 2.0 + 1e-4, 5e-4)               # poles near 11 rad/s: a finer RK4
+    diff = np.max(np.abs(control.step_response(sys_, T=T).outputs - quadsyn_steps(model, T)))
+    print(f"second_order: max |python-control - quadsyn| {diff:.3g}")
+    assert diff <= 1e-9
 
 
 @needs_m100
