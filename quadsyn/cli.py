@@ -270,8 +270,9 @@ def recover_law_cmd(recipe: Path = RECIPE,
 @app.command("export")
 def export_cmd(controller: Path = typer.Argument(..., help="A synthesized controller YAML, or "
                                                 "a model.yaml (with --format)."),
-               out: Path = typer.Option(..., "--out", help="Folder for the C library (created; "
-                                        "quadsyn replaces only a folder it wrote)."),
+               out: Path = typer.Option(..., "--out", help="Folder for the C library or the "
+                                        "model file (created; quadsyn replaces only a folder "
+                                        "it wrote)."),
                fmt: str | None = typer.Option(None, "--format", help="For a model.yaml: "
                                               "python-control | matlab | json (a model those "
                                               "tools load; not for controllers).")):
