@@ -164,3 +164,25 @@ def run_metrics(result, artifact: dict, plant, steady_after_s: float) -> dict:
             "chattering": chattering(result.control_t, result.control_u, result.input_names),
         }
     return out
+
+
+def extrapolation(control_u, input_names, excitation: dict | None) -> dict:
+    """Per velocity axis whose commands leave the range the model was identified on (the
+    model file's ``excitation``, widened by :data:`quadsyn.identify.adequacy.
+    EXTRAPOLATION_MARGIN` of its larger bound): ``{axis: {flown: [lo, hi], identified:
+    [lo, hi]}}``; empty when every command stays inside or nothing is known."""
+    from ..identify.adequacy import EXTRAPOLATION_MARGIN
+    U = np.asarray(control_u, float)
+    out = {}
+    for j, name in enumerate(input_names):
+        axis = name.removesuffix("_ref")
+        rng = ((excitation or {}).get(axis) or {}).get("command")
+        if rng is None or U.shape[0] == 0 or not np.all(np.isfinite(U[:, j])):
+            continue
+        lo, hi = rng
+        slack = EXTRAPOLATION_MARGIN * max(abs(lo), abs(hi))
+        flown = [float(U[:, j].min()), float(U[:, j].max())]
+        if flown[0] < lo - slack or flown[1] > hi + slack:
+            out[axis] = {"flown": flown, "identified": [float(lo), float(hi)]}
+    return out
+

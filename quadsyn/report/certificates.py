@@ -2,7 +2,8 @@
 
 An artifact's ``certificate`` holds named checks with signed margins (:mod:`quadsyn.certificates`).
 The report shows each check with its margin (and the value and tolerance where the margin
-includes one); whether it passed is derived here from the margin, never read from the artifact,
+includes one) and a verdict: passed, FAILED (a gating check fails), or passed with caveats (an
+informative check is not met, e.g. the sampled-data check of what is actually flown); whether it passed is derived here from the margin, never read from the artifact,
 so a check stored as passed with a negative margin shows as failed (and the disagreement is
 named). A failing gating check is shown in red; a non-gating check is marked informative.
 """
@@ -42,9 +43,12 @@ def certificate_html(name: str, artifact: dict) -> str:
         return f"<h3>{html.escape(title)}</h3>" + text("no certificate", "warn")
     checks = {k: c for k, c in cert["checks"].items() if isinstance(c, dict)}
     passed = all(check_passed(c) for c in checks.values() if is_gating(c))
+    amber = [k for k, c in checks.items() if not is_gating(c) and not check_passed(c)]
+    word, cls = (("FAILED", "failtext") if not passed else
+                 (f"passed with caveats ({', '.join(amber)} not met)", "warn") if amber else
+                 ("passed", "pass"))
     head = (f"<h3>{html.escape(title)}: certificate "
-            f"<span class='{'pass' if passed else 'failtext'}'>"
-            f"{'passed' if passed else 'FAILED'}</span></h3>")
+            f"<span class='{cls}'>{html.escape(word)}</span></h3>")
     rows = "".join(_row(k, c) for k, c in checks.items())
     header = "".join(f"<th>{h}</th>" for h in ("check", "margin", "value", "tolerance",
                                                "passed (from the margin)", "role"))

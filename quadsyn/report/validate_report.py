@@ -22,6 +22,7 @@ from ..evaluate.metrics import AXES, TOL, stated_constraints
 from ..evaluate.windows import SETTLE_FLOOR, SETTLE_FRACTION, STEADY_SEGMENT_FRACTION
 from . import validate_figures as vf
 from . import verdict
+from .caveats import caveats
 from .certificates import certificates_section
 from .html import fmt, page, table_html, text
 
@@ -284,10 +285,14 @@ def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | No
     constraints = {n: stated_constraints(a) for n, a in artifacts.items()}
     items = [("verdict", "Verdict")]
     verdicts, bodies = [], []
+    design_only = all(e.get("plant") == "model" for e in metrics["scenarios"].values())
     for scen, entry in metrics["scenarios"].items():
         key = entry.get("rank_by", "steady_rmse.position")
         cs = entry["controllers"]
-        verdicts.append(verdict.sentence_html(scen, cs, key) + verdict_table(cs, key))
+        flags = caveats(entry, key, constraints, design_only)
+        verdicts.append(verdict.sentence_html(scen, cs, key)
+                        + "".join(text("flag: " + f, "warn") for f in flags)
+                        + verdict_table(cs, key))
         a = anchor(scen)
         items.append((a, f"Scenario {scen}"))
         sr = {c: traces[(scen, c)] for c in cs}

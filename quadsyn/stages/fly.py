@@ -17,7 +17,7 @@ import numpy as np
 
 from ..controllers.artifact import build_controller, read_controller
 from ..errors import RecipeError
-from ..evaluate.metrics import run_metrics
+from ..evaluate.metrics import extrapolation, run_metrics
 from ..evaluate.replay_band import draw_record
 from ..evaluate.trace_errors import error_metrics, logged_error, logged_metrics
 from ..models.model_file import read_model_file
@@ -97,6 +97,11 @@ def fly(recipe, scenario, artifacts: dict, name: str, index: int = 0, seed: int 
                       samples=real.samples, input_disturbance=real.input_disturbance,
                       wind=real.wind, sensor=real.sensor)
     metrics = run_metrics(result, art, plant, scenario.steady_after_s)
+    source = plant_source(scenario, recipe, artifacts).model_yaml
+    beyond = extrapolation(result.control_u, result.input_names,
+                           (source or {}).get("excitation"))
+    if beyond:
+        metrics["extrapolation"] = beyond
     if result.control_pose is not None:
         metrics.update(logged_metrics(result, scenario.steady_after_s))
     if factors:

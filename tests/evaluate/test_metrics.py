@@ -114,3 +114,16 @@ def test_chattering_counts_reversals_and_travel_per_second():
     assert c["total_variation_per_s"]["a"] == pytest.approx(2.0)
     assert c["total_variation_per_s"]["b"] == pytest.approx(0.2)
     assert chattering(t[:2], U[:2], ["a", "b", "c"])["sign_changes_per_s"]["a"] == 0.0
+
+
+def test_extrapolation_names_the_axes_whose_commands_leave_the_identified_range():
+    from quadsyn.evaluate.metrics import extrapolation
+    exc = {"u_l": {"command": [-0.6, 0.6]}, "u_m": {"command": [-1.0, 1.0]}}
+    U = np.array([[0.0, 0.5, 9.0], [0.65, -1.05, 9.0], [0.3, 0.0, 9.0]])
+    names = ("u_l_ref", "u_m_ref", "u_n_ref")
+    # 0.65 is inside 0.6 + 10 % of 0.6; -1.05 inside -1 - 0.1; u_n has no range: not judged
+    assert extrapolation(U, names, exc) == {}
+    U[1, 0] = 0.67
+    assert extrapolation(U, names, exc) == {"u_l": {"flown": [0.0, 0.67],
+                                                    "identified": [-0.6, 0.6]}}
+    assert extrapolation(U, names, None) == {}

@@ -54,3 +54,11 @@ def test_a_shared_certificate_is_shown_once():
                                  "a-variant": {"type": "t", "certificate": dict(cert)}})
     assert html.count("<table class='cert'>") == 1
     assert "a-variant (t)</h3><p class='note'>The same certificate as a above" in html
+
+
+def test_an_amber_check_makes_it_passed_with_caveats_never_plain_green():
+    cert = certificate({"lemma": check(1.0), "sampled_data": check(-0.2, gating=False)}, "g")
+    html = certificate_html("k", {"type": "t", "certificate": cert})
+    assert ("k (t): certificate <span class='warn'>passed with caveats (sampled_data not "
+            "met)</span>") in html
+    assert "class='pass'" not in html
