@@ -3,9 +3,9 @@
 An artifact's ``certificate`` holds named checks with signed margins (:mod:`quadsyn.certificates`).
 The report shows each check with its margin (and the value and tolerance where the margin
 includes one) and a verdict: passed, FAILED (a gating check fails), or passed with caveats (an
-informative check is not met, e.g. the sampled-data check of what is actually flown); whether it passed is derived here from the margin, never read from the artifact,
-so a check stored as passed with a negative margin shows as failed (and the disagreement is
-named). A failing gating check is shown in red; a non-gating check is marked informative.
+informative check is not met, e.g. the sampled-data check of what is actually flown). Whether
+a check passed is derived here from its margin, never read from the artifact, so a check
+stored as passed with a negative margin shows as failed (and the disagreement is named). A failing gating check is shown in red; a non-gating check is marked informative.
 """
 
 from __future__ import annotations
