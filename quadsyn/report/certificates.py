@@ -5,7 +5,8 @@ The report shows each check with its margin (and the value and tolerance where t
 includes one) and a verdict: passed, FAILED (a gating check fails), or passed with caveats (an
 informative check is not met, e.g. the sampled-data check of what is actually flown). Whether
 a check passed is derived here from its margin, never read from the artifact, so a check
-stored as passed with a negative margin shows as failed (and the disagreement is named). A failing gating check is shown in red; a non-gating check is marked informative.
+stored as passed with a negative margin shows as failed (and the disagreement is named). A
+failing gating check is shown in red; a non-gating check is marked informative.
 """
 
 from __future__ import annotations
