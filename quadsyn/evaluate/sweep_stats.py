@@ -69,3 +69,50 @@ def calibration(flown: dict, sweep: dict) -> dict:
                           "flown_over_median": v / b["p50"] if b["p50"] > 0 else None}
     out["inside"] = sum(1 for c in out["axes"].values() if c["where"].startswith("inside"))
     return out
+
+
+def wilson(k: float, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson score interval (95 % for z = 1.96) of a proportion k / n."""
+    if n == 0:
+        return 0.0, 1.0
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return float(max(0.0, centre - half)), float(min(1.0, centre + half))
+
+
+def paired_ranking(table, scenario: str, key: str) -> dict | None:
+    """Who is best across a sweep's draws, paired by draw (every controller of a scenario flies
+    draw i on the same realization: the same seed, wind, noise and mismatch).
+
+    ``table`` is the draws table, ``key`` the ranking criterion ``METRIC.AXIS`` (lower is
+    better). A draw counts when every controller's run of it succeeded with a finite value;
+    its winner takes 1 (a tie of k controllers: 1/k each). Returns ``{metric, draws, dropped,
+    controllers: {name: {median, p95, wins, p_best, interval}}, best}`` with the Wilson 95 %
+    interval of each share, or None when the criterion is not in the table."""
+    col = key.replace(".", "_")
+    if table is None or col not in table.columns:
+        return None
+    sub = table[table["scenario"] == scenario]
+    if sub.empty:
+        return None
+    values = sub.pivot(index="draw", columns="controller", values=col).astype(float)
+    ok = sub.pivot(index="draw", columns="controller", values="ok").fillna(False).astype(bool)
+    keep = ok.all(axis=1) & np.isfinite(values).all(axis=1)
+    v = values[keep].to_numpy()
+    names = list(values.columns)
+    n = int(v.shape[0])
+    wins = np.zeros(len(names))
+    for row in v:
+        best = row == row.min()
+        wins[best] += 1.0 / best.sum()
+    out = {"metric": key, "draws": n, "dropped": int((~keep).sum()), "controllers": {}}
+    for j, c in enumerate(names):
+        col_v = values[c][ok[c] & np.isfinite(values[c])].to_numpy()
+        out["controllers"][c] = {
+            "median": float(np.median(col_v)) if col_v.size else None,
+            "p95": float(np.percentile(col_v, 95)) if col_v.size else None,
+            "wins": float(wins[j]), "p_best": float(wins[j] / n) if n else None,
+            "interval": list(wilson(wins[j], n))}
+    out["best"] = names[int(np.argmax(wins))] if n else None
+    return out

@@ -58,11 +58,16 @@ def constraint_caveat(names: list[str], constraints: dict) -> str | None:
             + " | ".join(f"{n}: {t}" for n, t in texts.items()))
 
 
+def _closed_form(m: dict) -> bool:
+    d = m.get("diagnostics") or {}
+    return d.get("status_closed_form_steps", 0) == d.get("control_steps", -1)
+
+
 def step_time_caveats(controllers: dict) -> list[str]:
     """Every controller whose step time exceeds its control period: at p95 (it cannot run in
-    real time), or at its maximum for a controller that solves an optimization each step (one
-    that reports solver diagnostics; the worst step of a closed-form law on a busy machine is
-    the machine's, not the law's)."""
+    real time), or at its maximum for a controller that solves something each step (not every
+    step ``closed_form``: the worst step of a closed-form law on a busy machine is the
+    machine's, not the law's)."""
     out = []
     for n, m in controllers.items():
         st, period = m.get("step_time_ms") or {}, (m.get("control_period_s") or {})
@@ -74,7 +79,7 @@ def step_time_caveats(controllers: dict) -> list[str]:
                 f"on this machine) against its {ms:.3g} ms period")
         if st["p95"] > ms:
             out.append(head + ": it cannot run in real time")
-        elif st["max"] > ms and m.get("diagnostics"):
+        elif st["max"] > ms and not _closed_form(m):
             out.append(head + ": its worst steps overrun")
     return out
 

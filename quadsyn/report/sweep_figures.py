@@ -16,10 +16,17 @@ from .html import table_html, text
 
 SWEEP_METRICS = ("rmse", "steady_rmse", "max_abs_error", "steady_max_abs_error")
 AXES = ("x", "y", "z", "psi")
+TABLE_AXES = ("position", *AXES)
+DEG = 180.0 / np.pi
+
+
+def _scale(axis: str) -> float:
+    return DEG if axis == "psi" else 1.0          # yaw in degrees, as the rest of the page
 
 
 def sweep_table(entry: dict) -> str:
-    """Rows controller x metric: p5 / p50 / p95 per axis; the flown row under each metric."""
+    """Rows controller x metric: p5 / p50 / p95 of position (the ranking's axis) and per axis,
+    yaw in degrees; the flown row under each metric."""
     rows = []
     flown = entry.get("flown")
     for metric in SWEEP_METRICS:
@@ -28,15 +35,19 @@ def sweep_table(entry: dict) -> str:
             if not s:
                 continue
             cells = [f"{name} ({s['runs'] - s['failed']}/{s['runs']} draws)", metric]
-            for a in AXES:
+            for a in TABLE_AXES:
                 b = s[metric].get(a) or {}
+                k = _scale(a)
                 cells.append(None if b.get("p50") is None else
-                             f"{b['p5']:.3g} / {b['p50']:.3g} / {b['p95']:.3g}")
+                             f"{k * b['p5']:.3g} / {k * b['p50']:.3g} / {k * b['p95']:.3g}")
             rows.append(cells)
         if flown:
             rows.append(["flown (the logged flight)", metric,
-                         *[flown[metric][a] for a in AXES]])
-    return table_html(["controller", "metric", *[f"{a} p5 / p50 / p95" for a in AXES]], rows)
+                         *[None if flown[metric].get(a) is None else
+                           _scale(a) * flown[metric][a] for a in TABLE_AXES]])
+    return table_html(["controller", "metric",
+                       *[f"{a} p5 / p50 / p95 [{'deg' if a == 'psi' else 'm'}]"
+                         for a in TABLE_AXES]], rows)
 
 
 def verdict_sentence(name: str, cal: dict) -> str:

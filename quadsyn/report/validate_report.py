@@ -25,6 +25,7 @@ from . import verdict
 from .caveats import caveats
 from .certificates import certificates_section
 from .html import fmt, page, table_html, text
+from .summary import summary_sentences, sweep_sentence
 
 
 def anchor(name: str) -> str:
@@ -290,7 +291,9 @@ def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | No
         key = entry.get("rank_by", "steady_rmse.position")
         cs = entry["controllers"]
         flags = caveats(entry, key, constraints, design_only)
+        swept = sweep_sentence(scen, entry)
         verdicts.append(verdict.sentence_html(scen, cs, key)
+                        + (text(swept, "verdict") if swept else "")
                         + "".join(text("flag: " + f, "warn") for f in flags)
                         + verdict_table(cs, key))
         a = anchor(scen)
@@ -315,7 +318,9 @@ def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | No
                      + "; every controller is sampled at its own period exactly (an integration "
                      "step is split at a control instant), with zero-order hold. The period "
                      "each controller asks for and the one its run shows are in the verdict."),
-                toc(items), "<h2 id='verdict'>Verdict</h2>", definitions(metrics), *verdicts,
+                toc(items), "<h2 id='verdict'>Verdict</h2>",
+                *[text(x, "verdict") for x in summary_sentences(metrics)],
+                definitions(metrics), *verdicts,
                 *bodies]
     if fam:
         sections.append("<h2 id='family-figures'>Figures of the controller families</h2>")

@@ -17,10 +17,11 @@ from ..errors import QuadsynError, RecipeError, ReplayWarning
 from ..evaluate.metrics_file import FORMAT as METRICS_FORMAT
 from ..evaluate.metrics_file import trace_path
 from ..evaluate.replay_band import summarize_band
-from ..evaluate.sweep_stats import calibration, summarize
+from ..evaluate.sweep_stats import calibration, paired_ranking, summarize
 from ..recipe import Recipe, Scenario
 from ..scenario import check_work
 from ..sim.sweep import run_draws
+from ..spec import digest
 from .common import stage_dir
 from .fly import SWEEP_METRICS, build_controller, flown_metrics, fly, fly_task
 from .synthesize import entry_digests
@@ -112,6 +113,14 @@ def law_agreements(scenario: Scenario, artifacts: dict) -> dict:
     return out
 
 
+def flight_plan(scenario: Scenario) -> str:
+    """Digest of what a scenario flies apart from its plant (reference, initial state, duration,
+    controllers, steady window): scenarios that share it differ only in the plant."""
+    return digest({"reference": scenario.reference, "initial": scenario.initial,
+                   "duration_s": scenario.duration_s, "controllers": scenario.controllers,
+                   "steady_after_s": scenario.steady_after_s})
+
+
 def report_date() -> str:
     """The date line of a report (the one wall-clock value of a page besides its timings)."""
     return datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
@@ -182,7 +191,7 @@ def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | No
         for scenario in recipe.validate.scenarios:
             entry = {"plant": scenario.plant_kind, "duration_s": scenario.duration_s,
                      "steady_after_s": scenario.steady_after_s, "rank_by": scenario.rank_by,
-                     "controllers": {}}
+                     "flight_plan": flight_plan(scenario), "controllers": {}}
             if scenario.published:
                 entry["published"] = scenario.published
             try:
@@ -203,7 +212,8 @@ def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | No
             for name, block in by.items():
                 metrics["scenarios"][scen]["controllers"][name]["sweep"] = {
                     "seed": seed, **block}
-        for entry in metrics["scenarios"].values():
+        for scen, entry in metrics["scenarios"].items():
+            entry["sweep_ranking"] = paired_ranking(table, scen, entry["rank_by"])
             if entry.get("flown"):
                 entry["calibration"] = {n: calibration(entry["flown"], c["sweep"])
                                         for n, c in entry["controllers"].items()

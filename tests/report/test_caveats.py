@@ -59,8 +59,11 @@ def test_late_settling_tilt_extrapolation_and_the_design_model():
 
 def test_step_time_over_the_period():
     cs = {"slow": _run(0.1, p95=25.0, mx=30.0), "spike": _run(0.1, p95=5.0, mx=246.0,
-                                                                  diags={"status": {"ok": 9}}),
-          "law": _run(0.1, p95=0.2, mx=55.0)}          # a closed-form law's spike: the machine
+                                                                  diags={"status_solved_steps": 9,
+                                                                         "control_steps": 9}),
+          "law": _run(0.1, p95=0.2, mx=55.0, diags={"status_closed_form_steps": 9,
+                                                     "control_steps": 9})}
+    # the closed-form law's 55 ms spike is the machine's, not flagged
     assert step_time_caveats(cs) == [
         "slow's step takes up to 30 ms (p95 25 ms, measured on this machine) against its 20 ms "
         "period: it cannot run in real time",
