@@ -53,6 +53,20 @@ def _ms(v):
     return None if v is None else 1e3 * v
 
 
+def settling_text(m: dict) -> str:
+    """A run's settling time as words: 0 s is a run that started inside the band and stayed,
+    "never" one outside it at the end (said so for a run that started inside it)."""
+    ts = m.get("settling_time_s")
+    if ts == 0.0:
+        return "0 s (started inside the band)"
+    if ts is not None:
+        return fmt(ts)
+    segs = (m.get("windows") or {}).get("segments") or [{}]
+    if segs[0].get("change") is not None and segs[0]["change"] <= 1e-9 and len(segs) == 1:
+        return "never (started on the reference, left the band and ended outside it)"
+    return "never"
+
+
 def verdict_table(controllers: dict, key: str) -> str:
     """Ranked controllers: criterion, steady state, transient, period, flags (red when > 0)."""
     head = ["rank", "controller", f"{verdict.describe(key)}", "steady RMSE pos. [m]",
@@ -71,8 +85,7 @@ def verdict_table(controllers: dict, key: str) -> str:
                  fmt((m.get("steady_max_abs_error") or {}).get("position")),
                  fmt((w.get("transient_rmse") or {}).get("position")),
                  fmt((w.get("transient_max_abs_error") or {}).get("position")),
-                 fmt(m.get("settling_time_s")) if m.get("settling_time_s") is not None
-                 else "never", per]
+                 html.escape(settling_text(m)), per]
         tds = "".join(f"<td>{c}</td>" for c in cells)
         tds += _flag_cell(m.get("constraint_violations")) + _flag_cell(m.get("solver_failures"))
         tds += "<td class='bad'>yes</td>" if m.get("diverged") else "<td>no</td>"
@@ -184,7 +197,7 @@ def scenario_tables(entry: dict) -> str:
                         "settling [s]", "whole-run RMSE pos. [m]"],
                        [[n, *_axes_row(win(m, "transient_rmse"))[:4],
                          (win(m, "transient_max_abs_error") or {}).get("position"),
-                         "never" if m.get("settling_time_s") is None else m["settling_time_s"],
+                         settling_text(m),
                          m["rmse"]["position"]]
                         for n, m in cs.items()])
     seg_rows = []
@@ -301,8 +314,11 @@ def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | No
         sr = {c: traces[(scen, c)] for c in cs}
         body = [f"<h2 id='{a}'>Scenario {html.escape(scen)}</h2>",
                 text(f"plant {entry['plant']}, {entry['duration_s']:g} s, steady state from "
-                     f"{entry['steady_after_s']:g} s (single-segment references); ranked by "
-                     f"{verdict.describe(key)}."),
+                     f"{entry['steady_after_s']:g} s"
+                     + (" (a third of the duration: the default; set steady_after_s to change "
+                        "it)" if abs(entry['steady_after_s'] - entry['duration_s'] / 3) < 1e-9
+                        else "")
+                     + f" for single-segment references; ranked by {verdict.describe(key)}."),
                 published_table(entry), scenario_tables(entry), sweep_section(scen, entry, draws)]
         body.append("<div class='grid'>" + "".join(
             plotting.figure_html(fig, f"{scen}: {title}")

@@ -74,3 +74,13 @@ def test_a_winner_that_flips_with_the_plant_is_named():
     m = {"scenarios": {"a": _entry("model", "p", 0.01, 0.02),
                        "b": _entry("rigid_body", "p", 0.01, 0.03)}}
     assert summary_sentences(m)[0] == "kin wins every scenario (2)."
+
+
+def test_settling_in_words():
+    from quadsyn.report.validate_report import settling_text
+    assert settling_text({"settling_time_s": 0.0}) == "0 s (started inside the band)"
+    assert settling_text({"settling_time_s": 1.25}) == "1.25"
+    on_ref = {"settling_time_s": None, "windows": {"segments": [{"change": 0.0}]}}
+    assert settling_text(on_ref).startswith("never (started on the reference")
+    assert settling_text({"settling_time_s": None,
+                          "windows": {"segments": [{"change": 0.4}]}}) == "never"
