@@ -1,6 +1,6 @@
 """C export of the ``lyapunov_nmpc`` step (``solver: fast``): the whole real-time iteration.
 
-``<p>_step(s, x, P, dP, ddP, u, info)`` does what :meth:`LyapunovNMPC.__call__` does with the
+``<p>_step(s, x, ref, u_prev, u, info)`` does what :meth:`LyapunovNMPC.__call__` does with the
 ``fast`` solver (:mod:`quadsyn.controllers.lyapunov_nmpc_controller`, :mod:`.rti`):
 
 1. ``<p>_step_data`` (CasADi code generation of :func:`.step_functions.build_step_data`): the
@@ -21,9 +21,11 @@
 
 The QP is the Python step's QP (a strictly convex QP: one solution). The Python step calls
 ``daqp.Model`` and starts each QP from the previous working set (:mod:`.rti`); the C step keeps
-one DAQP workspace (allocated by the first QP) and refills it with the new H, A,
-g and bounds at every QP, with an empty working set, so nothing is allocated per step (counted
-with a wrapped malloc: under 40 blocks in the first step, none after, refused QPs included).
+one DAQP workspace (allocated by ``<p>_init``, set up on a placeholder QP of the same sizes) and
+refills it with the new H, A, g and bounds at every QP, with an empty working set, so no step
+calls the heap (counted by the harness with wrapped ``malloc``/``free``: refused QPs, failed
+solves and equal bound pairs included). CasADi's work arrays are in the state, not on the
+stack (the condensing's is tens of thousands of doubles).
 ``deadline: realtime`` (a solve slower than the budget falls back) is the flight computer's to
 enforce: the C step has the iteration budget only.
 
@@ -49,7 +51,9 @@ from ..controllers.rti import condense
 from ..controllers.step_functions import build_step_data
 from ..controllers.warm_start import build_rollout
 from ..errors import RecipeError
-from .c_files import DAQP_VERSION, c_prefix, copy_daqp, generate, harness, makefile, work_decl
+from .c_files import c_prefix, generate
+from .daqp_copy import DAQP_VERSION, copy_daqp, prefix_daqp
+from .harness import Layout, emit, write_test_data
 
 INF = 1e20          # the controller's "no bound"
 
@@ -95,7 +99,9 @@ def _constants(P: str, ctrl, s: dict, Jr: np.ndarray) -> str:
     nX, N = s["nX"], ctrl.N
     sr = ctrl.state_rows
     du = np.full(4, INF) if ctrl.du_max is None else ctrl.du_max
-    out = _arr(f"{P}_U_MIN", ctrl.u_min) + _arr(f"{P}_U_MAX", ctrl.u_max)
+    p = P.lower()
+    out = "".join(f"const double {p}_{k}[4] = {{" + ", ".join(f"{float(v):.17g}" for v in a)
+                  + "};\n" for k, a in (("u_min", ctrl.u_min), ("u_max", ctrl.u_max)))
     out += _arr(f"{P}_DU_MAX", du)
     out += _arr(f"{P}_JR", Jr)                                         # (nr, nU) row-major
     out += _arr(f"{P}_LBG", ctrl.lbg[-s["nr"]:]) + _arr(f"{P}_UBG", ctrl.ubg[-s["nr"]:])
@@ -153,6 +159,7 @@ def _lyapunov_c(P: str, ctrl) -> str:
 
 def _source(p: str, ctrl, s: dict, sd: dict, cd: dict, rd: dict, Jr) -> str:
     P = p.upper()
+    dts = ", ".join(f"{v:.17g}" for v in ctrl.sample_dt)
     f1, f2, f3 = f"{p}_data", f"{p}_cond", f"{p}_roll"
     lyap = ctrl.lyap is not None
     sum_check = ""
@@ -178,13 +185,34 @@ def _source(p: str, ctrl, s: dict, sd: dict, cd: dict, rd: dict, Jr) -> str:
 {_constants(P, ctrl, s, Jr)}
 static double clip(double v, double lo, double hi) {{ return v < lo ? lo : (v > hi ? hi : v); }}
 
+/* the state's work arrays hold the generated code's (casadi_int is long long there) */
+typedef char {p}_check_iw[sizeof(casadi_int) == sizeof(long long) ? 1 : -1];
+
+const double {p}_ref_dt_s[{P}_N_REF] = {{{dts}}};
+
 int {p}_init({p}_state *s) {{
+    int i, flag;
     memset(s, 0, sizeof *s);
     s->hcold = 1;
     daqp_default_settings(&s->settings);                    /* DAQP's default settings */
     s->settings.primal_tol = 1e-9;                  /* as the Python step's QP (rti.py) */
     s->work.settings = &s->settings;
-    return 0;
+    /* DAQP's workspace, allocated here for every later QP (each refills it in place): set up
+       on a placeholder of the QP's sizes (H = I, A = 0, no bounds) */
+    for (i = 0; i < {P}_N_U; i++) s->H[i * {P}_N_U + i] = 1.0;
+    for (i = 0; i < {P}_NQ; i++) {{
+        s->bu[i] = 1e30;
+        s->bl[i] = -1e30;
+    }}
+    s->qp.n = {P}_N_U; s->qp.m = {P}_NQ; s->qp.ms = {P}_N_U;
+    s->qp.H = s->H; s->qp.f = s->g; s->qp.A = s->A;
+    s->qp.bupper = s->bu; s->qp.blower = s->bl; s->qp.sense = s->sense;
+    s->qp.break_points = NULL; s->qp.nh = 0; s->qp.problem_type = 0;
+    flag = setup_daqp_main(&s->qp, &s->work, NULL, 0);
+    s->work.settings = &s->settings;    /* a failed setup has freed all but the settings */
+    if (flag < 0) return {P}_ERROR;
+    s->has_model = 1;
+    return {P}_OK;
 }}
 
 void {p}_free({p}_state *s) {{
@@ -193,30 +221,37 @@ void {p}_free({p}_state *s) {{
         free_daqp_workspace(&s->work);
         free_daqp_ldp(&s->work);
     }}
-    memset(s, 0, sizeof *s);
+    s->has_model = 0;
 }}
 
-int {p}_step_data(const double *x, const double *hist, const double *P, const double *dP,
-                  const double *ddP, double *params, double *b, double *u_aux, double *a) {{
-{work_decl(f1, sd)}    arg_{f1}[0] = x; arg_{f1}[1] = hist; arg_{f1}[2] = P; arg_{f1}[3] = dP;
+int {p}_step_data({p}_state *s, const double *x, const double *hist, const double *P,
+                  const double *dP, const double *ddP, double *params, double *b,
+                  double *u_aux, double *a) {{
+    const casadi_real *arg_{f1}[{sd['arg']}];
+    casadi_real *res_{f1}[{sd['res']}];
+    arg_{f1}[0] = x; arg_{f1}[1] = hist; arg_{f1}[2] = P; arg_{f1}[3] = dP;
     arg_{f1}[4] = ddP;
     res_{f1}[0] = params; res_{f1}[1] = b; res_{f1}[2] = u_aux; res_{f1}[3] = a;
-    return {f1}(arg_{f1}, res_{f1}, iw_{f1}, w_{f1}, 0);
+    return {f1}(arg_{f1}, res_{f1}, (casadi_int *)s->iw, s->cw, 0);
 }}
 
-int {p}_condense(const double *w, const double *params, double *H, double *g, double *E,
-                 double *e) {{
-{work_decl(f2, cd)}    arg_{f2}[0] = w; arg_{f2}[1] = params;
+int {p}_condense({p}_state *s, const double *w, const double *params, double *H, double *g,
+                 double *E, double *e) {{
+    const casadi_real *arg_{f2}[{cd['arg']}];
+    casadi_real *res_{f2}[{cd['res']}];
+    arg_{f2}[0] = w; arg_{f2}[1] = params;
     res_{f2}[0] = H; res_{f2}[1] = g; res_{f2}[2] = E; res_{f2}[3] = e;
-    return {f2}(arg_{f2}, res_{f2}, iw_{f2}, w_{f2}, 0);
+    return {f2}(arg_{f2}, res_{f2}, (casadi_int *)s->iw, s->cw, 0);
 }}
 
-static int {p}_rollout(const double *x, const double *hist, const double *P, const double *dP,
-                       const double *ddP, const double *u_ff, double *w) {{
-{work_decl(f3, rd)}    arg_{f3}[0] = x; arg_{f3}[1] = hist; arg_{f3}[2] = P; arg_{f3}[3] = dP;
+static int {p}_rollout({p}_state *s, const double *x, const double *hist, const double *P,
+                       const double *dP, const double *ddP, const double *u_ff, double *w) {{
+    const casadi_real *arg_{f3}[{rd['arg']}];
+    casadi_real *res_{f3}[{rd['res']}];
+    arg_{f3}[0] = x; arg_{f3}[1] = hist; arg_{f3}[2] = P; arg_{f3}[3] = dP;
     arg_{f3}[4] = ddP; arg_{f3}[5] = u_ff;
     res_{f3}[0] = w;
-    return {f3}(arg_{f3}, res_{f3}, iw_{f3}, w_{f3}, 0);
+    return {f3}(arg_{f3}, res_{f3}, (casadi_int *)s->iw, s->cw, 0);
 }}
 
 /* One Gauss-Newton step at s->w into s->wn (CondensedRti.step); 1 if the QP's solution is
@@ -230,7 +265,7 @@ static int {p}_gn_step({p}_state *s, const double *lbu, const double *ubu, doubl
     /* H_c afresh on a cold start, with moving rows, or every {P}_REFRESH-th step; kept
        in between (CondensedRti's hessian_refresh; g, E and e are always this step's) */
     int full = s->hcold || {P}_VARYING || s->age >= {P}_REFRESH;
-    if ({p}_condense(s->w, s->params, s->H, s->g, s->E, s->e)) return 0;
+    if ({p}_condense(s, s->w, s->params, s->H, s->g, s->E, s->e)) return 0;
     if (full) memcpy(s->Hk, s->H, sizeof s->H);
     else memcpy(s->H, s->Hk, sizeof s->H);
     for (i = 0; i < {P}_NR; i++) {{           /* rate rows (constant) and the Lyapunov row */
@@ -254,21 +289,11 @@ static int {p}_gn_step({p}_state *s, const double *lbu, const double *ubu, doubl
         s->bu[j] = ubu[j] - U[j];
     }}
     for (i = 0; i < nq; i++) s->sense[i] = s->bl[i] == s->bu[i] ? 5 : 0;   /* equality */
-    s->qp.n = nU; s->qp.m = nq; s->qp.ms = nU;
-    s->qp.H = s->H; s->qp.f = s->g; s->qp.A = s->A;
-    s->qp.bupper = s->bu; s->qp.blower = s->bl; s->qp.sense = s->sense;
-    s->qp.break_points = NULL; s->qp.nh = 0; s->qp.problem_type = 0;
-    if (!s->has_model) {{                 /* the first QP allocates the workspace */
-        flag = setup_daqp_main(&s->qp, &s->work, NULL, 0);
-        s->work.settings = &s->settings;    /* a failed setup has freed all but the settings */
-        if (flag < 0) return 0;
-    }} else {{                               /* refill it: new H, A, g, bounds, no active set */
-        flag = daqp_update_ldp(DAQP_UPDATE_Rinv | DAQP_UPDATE_M | DAQP_UPDATE_v |
-                               DAQP_UPDATE_d | DAQP_UPDATE_sense, &s->work, &s->qp);
-        if (flag < 0) return 0;             /* refused (e.g. an infeasible zero row): DAQP
-                                               keeps the update pending and redoes it next */
-    }}
-    s->has_model = 1;
+    /* refill the workspace init allocated: new H, A, g, bounds, no active set */
+    flag = daqp_update_ldp(DAQP_UPDATE_Rinv | DAQP_UPDATE_M | DAQP_UPDATE_v | DAQP_UPDATE_d |
+                           DAQP_UPDATE_sense, &s->work, &s->qp);
+    if (flag < 0) return 0;             /* refused (e.g. an infeasible zero row): DAQP keeps
+                                           the update pending and redoes it next */
     s->hcold = 0;
     s->age = full ? 1 : s->age + 1;
     memset(&res, 0, sizeof res);
@@ -293,28 +318,42 @@ static int {p}_gn_step({p}_state *s, const double *lbu, const double *ubu, doubl
     return 1;
 }}
 
-int {p}_step({p}_state *s, const double x[8], const double *P, const double *dP,
-             const double *ddP, double u[4], int info[3]) {{
+int {p}_step({p}_state *s, const double x[{P}_NX], const double ref[{P}_REF_LEN],
+             const double u_prev[{P}_NU], double u[{P}_NU], {p}_info *info) {{
     const int nX = {P}_N_X, nU = {P}_N_U, q = {P}_SHIFT;
+    const double *P = ref, *dP = ref + 4 * {P}_N_REF, *ddP = ref + 8 * {P}_N_REF;
     double lo[4], hi[4], lo0[4], hi0[4], u_sat[4], lbu[{P}_N_U], ubu[{P}_N_U], ubg_l;
     double b, au, moved, *u0;
     int i, j, k, n, sat, ok = 1, iters = 0, relaxed_v = 0, *relaxed = &relaxed_v;
+    {p}_info local;
     (void)b; (void)au; (void)sat; (void)u_sat;
-    if ({p}_step_data(x, s->hist, P, dP, ddP, s->params, &s->b, s->u_aux, s->a)) return 1;
+    if (!info) info = &local;
+    info->gn_iterations = info->qp_iterations = info->lyapunov_relaxed = 0;
+    if (!s->has_model) return {P}_ERROR;                     /* init failed or not called */
+    if (!s->primed) {{                /* the command held before: the whole history */
+        for (k = 0; k < {P}_N_HIST; k++) memcpy(s->hist + 4 * k, u_prev, 4 * sizeof(double));
+        s->primed = 1;
+    }} else {{                         /* u_prev held over the last period: q rows of h */
+        memmove(s->hist + 4 * q, s->hist, sizeof(double) * 4 * ({P}_N_HIST - q));
+        for (k = 0; k < q; k++) memcpy(s->hist + 4 * k, u_prev, 4 * sizeof(double));
+    }}
+    if ({p}_step_data(s, x, s->hist, P, dP, ddP, s->params, &s->b, s->u_aux, s->a))
+        return {P}_ERROR;
     for (j = 0; j < 4; j++) {{                                  /* _box */
-        lo[j] = fmax({P}_U_MIN[j], s->hist[j] - {P}_DU_MAX[j]);
-        hi[j] = fmin({P}_U_MAX[j], s->hist[j] + {P}_DU_MAX[j]);
+        lo[j] = fmax({p}_u_min[j], s->hist[j] - {P}_DU_MAX[j]);
+        hi[j] = fmin({p}_u_max[j], s->hist[j] + {P}_DU_MAX[j]);
         u_sat[j] = clip(s->u_aux[j], lo[j], hi[j]);
     }}
 {_lyapunov_c(P, ctrl)}    for (j = 0; j < nU; j++) {{ lbu[j] = {P}_LBU[j]; ubu[j] = {P}_UBU[j]; }}
     for (j = 0; j < 4; j++) {{
-        lbu[j] = fmax({P}_U_MIN[j], lo0[j]);
-        ubu[j] = fmin({P}_U_MAX[j], hi0[j]);
+        lbu[j] = fmax({p}_u_min[j], lo0[j]);
+        ubu[j] = fmin({p}_u_max[j], hi0[j]);
     }}
     s->qp_iters = 0;
     n = s->warm ? 1 : {P}_WARMUP;
     if (!s->warm) {{                       /* cold: the auxiliary law flown over the horizon */
-        if ({p}_rollout(x, s->hist, P, dP, ddP, s->params + {P}_UREF0, s->w)) return 1;
+        if ({p}_rollout(s, x, s->hist, P, dP, ddP, s->params + {P}_UREF0, s->w))
+            return {P}_ERROR;
     }}
     for (i = 0; i < n; i++) {{
         iters = i + 1;
@@ -343,92 +382,116 @@ int {p}_step({p}_state *s, const double x[8], const double *P, const double *dP,
         memcpy(s->w, s->wn, sizeof s->w);
         s->warm = 1;
     }}
-    memmove(s->hist + 4 * q, s->hist, sizeof(double) * 4 * ({P}_N_HIST - q));   /* history */
-    for (k = 0; k < q; k++) memcpy(s->hist + 4 * k, u, 4 * sizeof(double));
-    info[0] = !ok;
-    info[1] = iters;
-    info[2] = relaxed_v;
-    return 0;
-}}
-
-int {p}_step_flat({p}_state *s, const double *in, double *out) {{
-    int info[3], flag = {p}_step(s, in, in + 8, in + 8 + 4 * {P}_N_T, in + 8 + 8 * {P}_N_T, out,
-                                 info);
-    out[4] = info[0];
-    out[5] = info[1];
-    out[6] = info[2];
-    return flag;
+    info->gn_iterations = iters;
+    info->qp_iterations = s->qp_iters;
+    info->lyapunov_relaxed = relaxed_v;
+    return ok ? {P}_OK : {P}_FALLBACK;
 }}
 """
 
 
-def _header(p, art, ctrl, s) -> str:
+def _header(p, art, ctrl, s, work: int, iwork: int) -> str:
     P = p.upper()
-    dts = ", ".join(f"{v:.17g}" for v in ctrl.sample_dt)
     lyap = "none" if ctrl.lyap is None else ctrl.lyap_form
+    nt = s["nt"]
     return f"""/* {p}: the step of quadsyn controller '{art['name']}' (lyapunov_nmpc, solver fast:
  * one condensed Gauss-Newton step per control step, N = {ctrl.N} intervals of {ctrl.h:.6g} s,
  * Lyapunov condition: {lyap}), exported C with DAQP {DAQP_VERSION}.
- * Call {p}_step every {P}_PERIOD_S seconds; {p}_init before the first step (and to reset:
- * {p}_free then {p}_init), {p}_free after the last.
+ * Call {p}_step every {P}_PERIOD_S seconds; {p}_init before the first step (it allocates
+ * DAQP's workspace; to reset: {p}_free then {p}_init), {p}_free after the last.
  *
- * Inputs (SI units, radians):
- *   x[8]   the state now: x, y, z [m], psi [rad] (world frame); u_l, u_m, u_n [m/s] body-frame
- *          velocity, omega [rad/s] yaw rate;
- *   P, dP, ddP [{4 * s['nt']}] the reference pose (x, y, z [m], psi [rad]) and its first and second
- *          time derivatives at t + {P}_SAMPLE_DT[i], i = 0..{s['nt'] - 1}, row-major (n_t x 4).
+ * int {p}_step(s, x, ref, u_prev, u, info): inputs (SI units, radians)
+ *   x[{P}_NX]        the state now: x, y, z [m], psi [rad] (world frame); u_l, u_m, u_n [m/s]
+ *                    body-frame velocity, omega [rad/s] yaw rate;
+ *   ref[{P}_REF_LEN] the reference window: ref[{P}_REF(k, i, c)] is component c (x, y, z [m],
+ *                    psi [rad]) of the reference pose's k-th time derivative (k = 0 pose, 1
+ *                    [m/s, rad/s], 2 [m/s^2, rad/s^2]) at t + {p}_ref_dt_s[i],
+ *                    i = 0..{nt - 1} (the horizon's nodes and the axes' delays);
+ *   u_prev[{P}_NU]   the command applied over the last period: what the previous call
+ *                    returned, or what the autopilot sent instead (it enters the delay
+ *                    prediction and the rate limit). At the first step after {p}_init it is
+ *                    taken as the command held before (the whole history is set to it): 0
+ *                    starts as the Python controller's reset does.
  * Outputs:
- *   u[4]    the command mu_ref = (u_l_ref, u_m_ref, u_n_ref [m/s], omega_ref [rad/s]), body
- *           frame;
- *   info[3] fallback (1: the solve failed and u is the saturated auxiliary input, or the last
- *           command clipped), Gauss-Newton iterations this step, Lyapunov bound relaxed (1).
- * The state holds the commands sent ({P}_N_HIST rows on the grid h), the warm start (the
- * shifted solution) and DAQP's workspace, which the first QP allocates (under 40 blocks) and
- * every later QP refills in place: no allocation after the first step while no row has to be
- * eliminated (no lb == ub). Functions return 0 on success.
- * {p}_step_flat (harness): in = (x, P, dP, ddP), {P}_N_IN numbers; out = (u, info),
- * {P}_N_OUT numbers.
+ *   u[{P}_NU]    the command mu_ref = (u_l_ref, u_m_ref, u_n_ref [m/s], omega_ref [rad/s]),
+ *                body frame, within [{p}_u_min, {p}_u_max] (same units);
+ *   info (may be NULL): Gauss-Newton iterations this step, DAQP iterations (summed), and
+ *                lyapunov_relaxed (1: the Lyapunov bound was relaxed to keep the saturated
+ *                auxiliary input feasible).
+ * Returns {P}_OK, {P}_FALLBACK (the solve failed: u is the saturated auxiliary input, or the
+ * last command clipped; the next step starts cold) or {P}_ERROR (a generated function failed,
+ * or {p}_init did not succeed).
+ * Memory: the state holds the commands applied ({P}_N_HIST rows on the grid h), the warm
+ * start, every work array (CasADi's included: nothing large on the stack) and DAQP's
+ * workspace, which {p}_init allocates and {p}_free releases; a step makes no heap call
+ * (failed solves and equal bound pairs included). Keep the state static: it is
+ * sizeof({p}_state) bytes.
  */
 #ifndef {P}_H
 #define {P}_H
 
 #include "api.h"
 
+#ifdef __cplusplus
+extern "C" {{
+#endif
+
+#define {P}_NX 8                  /* state */
+#define {P}_NU 4                  /* command */
+#define {P}_N {ctrl.N}                  /* prediction horizon [intervals of {ctrl.h:.6g} s] */
+#define {P}_N_REF {nt}              /* reference samples in the window */
+#define {P}_REF_LEN (3 * {P}_N_REF * 4)
+#define {P}_REF(k, i, c) ((((k) * {P}_N_REF) + (i)) * 4 + (c))
 #define {P}_PERIOD_S {float(ctrl.period):.17g}
+#define {P}_OK 0                  /* status codes ({p}_step's return) */
+#define {P}_FALLBACK 2
+#define {P}_ERROR (-1)
 #define {P}_N_HIST {s['rows']}
-#define {P}_N_T {s['nt']}
 #define {P}_N_W {s['n_w']}
 #define {P}_N_P {s['n_p']}
 #define {P}_N_U {s['nU']}
 #define {P}_N_X {s['nX']}
-#define {P}_N_IN {s['n_in']}
-#define {P}_N_OUT {s['n_out']}
-static const double {P}_SAMPLE_DT[{s['nt']}] = {{{dts}}};
+#define {P}_N_A {s['nA']}
+#define {P}_CW_LEN {work}
+#define {P}_IW_LEN {iwork}
+
+extern const double {p}_ref_dt_s[{P}_N_REF];   /* [s] */
+extern const double {p}_u_min[{P}_NU], {p}_u_max[{P}_NU];   /* the command's bounds */
 
 typedef struct {{
-    double hist[{P}_N_HIST * 4];                 /* commands sent, row 0 the latest */
+    int gn_iterations, qp_iterations, lyapunov_relaxed;
+}} {p}_info;
+
+typedef struct {{
+    double hist[{P}_N_HIST * 4];                 /* commands applied, row 0 the latest */
     double w[{P}_N_W], wn[{P}_N_W];              /* linearization point (warm start), next */
-    int warm, has_model, qp_iters, hcold, age;   /* hcold: the next step condenses H_c */
+    int primed, warm, has_model, qp_iters, hcold, age;   /* hcold: condense H_c next */
     DAQPSettings settings;
     double params[{P}_N_P], b, u_aux[4], a[4];
     double H[{P}_N_U * {P}_N_U], Hk[{P}_N_U * {P}_N_U];   /* H_c: this step's, the kept one */
     double g[{P}_N_U], E[{P}_N_X * {P}_N_U], e[{P}_N_X];
-    double A[{s['nA']} * {P}_N_U], bu[{P}_N_U + {s['nA']}], bl[{P}_N_U + {s['nA']}];
-    double dU[{P}_N_U], lam[{P}_N_U + {s['nA']}];
-    int sense[{P}_N_U + {s['nA']}];
+    double A[{P}_N_A * {P}_N_U], bu[{P}_N_U + {P}_N_A], bl[{P}_N_U + {P}_N_A];
+    double dU[{P}_N_U], lam[{P}_N_U + {P}_N_A];
+    int sense[{P}_N_U + {P}_N_A];
+    double cw[{P}_CW_LEN];                       /* the generated functions' work */
+    long long iw[{P}_IW_LEN];
     DAQPWorkspace work;
     DAQPProblem qp;
 }} {p}_state;
 
 int {p}_init({p}_state *s);
 void {p}_free({p}_state *s);
-int {p}_step({p}_state *s, const double x[8], const double *P, const double *dP,
-             const double *ddP, double u[4], int info[3]);
-int {p}_step_data(const double *x, const double *hist, const double *P, const double *dP,
-                  const double *ddP, double *params, double *b, double *u_aux, double *a);
-int {p}_condense(const double *w, const double *params, double *H, double *g, double *E,
-                 double *e);
-int {p}_step_flat({p}_state *s, const double *in, double *out);
+int {p}_step({p}_state *s, const double x[{P}_NX], const double ref[{P}_REF_LEN],
+             const double u_prev[{P}_NU], double u[{P}_NU], {p}_info *info);
+int {p}_step_data({p}_state *s, const double *x, const double *hist, const double *P,
+                  const double *dP, const double *ddP, double *params, double *b,
+                  double *u_aux, double *a);
+int {p}_condense({p}_state *s, const double *w, const double *params, double *H, double *g,
+                 double *E, double *e);
+
+#ifdef __cplusplus
+}}
+#endif
 
 #endif
 """
@@ -447,27 +510,79 @@ def export_nmpc(art: dict, ctrl, folder: Path) -> dict:
     cd = generate(cond, f"{p}_cond", folder)
     rd = generate(roll, f"{p}_roll", folder)
     s = sizes(ctrl)
-    (folder / f"{p}.h").write_text(_header(p, art, ctrl, s))
-    (folder / f"{p}.c").write_text(_source(p, ctrl, s, sd, cd, rd, Jr))
-    daqp = copy_daqp(folder)
-    (folder / "Makefile").write_text(makefile(p, [f"{p}.c", f"{p}_data.c", f"{p}_cond.c",
-                                                  f"{p}_roll.c"], daqp=True))
-    (folder / "harness.c").write_text(harness(p))
-    return {"prefix": p, "n_in": s["n_in"], "n_out": s["n_out"], "period_s": float(ctrl.period),
+    work = max(d["w"] for d in (sd, cd, rd)) + 1          # the three run one after the other
+    iwork = max(d["iw"] for d in (sd, cd, rd)) + 1
+    (folder / f"{p}.h").write_text(prefix_daqp(_header(p, art, ctrl, s, work, iwork), p,
+                                               "daqp/"))
+    (folder / f"{p}.c").write_text(prefix_daqp(_source(p, ctrl, s, sd, cd, rd, Jr), p, "daqp/"))
+    daqp = copy_daqp(folder, p)
+    lay = layout(p, s["nt"])
+    inputs, outputs = record(ctrl)
+    steps = write_test_data(folder, inputs, outputs)
+    files = [f"{p}.h", f"{p}.c"] + [f"{p}_{f}.{e}" for f in ("data", "cond", "roll")
+                                    for e in ("c", "h")]
+    emit(folder, lay, files, daqp["sources"], title=f"lyapunov_nmpc controller '{art['name']}'",
+         recorded=f"{steps} steps of {ctrl.period:g} s of the controller flying its own model "
+                  "from hover at (0, 0, 1) m along the paper's Table 2 Lissajous, cold start "
+                  "included")
+    return {"prefix": p, "nx": 8, "nu": 4, "n": int(ctrl.N), "n_ref": s["nt"],
+            "ref_len": 12 * s["nt"], "period_s": float(ctrl.period),
             "sample_dt": np.asarray(ctrl.sample_dt).tolist(), **{k: s[k] for k in s},
-            "qp_solver": {"name": "daqp", **daqp},
+            "work_doubles": work, "qp_solver": {"name": "daqp", **daqp}, "test_steps": steps,
             "not_exported": "deadline: realtime (the fallback on a late solve): the C step "
                             "keeps the iteration budget; the flight computer times it"}
 
 
+def layout(p: str, nt: int) -> Layout:
+    """The harness's and the example's view of an NMPC step."""
+    P = p.upper()
+    return Layout(
+        prefix=p, inputs=8 + 12 * nt + 4, n_real=4, n_exact=2, n_info=1,
+        call=f"""    {p}_info info;
+    st = {p}_step(&s, in, in + {P}_NX, in + {P}_NX + {P}_REF_LEN, out, &info);
+    out[4] = st;
+    out[5] = info.lyapunov_relaxed;
+    out[6] = info.gn_iterations;""",
+        example=f"""        for (i = 0; i < {P}_N_REF; i++) {{     // hold 1 m ahead, 1 m up
+            ref[{P}_REF(0, i, 0)] = 1.0;
+            ref[{P}_REF(0, i, 2)] = 1.0;
+        }}""",
+        example_call=f"        st = {p}_step(&state_, x, ref, u_prev, u, nullptr);",
+        columns=("u_l_ref", "u_m_ref", "u_n_ref", "omega_ref", "status", "lyapunov_relaxed",
+                 "gn_iterations"))
+
+
 def step_inputs(ctrl, t, x, ref) -> np.ndarray:
-    """The step_flat inputs at t: the state and the reference samples the Python step reads."""
+    """The step's inputs at t (x, the reference window, u_prev) as the Python step reads them
+    (u_prev: the command it returned last, zeros before the first)."""
     P, dP, ddP = ref.eval(t + ctrl.sample_dt)
-    return np.concatenate([np.asarray(x, float), np.ravel(P), np.ravel(dP), np.ravel(ddP)])
+    return np.concatenate([np.asarray(x, float), np.ravel(P), np.ravel(dP), np.ravel(ddP),
+                           ctrl.history[0]])
+
+
+FALLBACK = 2        # {P}_FALLBACK
 
 
 def step_outputs(ctrl, u) -> np.ndarray:
-    """What step_flat returns, from the Python step just taken."""
+    """The harness's output line of the Python step just taken."""
     d = ctrl.diagnostics
-    return np.concatenate([np.asarray(u, float), [float(d["fallback"]), d["iterations"],
-                                                  float(d["lyapunov_relaxed"])]])
+    return np.concatenate([np.asarray(u, float), [FALLBACK * float(d["fallback"]),
+                                                  float(d["lyapunov_relaxed"]),
+                                                  d["iterations"]]])
+
+
+RECORD_S = 2.0
+
+
+def record(ctrl) -> tuple[np.ndarray, np.ndarray]:
+    """The export's test data: the steps of a closed-loop run of the Python controller on its
+    own model along Table 2 (as the baseline exports)."""
+    from ..sim.closed_loop import simulate
+    from ..sim.references import Lissajous
+    from .baseline import TABLE2
+    from .record import Recorder
+    rec = Recorder(ctrl, step_inputs, step_outputs)
+    simulate(ctrl.model, rec, Lissajous(*TABLE2), np.array([0, 0, 1.0, 0, 0, 0, 0, 0]),
+             RECORD_S, 0.01)
+    ctrl.reset()
+    return np.array(rec.rows_in), np.array(rec.rows_out)
