@@ -1,14 +1,19 @@
 """``quadsyn export CONTROLLER_YAML --out DIR``: a controller's step as a self-contained C library.
 
-The folder holds the controller's header (input/output layout and units), its C sources
-(CasADi code generation plus a small hand-written wrapper), a ``Makefile`` building
-``lib<prefix>.a`` and ``harness`` (replays recorded step inputs, prints the outputs and the step
-time) and ``export.json`` (what was exported, the layout, and what was not). Families:
+The folder holds the controller's header (``extern "C"``; sizes, status codes, the step's
+arrays and their units), its C sources (CasADi code generation plus a hand-written wrapper; DAQP,
+every name prefixed, for the MPCs), the harness with the Python controller's recorded steps, a
+PX4-style C++ caller, a ``Makefile`` (``make test``: the recorded check, the heap calls of the
+steps, the example), a ``README.md`` and ``export.json`` (what was exported, the layout, and
+what was not). Families:
 
 - ``kinematic``, ``dynamic_compensation``, ``flown_law``: the whole step (prediction over the
-  delays + law).
+  delays + law), :mod:`quadsyn.export.baseline`.
 - ``lyapunov_nmpc``: see :mod:`quadsyn.export.nmpc`.
 - ``linear_mpc``: see :mod:`quadsyn.export.linear_mpc`.
+
+Shared parts: :mod:`.c_files` (code generation, prefixes), :mod:`.daqp_copy` (the prefixed DAQP
+copy), :mod:`.harness` (harness, example, Makefile, test data, README).
 """
 
 from __future__ import annotations

@@ -121,7 +121,7 @@ def _source(p: str, ctrl, sizes: dict, backward: bool = False) -> str:
     tau = ", ".join(f"{v:.17g}" for v in ctrl.tau)
     args, keep = "", ""
     if backward:                         # the law's own state: previous mu_c, started
-        args = (f"\n    arg[5] = s->mu_c_prev; arg[6] = &s->started; res[1] = mu_c;")
+        args = "\n    arg[5] = s->mu_c_prev; arg[6] = &s->started; res[1] = mu_c;"
         keep = ("    memcpy(s->mu_c_prev, mu_c, sizeof(double) * 4);"
                 "                      /* for the next step */\n"
                 "    s->started = 1.0;\n")

@@ -88,10 +88,14 @@ def prefix_daqp(text: str, prefix: str, include_dir: str = "") -> str:
     text = _INCLUDE.sub(lambda m: f'#include "{include_dir}{prefix}_daqp_{m.group(1)}.h"'
                         if m.group(1) in heads else m.group(0), text)
     names = daqp_names()
-    up = prefix.upper()
-    return re.sub(r"\b[A-Za-z_]\w*\b", lambda m: m.group(0) if m.group(0) not in names else
-                  (f"{up}_{m.group(0)}" if m.group(0).isupper() or m.group(0).startswith("DAQP_") else
-                   f"{prefix}_{m.group(0)}"), text)
+
+    def rename(m):
+        n = m.group(0)
+        if n not in names:
+            return n
+        return f"{prefix.upper()}_{n}" if n.isupper() or n.startswith("DAQP_") else \
+            f"{prefix}_{n}"
+    return re.sub(r"\b[A-Za-z_]\w*\b", rename, text)
 
 
 def copy_daqp(folder: Path, prefix: str) -> dict:

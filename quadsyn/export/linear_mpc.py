@@ -291,7 +291,7 @@ def layout(p: str) -> Layout:
         out[8 + i] = info.status[i];
         out[12 + i] = info.iterations[i];
     }}""",
-        example=f"""        for (i = 0; i < 4; i++) x[i] = 0.0;      // hover at the origin, level
+        example="""        // the state held at hover at the origin, level (x = 0)
         ref[0] = 1.0;                            // 1 m ahead, 1 m up, yaw 0
         ref[2] = 1.0;""",
         example_call=f"        st = {p}_step(&state_, x, ref, u, nullptr);",
@@ -357,10 +357,13 @@ def _header(p, art, ctrl, dims, types) -> str:
     frame = "heading frame (velocity and position rotated by Rz(-yaw))" if ctrl.heading \
         else "world frame"
     af = ctrl.airframe
+    lo_n, hi_n = af.k_F * af.u_min, af.k_F * af.u_max
+    n_max = max(d["N"] for d in dims.values())
     return f"""/* {p}: the step of quadsyn controller '{art['name']}' (linear_mpc: four
- * decoupled subsystem MPCs on the rigid-body model of airframe '{af.name}', Ts = {ctrl.period:g} s),
- * exported C with DAQP {DAQP_VERSION}. Call {p}_step every {P}_PERIOD_S seconds, {p}_init once
- * before (it allocates DAQP's workspaces; {p}_free then {p}_init to reset), {p}_free after.
+ * decoupled subsystem MPCs on the rigid-body model of airframe '{af.name}',
+ * Ts = {ctrl.period:g} s), exported C with DAQP {DAQP_VERSION}. Call {p}_step every
+ * {P}_PERIOD_S seconds, {p}_init once before (it allocates DAQP's workspaces; {p}_free then
+ * {p}_init to reset), {p}_free after.
  *
  * int {p}_step(s, x, ref, u, info): inputs (SI units, radians)
  *   x[{P}_NX]   the plant state: body rates w_alpha, w_beta, w_gamma [rad/s]; Euler angles
@@ -372,7 +375,7 @@ def _header(p, art, ctrl, dims, types) -> str:
  *   u[{P}_NU]   the four motor commands in the airframe's input unit, per motor: thrust
  *               {P}_K_F * u [N] ({P}_K_F = {af.k_F:g} N per unit), yaw reaction moment
  *               {P}_K_M * u [N m]; u = clip(u_s + T^-1 dv, {P}_U_MIN, {P}_U_MAX) (the
- *               range [{af.u_min:g}, {af.u_max:g}] units = [{af.k_F * af.u_min:g}, {af.k_F * af.u_max:g}] N per motor), u_s =
+ *               range [{af.u_min:g}, {af.u_max:g}] units = [{lo_n:g}, {hi_n:g}] N per motor), u_s =
  *               {p}_u_hover (hover);
  *   info (may be NULL):
  *     dv[4]         the virtual inputs (F [N], M_alpha, M_beta, M_gamma [N m]) as deviations
@@ -400,7 +403,7 @@ extern "C" {{
 
 #define {P}_NX 12                 /* plant state */
 #define {P}_NU 4                  /* motor commands */
-#define {P}_N {max(d['N'] for d in dims.values())}                  /* prediction horizon [periods] (the longest subsystem's) */
+#define {P}_N {n_max}                  /* horizon [periods], the longest subsystem's */
 #define {P}_N_REF 1               /* reference samples: the pose now */
 #define {P}_REF_LEN 4
 #define {P}_PERIOD_S {float(ctrl.period):.17g}
