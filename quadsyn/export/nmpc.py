@@ -25,7 +25,7 @@ one DAQP workspace (allocated by ``<p>_init``, set up on a placeholder QP of the
 refills it with the new H, A, g and bounds at every QP, with an empty working set, so no step
 calls the heap (counted by the harness with wrapped ``malloc``/``free``: refused QPs, failed
 solves and equal bound pairs included). CasADi's work arrays are in the state, not on the
-stack (the condensing's is tens of thousands of doubles).
+stack (the condensing's is tens of thousands of doubles); its scalars stay on the stack.
 ``deadline: realtime`` (a solve slower than the budget falls back) is the flight computer's to
 enforce: the C step has the iteration budget only.
 
@@ -422,10 +422,11 @@ def _header(p, art, ctrl, s, work: int, iwork: int) -> str:
  * last command clipped; the next step starts cold) or {P}_ERROR (a generated function failed,
  * or {p}_init did not succeed).
  * Memory: the state holds the commands applied ({P}_N_HIST rows on the grid h), the warm
- * start, every work array (CasADi's included: nothing large on the stack) and DAQP's
- * workspace, which {p}_init allocates and {p}_free releases; a step makes no heap call
- * (failed solves and equal bound pairs included). Keep the state static: it is
- * sizeof({p}_state) bytes.
+ * start, every work array (CasADi's included) and DAQP's workspace, which {p}_init allocates
+ * and {p}_free releases; a step makes no heap call (failed solves and equal bound pairs
+ * included). Keep the state static: it is sizeof({p}_state) bytes. The generated functions
+ * keep their scalars on the stack (kilobytes for the condensing: size the flight task's stack
+ * with the compiler's -fstack-usage).
  */
 #ifndef {P}_H
 #define {P}_H

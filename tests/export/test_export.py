@@ -71,11 +71,13 @@ class Built:
 
     def build_cxx(self):
         """The export built again in a copy, quadsyn's files compiled by ``g++ -x c++`` (DAQP
-        as C), then ``make test``: the make output."""
+        as C: its objects, compiled by cc, are kept), then ``make test``: the make output."""
         if self.cxx is None:
             dst = self.folder.parent / (self.folder.name + ".cxx")
             shutil.copytree(self.folder, dst)
-            assert _make(dst, "clean").returncode == 0
+            for f in [*dst.glob("*.o"), *dst.glob("*.a"), dst / "harness",
+                      dst / "harness_alloc", dst / "example"]:
+                f.unlink()
             proc = _make(dst, *CXX_MAKE, "test")
             assert proc.returncode == 0, proc.stdout + proc.stderr
             assert "warning" not in proc.stderr, proc.stderr
@@ -369,6 +371,9 @@ def test_exported_linear_mpc_step_equals_python_on_a_closed_loop_run(exports, st
     assert code == 0 and counts["step_allocs"] == counts["step_frees"] == 0
 
 
+# what an export may take from the C library (libc, libm): nothing else is unprefixed
+C_LIBRARY = set("""malloc calloc realloc free memcpy memmove memset sqrt fabs fmax fmin exp log
+pow sin cos sincos tan atan atan2 tanh sinh cosh asin acos floor ceil""".split())
 FAMILIES = {"kin": "kinematic", "dyn.flown": "dynamic compensation", "lmpc": "linear MPC",
             "nmpc": "NMPC"}
 
@@ -386,8 +391,9 @@ def family_export(exports, baselines, name):
 def test_export_builds_as_cxx_and_every_global_name_is_prefixed(exports, baselines, name):
     """Per family: quadsyn's files compiled as C++ (``g++ -x c++ -Wall -Wextra -Werror``,
     DAQP as C99) pass ``make test`` (harness check, 0 heap calls in the steps, the example);
-    ``nm`` finds no global symbol of the library without the prefix and no undefined one
-    outside the C library; every macro the header defines (DAQP's included) is prefixed."""
+    ``nm`` finds no global symbol of the library (C and C++ builds) without the prefix and no
+    undefined one but the C library's; every macro the header defines (DAQP's included) is
+    prefixed."""
     built = family_export(exports, baselines, name)
     p = built.p
     dst, out = built.build_cxx()
@@ -404,9 +410,10 @@ def test_export_builds_as_cxx_and_every_global_name_is_prefixed(exports, baselin
         undefined = re.findall(r"^\s+U (\S+)$", subprocess.run(
             ["nm", "-g", "--undefined-only", lib], capture_output=True, text=True,
             check=True).stdout, re.M)
-        assert not [n for n in undefined if "daqp" in n.lower() and not n.startswith(p)]
+        outside = sorted({n for n in undefined if not n.startswith(p + "_")})
+        assert set(outside) <= C_LIBRARY, outside
         print(f"nm {folder.name}/lib{p}.a: {len(names)} global symbols, all {p}_*; "
-              f"undefined: {sorted(set(undefined))}")
+              f"undefined outside it: {outside}")
     probe = built.folder / "macros.c"
     probe.write_text(f'#include "{p}.h"\n')
     base = built.folder / "base.c"
