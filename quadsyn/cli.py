@@ -12,8 +12,9 @@ import typer
 
 from .errors import QuadsynError
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
-                  help="quadsyn: flight logs -> identified model -> controllers -> validation.")
+app = typer.Typer(no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="quadsyn: flight logs -> identified model -> controllers -> validation. "
+                  "Every command takes --json (one JSON summary on stdout).")
 
 RECIPE = typer.Argument(..., help="The recipe YAML file describing the pipeline.")
 OUT = typer.Option(None, "--out", help="Folder for this stage's artifacts "
@@ -39,11 +40,21 @@ QUIET = typer.Option(False, "--quiet", "-q", help="No progress on stderr (for sc
 _options = {"quiet": False, "progress": False}
 
 
+def _show_version(value: bool) -> None:
+    if value:
+        from . import __version__
+        print(f"quadsyn {__version__}")
+        raise typer.Exit()
+
+
 @app.callback()
 def _main_options(quiet: bool = QUIET,
                   show: bool = typer.Option(False, "--progress", help="Progress as plain lines "
                                             "on stderr even when it is not a terminal (on a "
-                                            "terminal it is shown as bars anyway).")):
+                                            "terminal it is shown as bars anyway)."),
+                  version: bool = typer.Option(False, "--version", is_eager=True,
+                                               callback=_show_version,
+                                               help="Print quadsyn's version and exit.")):
     """quadsyn: flight logs -> identified model -> controllers -> validation."""
     _options["quiet"], _options["progress"] = quiet, show
 
@@ -237,12 +248,42 @@ def report_cmd(run_dirs: list[Path] = typer.Argument(..., help="Run folders (run
 
 @app.command("check")
 def check_cmd(recipe: Path = RECIPE):
-    """Parse and check the whole recipe (keys, values, cross-references, files); run nothing."""
+    """Parse and check the whole recipe (keys, values, cross-references, files) and look inside
+    the logs identify reads (the columns, variables or topics it needs); run nothing."""
     def stage():
+        from .cli_json import RESULT
+        from .logs.inspect import check_entry
         from .recipe import load_recipe
         r = load_recipe(recipe)
+        entries = (*r.identify.log_entries, *r.identify.validation_entries) \
+            if r.identify is not None else ()
+        for e in entries:
+            check_entry(e)
         n = len(r.validate.scenarios) if r.validate is not None else 0
+        RESULT.update(recipe=str(recipe), controllers=[c.name for c in r.controllers],
+                      scenarios=[s.name for s in r.validate.scenarios] if r.validate else [],
+                      logs=[str(e.path) for e in entries])
         print(f"{recipe}: ok ({len(r.controllers)} controllers, {n} scenarios)")
+    _guard(stage)
+
+
+@app.command("inspect")
+def inspect_cmd(log: Path = typer.Argument(..., help="A flight log: CSV, MATLAB .mat (v5 or "
+                                           "v7.3), PX4 .ulg, ROS 1 .bag or a ROS 2 bag folder."),
+                fmt: str = typer.Option("auto", "--format", help="The log's format: auto "
+                                        "(from the name), csv, mat, ulog or rosbag.")):
+    """Show what a log holds (signals or topics, duration, rates, gaps) and what identify would
+    read from it or miss; write nothing."""
+    def stage():
+        from .cli_json import RESULT
+        from .logs.inspect import inspect_log, render
+        from .logs.readers import FORMATS
+        if fmt not in FORMATS:
+            raise QuadsynError(f"--format should be one of {', '.join(FORMATS)} but is {fmt!r}")
+        summary = inspect_log(log, fmt)
+        RESULT.update(summary, verdict=summary["identify"]["verdict"])
+        for line in render(summary):
+            print(line)
     _guard(stage)
 
 
@@ -281,6 +322,14 @@ def export_cmd(controller: Path = typer.Argument(..., help="A synthesized contro
               "and harness)")
     _guard(stage)
 
+
+def _add_json() -> None:
+    """--json on every command defined above (quadsyn.cli_json)."""
+    from .cli_json import add_json_option
+    add_json_option(app)
+
+
+_add_json()
 
 SIGPIPE_EXIT = 128 + 13     # as a shell reports a tool ended by SIGPIPE (`yes | head -1`)
 

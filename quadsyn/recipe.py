@@ -14,10 +14,20 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .checks import check_choice, check_file, check_float, check_keys, check_name, short
+from .checks import (
+    check_choice,
+    check_file,
+    check_float,
+    check_keys,
+    check_name,
+    closest_hint,
+    short,
+)
 from .errors import QuadsynError, RecipeError
 from .identify.fit import DELAY_MAX_S
 from .logs.readers import FORMATS, ULOG_TOPICS
+from .logs.rosbag import ROLES
+from .logs.ulog_map import ULOG_FIELDS
 from .models.velocity import AXES, MODEL_DELAY_MAX_S
 from .safe_yaml import load_yaml
 from .scenario import Scenario, ValidateConfig, ValidateContext  # noqa: F401  (re-exported)
@@ -28,21 +38,64 @@ TOP_KEYS = ("name", "vehicle", "simulate_log", "identify", "model", "synthesize"
 ULOG_MULTI_ID_MAX = 255          # a ULog multi_id is one byte
 ESTIMATORS = ("least_squares", "instrumental")
 STRUCTURES = ("diagonal", "full", "second_order")
-LOG_MAPPINGS = ("columns", "variables", "topics", "instances")   # one per log format
+LOG_MAPPINGS = ("columns", "variables", "topics", "instances", "fields")
+MAPPING_FORMATS = {"columns": {"csv"}, "variables": {"mat"}, "topics": {"rosbag", "ulog"},
+                   "instances": {"ulog"}, "fields": {"ulog"}}   # the formats each applies to
 ENTRY_DEFAULTS = ("format", *LOG_MAPPINGS, "time")   # identify keys that are each log's default
 
 
-@described("mapping", "role (commands, odometry, pose, velocity, desired) -> topic or "
-                      "{topic, frame}")
+def _hint(name, allowed) -> str:
+    hint = closest_hint(name, allowed)
+    return f" ({hint})" if hint else ""
+
+
+@described("mapping", "rosbag: role (commands, odometry, pose, velocity, desired) -> topic or "
+                      "{topic, frame}; ulog: topic quadsyn reads -> the log's topic")
 def _topic_map(value, key: str) -> dict:
-    """role -> topic name, or -> {topic, frame} (checked further by the bag reader)."""
+    """role -> topic name, or -> {topic, frame} (ROS bags, checked further by the bag reader);
+    a ULog topic quadsyn reads -> the log's topic name. Each key is one or the other (the sets
+    are disjoint: one mapping can serve bags and ULogs)."""
     ok = isinstance(value, dict) and all(
         isinstance(k, str) and (isinstance(v, str) or (isinstance(v, dict) and all(
             isinstance(x, str) for x in v.values()))) for k, v in value.items())
     if not ok:
         raise RecipeError(f"{key} should map roles (commands, odometry, pose, velocity, desired) "
-                          "to topic names or {topic, frame} mappings")
+                          "to topic names or {topic, frame} mappings, or ULog topics to the "
+                          "log's topic names")
+    for k, v in value.items():
+        if k not in ROLES and k not in ULOG_FIELDS:
+            raise RecipeError(f"{key}: unknown key {short(k)} (ROS bag roles: "
+                              f"{', '.join(ROLES)}; ULog topics: {', '.join(ULOG_FIELDS)})"
+                              f"{_hint(k, (*ROLES, *ULOG_FIELDS))}")
+        if k in ULOG_FIELDS and not isinstance(v, str):
+            raise RecipeError(f"{key}.{k} should be the log's topic name but is {short(v)}")
     return {k: (dict(v) if isinstance(v, dict) else v) for k, v in value.items()}
+
+
+@described("mapping", "ULog topic quadsyn reads -> {field quadsyn reads -> the log's field}")
+def _field_map(value, key: str) -> dict:
+    """ULog topic -> {field -> the log's field name} (see :mod:`quadsyn.logs.ulog_map`)."""
+    if not isinstance(value, dict):
+        raise RecipeError(f"{key} should map ULog topics to {{field: the log's field}} mappings "
+                          f"but is {short(value)}")
+    out = {}
+    for name, mapping in value.items():
+        if name not in ULOG_FIELDS:
+            raise RecipeError(f"{key}: unknown topic {short(name)} (quadsyn reads "
+                              f"{', '.join(ULOG_FIELDS)}){_hint(name, ULOG_FIELDS)}")
+        if not isinstance(mapping, dict) or not mapping:
+            raise RecipeError(f"{key}.{name} should map field names to the log's field names "
+                              f"but is {short(mapping)}")
+        for field_name, target in mapping.items():
+            if field_name not in ULOG_FIELDS[name]:
+                raise RecipeError(f"{key}.{name}: unknown field {short(field_name)} (quadsyn "
+                                  f"reads {', '.join(ULOG_FIELDS[name])})"
+                                  f"{_hint(field_name, ULOG_FIELDS[name])}")
+            if not isinstance(target, str) or not target:
+                raise RecipeError(f"{key}.{name}.{field_name} should be the log's field name "
+                                  f"but is {short(target)}")
+        out[name] = dict(mapping)
+    return out
 
 
 @described("mapping", f"ULog topic -> multi_id 0..{ULOG_MULTI_ID_MAX}")
@@ -83,7 +136,8 @@ class LogEntry(Spec):
                            doc="csv: canonical name -> column in the file")
     variables: dict = option(optional(name_map(), {}), {},
                              doc="mat: canonical name -> 'var' or 'var[row]'")
-    topics: dict = option(optional(_topic_map, {}), {}, doc="rosbag: role -> topic")
+    topics: dict = option(optional(_topic_map, {}), {},
+                          doc="rosbag: role -> topic; ulog: topic quadsyn reads -> the log's")
     time: str = option(choice("measured", "nominal"), "measured",
                        doc="measured: the logged timestamps; nominal: a fixed dt")
     key: str = internal("identify.logs")
@@ -91,12 +145,15 @@ class LogEntry(Spec):
     instances: dict = option(optional(_instance_map, {}), {},
                              doc="ulog: topic name -> multi_id of the instance to read")
     given: tuple[str, ...] = internal(())            # every key the entry itself gave
+    fields: dict = option(optional(_field_map, {}), {},
+                          doc="ulog: topic -> {field quadsyn reads -> the log's field}")
 
 
 @described("list", "file paths or log mappings (see identify.logs[i])", spec=LogEntry)
 def _log_list(value, key: str) -> tuple[LogEntry, ...]:
-    """Each entry a path or a mapping {path, format, columns | variables | topics | instances,
-    time}; paths are resolved and checked by :meth:`IdentifyConfig.check`."""
+    """Each entry a path or a mapping {path, format, columns | variables | topics |
+    topics, fields, instances, time}; paths are resolved and checked by
+    :meth:`IdentifyConfig.check`."""
     if isinstance(value, (str, dict)):
         value = [value]
     if not isinstance(value, list):
@@ -108,9 +165,10 @@ def _log_list(value, key: str) -> tuple[LogEntry, ...]:
         v = {"path": v} if isinstance(v, str) else v
         entry = LogEntry.parse(v, k)
         explicit = tuple(m for m in LOG_MAPPINGS if m in v)
-        if len(explicit) > 1:
-            raise RecipeError(f"{k}: give one of columns (csv), variables (mat), topics "
-                              f"(rosbag) or instances (ulog), not {' and '.join(explicit)}")
+        if explicit and not set.intersection(*(MAPPING_FORMATS[m] for m in explicit)):
+            raise RecipeError(f"{k}: give the mappings of one format: columns (csv), variables "
+                              "(mat), topics (rosbag), or topics, fields and instances (ulog); "
+                              f"not {' and '.join(explicit)}")
         out.append(entry.replace(key=k, explicit=explicit, given=tuple(v)))
     return tuple(out)
 
@@ -168,12 +226,15 @@ class IdentifyConfig(Spec):
         None, doc="upper bound of the delay search (null: adaptive)", unit="s")
     disturbance: str = option(choice("gauss_markov", "spectral", "none"), "gauss_markov",
                               doc="the disturbance model fitted to the residuals")
-    topics: dict = option(optional(_topic_map, {}), {}, doc="rosbag: role -> topic")
+    topics: dict = option(optional(_topic_map, {}), {},
+                          doc="rosbag: role -> topic; ulog: topic quadsyn reads -> the log's")
     estimator: str = option(choice(*ESTIMATORS), "least_squares",
                             doc="least_squares, or instrumental (the desired trajectory as "
                                 "instrument)")
     instances: dict = option(optional(_instance_map, {}), {},
                              doc="ulog: topic name -> multi_id of the instance to read")
+    fields: dict = option(optional(_field_map, {}), {},
+                          doc="ulog: topic -> {field quadsyn reads -> the log's field}")
 
     def check(self, key, ctx):
         if self.estimator == "instrumental" and self.structure != "diagonal":

@@ -30,7 +30,7 @@ LAYERS = (
     ("recipe", "scenario", "provenance", "synthetic", "simulate_log_spec"),
     ("report",),
     ("stages",),
-    ("cli", "api", "recipe_docs"),
+    ("cli", "cli_json", "api", "recipe_docs", "__main__"),
 )
 ANYWHERE = {"__version__"}          # names of quadsyn/__init__.py any module may import
 

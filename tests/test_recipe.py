@@ -205,8 +205,20 @@ CASES = [
      r"identify\.logs\[0\]\.instances\.vehicle_attitude should be an instance number"),
     ("identify", patched(IDENT, (("identify", "logs"), [
         {"path": "bad.csv", "columns": {}, "instances": {"vehicle_attitude": 0}}])),
-     r"identify\.logs\[0\]: give one of columns \(csv\), variables \(mat\), topics "
-     r"\(rosbag\) or instances \(ulog\), not columns and instances"),
+     r"identify\.logs\[0\]: give the mappings of one format: columns \(csv\), variables "
+     r"\(mat\), topics \(rosbag\), or topics, fields and instances \(ulog\); not columns "
+     r"and instances"),
+    ("identify", patched(IDENT, (("identify", "logs"), [
+        {"path": "bad.csv", "variables": {}, "fields": {"vehicle_attitude": {"q[0]": "q0"}}}])),
+     r"identify\.logs\[0\]: give the mappings of one format: .*; not variables and fields"),
+    ("identify", patched(IDENT, (("identify", "topics"), {"comands": "/cmd"})),
+     r"identify\.topics: unknown key 'comands' \(ROS bag roles: .*\) \(did you mean "
+     r"'commands'\?\)"),
+    ("identify", patched(IDENT, (("identify", "fields"), {"trajectory_setpoint": {"v_x": "a"}})),
+     r"identify\.fields\.trajectory_setpoint: unknown field 'v_x' \(quadsyn reads timestamp, "
+     r"vx, vy, vz, yawspeed\) \(did you mean 'vx'\?\)"),
+    ("identify", patched(IDENT, (("identify", "fields"), {"vehicle_attitude": {"q[0]": 3}})),
+     r"identify\.fields\.vehicle_attitude\.q\[0\] should be the log's field name but is 3"),
     # -- missing files ---------------------------------------------------------------------------
     ("file", patched(VELOCITY, (("model",), "missing.yaml")),
      r"model: file .*missing\.yaml does not exist \(expected a model\.yaml\)"),

@@ -1,4 +1,4 @@
-"""MATLAB (.mat, v5) flight logs: the M100 layout, or any layout named by ``variables:``.
+"""MATLAB (.mat, v5 or v7.3) flight logs: the M100 layout, or any layout named by ``variables:``.
 
 ``variables`` maps canonical signals (``t`` or ``dt``; ``x, y, z, psi``; body ``u_l, u_m, u_n,
 omega`` or world ``vx, vy, vz, psi_rate``; ``u_l_ref ... omega_ref``; optionally the desired
@@ -8,6 +8,9 @@ a row index where the variable is a matrix (``"h[0]"``). A matrix is indexed alo
 dimension (MATLAB logs keep one signal per row). ``dt`` is a variable of sample periods: time is
 their running sum, dt[k] being the period from sample k to k+1. Signals of unequal length are
 cut to the shortest, with a warning that names them.
+
+A v7.3 file (HDF5) is read with h5py (:mod:`quadsyn.logs.matlab_h5`) into the layout scipy
+gives a v5 file; everything after :func:`load_mat` is the same for both.
 """
 
 from __future__ import annotations
@@ -41,11 +44,13 @@ def _loadmat_child(path: str, conn) -> None:
     import faulthandler
 
     import scipy.io as sio
+
+    from .matlab_h5 import is_v73, load_mat73
     faulthandler.disable()                # a crash here is expected on corrupt files: no dump
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")   # duplicated 'None' variables in the M100 files
-            conn.send(("ok", sio.loadmat(path)))
+            conn.send(("ok", load_mat73(path) if is_v73(path) else sio.loadmat(path)))
     except Exception as exc:  # scipy raises several unrelated types for corrupt files
         conn.send(("error", f"{type(exc).__name__}: {exc}"[:200]))
     finally:
@@ -55,7 +60,8 @@ def _loadmat_child(path: str, conn) -> None:
 def load_mat(path: Path) -> dict:
     """The variables of a .mat file, read in a child process.
 
-    scipy's MATLAB reader can die of a bus error or segmentation fault on a corrupt file (found
+    A v5 file is read by scipy, a v7.3 (HDF5) file by h5py. scipy's MATLAB reader can die of
+    a bus error or segmentation fault on a corrupt file (found
     by the hostile-input tests); in a forked child that becomes a LogError instead of the loss
     of the whole command.
     """

@@ -36,7 +36,8 @@ SNIFF_BLOCK_BYTES = 4096
 SNIFF_BLOCKS = 16              # the first block, the last, and 14 spread evenly between
 CONTROL_MAX = 0.01             # fraction of control bytes (other than tab, CR, LF) a text has
 _TEXT_BYTES = bytes(range(32, 256)) + b"\t\n\r"
-_MAPPING_FORMAT = {"columns": "csv", "variables": "mat", "topics": "rosbag", "instances": "ulog"}
+_MAPPING_FORMAT = {"columns": ("csv",), "variables": ("mat",), "topics": ("rosbag", "ulog"),
+                   "instances": ("ulog",), "fields": ("ulog",)}
 
 
 def read_entry(entry) -> FlightLog:
@@ -47,15 +48,36 @@ def read_entry(entry) -> FlightLog:
     """
     fmt = resolve_format(Path(entry.path), entry.format)
     for m in entry.explicit:
-        if _MAPPING_FORMAT[m] != fmt:
-            raise LogError(f"{entry.path}: {entry.key}.{m} applies to {_MAPPING_FORMAT[m]} logs "
-                           f"but this log is {fmt}")
+        if fmt not in _MAPPING_FORMAT[m]:
+            raise LogError(f"{entry.path}: {entry.key}.{m} applies to "
+                           f"{' and '.join(_MAPPING_FORMAT[m])} logs but this log is {fmt}")
+    topics = format_topics(entry.path, entry.topics, fmt, f"{entry.key}.topics",
+                           "topics" in entry.explicit)
     return read_log(entry.path, fmt, entry.columns if fmt == "csv" else None, entry.time,
                     variables=entry.variables if fmt == "mat" else None,
-                    topics=entry.topics if fmt == "rosbag" else None,
+                    topics=topics if fmt in ("rosbag", "ulog") else None,
                     instances=entry.instances if fmt == "ulog" else None, key=entry.key,
                     instances_key=f"{entry.key}.instances" if "instances" in entry.explicit
-                    else "identify.instances")
+                    else "identify.instances",
+                    fields=getattr(entry, "fields", None) if fmt == "ulog" else None)
+
+
+def format_topics(path, topics: dict | None, fmt: str, key: str, explicit: bool) -> dict:
+    """The part of a ``topics`` mapping that applies to a log of format ``fmt``: ROS bag roles
+    for a bag, ULog topic names for a ULog (the two sets of keys are disjoint, so one
+    identify-level default serves both). A key of the other format given on the log's own
+    entry is a LogError."""
+    from .rosbag import ROLES
+    from .ulog_map import ULOG_FIELDS
+    topics = topics or {}
+    own = ROLES if fmt == "rosbag" else ULOG_FIELDS if fmt == "ulog" else ()
+    other = [k for k in topics if k not in own]
+    if explicit and other:
+        what = ("ROS bag roles (" + ", ".join(ROLES) + ")" if fmt == "rosbag" else
+                "ULog topics quadsyn reads (" + ", ".join(ULOG_FIELDS) + ")")
+        raise LogError(f"{path}: {key}.{other[0]} does not apply to this {fmt} log: its topics "
+                       f"map {what}")
+    return {k: v for k, v in topics.items() if k in own}
 
 
 def resolve_format(path: Path, fmt: str) -> str:
@@ -73,7 +95,7 @@ def resolve_format(path: Path, fmt: str) -> str:
 def read_log(path, fmt: str = "auto", columns: dict | None = None,
              time: str = "measured", variables: dict | None = None, topics: dict | None = None,
              instances: dict | None = None, key: str = "identify",
-             instances_key: str | None = None) -> FlightLog:
+             instances_key: str | None = None, fields: dict | None = None) -> FlightLog:
     """Read one flight log.
 
     Parameters
@@ -86,7 +108,10 @@ def read_log(path, fmt: str = "auto", columns: dict | None = None,
     variables : dict, optional
         MATLAB only: canonical name -> variable name, ``"var[row]"`` for a matrix row.
     topics : dict, optional
-        ROS bags only: role -> topic (see :mod:`quadsyn.logs.rosbag`).
+        ROS bags: role -> topic (see :mod:`quadsyn.logs.rosbag`); ULog: the topic quadsyn
+        reads -> the log's topic (see :mod:`quadsyn.logs.ulog_map`).
+    fields : dict, optional
+        ULog only: topic quadsyn reads -> {field quadsyn reads -> the log's field}.
     instances : dict, optional
         ULog only: topic name -> multi_id of the instance to read (see :func:`read_ulog`).
     key, instances_key : str
@@ -120,12 +145,16 @@ def read_log(path, fmt: str = "auto", columns: dict | None = None,
         return read_mat(path, time, variables, key=f"{key}.variables")
     if variables:
         raise LogError(f"{path}: identify.variables applies to MATLAB logs only")
-    if topics and fmt != "rosbag":
-        raise LogError(f"{path}: identify.topics applies to ROS bags only")
+    if topics and fmt not in ("rosbag", "ulog"):
+        raise LogError(f"{path}: identify.topics applies to ROS bags and ULog files only")
+    if fields and fmt != "ulog":
+        raise LogError(f"{path}: identify.fields applies to ULog files only")
     if fmt == "ulog":
         if instances_key is None:                  # --log takes the recipe's key
             instances_key = f"{'identify' if key == '--log' else key}.instances"
-        return read_ulog(path, instances or {}, key=instances_key)
+        base = "identify" if key == "--log" else key
+        return read_ulog(path, instances or {}, key=instances_key, topics=topics,
+                         fields=fields, map_key=base)
     if fmt == "rosbag":
         from .rosbag import read_rosbag
         return read_rosbag(path, topics or {}, key=f"{key}.topics")
@@ -218,7 +247,8 @@ ULOG_TOPICS = ("vehicle_local_position", "vehicle_attitude", *_SETPOINT_TOPICS)
 
 
 def read_ulog(path: Path, instances: dict | None = None,
-              key: str = "identify.instances") -> FlightLog:
+              key: str = "identify.instances", topics: dict | None = None,
+              fields: dict | None = None, map_key: str = "identify") -> FlightLog:
     """PX4 ULog: state from vehicle_local_position (+ vehicle_attitude), commands from setpoints.
 
     PX4 is NED with yaw from north; quadsyn's world frame is ENU-like with z up. Positions and
@@ -231,16 +261,31 @@ def read_ulog(path: Path, instances: dict | None = None,
     second publisher). ``instances`` (recipe key ``identify.instances``, or per log) maps a topic
     name to the ``multi_id`` to read; a topic the reader needs that has several instances and is
     not named there is refused, naming the instances found (see :func:`flight_log_from_ulog`).
+
+    ``topics`` (the topic quadsyn reads -> the log's) and ``fields`` (topic -> {field -> the
+    log's field}) say where a log names them otherwise (:mod:`quadsyn.logs.ulog_map`; recipe
+    keys ``<map_key>.topics`` and ``<map_key>.fields``).
     """
+    from .ulog_map import check_field_map, check_topic_map, file_topic, remap_fields
+    topics = check_topic_map(str(path), topics or {}, f"{map_key}.topics")
+    fields = check_field_map(str(path), fields or {}, f"{map_key}.fields")
+    wanted = {file_topic(n, topics): n for n in ULOG_TOPICS}
     try:
         from pyulog import ULog
-        ulog = ULog(str(path), list(ULOG_TOPICS))
+        ulog = ULog(str(path), list(wanted))
     except Exception as exc:  # pyulog raises bare Exceptions on corrupt files
         raise LogError(f"{path}: not a readable ULog file ({exc})") from None
-    topics: dict[str, dict[int, dict]] = {}
+    found: dict[str, dict[int, dict]] = {}
     for d in ulog.data_list:
-        topics.setdefault(d.name, {})[int(d.multi_id)] = d.data
-    return flight_log_from_ulog(str(path), topics, instances, key)
+        if d.name in wanted:
+            found.setdefault(wanted[d.name], {})[int(d.multi_id)] = d.data
+    for name, target in topics.items():
+        if name not in found and name in ULOG_TOPICS:
+            raise LogError(f"{path}: {map_key}.topics.{name} names topic {target}, which the "
+                           "log does not have (quadsyn inspect lists its topics)")
+    found = {name: {i: remap_fields(str(path), name, data, fields, f"{map_key}.fields")
+                    for i, data in inst.items()} for name, inst in found.items()}
+    return flight_log_from_ulog(str(path), found, instances, key)
 
 
 def _instance(source: str, topics: dict, name: str, instances: dict, key: str) -> dict:

@@ -34,7 +34,8 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
         raise RecipeError(f"{recipe.path}: has no identify section")
     if logs:
         entries = [LogEntry(Path(p), cfg.format, cfg.columns, cfg.variables, cfg.topics,
-                            cfg.time, key="--log", instances=cfg.instances) for p in logs]
+                            cfg.time, key="--log", instances=cfg.instances,
+                            fields=cfg.fields) for p in logs]
     else:
         entries = list(cfg.log_entries)
     paths = [e.path for e in entries]
