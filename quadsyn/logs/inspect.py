@@ -459,7 +459,7 @@ def inspect_log(path, fmt: str = "auto") -> dict:
     path = Path(path)
     fmt = _fmt(path, fmt)
     info: dict = {}
-    t = None
+    t = duration = None
     how = ""
     if fmt == "csv":
         signals, columns, t = _signal_rows_csv(path)
@@ -482,7 +482,8 @@ def inspect_log(path, fmt: str = "auto") -> dict:
         kind, types, stamps = _bag(path, messages=True)
         signals = []
         for topic in sorted(types):
-            st = time_stats(np.asarray(stamps[topic], float) * 1e-9)
+            ns = np.asarray(stamps[topic], np.int64)     # epoch ns: subtract, then float
+            st = time_stats((ns - ns[:1]) * 1e-9)
             signals.append({"name": topic, "type": types[topic], "messages": st["samples"],
                             **_rate_part(st)})
         needs = bag_needs(types)
@@ -493,7 +494,7 @@ def inspect_log(path, fmt: str = "auto") -> dict:
         out["time"] = {"from": how, **time_stats(t)}
         out["duration_s"] = out["time"].get("duration_s", 0.0)
     else:
-        out["duration_s"] = float(duration)
+        out["duration_s"] = None if duration is None else float(duration)
     out["identify"] = {"needs": needs, "missing": [n["role"] for n in missing(needs)],
                        **_verdict(path, fmt)}
     return out
@@ -522,8 +523,9 @@ def _num(v, unit: str = "", digits: int = 4) -> str:
 def render(summary: dict) -> list[str]:
     """The lines ``quadsyn inspect`` prints for a summary of :func:`inspect_log`."""
     s = summary
-    lines = [f"{s['path']}: {s['kind']}, {len(s['signals'])} "
-             f"{_noun(s['format'])}, {s['duration_s']:.2f} s"]
+    span = "no time stamps identify knows" if s["duration_s"] is None else \
+        f"{s['duration_s']:.2f} s"
+    lines = [f"{s['path']}: {s['kind']}, {len(s['signals'])} {_noun(s['format'])}, {span}"]
     for k, v in s["info"].items():
         lines.append(f"  {k}: {v}")
     if "time" in s:
