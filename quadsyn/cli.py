@@ -54,9 +54,13 @@ def _main_options(quiet: bool = QUIET,
                                             "terminal it is shown as bars anyway)."),
                   version: bool = typer.Option(False, "--version", is_eager=True,
                                                callback=_show_version,
-                                               help="Print quadsyn's version and exit.")):
+                                               help="Print quadsyn's version and exit."),
+                  json_summary: bool = typer.Option(False, "--json", help="As the command's "
+                                                    "--json: one JSON summary on stdout.")):
     """quadsyn: flight logs -> identified model -> controllers -> validation."""
+    from .cli_json import GLOBAL
     _options["quiet"], _options["progress"] = quiet, show
+    GLOBAL["json"] = json_summary
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
@@ -260,9 +264,10 @@ def check_cmd(recipe: Path = RECIPE):
         for e in entries:
             check_entry(e)
         n = len(r.validate.scenarios) if r.validate is not None else 0
-        RESULT.update(recipe=str(recipe), controllers=[c.name for c in r.controllers],
+        RESULT.update(recipe=os.path.abspath(recipe),
+                      controllers=[c.name for c in r.controllers],
                       scenarios=[s.name for s in r.validate.scenarios] if r.validate else [],
-                      logs=[str(e.path) for e in entries])
+                      logs=[os.path.abspath(e.path) for e in entries])
         print(f"{recipe}: ok ({len(r.controllers)} controllers, {n} scenarios)")
     _guard(stage)
 

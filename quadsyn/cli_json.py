@@ -1,16 +1,19 @@
 """``--json``: every command's machine-readable summary on stdout.
 
 :func:`add_json_option` gives every command of the typer app a ``--json`` option (the commands
-are wrapped once, after all are defined, so a command added later gets it too). With it:
+are wrapped once, after all are defined, so a command added later gets it too).
+``quadsyn --json COMMAND ...`` is the same as ``quadsyn COMMAND ... --json``. With it:
 
 - stdout holds exactly one JSON object, written when the command ends: ``command``,
-  ``exit_code``, ``ok``, ``written`` (the paths the command wrote), ``lines`` (what it would have
-  printed on stdout), and what the command reports (``recipe``, ``folder``, ``metrics``,
-  ``verdict`` ...: :data:`SUMMARIES`, or what the command itself put in :data:`RESULT`);
+  ``exit_code``, ``ok``, ``written`` (the paths the command wrote, absolute), ``lines`` (what
+  it would have printed on stdout), and what the command reports (``recipe``, ``folder``,
+  ``metrics``, ``verdict`` ...: :data:`SUMMARIES`, or what the command put in :data:`RESULT`);
 - the human lines go to stderr instead, with the progress and the warnings;
 - an error still exits with its code (2 for bad input) and prints its one line on stderr, and
   stdout then holds ``{"command": ..., "ok": false, "exit_code": 2, "error": "<the line>"}``:
   a script can always ``json.loads`` stdout, and needs only the exit code to know it failed.
+  (A command line typer cannot parse -- an unknown option, a missing argument -- is refused
+  before any command runs: exit 2, its usage message on stderr, stdout empty.)
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from pathlib import Path
 import typer
 
 RESULT: dict = {}          # what the running command reports for --json (it may fill it)
+GLOBAL = {"json": False}   # ``quadsyn --json COMMAND``: set by the app's callback
 JSON = typer.Option(False, "--json", help="Print a machine-readable summary (one JSON object) "
                     "on stdout; the human lines go to stderr.")
 
@@ -70,7 +74,7 @@ def _wrap(name: str, fn):
 
     @functools.wraps(fn)
     def command(*args, json_summary: bool = False, **kwargs):
-        if not json_summary:
+        if not (json_summary or GLOBAL["json"]):
             return fn(*args, **kwargs)
         return run_json(name, fn, kwargs)
     command.__signature__ = sig.replace(parameters=[*sig.parameters.values(), param])
@@ -137,8 +141,14 @@ def _wrote(lines: list[str]) -> list[str]:
     for line in lines:
         head, sep, rest = line.partition(": wrote ")
         if sep and " " not in head:
-            out.append(rest)
+            out.append(_abs(rest))
     return out
+
+
+def _abs(path) -> str:
+    """``path`` made absolute against the working folder (a script may run from elsewhere)."""
+    import os
+    return os.path.abspath(path)
 
 
 def _nothing(kwargs: dict, lines: list[str]) -> dict:
@@ -162,7 +172,7 @@ def _folder(kwargs: dict, stage: str) -> Path | None:
 
 
 def _files(folder: Path, names) -> list[str]:
-    return [str(folder / n) for n in names if (folder / n).exists()]
+    return [_abs(folder / n) for n in names if (folder / n).exists()]
 
 
 def _read_json(path: Path) -> dict:
@@ -172,7 +182,7 @@ def _read_json(path: Path) -> dict:
 def _identify(kwargs: dict, lines: list[str], folder: Path | None = None) -> dict:
     folder = folder or _folder(kwargs, "identify")
     m = _read_json(folder / "metrics.json")
-    return {"folder": str(folder),
+    return {"folder": _abs(folder),
             "written": _files(folder, ("model.yaml", "metrics.json", "report.html")),
             "metrics": {"validation": {k: m.get("validation", {}).get(k)
                                        for k in ("rmse", "fit_percent")}}}
@@ -181,13 +191,19 @@ def _identify(kwargs: dict, lines: list[str], folder: Path | None = None) -> dic
 def _synthesize(kwargs: dict, lines: list[str], folder: Path | None = None) -> dict:
     folder = folder or _folder(kwargs, "synthesize")
     files = sorted(folder.glob("*.yaml"))
-    return {"folder": str(folder), "written": [str(p) for p in files],
+    return {"folder": _abs(folder), "written": [_abs(p) for p in files],
             "controllers": [p.stem for p in files]}
 
 
-def _scalars(d: dict) -> dict:
-    return {k: v for k, v in d.items()
-            if isinstance(v, (int, float)) and not isinstance(v, bool) or v is None}
+KEY_METRICS = ("rmse", "steady_rmse", "max_abs_error", "settling_time_s", "diverged",
+               "solver_failures", "constraint_violations", "sweep")   # of each flight
+
+
+def _dotted(d: dict, key: str):
+    """``d["a"]["b"]`` for ``key`` "a.b" (metrics' rank_by), or None."""
+    for part in str(key).split("."):
+        d = d.get(part) if isinstance(d, dict) else None
+    return d
 
 
 def _validate(kwargs: dict, lines: list[str], folder: Path | None = None) -> dict:
@@ -196,20 +212,22 @@ def _validate(kwargs: dict, lines: list[str], folder: Path | None = None) -> dic
     metrics, verdict = {}, {}
     for scen, entry in m.get("scenarios", {}).items():
         ctrl = entry.get("controllers", {})
-        metrics[scen] = {name: _scalars(v) for name, v in ctrl.items()}
+        metrics[scen] = {name: {k: v[k] for k in KEY_METRICS if k in v}
+                         for name, v in ctrl.items()}
         key = entry.get("rank_by")
-        ranked = sorted((v[key], name) for name, v in ctrl.items()
-                        if isinstance(v.get(key), (int, float)))
-        if ranked:
-            verdict[scen] = {"best": ranked[0][1], "by": key, "value": ranked[0][0]}
-    return {"folder": str(folder), "metrics": metrics, "verdict": verdict,
+        ranked = sorted((_dotted(v, key), name) for name, v in ctrl.items()
+                        if isinstance(_dotted(v, key), (int, float)) and not v.get("diverged"))
+        verdict[scen] = {"best": ranked[0][1], "by": key, "value": ranked[0][0]} if ranked \
+            else {"best": None, "by": key, "value": None}
+        verdict[scen]["diverged"] = sorted(n for n, v in ctrl.items() if v.get("diverged"))
+    return {"folder": _abs(folder), "metrics": metrics, "verdict": verdict,
             "written": _files(folder, ("metrics.json", "report.html", "draws.csv", "traces"))}
 
 
 def _run(kwargs: dict, lines: list[str]) -> dict:
     root = Path(kwargs["out"]) if kwargs.get("out") is not None else \
         Path("runs") / str(_recipe_name(kwargs["recipe"]))
-    out = {"folder": str(root), "stages": {}}
+    out = {"folder": _abs(root), "stages": {}}
     for stage, fn in (("identify", _identify), ("synthesize", _synthesize),
                       ("validate", _validate)):
         if (root / stage).is_dir():
@@ -224,9 +242,9 @@ def _export(kwargs: dict, lines: list[str]) -> dict:
     out = Path(kwargs["out"]) if kwargs.get("out") is not None else None
     if out is None:
         return {}
-    files = sorted(str(p) for p in out.rglob("*") if p.is_file()) if out.is_dir() else \
-        [str(out)] if out.is_file() else []
-    return {"folder": str(out), "written": files}
+    files = sorted(_abs(p) for p in out.rglob("*") if p.is_file()) if out.is_dir() else \
+        [_abs(out)] if out.is_file() else []
+    return {"folder": _abs(out), "written": files}
 
 
 def _recover(kwargs: dict, lines: list[str]) -> dict:

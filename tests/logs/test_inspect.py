@@ -21,6 +21,16 @@ from quadsyn.logs.readers import read_log  # noqa: E402
 from quadsyn.synthetic import synthetic_flight  # noqa: E402
 
 MATS = sorted(SHARED.glob("*/*.mat"))
+
+
+def cli(*args):
+    """The CLI in this process (exit code, stdout, stderr): the commands' own start-up cost,
+    not a new interpreter's; tests that need the real process use run_cli."""
+    from typer.testing import CliRunner
+
+    from quadsyn.cli import app
+    r = CliRunner().invoke(app, [str(a) for a in args])
+    return r.exit_code, r.stdout, r.stderr
 needs_px4 = pytest.mark.skipif(not PX4.is_file(), reason="no PX4 log in ../shared/data")
 
 
@@ -136,14 +146,16 @@ def test_inspect_cli_json_and_text_for_each_format(tmp_path):
     write_bag(tmp_path / "f.bag", 1, flight_streams(synthetic_flight(8.0, 30.0, seed=2), 1))
     logs = [ROOT / "data" / "quickstart_flight.csv", tmp_path / "f.bag"]
     logs += [p for p in (M100 / "Test2.mat", PX4) if p.is_file()]
+    code, out, err = run_cli("inspect", logs[0], "--json")       # the real process once
+    assert code == 0 and json.loads(out)["verdict"] == "reads", err
     for log in logs:
-        code, out, err = run_cli("inspect", log, "--json")
+        code, out, err = cli("inspect", log, "--json")
         assert code == 0, err
         doc = json.loads(out)
         assert doc["command"] == "inspect" and doc["ok"] and doc["exit_code"] == 0
         assert doc["path"] == str(log) and doc["verdict"] in ("reads", "refuses")
         assert err.splitlines()[0].startswith(f"{log}: ")          # the human page, on stderr
-        code, text, _ = run_cli("inspect", log)
+        code, text, _ = cli("inspect", log)
         assert code == 0 and text.splitlines() == doc["lines"]
         assert "identify would read:" in text
 
@@ -155,7 +167,7 @@ def test_inspect_bad_input_exits_2_with_json_error(tmp_path):
     doc = json.loads(out)
     assert doc == {"command": "inspect", "exit_code": 2, "ok": False, "error": err.strip(),
                    "lines": []}
-    code, out, err = run_cli("inspect", ROOT / "data" / "quickstart_flight.csv", "--format", "xls")
+    code, out, err = cli("inspect", ROOT / "data" / "quickstart_flight.csv", "--format", "xls")
     assert code == 2 and "--format should be one of auto, csv, mat, ulog, rosbag" in err
 
 
@@ -291,14 +303,14 @@ def test_check_refuses_px4_recipe_identify_would_refuse(tmp_path):
                            "commands: missing topic trajectory_setpoint or "
                            "vehicle_local_position_setpoint (the velocity setpoints vx, vy, vz, "
                            "yawspeed)")
-    code, _, err_id = run_cli("identify", r, "--out", tmp_path / "o")
+    code, _, err_id = cli("identify", r, "--out", tmp_path / "o")
     assert code == 2 and "missing topics trajectory_setpoint and " \
         "vehicle_local_position_setpoint" in err_id
     # remapped onto a topic the log has, check passes (identify then reads it)
     ok = _recipe(tmp_path, f"name: a\nidentify:\n  logs:\n    - path: {PX4}\n      topics: "
                            "{trajectory_setpoint: vehicle_attitude_setpoint}\n      fields: "
                            "{trajectory_setpoint: {vx: 'q_d[0]', vy: 'q_d[1]', vz: 'q_d[2]'}}\n")
-    code, out, err = run_cli("check", ok, "--json")
+    code, out, err = cli("check", ok, "--json")
     assert code == 0, err
     doc = json.loads(out)
     assert doc["verdict"] == "ok" and doc["logs"] == [str(PX4)]
@@ -315,7 +327,7 @@ def test_check_refuses_csv_missing_columns(tmp_path, mutate, message):
     mutate(to_csv_frame(synthetic_flight(10.0, 30.0, seed=1))).to_csv(tmp_path / "l.csv",
                                                                        index=False)
     import re
-    code, _, err = run_cli("check", _recipe(tmp_path, "name: a\nidentify: {logs: [l.csv]}\n"))
+    code, _, err = cli("check", _recipe(tmp_path, "name: a\nidentify: {logs: [l.csv]}\n"))
     assert code == 2 and re.search(rf"l.csv: identify.logs\[0\]: identify would refuse this "
                                    rf"log: {message}", err), err
 
@@ -325,7 +337,7 @@ def test_check_refuses_bag_with_a_missing_topic(tmp_path):
     write_bag(tmp_path / "f.bag", 1, flight_streams(synthetic_flight(8.0, 30.0, seed=2), 1))
     r = _recipe(tmp_path, "name: a\nidentify:\n  logs:\n    - path: f.bag\n      topics: "
                           f"{{commands: {CMD}, odometry: /odom}}\n")
-    code, _, err = run_cli("check", r)
+    code, _, err = cli("check", r)
     assert code == 2
     assert "f.bag: identify.logs[0]: identify would refuse this log: odometry: missing " \
            "odometry (topic /odom is not in the bag)" in err
