@@ -489,6 +489,45 @@ def ulog_cases(d):
          stderr=r"log\.ulg")
 
 
+def mat73_writer(variables):
+    def write(path):
+        sys.path.insert(0, str(HERE.parent / "logs"))
+        from mat73 import write_mat73             # h5py, MATLAB's layout (deterministic bytes)
+        write_mat73(path, variables)
+    return write
+
+
+def inspect_cases(d):
+    """quadsyn inspect, MATLAB v7.3, ULog remapping and check looking inside the logs."""
+    garbage = b"ULog\x01\x12\x35\x01" + bytes(range(256)) * 8
+    case("inspect-ulog-garbage", "ulog", "log encodings", ["inspect", "log.ulg", "--json"],
+         {"log.ulg": garbage}, stderr=r"log\.ulg: not a readable ULog file")
+    case("inspect-format-unknown", "file kinds", "names and paths",
+         ["inspect", "log.ulg", "--format", "xls"], {"log.ulg": garbage},
+         stderr=r"--format should be one of auto, csv, mat, ulog, rosbag but is 'xls'")
+    case("mat73-valid", "mat", "control (accepted)", ["check", "r.yaml"],
+         {"r.yaml": identify_recipe(log="log.mat"), "log.mat": mat73_writer(m100_vars(d))},
+         exit=0, stderr=None)
+
+    def truncated(path):
+        mat73_writer(m100_vars(d))(path)
+        raw = path.read_bytes()
+        path.write_bytes(raw[: len(raw) // 2])
+    case("inspect-mat73-truncated", "mat", "log encodings", ["inspect", "log.mat"],
+         {"log.mat": truncated}, stderr=r"log\.mat: not a readable MATLAB file")
+    r = identify_recipe(log="log.ulg").replace(
+        "  logs: [log.ulg]\n", "  logs:\n    - path: log.ulg\n"
+        "      topics: {trajectory_setpoint: my_setpoint}\n")
+    case("check-ulog-remapped-topic-missing", "ulog", "missing fields", ["check", "r.yaml"],
+         {"r.yaml": r, "log.ulg": ulog_bytes(ulog_topics(d))},
+         stderr=r"log\.ulg: identify\.logs\[0\]: identify would refuse this log: commands: "
+                r"missing topic my_setpoint")
+    case("recipe-ulog-field-not-a-name", "recipe", "field types", ["check", "r.yaml"],
+         {"r.yaml": identify_recipe(extra="  fields: {trajectory_setpoint: {vx: 3}}\n")},
+         stderr=r"identify\.fields\.trajectory_setpoint\.vx should be the log's field name "
+                r"but is 3")
+
+
 def model_cases():
     fam = "model yaml"
     r = velocity_recipe(model="m.yaml")
@@ -1094,6 +1133,7 @@ def main(target: Path | None = None):
     csv_cases(d)
     mat_cases(d)
     ulog_cases(d)
+    inspect_cases(d)
     model_cases()
     controller_cases(kin)
     file_kind_cases()

@@ -24,7 +24,7 @@ BY_ID = {c["id"]: c for c in CASES}
 SUBPROCESS = ("recipe-alias-bomb-run", "recipe-deep-lists", "log-is-fifo",
               "controller-period-1e-9", "out-user-file-run", "manifest-foreign-npm",
               "second-writer-validate-default")
-COMMANDS = {"identify", "synthesize", "validate", "run", "check", "export", "report"}
+COMMANDS = {"identify", "synthesize", "validate", "run", "check", "export", "report", "inspect"}
 FAMILIES = {"recipe", "csv", "mat", "ulog", "model yaml", "controller yaml", "file kinds",
             "cli/out"}
 

@@ -888,6 +888,57 @@
   - r.yaml
   exit: 2
   stderr: log\.ulg
+- id: inspect-ulog-garbage
+  family: ulog
+  class: log encodings
+  command:
+  - inspect
+  - log.ulg
+  - --json
+  exit: 2
+  stderr: 'log\.ulg: not a readable ULog file'
+- id: inspect-format-unknown
+  family: file kinds
+  class: names and paths
+  command:
+  - inspect
+  - log.ulg
+  - --format
+  - xls
+  exit: 2
+  stderr: --format should be one of auto, csv, mat, ulog, rosbag but is 'xls'
+- id: mat73-valid
+  family: mat
+  class: control (accepted)
+  command:
+  - check
+  - r.yaml
+  exit: 0
+  stderr: null
+- id: inspect-mat73-truncated
+  family: mat
+  class: log encodings
+  command:
+  - inspect
+  - log.mat
+  exit: 2
+  stderr: 'log\.mat: not a readable MATLAB file'
+- id: check-ulog-remapped-topic-missing
+  family: ulog
+  class: missing fields
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: 'log\.ulg: identify\.logs\[0\]: identify would refuse this log: commands: missing topic my_setpoint'
+- id: recipe-ulog-field-not-a-name
+  family: recipe
+  class: field types
+  command:
+  - check
+  - r.yaml
+  exit: 2
+  stderr: identify\.fields\.trajectory_setpoint\.vx should be the log's field name but is 3
 - id: model-latin1
   family: model yaml
   class: text decoding

@@ -1,0 +1,4 @@
+name: c
+identify:
+  logs: [log.mat]
+  holdout: 0.25
