@@ -199,10 +199,13 @@ def bag_needs(connections: dict, topics: dict | None = None) -> list[dict]:
                          note=("candidates: " + ", ".join(cands)) if cands else
                          f"no topic of type {' or '.join(_TYPES[role])}")
             out.append(need)
-        odo = [t for t, ty in connections.items() if ty == "nav_msgs/msg/Odometry"]
-        out.append(_need("topics mapping", ["topics"], [None],
-                         note="a bag needs topics: {commands: ..., odometry: ...} (or pose and "
-                              "velocity)" + ("" if odo else "; the bag has no nav_msgs/Odometry")))
+        for n in out:
+            n["unmapped"] = True
+        guess = ", ".join(f"{k}: {v}" for k, v in suggest_topics(connections).items())
+        out.insert(0, _need("topics mapping", ["topics"], [None],
+                            note="a bag needs topics: {commands: ..., odometry: ...} (or pose "
+                                 "and velocity)" + (f"; e.g. topics: {{{guess}}}" if guess
+                                                    else "")))
         return out
     out = []
     for role, v in topics.items():
@@ -223,6 +226,25 @@ def bag_needs(connections: dict, topics: dict | None = None) -> list[dict]:
         out.append(_need("odometry", ["odometry"], [None],
                          note="topics needs 'odometry' or both 'pose' and 'velocity'"))
     return out
+
+
+def suggest_topics(connections: dict) -> dict:
+    """A ``topics:`` mapping for a bag when its topics leave one choice per role (commands: the
+    one twist topic named like a setpoint or command; odometry: the one Odometry topic, else the
+    one PoseStamped with the one other TwistStamped); empty otherwise."""
+    def only(items):
+        return items[0] if len(items) == 1 else None
+    twists = [t for t, ty in connections.items() if ty.startswith("geometry_msgs/msg/Twist")]
+    cmd = only([t for t in twists if "setpoint" in t or "cmd" in t])
+    if cmd is None:
+        return {}
+    odo = only([t for t, ty in connections.items() if ty == "nav_msgs/msg/Odometry"])
+    if odo is not None:
+        return {"commands": cmd, "odometry": odo}
+    pose = only([t for t, ty in connections.items() if ty == "geometry_msgs/msg/PoseStamped"])
+    vel = only([t for t, ty in connections.items()
+                if ty == "geometry_msgs/msg/TwistStamped" and t != cmd])
+    return {"commands": cmd, "pose": pose, "velocity": vel} if pose and vel else {}
 
 
 # -- reading the names (probe) and the data (inspect) -----------------------------------------
@@ -501,16 +523,19 @@ def inspect_log(path, fmt: str = "auto") -> dict:
         out["duration_s"] = None if duration is None else float(duration)
     out["identify"] = {"needs": needs, "missing": [n["role"] for n in missing(needs)],
                        **_verdict(path, fmt)}
+    if fmt == "rosbag" and suggest_topics(types):
+        topics = suggest_topics(types)
+        out["identify"]["suggested"] = {"topics": topics, **_verdict(path, fmt, topics)}
     return out
 
 
-def _verdict(path: Path, fmt: str) -> dict:
+def _verdict(path: Path, fmt: str, topics: dict | None = None) -> dict:
     """What the reader makes of the log: reads (with its repairs) or refuses (with why)."""
     from .readers import read_log
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            log = read_log(path, fmt, topics=None)
+            log = read_log(path, fmt, topics=topics)
         except QuadsynError as exc:
             return {"verdict": "refuses", "message": str(exc)}
     notes = list(log.notes) or [str(w.message) for w in caught]
@@ -544,8 +569,7 @@ def render(summary: dict) -> list[str]:
     ident = s["identify"]
     lines.append("identify would read:")
     for n in ident["needs"]:
-        found = ", ".join(f if f is not None else f"({sig}: missing)"
-                          for sig, f in zip(n["signals"], n["found"]))
+        found = _found_text(n)
         mark = "ok " if n["ok"] else ("-- " if not n["required"] else "MISSING ")
         lines.append(f"  {mark}{n['role']}: {found}" + (f"  [{n['note']}]" if n["note"] else ""))
     if ident["verdict"] == "reads":
@@ -554,7 +578,29 @@ def render(summary: dict) -> list[str]:
         lines += [f"  note: {n}" for n in ident["notes"]]
     else:
         lines.append(f"identify: refuses it: {ident['message']}")
+    sug = ident.get("suggested")
+    if sug:
+        flow = ", ".join(f"{k}: {v}" for k, v in sug["topics"].items())
+        lines.append(f"with topics: {{{flow}}} identify "
+                     + (f"reads it ({sug['samples']} samples, {sug['duration_s']:.2f} s)"
+                        if sug["verdict"] == "reads" else f"refuses it: {sug['message']}"))
     return lines
+
+
+def _found_text(n: dict) -> str:
+    """The names a need is found under: ``topic.{a, b}`` when one ULog topic holds them all."""
+    found = n["found"]
+    heads = {f.split(".", 1)[0] for f in found if f is not None and "." in f}
+    if len(found) > 1 and None not in found and len(heads) == 1 and \
+            all("." in f for f in found):
+        head = heads.pop()
+        return f"{head}.{{{', '.join(f.split('.', 1)[1] for f in found)}}}"
+    if n.get("unmapped"):
+        return "not mapped"
+    if n.get("any") and all(f is None for f in found):
+        return " or ".join(n["signals"]) + ": missing"
+    return ", ".join(f if f is not None else f"({sig}: missing)"
+                     for sig, f in zip(n["signals"], found))
 
 
 def _noun(fmt: str) -> str:

@@ -492,7 +492,7 @@ def ulog_cases(d):
 def mat73_writer(variables):
     def write(path):
         sys.path.insert(0, str(HERE.parent / "logs"))
-        from mat73 import write_mat73             # h5py, MATLAB's layout (deterministic bytes)
+        from mat73 import write_mat73  # h5py, MATLAB's layout (deterministic bytes)
         write_mat73(path, variables)
     return write
 

@@ -139,6 +139,9 @@ def test_inspect_ros_bags(tmp_path):
         assert notes["odometry"] == f"candidates: {ODOM}"
         assert s["identify"]["verdict"] == "refuses"            # no topics: mapping yet
         assert "has no 'commands' topic" in s["identify"]["message"]
+        sug = s["identify"]["suggested"]              # ... but the bag leaves one choice
+        assert sug["topics"] == {"commands": CMD, "odometry": ODOM}
+        assert sug["verdict"] == "reads" and sug["samples"] == len(d["t"])
 
 
 def test_inspect_cli_json_and_text_for_each_format(tmp_path):
@@ -341,3 +344,38 @@ def test_check_refuses_bag_with_a_missing_topic(tmp_path):
     assert code == 2
     assert "f.bag: identify.logs[0]: identify would refuse this log: odometry: missing " \
            "odometry (topic /odom is not in the bag)" in err
+
+
+def test_check_refuses_bag_without_topics_suggesting_them(tmp_path):
+    from test_rosbag import CMD, ODOM, flight_streams, write_bag
+    write_bag(tmp_path / "f.bag", 1, flight_streams(synthetic_flight(8.0, 30.0, seed=2), 1))
+    code, _, err = cli("check", _recipe(tmp_path, "name: a\nidentify: {logs: [f.bag]}\n"))
+    assert code == 2
+    assert err.strip().endswith(
+        "f.bag: identify.logs[0]: identify would refuse this log: topics mapping: missing "
+        "topics (a bag needs topics: {commands: ..., odometry: ...} (or pose and velocity); "
+        f"e.g. topics: {{commands: {CMD}, odometry: {ODOM}}})")
+
+
+def test_one_topics_mapping_serves_bags_and_ulogs(tmp_path, px4_flight):
+    """identify.topics holds ROS roles and ULog topics at once: each log takes its own keys;
+    on a log's own entry a key of the other format is refused."""
+    from test_rosbag import CMD, ODOM, flight_streams, write_bag
+
+    from quadsyn.logs.readers import read_entry
+    from quadsyn.recipe import load_recipe
+    d, lp, sp = px4_flight
+    write_bag(tmp_path / "f.bag", 1, flight_streams(synthetic_flight(8.0, 30.0, seed=2), 1))
+    _ulog(tmp_path, [("vehicle_local_position", 0, lp), ("my_sp", 0, sp)])
+    r = _recipe(tmp_path, "name: a\nidentify:\n  logs: [f.bag, log.ulg]\n  topics: {commands: "
+                          f"{CMD}, odometry: {ODOM}, trajectory_setpoint: my_sp}}\n")
+    rec = load_recipe(r)
+    bag, ulg = (read_entry(e) for e in rec.identify.log_entries)
+    assert bag.n == 240 and ulg.n == len(d["t"])
+    code, _, err = cli("check", r)
+    assert code == 0, err
+    r = _recipe(tmp_path, "name: a\nidentify:\n  logs:\n    - path: log.ulg\n      topics: "
+                          f"{{commands: {CMD}}}\n")
+    with pytest.raises(LogError, match=r"log.ulg: identify.logs\[0\].topics.commands does not "
+                                       r"apply to this ulog log: its topics map ULog topics"):
+        read_entry(load_recipe(r).identify.log_entries[0])
