@@ -17,6 +17,7 @@ from .api import (
     OptionError,
     export_controller,
     identify_model,
+    inspect_log,
     load_recipe,
     read_controller,
     read_metrics,
@@ -31,7 +32,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "load_recipe", "identify_model", "synthesize", "validate", "run", "export_controller",
-    "read_model", "read_controller", "read_metrics",
+    "read_model", "read_controller", "read_metrics", "inspect_log",
     "Identification",
     "QuadsynError", "RecipeError", "LogError", "ModelError", "SynthesisError", "OutputError",
     "OptionError",

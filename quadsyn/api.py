@@ -148,6 +148,33 @@ def load_recipe(path: PathLike) -> Recipe:
     return load(_path(path, "path"))
 
 
+def inspect_log(path: PathLike, fmt: str = "auto") -> dict[str, Any]:
+    """What a flight log holds and what identify would read from it, as ``quadsyn inspect``.
+
+    Parameters
+    ----------
+    path : str or Path
+        A CSV, MATLAB .mat (v5 or v7.3), PX4 .ulg, ROS 1 .bag file or a ROS 2 bag folder.
+    fmt : {'auto', 'csv', 'mat', 'ulog', 'rosbag'}
+        The log's format (auto: from the file name).
+
+    Returns
+    -------
+    dict
+        ``format``, ``kind``, ``duration_s``, ``signals`` (columns, variables or topics with
+        their rates), ``time`` (the grid identify uses: median and largest step, gaps),
+        ``info``, and ``identify``: the signals it needs with the names found (``needs``),
+        those ``missing``, and the ``verdict`` (``reads`` or ``refuses`` with the ``message``).
+
+    Raises
+    ------
+    LogError
+        The file is missing or not a readable log of its format.
+    """
+    from .logs.inspect import inspect_log as inspect
+    return inspect(_path(path, "path"), fmt)
+
+
 def _is_frame(value) -> bool:
     return hasattr(value, "to_csv") and hasattr(value, "columns")
 

@@ -60,8 +60,11 @@ def test_time_stats_counts_gaps_on_a_hand_grid():
 
 def test_inspect_csv_quickstart_log():
     import pandas as pd
+
+    import quadsyn
     path = ROOT / "data" / "quickstart_flight.csv"
-    s = inspect_log(path)
+    s = quadsyn.inspect_log(str(path))                  # the public API, as the command
+    assert s == inspect_log(path)
     df = pd.read_csv(path)
     assert s["kind"] == "CSV" and [c["name"] for c in s["signals"]] == list(df.columns)
     _check_time(s["time"], df["t"].to_numpy())
