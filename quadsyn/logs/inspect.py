@@ -167,6 +167,11 @@ def ulog_needs(fields_of: dict, topics: dict | None = None, fields: dict | None 
     else:
         out.append(_need("yaw", [f"{att}.{f}" for f in quat], fields_found(att, quat),
                          note="vehicle_local_position has no heading"))
+    av = "vehicle_angular_velocity"
+    rates = ("timestamp", "xyz[0]", "xyz[1]", "xyz[2]")
+    out.append(_need("yaw rate", [f"{av}.{f}" for f in rates], fields_found(av, rates),
+                     required=False, note="with vehicle_attitude; else the heading's "
+                                          "derivative"))
     sp_names = [n for n in ULOG_FIELDS if n.endswith("setpoint")]
     sp = next((n for n in sp_names if topic(n) in fields_of), None)
     cmd = ("timestamp", "vx", "vy", "vz")

@@ -23,6 +23,7 @@ ULOG_FIELDS = {
     "vehicle_attitude": ("timestamp", "q[0]", "q[1]", "q[2]", "q[3]"),
     "trajectory_setpoint": _SETPOINT,
     "vehicle_local_position_setpoint": _SETPOINT,
+    "vehicle_angular_velocity": ("timestamp", "xyz[0]", "xyz[1]", "xyz[2]"),   # optional
 }
 # field read -> the field that holds it in later PX4 versions, used when the first is absent
 ALIASES = {"trajectory_setpoint": {"vx": "velocity[0]", "vy": "velocity[1]",

@@ -11,6 +11,7 @@ from pathlib import Path
 from .. import __version__, progress
 from ..artifacts import artifact_path, check_output, sha256, staged_dir, write_json, write_yaml
 from ..errors import LogError, ModelError, RecipeError
+from ..identify.adequacy import adequacy, body_demand, excitation
 from ..identify.baselines import baselines
 from ..identify.closed_loop import detect
 from ..identify.disturbance import gauss_markov
@@ -21,6 +22,7 @@ from ..identify.residuals import correlations
 from ..identify.spectral import spectral_blocks
 from ..logs.flightlog import DataWarning
 from ..logs.readers import read_entry
+from ..models.equations import equations_block
 from ..models.model_file import FORMAT as MODEL_FORMAT
 from ..recipe import LogEntry, Recipe
 from .common import stage_dir
@@ -93,6 +95,7 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
         model_doc["disturbance"] = gauss_markov(result.model, train)
     elif cfg.disturbance == "spectral":
         model_doc["disturbance"], model_doc["sensing"] = spectral_blocks(result.model, train)
+    model_doc["equations"] = equations_block(result.model)
     model_doc["sources"] = sources
     model_doc["format"] = MODEL_FORMAT
     metrics = {"train": train_m, "validation": val_m,
@@ -104,6 +107,9 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
                "delay_search": model_doc["delay_search"]}
     # the messages and per-log blocks name each log as the recipe resolved it; written, they
     # name it relative to the identify folder too
+    model_doc["excitation"] = excitation(train)
+    metrics["adequacy"] = adequacy(metrics, val, val_sims, model_doc["excitation"],
+                                   scenario_demands(recipe))
     metrics = relative_paths(metrics, paths + list(cfg.validation_logs), target)
     notes = metrics["warnings"]
     from ..provenance import file_sha256, git_commit
@@ -121,12 +127,25 @@ def run_identify(recipe: Recipe, logs: list[Path] | None = None, out: Path | Non
             reduced = result.model.first_order().to_dict()
             reduced["reduced_from"] = {"structure": "second_order",
                                        "method": model_doc["first_order_reduction"]["method"]}
+            reduced["equations"] = equations_block(result.model.first_order())
             reduced["sources"] = sources
             reduced["format"] = MODEL_FORMAT
             write_yaml(tmp / "first_order.yaml", reduced)
         write_json(tmp / "metrics.json", metrics)
         (tmp / "report.html").write_text(page)
     return target
+
+
+def scenario_demands(recipe: Recipe) -> dict:
+    """Scenario name -> the body-frame velocity range its reference asks for
+    (:func:`quadsyn.identify.adequacy.body_demand`, on a 0.01 s grid)."""
+    import numpy as np
+    out = {}
+    for sc in recipe.validate.scenarios if recipe.validate is not None else ():
+        t = np.linspace(0.0, sc.duration_s, max(2, int(round(sc.duration_s / 0.01)) + 1))
+        p, dp, _ = sc.reference.make().eval(t)
+        out[sc.name] = body_demand(p, dp)
+    return out
 
 
 def relative_paths(obj, paths, folder):
