@@ -242,8 +242,9 @@ def _export(kwargs: dict, lines: list[str]) -> dict:
     out = Path(kwargs["out"]) if kwargs.get("out") is not None else None
     if out is None:
         return {}
-    files = sorted(_abs(p) for p in out.rglob("*") if p.is_file()) if out.is_dir() else \
-        [_abs(out)] if out.is_file() else []
+    files = sorted(_abs(p) for p in out.rglob("*") if p.is_file()
+                   and not p.name.startswith(".")) if out.is_dir() else \
+        [_abs(out)] if out.is_file() else []            # not quadsyn's own marks (.quadsyn-*)
     return {"folder": _abs(out), "written": files}
 
 

@@ -127,7 +127,13 @@ def test_json_summaries_of_the_pipeline(tiny):
     doc = _doc(code, out, err, "export")
     assert code == 0, err
     files = sorted(str(p) for p in (tiny / "c").rglob("*") if p.is_file())
-    assert sorted(doc["written"]) == files and any(f.endswith(".h") for f in files)
+    assert sorted(doc["written"]) == [f for f in files if "/." not in f]   # marks left out
+    assert any(f.endswith(".h") for f in doc["written"])
+    code, out, err = cli("export", "runs/tiny/identify/model.yaml", "--format", "json", "--out",
+                         "m", "--json", cwd=tiny)                # the model export too
+    doc = _doc(code, out, err, "export")
+    assert code == 0, err
+    assert doc["written"] == [str(tiny / "m" / "quadsyn_model.json")]
 
     code, out, err = cli("run", "r.yaml", "--out", "run2", "--json", cwd=tiny)
     doc = _doc(code, out, err, "run")
