@@ -7,7 +7,8 @@ also asks whether the winner
   :data:`TRANSIENT_WORSE` times the next best's);
 * chatters (its command's total variation per second above :data:`CHATTER_MULTIPLE` times the
   next best's, on the same inputs);
-* tilts far (maximum tilt, stated whenever the plant has attitude);
+* tilts more than the next best (maximum tilt above :data:`TILT_MORE` times the next best's
+  and above :data:`TILT_FLOOR_DEG`);
 * computes within its period (p95 and maximum step time against the control period, for every
   controller);
 * was compared under the same constraints (input bounds, rate bounds, state bounds such as a tilt
@@ -27,6 +28,8 @@ from . import verdict
 
 TRANSIENT_WORSE = 1.2     # winner's transient RMSE above this multiple of the next best's
 CHATTER_MULTIPLE = 3.0    # winner's total variation per second above this multiple
+TILT_MORE = 1.1           # winner's maximum tilt above this multiple of the next best's ...
+TILT_FLOOR_DEG = 1.0      # ... and above 1 deg (a level flight's tilt is no caveat)
 
 
 def _tv(m: dict) -> tuple[frozenset, float] | None:
@@ -104,8 +107,10 @@ def caveats(entry: dict, key: str, constraints: dict, design_only: bool) -> list
             out.append(f"{ranked[0]} chatters: its commands travel {ta[1]:.3g} per s against "
                        f"{tb[1]:.3g} for {nxt_name} ({ta[1] / tb[1]:.2g}×)")
     tilt = best.get("max_tilt_deg")
-    if tilt is not None:
-        out.append(f"{ranked[0]} tilts up to {tilt:.3g} deg")
+    other = cs[ranked[1]].get("max_tilt_deg") if len(ranked) > 1 else None
+    if tilt is not None and tilt > TILT_FLOOR_DEG and (other is None or tilt > TILT_MORE * other):
+        out.append(f"{ranked[0]} tilts up to {tilt:.3g} deg"
+                   + (f" against {other:.3g} deg for {ranked[1]}" if other is not None else ""))
     steady = entry.get("steady_after_s")
     for n in ranked:
         settle = cs[n].get("settling_time_s")

@@ -74,7 +74,9 @@ def summary_sentences(metrics: dict) -> list[str]:
         out.append(f"{w} wins every scenario ({len(wins)})." if len(wins) > 1 else
                    f"{w} wins the only scenario.")
     elif not out:
-        out.append("The winner changes across scenarios: "
+        same = len({tuple(sorted(e["controllers"])) for e in scen.values()}) == 1
+        out.append(("The winner changes across scenarios: " if same else
+                    "Winners by scenario (each flies its own set of controllers): ")
                    + ", ".join(f"{w} on {s}" for s, w in wins.items()) + ".")
     judged = [s for s, e in scen.items() if not (e.get("sweep_ranking") or {}).get("draws")]
     if judged:

@@ -46,15 +46,21 @@ def test_worse_transient_and_chattering_against_the_next_best():
 
 def test_late_settling_tilt_extrapolation_and_the_design_model():
     beyond = {"u_l": {"flown": [0.4, 3.05], "identified": [-0.64, 0.62]}}
-    e = _entry(a=_run(0.01, tilt=22.0, settle=4.7, beyond=beyond), b=_run(0.02))
+    e = _entry(a=_run(0.01, tilt=22.0, settle=4.7, beyond=beyond), b=_run(0.02, tilt=18.0))
     assert caveats(e, KEY, {}, design_only=True) == [
-        "a tilts up to 22 deg",
+        "a tilts up to 22 deg against 18 deg for b",
         "a settles at 4.7 s, after its steady window opened at 3 s: its steady-state figures "
         "include its transient",
         "a commands u_l from 0.4 to 3.05 where the model was identified on -0.64 to 0.62: "
         "extrapolated",
         "flown only on the design model: validate on another plant (rigid_body, mismatch, a "
         "replayed log) before trusting the ranking"]
+
+
+def test_tilt_is_a_caveat_only_where_it_is_more():
+    for a, b in ((19.0, 18.0), (9e-16, None), (0.9, 0.1)):
+        assert caveats(_entry(a=_run(0.01, tilt=a), b=_run(0.02, tilt=b)), KEY, {},
+                       design_only=False) == []
 
 
 def test_step_time_over_the_period():

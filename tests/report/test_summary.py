@@ -71,6 +71,9 @@ def test_a_winner_that_flips_with_the_plant_is_named():
     m["scenarios"]["eight-rigid-body"]["flight_plan"] = "q"
     assert summary_sentences(m)[0] == ("The winner changes across scenarios: dyn on "
                                        "eight-model, kin on eight-rigid-body.")
+    m["scenarios"]["eight-rigid-body"]["controllers"]["lqr"] = {"steady_rmse": {"position": 1}}
+    assert summary_sentences(m)[0].startswith("Winners by scenario (each flies its own set of "
+                                              "controllers): dyn on eight-model")
     m = {"scenarios": {"a": _entry("model", "p", 0.01, 0.02),
                        "b": _entry("rigid_body", "p", 0.01, 0.03)}}
     assert summary_sentences(m)[0] == "kin wins every scenario (2)."
