@@ -63,7 +63,7 @@ def settling_text(m: dict) -> str:
         return fmt(ts)
     segs = (m.get("windows") or {}).get("segments") or [{}]
     if segs[0].get("change") is not None and segs[0]["change"] <= 1e-9 and len(segs) == 1:
-        return "never (started on the reference, left the band and ended outside it)"
+        return "never (left the band it started in)"
     return "never"
 
 

@@ -84,6 +84,6 @@ def test_settling_in_words():
     assert settling_text({"settling_time_s": 0.0}) == "0 s (started inside the band)"
     assert settling_text({"settling_time_s": 1.25}) == "1.25"
     on_ref = {"settling_time_s": None, "windows": {"segments": [{"change": 0.0}]}}
-    assert settling_text(on_ref).startswith("never (started on the reference")
+    assert settling_text(on_ref) == "never (left the band it started in)"
     assert settling_text({"settling_time_s": None,
                           "windows": {"segments": [{"change": 0.4}]}}) == "never"
