@@ -44,7 +44,7 @@ def _bounds_text(c) -> str:
     for name in ("u_min", "u_max", "du_max"):
         v = getattr(c, name, None)
         if v is not None:
-            parts.append(f"{name} {np.array2string(np.asarray(v), precision=3, separator=', ')}")
+            parts.append(f"{name} [{', '.join(f'{x:.3g}' for x in np.ravel(v))}]")
     for state, (lo, hi) in sorted((getattr(c, "state_bounds", None) or {}).items()):
         deg = state in ("alpha", "beta", "phi", "theta")
         f = math.degrees if deg else float
@@ -122,10 +122,13 @@ def caveats(entry: dict, key: str, constraints: dict, design_only: bool) -> list
     if unequal:
         out.append(unequal)
     for n in ranked:
-        for axis, r in sorted((cs[n].get("extrapolation") or {}).items()):
-            lo, hi = r["identified"]
-            out.append(f"{n} commands {axis} from {r['flown'][0]:.3g} to {r['flown'][1]:.3g} "
-                       f"where the model was identified on {lo:.3g} to {hi:.3g}: extrapolated")
+        beyond = sorted((cs[n].get("extrapolation") or {}).items())
+        if beyond:
+            out.append(f"{n} commands beyond the range the model was identified on: "
+                       + "; ".join(f"{axis} {r['flown'][0]:.3g} to {r['flown'][1]:.3g} "
+                                   f"(identified {r['identified'][0]:.3g} to "
+                                   f"{r['identified'][1]:.3g})" for axis, r in beyond)
+                       + ": extrapolated")
     if design_only:
         out.append("flown only on the design model: validate on another plant (rigid_body, "
                    "mismatch, a replayed log) before trusting the ranking")

@@ -51,8 +51,8 @@ def test_late_settling_tilt_extrapolation_and_the_design_model():
         "a tilts up to 22 deg against 18 deg for b",
         "a settles at 4.7 s, after its steady window opened at 3 s: its steady-state figures "
         "include its transient",
-        "a commands u_l from 0.4 to 3.05 where the model was identified on -0.64 to 0.62: "
-        "extrapolated",
+        "a commands beyond the range the model was identified on: u_l 0.4 to 3.05 (identified "
+        "-0.64 to 0.62): extrapolated",
         "flown only on the design model: validate on another plant (rigid_body, mismatch, a "
         "replayed log) before trusting the ranking"]
 
@@ -84,7 +84,8 @@ def test_unequal_tilt_bounds_are_stated_side_by_side():
          "nmpc": Constraints(np.zeros(4), np.ones(4), None,
                              {"alpha": (-lim30, lim30), "beta": (-lim30, lim30)})}
     text = constraint_caveat(["nmpc", "lmpc"], c)
-    assert text.startswith("compared under unequal constraints: nmpc: u_min [0., 0., 0., 0.]")
+    assert text.startswith("compared under unequal constraints: nmpc: u_min [0, 0, 0, 0]; "
+                           "u_max [1, 1, 1, 1]; alpha in [-30, 30] deg")
     assert "nmpc: " in text and "alpha in [-30, 30] deg" in text
     assert "lmpc: " in text and "alpha in [-2, 2] deg" in text
     assert constraint_caveat(["lmpc"], c) is None
