@@ -25,7 +25,16 @@ from .api import (
     synthesize,
     validate,
 )
-from .errors import LogError, ModelError, OutputError, QuadsynError, RecipeError, SynthesisError
+from .errors import (
+    ClusterError,
+    DrawsFailed,
+    LogError,
+    ModelError,
+    OutputError,
+    QuadsynError,
+    RecipeError,
+    SynthesisError,
+)
 
 __version__ = "0.1.0"
 
@@ -34,5 +43,5 @@ __all__ = [
     "read_model", "read_controller", "read_metrics",
     "Identification",
     "QuadsynError", "RecipeError", "LogError", "ModelError", "SynthesisError", "OutputError",
-    "OptionError",
+    "OptionError", "ClusterError", "DrawsFailed",
 ]

@@ -317,7 +317,16 @@ def synthesize(recipe: PathLike | Recipe, model: PathLike | None = None,
                           None if out is None else _path(out, "out"))
 
 
-def _sweep_args(backend: str, scheduler: str | None, runs) -> None:
+def _sweep_args(backend: str, scheduler: str | None, runs, connect_timeout=10.0,
+                allow_failed=0) -> None:
+    import math
+    if isinstance(connect_timeout, bool) or not isinstance(connect_timeout, (int, float)) or \
+            not (math.isfinite(connect_timeout) and 0 < connect_timeout <= 3600):
+        raise RecipeError(f"connect_timeout should be seconds in (0, 3600] but is "
+                          f"{connect_timeout!r}")
+    if isinstance(allow_failed, bool) or not isinstance(allow_failed, int) or allow_failed < 0:
+        raise RecipeError(f"allow_failed_draws should be a non-negative integer but is "
+                          f"{allow_failed!r}")
     if runs is not None and (isinstance(runs, bool) or not isinstance(runs, int) or runs < 1):
         raise RecipeError(f"runs should be a positive integer but is {runs!r}")
     from .sim.sweep import BACKENDS
@@ -329,7 +338,8 @@ def _sweep_args(backend: str, scheduler: str | None, runs) -> None:
 
 def validate(recipe: PathLike | Recipe, controllers: PathLike | None = None,
              out: PathLike | None = None, runs: int | None = None, backend: str = "local",
-             scheduler: str | None = None) -> tuple[Path, dict]:
+             scheduler: str | None = None, *, connect_timeout: float = 10.0,
+             allow_failed_draws: int = 0) -> tuple[Path, dict]:
     """Fly every scenario x controller of a recipe in closed loop; write metrics and report.
 
     Parameters
@@ -351,6 +361,10 @@ def validate(recipe: PathLike | Recipe, controllers: PathLike | None = None,
         Address of a running Dask scheduler (``backend='dask'``), e.g.
         ``distributed.LocalCluster().scheduler_address``; without it Dask starts a local
         cluster.
+    connect_timeout : float
+        Seconds to connect to ``scheduler`` and see a worker there (before any flight).
+    allow_failed_draws : int
+        Sweep draws that may fail without raising :class:`DrawsFailed`.
 
     Returns
     -------
@@ -367,17 +381,24 @@ def validate(recipe: PathLike | Recipe, controllers: PathLike | None = None,
         number of runs.
     OutputError
         ``out`` is a folder quadsyn may not write.
+    ClusterError
+        ``scheduler`` cannot run the sweep (no answer, no workers, other versions).
+    DrawsFailed
+        More than ``allow_failed_draws`` draws failed (everything is written first).
     """
     from .stages.validate import run_validate
     rec = _recipe(recipe)
-    _sweep_args(backend, scheduler, runs)
+    _sweep_args(backend, scheduler, runs, connect_timeout, allow_failed_draws)
     target = run_validate(rec, None if controllers is None else _path(controllers, "controllers"),
-                          None if out is None else _path(out, "out"), runs, backend, scheduler)
+                          None if out is None else _path(out, "out"), runs, backend, scheduler,
+                          connect_timeout=connect_timeout,
+                          allow_failed_draws=allow_failed_draws)
     return target, read_metrics(target / "metrics.json")
 
 
 def run(recipe: PathLike | Recipe, out: PathLike | None = None, *, force: bool = False,
-        runs: int | None = None, backend: str = "local", scheduler: str | None = None) -> Path:
+        runs: int | None = None, backend: str = "local", scheduler: str | None = None,
+        connect_timeout: float = 10.0, allow_failed_draws: int = 0) -> Path:
     """Run identify (if the recipe has it), synthesize and validate, as ``quadsyn run``.
 
     Stages whose inputs and outputs are unchanged since the last run (``manifest.json``) are
@@ -398,6 +419,10 @@ def run(recipe: PathLike | Recipe, out: PathLike | None = None, *, force: bool =
         Where sweep draws run, as for :func:`validate`.
     scheduler : str, optional
         Address of a running Dask scheduler, as for :func:`validate`.
+    connect_timeout : float
+        As for :func:`validate`.
+    allow_failed_draws : int
+        As for :func:`validate`.
 
     Returns
     -------
@@ -412,10 +437,11 @@ def run(recipe: PathLike | Recipe, out: PathLike | None = None, *, force: bool =
     from .scenario import check_work
     from .stages.run import run_all
     rec = _recipe(recipe)
-    _sweep_args(backend, scheduler, runs)
+    _sweep_args(backend, scheduler, runs, connect_timeout, allow_failed_draws)
     check_work(rec.validate, runs, "runs")            # before identify and synthesize
     root = _path(out, "out") if out is not None else Path("runs") / rec.name
-    for _line in run_all(rec, root, force, runs, backend, scheduler):
+    for _line in run_all(rec, root, force, runs, backend, scheduler,
+                         connect_timeout=connect_timeout, allow_failed_draws=allow_failed_draws):
         pass
     return root
 

@@ -26,12 +26,25 @@ SCHEDULER = typer.Option(None, "--scheduler", help="Address of a running Dask sc
                          "(with --backend dask).")
 
 
-def _sweep_args(backend: str, scheduler: str | None) -> None:
+CONNECT_TIMEOUT = typer.Option(10.0, "--connect-timeout", metavar="SECONDS",
+                               help="Seconds to connect to --scheduler and see a worker there, "
+                               "before any flight; past it exit 2 naming the address.")
+ALLOW_FAILED = typer.Option(0, "--allow-failed-draws", metavar="N", min=0,
+                            help="Sweep draws that may fail with exit 0 (default 0: any failed "
+                            "draw is exit 3, once every artifact is written).")
+
+
+def _sweep_args(backend: str, scheduler: str | None, connect_timeout: float = 10.0) -> None:
+    import math
+
     from .sim.sweep import BACKENDS
     if backend not in BACKENDS:
         raise QuadsynError(f"--backend should be one of {', '.join(BACKENDS)} but is {backend!r}")
     if scheduler is not None and backend != "dask":
         raise QuadsynError("--scheduler applies to --backend dask only")
+    if not (math.isfinite(connect_timeout) and 0 < connect_timeout <= 3600):
+        raise QuadsynError(f"--connect-timeout should be seconds in (0, 3600] but is "
+                           f"{connect_timeout!r}")
 
 
 QUIET = typer.Option(False, "--quiet", "-q", help="No progress on stderr (for scripts); the "
@@ -94,9 +107,9 @@ def _guard(fn, *args, quiet: bool = False):
         pass
     try:
         return fn(*args)
-    except QuadsynError as exc:
+    except QuadsynError as exc:     # bad input: 2; failed sweep draws (DrawsFailed): 3
         print(f"error: {one_line(str(exc))}", file=sys.stderr)
-        raise typer.Exit(2) from None
+        raise typer.Exit(getattr(exc, "exit_code", 2)) from None
     except typer.Exit:
         raise
     except KeyboardInterrupt as exc:
@@ -173,16 +186,19 @@ def validate_cmd(recipe: Path = RECIPE,
                      None, "--controllers", help="Folder of synthesized controllers "
                      "(default runs/<recipe name>/synthesize/)."),
                  out: Path | None = OUT, runs: int | None = RUNS, backend: str = BACKEND,
-                 scheduler: str | None = SCHEDULER, quiet: bool = QUIET):
+                 scheduler: str | None = SCHEDULER, connect_timeout: float = CONNECT_TIMEOUT,
+                 allow_failed_draws: int = ALLOW_FAILED, quiet: bool = QUIET):
     """Fly every scenario x controller in closed-loop RK4 simulation; write metrics and report."""
     def stage():
         from .recipe import load_recipe
         from .stages.common import stage_dir
         from .stages.validate import run_validate
-        _sweep_args(backend, scheduler)
+        _sweep_args(backend, scheduler, connect_timeout)
         r = load_recipe(recipe)
         with _writer(stage_dir(r, "validate", out).parent):
-            target = run_validate(r, controllers, out, runs, backend, scheduler)
+            target = run_validate(r, controllers, out, runs, backend, scheduler,
+                                  connect_timeout=connect_timeout,
+                                  allow_failed_draws=allow_failed_draws)
         print(f"validate: wrote metrics.json, traces/ and {target / 'report.html'}")
     _guard(stage, quiet=quiet)
 
@@ -194,16 +210,19 @@ def run_cmd(recipe: Path = RECIPE,
             force: bool = typer.Option(False, "--force", help="Run every stage even if its "
                                        "artifacts are up to date."),
             runs: int | None = RUNS, backend: str = BACKEND, scheduler: str | None = SCHEDULER,
+            connect_timeout: float = CONNECT_TIMEOUT, allow_failed_draws: int = ALLOW_FAILED,
             quiet: bool = QUIET):
     """Run identify (if the recipe has it), synthesize and validate in order."""
     def stage():
         from .recipe import load_recipe
         from .scenario import check_work
         from .stages.run import run_all
-        _sweep_args(backend, scheduler)
+        _sweep_args(backend, scheduler, connect_timeout)
         rec = load_recipe(recipe)
         check_work(rec.validate, runs, "--runs")          # before identify and synthesize
-        for line in run_all(rec, out, force, runs, backend, scheduler):
+        for line in run_all(rec, out, force, runs, backend, scheduler,
+                            connect_timeout=connect_timeout,
+                            allow_failed_draws=allow_failed_draws):
             print(line, flush=True)
     _guard(stage, quiet=quiet)
 

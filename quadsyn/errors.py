@@ -30,6 +30,18 @@ class OutputError(QuadsynError):
     """An output folder that quadsyn may not write: a file, or a folder holding others' files."""
 
 
+class ClusterError(QuadsynError):
+    """A Dask scheduler that cannot run the sweep: not an address, refused, silent, without
+    workers, or on other versions than this client (the message names the address)."""
+
+
+class DrawsFailed(QuadsynError):
+    """A sweep whose draws failed (more than allowed): its artifacts are written, the report
+    lists the failures; the command line exits with ``exit_code`` (3), not 2."""
+
+    exit_code = 3
+
+
 class ReplayWarning(UserWarning):
     """A replay of a logged flight flies a controller whose law is not the one logged."""
 

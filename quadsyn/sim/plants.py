@@ -124,10 +124,9 @@ class ModelPlantSpec(PlantOptions):
     def model_doc(self, source: PlantSource) -> tuple[dict, str, dict | None]:
         """(model dict, its name, the full model.yaml when there is one) of this plant: the
         scenario's own ``path``, else the design model the stage resolved."""
-        if self.resolved is not None:
-            src = PlantSource.from_file(source.key, self.resolved)
-        else:
-            src = source
+        src = source
+        if self.resolved is not None and source.name != str(self.resolved):
+            src = PlantSource.from_file(source.key, self.resolved)   # not read by the stage
         if src.model is None:
             raise RecipeError(f"{source.key}: plant 'model' needs a velocity model (the "
                               "scenario's path, the recipe's model key, or a velocity "

@@ -343,17 +343,31 @@ def _unwrapped(p: np.ndarray) -> np.ndarray:
     return p
 
 
-# the logs read in this process, by their reading arguments (not by the recipe key, which only
-# names them in errors); bounded: past LOGS_KEPT the oldest is dropped (read again if needed)
+# the logs read in this process, by their reading arguments and the file's state (not by the
+# recipe key, which only names them in errors): a log rewritten since is read again; bounded:
+# past LOGS_KEPT the oldest is dropped (read again if needed). Sweep workers never read logs:
+# the client sends them the built reference (quadsyn.stages.fly.Flight).
 _LOGS: dict = {}
 LOGS_KEPT = 16
 
 
+def _file_state(path) -> tuple:
+    """(size, mtime_ns, inode) of a file, or of each file of a folder (a ROS 2 bag)."""
+    import os
+    p = Path(path)
+    try:
+        files = sorted(q for q in p.iterdir() if q.is_file()) if p.is_dir() else [p]
+        return tuple((st.st_size, st.st_mtime_ns, st.st_ino) for st in map(os.stat, files))
+    except OSError:
+        return ()
+
+
 def _read_log(path, fmt, columns, variables, time, key):
-    """A logged flight with its desired trajectory, cached by its reading arguments."""
+    """A logged flight with its desired trajectory, cached by its reading arguments and the
+    file's size, modification time and inode."""
     from ..errors import QuadsynError
     from ..logs.readers import read_log
-    k = (path, fmt, columns, variables, time)
+    k = (path, _file_state(path), fmt, columns, variables, time)
     if k not in _LOGS:
         try:
             log = read_log(path, fmt, dict(columns) or None, time,

@@ -4,18 +4,23 @@ disturbance, wind, sensor and loop jitter, flown in closed loop; and the sweep's
 Draw ``index`` of seed ``seed`` takes its random numbers from
 :func:`quadsyn.sim.sweep.draw_seed` (recipe name, scenario name, index, seed), one child stream
 per element (:func:`quadsyn.sim.perturbations.streams`), so every controller of a scenario meets
-the same draw, and the draw is the same on any backend. :func:`fly_task` is what sweep workers
-import: a task carries the recipe path, the controllers folder and names, never live objects.
+the same draw, and the draw is the same on any backend.
+
+A :class:`Flight` is everything a scenario's draws need with every file already read (the design
+model, the plant's model.yaml, the reference's log or CSV, the controllers' artifacts):
+:func:`flights` builds them in the client, the sweep sends them to its workers as content
+(:mod:`quadsyn.sim.sweep`), and :func:`fly_task` flies one draw from them, reading no file.
 """
 
 from __future__ import annotations
 
-from functools import lru_cache
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from ..controllers.artifact import build_controller, read_controller
+from ..controllers.artifact import build_controller
 from ..errors import RecipeError
 from ..evaluate.metrics import run_metrics
 from ..evaluate.replay_band import draw_record
@@ -24,6 +29,7 @@ from ..models.model_file import read_model_file
 from ..sim.closed_loop import simulate
 from ..sim.perturbations import realize, streams
 from ..sim.plants import PlantSource, with_latency
+from ..sim.references import Reference
 from ..sim.sweep import draw_seed
 
 SWEEP_METRICS = ("rmse", "steady_rmse", "max_abs_error", "steady_max_abs_error",
@@ -35,6 +41,9 @@ def plant_source(scenario, recipe, artifacts: dict) -> PlantSource:
     model the scenario's first velocity controller was synthesized on (with the model.yaml its
     ``model_source.path`` names, when that file is still there)."""
     key = f"{scenario.key}.plant"
+    own = getattr(scenario.plant, "resolved", None)
+    if own is not None:                          # the plant's own path: read here, once
+        return PlantSource.from_file(key, Path(own))
     if recipe.model is not None:
         return PlantSource.from_file(key, Path(recipe.model))
     names = [n for n in scenario.controllers if "model" in artifacts[n]]
@@ -51,49 +60,71 @@ def plant_source(scenario, recipe, artifacts: dict) -> PlantSource:
     return PlantSource(key, artifacts[first]["model"], f"controller {first}", full, missing)
 
 
-def make_plant(scenario, recipe, artifacts: dict, rngs: dict | None = None):
+@dataclass(frozen=True)
+class Flight:
+    """What the draws of one scenario need, every file already read: the recipe's name (it
+    seeds the draws) and ``dt``, the parsed scenario, its plant's design model (``source``), its
+    built reference and the artifacts of the controllers it flies."""
+
+    recipe: str
+    dt: float
+    scenario: Any
+    source: PlantSource
+    reference: Reference
+    artifacts: dict
+
+
+def flights(recipe, artifacts: dict) -> dict[str, Flight]:
+    """One :class:`Flight` per scenario of the recipe's validate section."""
+    out = {}
+    for s in recipe.validate.scenarios:
+        out[s.name] = Flight(recipe.name, recipe.validate.dt, s,
+                             plant_source(s, recipe, artifacts), s.reference.make(),
+                             {n: artifacts[n] for n in s.controllers})
+    return out
+
+
+def make_plant(flight: Flight, rngs: dict | None = None):
     """The scenario's plant for one draw (mismatch drawn from ``rngs['mismatch']``, latency
     added); ``rngs`` None: the nominal plant."""
-    spec = scenario.plant
-    source = plant_source(scenario, recipe, artifacts)
+    spec = flight.scenario.plant
     factors, rng = None, None
     if rngs is not None and getattr(spec, "mismatch", None) is not None:
         rng = rngs["mismatch"]
         factors = None if spec.mismatch.from_stderr else spec.mismatch.draw(rng)
-    plant = spec.make(source, factors, rng)
+    plant = spec.make(flight.source, factors, rng)
     return with_latency(plant, getattr(spec, "latency_s", 0.0)), factors
 
 
-
-
-def _identified_block(scenario, recipe, artifacts: dict, name: str, how: str) -> dict | None:
+def _identified_block(flight: Flight, name: str, how: str) -> dict | None:
     """The model.yaml block ``name`` a plant option ``name: identified`` reads (None when off)."""
+    scenario = flight.scenario
     spec = scenario.plant
     if getattr(spec, name, "none") != "identified":
         return None
-    block = spec.disturbance_block(plant_source(scenario, recipe, artifacts), name)
+    block = spec.disturbance_block(flight.source, name)
     if not block:
         raise RecipeError(f"{scenario.key}.plant.{name}: identified, but the model.yaml has no "
                           f"{name} block (identify with disturbance: {how})")
     return block
 
 
-def fly(recipe, scenario, artifacts: dict, name: str, index: int = 0, seed: int = 0):
+def fly(flight: Flight, name: str, index: int = 0, seed: int = 0):
     """(SimResult, metrics, plant) of draw ``index`` of ``seed`` for controller ``name``."""
-    rngs = streams(draw_seed(recipe.name, scenario.name, index, seed))
-    plant, factors = make_plant(scenario, recipe, artifacts, rngs)
-    art = artifacts[name]
+    scenario = flight.scenario
+    rngs = streams(draw_seed(flight.recipe, scenario.name, index, seed))
+    plant, factors = make_plant(flight, rngs)
+    art = flight.artifacts[name]
     controller = build_controller(name, art, checked=True)   # read by read_controller
-    dt = recipe.validate.dt
+    dt = flight.dt
     n_steps = int(round(scenario.duration_s / dt))
     spec = scenario.plant
-    block = _identified_block(scenario, recipe, artifacts, "disturbance",
-                              "gauss_markov or spectral")
-    sensing = _identified_block(scenario, recipe, artifacts, "sensing", "spectral")
+    block = _identified_block(flight, "disturbance", "gauss_markov or spectral")
+    sensing = _identified_block(flight, "sensing", "spectral")
     real = realize(spec, rngs, n_steps, dt, controller.period, scenario.duration_s, block,
                    sensing)
     x0 = scenario.initial.state(plant)
-    result = simulate(plant, controller, scenario.reference.make(), x0, scenario.duration_s, dt,
+    result = simulate(plant, controller, flight.reference, x0, scenario.duration_s, dt,
                       samples=real.samples, input_disturbance=real.input_disturbance,
                       wind=real.wind, sensor=real.sensor)
     metrics = run_metrics(result, art, plant, scenario.steady_after_s)
@@ -104,25 +135,17 @@ def fly(recipe, scenario, artifacts: dict, name: str, index: int = 0, seed: int 
     return result, metrics, plant
 
 
-@lru_cache(maxsize=8)
-def _loaded(recipe_path: str, controllers_dir: str):
-    from ..recipe import load_recipe
-    recipe = load_recipe(recipe_path)
-    names = sorted({c for s in recipe.validate.scenarios for c in s.controllers})
-    arts = {n: read_controller(Path(controllers_dir) / f"{n}.yaml") for n in names}
-    return recipe, arts
-
-
-def fly_task(task: tuple) -> dict:
-    """Sweep task ``(recipe path, controllers folder, scenario, controller, index, seed)``:
-    the draw's sweep metrics ({metric: {axis: value}}) plus ``diverged``."""
-    recipe_path, folder, scen, name, index, seed = task
-    recipe, arts = _loaded(str(recipe_path), str(folder))
-    scenario = next(s for s in recipe.validate.scenarios if s.name == scen)
-    result, m, _ = fly(recipe, scenario, arts, name, int(index), int(seed))
+def fly_task(content: dict, task: tuple) -> dict:
+    """Sweep task ``(scenario, controller, index, seed)`` on ``content`` ({scenario:
+    :class:`Flight`}): the draw's sweep metrics ({metric: {axis: value}}) plus ``band`` for
+    ``compare: flown``."""
+    scen, name, index, seed = task
+    flight = content[scen]
+    result, m, _ = fly(flight, name, int(index), int(seed))
     if m["diverged"]:
         raise FloatingPointError("the closed loop diverged (non-finite state)")
     out = {k: m[k] for k in SWEEP_METRICS if k in m}
+    scenario = flight.scenario
     if scenario.compare == "flown":              # the band the flight is drawn against
         t, e = logged_error(result)
         out["band"] = draw_record(t, e, scenario.duration_s, scenario.steady_after_s)

@@ -16,6 +16,7 @@ import json
 import os
 import tempfile
 import warnings
+from contextlib import nullcontext
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -33,6 +34,7 @@ from ..artifacts import (
 )
 from ..errors import OutputError, RecipeError
 from ..recipe import Recipe
+from ..sim.sweep import CONNECT_TIMEOUT_S, DrawPool
 from ..spec import Spec, format_version, named_files, nested, option, optional, required, short
 from .identify import run_identify
 from .synthesize import run_synthesize
@@ -174,20 +176,27 @@ class Manifest:
 
 
 def run_all(recipe: Recipe, out: Path | None = None, force: bool = False,
-            runs: int | None = None, backend: str = "local", scheduler: str | None = None):
-    """Run the stages in order; yield one line per stage (``runs``, ``backend`` and
-    ``scheduler`` as for :func:`run_validate`)."""
+            runs: int | None = None, backend: str = "local", scheduler: str | None = None, *,
+            connect_timeout: float = CONNECT_TIMEOUT_S, allow_failed_draws: int = 0):
+    """Run the stages in order; yield one line per stage (``runs``, ``backend``,
+    ``scheduler``, ``connect_timeout`` and ``allow_failed_draws`` as for
+    :func:`run_validate`). A sweep's cluster is connected before the first stage."""
     root = check_output(Path(out) if out is not None else Path("runs") / recipe.name, root=True)
     try:
         root.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise OutputError(f"{root}: cannot create the run folder ({exc.strerror})") from None
-    with writer_lock(root):
-        yield from _run_locked(recipe, check_output(root, root=True), force, runs, backend,
-                               scheduler)
+    sweeps = recipe.validate is not None and (runs or recipe.validate.sweep is not None)
+    pool = DrawPool(backend, scheduler=scheduler, connect_timeout=connect_timeout) \
+        if sweeps and scheduler is not None else None
+    with writer_lock(root), (pool if pool is not None else nullcontext()):
+        yield from _run_locked(recipe, check_output(root, root=True), force, runs,
+                               {"backend": backend, "scheduler": scheduler, "pool": pool,
+                                "connect_timeout": connect_timeout,
+                                "allow_failed_draws": allow_failed_draws})
 
 
-def _run_locked(recipe: Recipe, root: Path, force: bool, runs, backend, scheduler):
+def _run_locked(recipe: Recipe, root: Path, force: bool, runs, sweep: dict):
     manifest = Manifest(root / "manifest.json", quiet=force)   # --force: runs every stage anyway
     try:
         if not manifest.path.is_file():
@@ -212,7 +221,7 @@ def _run_locked(recipe: Recipe, root: Path, force: bool, runs, backend, schedule
     if recipe.validate is not None:
         stages.append(("validate", root / "validate",
                        lambda: run_validate(recipe, root / "synthesize", root / "validate",
-                                            runs, backend, scheduler),
+                                            runs, **sweep),
                        lambda: _digest(common, raw.get("validate"), raw.get("model"), runs,
                                        _files(stage_files(recipe.validate, model), root),
                                        _outputs(root / "synthesize")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import datetime
 import io
 import warnings
+from contextlib import nullcontext
 from pathlib import Path
 
 import pandas as pd
@@ -13,16 +14,24 @@ from .. import progress
 from ..artifacts import check_output, staged_dir, write_json
 from ..checks import short
 from ..controllers.artifact import read_controller
-from ..errors import QuadsynError, RecipeError, ReplayWarning
+from ..errors import DrawsFailed, QuadsynError, RecipeError, ReplayWarning
 from ..evaluate.metrics_file import FORMAT as METRICS_FORMAT
 from ..evaluate.metrics_file import trace_path
 from ..evaluate.replay_band import summarize_band
 from ..evaluate.sweep_stats import calibration, summarize
 from ..recipe import Recipe, Scenario
 from ..scenario import check_work
-from ..sim.sweep import run_draws
+from ..sim.sweep import CONNECT_TIMEOUT_S, DrawPool
 from .common import stage_dir
-from .fly import SWEEP_METRICS, build_controller, flown_metrics, fly, fly_task
+from .fly import (
+    SWEEP_METRICS,
+    Flight,
+    build_controller,
+    flights,
+    flown_metrics,
+    fly,
+    fly_task,
+)
 
 
 def load_controllers(recipe: Recipe, folder: Path | None, out: Path | None) -> dict[str, dict]:
@@ -49,16 +58,17 @@ def load_controllers(recipe: Recipe, folder: Path | None, out: Path | None) -> d
     return arts
 
 
-def simulate_scenario(recipe: Recipe, scenario: Scenario, artifacts: dict, dt: float,
-                      seed: int = 0, step=lambda label, done=False: None):
-    """Yield (controller name, SimResult, metrics) for every controller of the scenario, each
-    flown on draw 0 of ``seed`` (the nominal plant when the plant has no random options).
+def simulate_scenario(flight: Flight, seed: int = 0, step=lambda label, done=False: None):
+    """Yield (controller name, SimResult, metrics) for every controller of the flight's
+    scenario, each flown on draw 0 of ``seed`` (the nominal plant when the plant has no random
+    options).
 
     The recipe loader has checked that every controller commands the plant's level.
     """
+    scenario = flight.scenario
     for name in scenario.controllers:
         step(f"{scenario.name} × {name}")              # progress: the run being flown
-        result, metrics, _ = fly(recipe, scenario, artifacts, name, 0, seed)
+        result, metrics, _ = fly(flight, name, 0, seed)
         step(f"{scenario.name} × {name}", done=True)
         yield name, result, metrics
 
@@ -86,25 +96,28 @@ def report_date() -> str:
     return datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
 
 
-def sweep_tasks(recipe: Recipe, folder: Path, runs: int, seed: int) -> list[tuple]:
-    """Every scenario x controller x draw as a picklable task for :func:`fly_task`."""
-    path = str(Path(recipe.path).resolve())
-    return [(path, str(Path(folder).resolve()), s.name, c, i, seed)
+def sweep_tasks(recipe: Recipe, runs: int, seed: int) -> list[tuple]:
+    """Every scenario x controller x draw as a task ``(scenario, controller, draw, seed)`` for
+    :func:`fly_task` (names and numbers only: what they fly travels as the sweep's content)."""
+    return [(s.name, c, i, seed)
             for s in recipe.validate.scenarios for c in s.controllers for i in range(runs)]
 
 
-def run_sweep(recipe: Recipe, folder: Path, runs: int, seed: int, backend: str = "local",
-              scheduler: str | None = None, workers: int | None = None):
-    """(draws table, {scenario: {controller: summary}}) of the sweep; its progress goes through
-    :mod:`quadsyn.progress` (silent unless the command line installed a reporter)."""
+def run_sweep(recipe: Recipe, artifacts: dict, runs: int, seed: int,
+              pool: DrawPool | str = "serial", content: dict | None = None):
+    """(draws table, {scenario: {controller: summary}}) of the sweep on ``pool`` (a backend
+    name: a pool opened for it); ``content`` the recipe's :func:`flights` when already built.
+    Its progress goes through :mod:`quadsyn.progress` (silent unless the command line
+    installed a reporter)."""
     import pandas as pd
-    tasks = sweep_tasks(recipe, folder, runs, seed)
-    with progress.counter(f"sweep ({backend})", len(tasks)) as tick:
-        draws = run_draws(fly_task, tasks, backend, scheduler=scheduler, workers=workers,
-                          progress=tick)
+    tasks = sweep_tasks(recipe, runs, seed)
+    content = content if content is not None else flights(recipe, artifacts)
+    with (DrawPool(pool) if isinstance(pool, str) else nullcontext(pool)) as p:
+        with progress.counter(f"sweep ({p.backend})", len(tasks)) as tick:
+            draws = p.run(fly_task, tasks, content, progress=tick)
     rows, groups = [], {}
     for task, d in zip(tasks, draws):
-        _, _, scen, name, i, s = task
+        scen, name, i, s = task
         row = {"scenario": scen, "controller": name, "draw": i, "seed": s, "ok": d["ok"],
                "error": "" if d["ok"] else f"{d['error']} ({d.get('where', '')})"}
         for m in SWEEP_METRICS:
@@ -127,10 +140,17 @@ def run_sweep(recipe: Recipe, folder: Path, runs: int, seed: int, backend: str =
 
 def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | None = None,
                  runs: int | None = None, backend: str = "local",
-                 scheduler: str | None = None, workers: int | None = None) -> Path:
+                 scheduler: str | None = None, workers: int | None = None, *,
+                 connect_timeout: float = CONNECT_TIMEOUT_S, allow_failed_draws: int = 0,
+                 pool: DrawPool | None = None) -> Path:
     """Fly every scenario; write metrics.json, traces/<scenario>/<controller>.csv and
     report.html (and, for a sweep of ``runs`` draws per scenario x controller, draws.csv and the
-    metrics' ``sweep`` blocks)."""
+    metrics' ``sweep`` blocks).
+
+    A sweep's pool (``pool``, else one of ``backend``) is opened before the first flight, so
+    a cluster that cannot run it is refused (ClusterError) before any work. More than
+    ``allow_failed_draws`` failed draws raise :class:`DrawsFailed` once everything is written.
+    """
     target = check_output(stage_dir(recipe, "validate", out))   # refused before any work
     if recipe.validate is None:
         raise RecipeError(f"{recipe.path}: has no validate section")
@@ -147,36 +167,29 @@ def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | No
                "format": METRICS_FORMAT}
     runs_out = {}
     total = sum(len(s.controllers) for s in recipe.validate.scenarios)
-    with progress.task("validate", total) as step:
-        for scenario in recipe.validate.scenarios:
-            entry = {"plant": scenario.plant_kind, "duration_s": scenario.duration_s,
-                     "steady_after_s": scenario.steady_after_s, "rank_by": scenario.rank_by,
-                     "controllers": {}}
-            if scenario.published:
-                entry["published"] = scenario.published
-            try:
-                for name, result, m in simulate_scenario(recipe, scenario, artifacts,
-                                                         recipe.validate.dt, seed, step):
-                    entry["controllers"][name] = m
-                    runs_out[(scenario.name, name)] = result
-                if scenario.compare == "flown":
-                    entry["flown"] = flown_metrics(scenario, recipe.validate.dt)
-                    entry["law_agreement"] = law_agreements(scenario, artifacts)
-            except QuadsynError as exc:
-                raise type(exc)(f"{recipe.path}: {exc}") from None
-            metrics["scenarios"][scenario.name] = entry
+    opened = nullcontext(pool) if pool is not None or not runs else DrawPool(
+        backend, scheduler=scheduler, workers=workers, connect_timeout=connect_timeout)
     table = None
-    if runs:
-        table, summary = run_sweep(recipe, folder, runs, seed, backend, scheduler, workers)
-        for scen, by in summary.items():
-            for name, block in by.items():
-                metrics["scenarios"][scen]["controllers"][name]["sweep"] = {
-                    "seed": seed, **block}
-        for entry in metrics["scenarios"].values():
-            if entry.get("flown"):
-                entry["calibration"] = {n: calibration(entry["flown"], c["sweep"])
-                                        for n, c in entry["controllers"].items()
-                                        if c.get("sweep")}
+    with opened as draw_pool:
+        try:
+            content = flights(recipe, artifacts)
+        except QuadsynError as exc:
+            raise type(exc)(f"{recipe.path}: {exc}") from None
+        with progress.task("validate", total) as step:
+            for scenario in recipe.validate.scenarios:
+                metrics["scenarios"][scenario.name] = _nominal(
+                    recipe, content[scenario.name], seed, step, runs_out)
+        if runs:
+            table, summary = run_sweep(recipe, artifacts, runs, seed, draw_pool, content)
+            for scen, by in summary.items():
+                for name, block in by.items():
+                    metrics["scenarios"][scen]["controllers"][name]["sweep"] = {
+                        "seed": seed, **block}
+            for entry in metrics["scenarios"].values():
+                if entry.get("flown"):
+                    entry["calibration"] = {n: calibration(entry["flown"], c["sweep"])
+                                            for n, c in entry["controllers"].items()
+                                            if c.get("sweep")}
     from ..report.validate_report import validate_report
     # the page is drawn from the traces as written, so quadsyn report rebuilds it exactly
     csv = {k: r.to_dataframe().to_csv(index=False, float_format="%.6g")
@@ -193,4 +206,38 @@ def run_validate(recipe: Recipe, controllers: Path | None = None, out: Path | No
             path.parent.mkdir(exist_ok=True)
             path.write_text(text)
         (tmp / "report.html").write_text(page)
+    if table is not None:
+        _check_failures(table, target, allow_failed_draws)
     return target
+
+
+def _nominal(recipe: Recipe, flight: Flight, seed: int, step, runs_out: dict) -> dict:
+    """The metrics entry of one scenario flown on draw 0 (its SimResults into ``runs_out``)."""
+    scenario = flight.scenario
+    entry = {"plant": scenario.plant_kind, "duration_s": scenario.duration_s,
+             "steady_after_s": scenario.steady_after_s, "rank_by": scenario.rank_by,
+             "controllers": {}}
+    if scenario.published:
+        entry["published"] = scenario.published
+    try:
+        for name, result, m in simulate_scenario(flight, seed, step):
+            entry["controllers"][name] = m
+            runs_out[(scenario.name, name)] = result
+        if scenario.compare == "flown":
+            entry["flown"] = flown_metrics(scenario, recipe.validate.dt)
+            entry["law_agreement"] = law_agreements(scenario, flight.artifacts)
+    except QuadsynError as exc:
+        raise type(exc)(f"{recipe.path}: {exc}") from None
+    return entry
+
+
+def _check_failures(table, target: Path, allowed: int) -> None:
+    """DrawsFailed when more than ``allowed`` draws of the written sweep failed."""
+    bad = table[~table["ok"]]
+    if len(bad) > allowed:
+        first = bad.iloc[0]
+        raise DrawsFailed(
+            f"{target}: {len(bad)} of {len(table)} sweep draws failed (more than the "
+            f"{allowed} allowed by --allow-failed-draws); first: {first['scenario']} x "
+            f"{first['controller']} draw {first['draw']} (seed {first['seed']}): "
+            f"{first['error']}; the report lists them all")

@@ -79,16 +79,17 @@ def test_local_and_dask_sweeps_are_identical_and_reproducible(tiny):
 
 def test_a_crashing_draw_is_reported_with_its_seed(tiny, monkeypatch):
     from quadsyn.stages import fly as fly_mod
-    from quadsyn.stages.validate import run_sweep
+    from quadsyn.stages.validate import load_controllers, run_sweep
     real = fly_mod.fly
 
-    def crash_on_one(recipe, scenario, artifacts, name, index=0, seed=0):
+    def crash_on_one(flight, name, index=0, seed=0):
         if index == 1:
             raise FloatingPointError("draw 1 blew up")
-        return real(recipe, scenario, artifacts, name, index, seed)
+        return real(flight, name, index, seed)
     monkeypatch.setattr(fly_mod, "fly", crash_on_one)
     recipe = load_recipe(tiny / "r.yaml")
-    table, summary = run_sweep(recipe, tiny / "synthesize", 3, 9, "serial")
+    arts = load_controllers(recipe, tiny / "synthesize", None)
+    table, summary = run_sweep(recipe, arts, 3, 9, "serial")
     assert summary["hover"]["kin"]["runs"] == 3 and summary["hover"]["kin"]["failed"] == 1
     bad = table[~table["ok"]]
     assert bad["draw"].tolist() == [1] and bad["seed"].tolist() == [9]
