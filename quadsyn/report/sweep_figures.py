@@ -194,8 +194,24 @@ def failed_draws(scenario: str, draws) -> str:
     if bad.empty:
         return ""
     rows = [[r.controller, r.draw, r.seed, r.error] for r in bad.itertuples()]
-    return "<h3 class='warn'>Failed draws</h3>" + table_html(
-        ["controller", "draw", "seed", "error"], rows)
+    body = table_html(["controller", "draw", "seed", "error"], rows)
+    body = body.replace("<tr><td>", "<tr class='fail'><td>")      # every row is a failure
+    n = int((draws["scenario"] == scenario).sum())
+    return (f"<h3 class='failtext'>Failed draws: {len(bad)} of {n}</h3>" + body)
+
+
+def failure_banner(metrics: dict) -> str:
+    """One red sentence above the verdicts when any sweep draw failed (empty otherwise)."""
+    failed = total = 0
+    for entry in metrics["scenarios"].values():
+        for m in entry["controllers"].values():
+            s = m.get("sweep") or {}
+            failed, total = failed + s.get("failed", 0), total + s.get("runs", 0)
+    if not failed:
+        return ""
+    return text(f"{failed} of {total} sweep draws failed: the distributions below are over the "
+                "draws that flew; each scenario's Failed draws table gives their seeds and "
+                "errors (the command exits 3).", "failtext")
 
 
 def sweep_section(scenario: str, entry: dict, draws=None) -> str:

@@ -278,7 +278,7 @@ def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | No
     wall-clock value of the page besides the timing tables; ``draws``: the sweep's draws table
     (draws.csv), if any.
     """
-    from .sweep_figures import sweep_section
+    from .sweep_figures import failure_banner, sweep_section
     prov = metrics.get("provenance", {})
     plotting.use([c for e in metrics["scenarios"].values() for c in e["controllers"]])
     constraints = {n: stated_constraints(a) for n, a in artifacts.items()}
@@ -310,7 +310,8 @@ def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | No
                      + "; every controller is sampled at its own period exactly (an integration "
                      "step is split at a control instant), with zero-order hold. The period "
                      "each controller asks for and the one its run shows are in the verdict."),
-                toc(items), "<h2 id='verdict'>Verdict</h2>", definitions(metrics), *verdicts,
+                toc(items), "<h2 id='verdict'>Verdict</h2>", failure_banner(metrics),
+                definitions(metrics), *verdicts,
                 *bodies]
     if fam:
         sections.append("<h2 id='family-figures'>Figures of the controller families</h2>")

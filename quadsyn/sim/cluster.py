@@ -135,8 +135,9 @@ def connect(address: str, timeout: float, workers: int = 1):
     except TimeoutError:
         raise ClusterError(f"--scheduler {address}: accepts connections but did not answer as a "
                            f"Dask scheduler within {timeout:.3g} s") from None
-    except OSError as exc:
-        raise ClusterError(f"--scheduler {address}: cannot connect ({exc})") from None
+    except Exception as exc:        # OSError, or a scheme this machine cannot speak
+        raise ClusterError(f"--scheduler {address}: cannot connect ({type(exc).__name__}: "
+                           f"{exc})") from None
     if not isinstance(reply, dict) or reply.get("type") != "Scheduler":
         kind = reply.get("type") if isinstance(reply, dict) else type(reply).__name__
         raise ClusterError(f"--scheduler {address}: answers, but as a {kind}, not a Dask "
@@ -176,7 +177,10 @@ def check_versions(client, address: str) -> None:
             raise ClusterError(f"--scheduler {address}: the Dask worker {worker} runs {diff}; "
                                "install the same versions on every worker "
                                f"({CLUSTER_DOC})")
-    sched = (client.get_versions(check=False).get("scheduler") or {}).get("packages") or {}
+    sched = dict((client.get_versions(check=False).get("scheduler") or {}).get("packages")
+                 or {})
+    if "python" in sched:                        # reported as 3.11.7.final.0
+        sched["python"] = ".".join(str(sched["python"]).split(".")[:3])
     diff = mismatch(mine, sched, SCHEDULER_KEYS)
     if sched and diff:
         raise ClusterError(f"--scheduler {address}: the scheduler runs {diff}; run it with "
