@@ -7,7 +7,8 @@ connect and an ``identity`` round trip, each bounded, go first: the Client's own
 waits forever on such a port), a scheduler without workers. :func:`check_versions` then
 compares :func:`environment` (python, numpy, scipy, casadi, ... and a digest of quadsyn's own
 source) on the client, the scheduler and every worker, and refuses any difference: a worker on
-other code or other numerics would return other numbers under the same seed.
+other code or other numerics would return other numbers under the same seed, and the scheduler
+unpickles the tasks (which name quadsyn's functions), so it needs the same quadsyn too.
 """
 
 from __future__ import annotations
@@ -26,7 +27,6 @@ from .. import __version__
 from ..errors import ClusterError
 
 PACKAGES = ("numpy", "scipy", "pandas", "casadi", "distributed", "dask", "cloudpickle")
-SCHEDULER_KEYS = ("python", "dask", "distributed", "cloudpickle")   # what a scheduler runs
 CLUSTER_DOC = "docs/cluster.md"
 
 
@@ -164,24 +164,17 @@ def check_versions(client, address: str) -> None:
     """Refuse (ClusterError) a scheduler or worker whose :func:`environment` differs from this
     client's, naming the machine, the package and both versions."""
     mine = environment()
-    try:
-        theirs = client.run(environment)
-    except Exception as exc:         # the worker cannot even import this quadsyn
-        raise ClusterError(f"--scheduler {address}: a worker cannot run quadsyn's code "
-                           f"({type(exc).__name__}: {exc}); install quadsyn {__version__} "
-                           f"with the client's packages on every worker ({CLUSTER_DOC})"
-                           ) from None
-    for worker, env in sorted(theirs.items()):
+    try:                    # the scheduler too: it unpickles the tasks, naming quadsyn's code
+        theirs = {"scheduler": client.run_on_scheduler(environment),
+                  **{f"worker {w}": env for w, env in client.run(environment).items()}}
+    except Exception as exc:         # a machine that cannot even import this quadsyn
+        raise ClusterError(f"--scheduler {address}: the scheduler or a worker cannot run "
+                           f"quadsyn's code ({type(exc).__name__}: {exc}); install quadsyn "
+                           f"{__version__} with the client's packages on the scheduler and "
+                           f"every worker ({CLUSTER_DOC})") from None
+    for machine, env in theirs.items():
         diff = mismatch(mine, env)
         if diff:
-            raise ClusterError(f"--scheduler {address}: the Dask worker {worker} runs {diff}; "
-                               "install the same versions on every worker "
+            raise ClusterError(f"--scheduler {address}: the Dask {machine} runs {diff}; "
+                               "install the same versions on the scheduler and every worker "
                                f"({CLUSTER_DOC})")
-    sched = dict((client.get_versions(check=False).get("scheduler") or {}).get("packages")
-                 or {})
-    if "python" in sched:                        # reported as 3.11.7.final.0
-        sched["python"] = ".".join(str(sched["python"]).split(".")[:3])
-    diff = mismatch(mine, sched, SCHEDULER_KEYS)
-    if sched and diff:
-        raise ClusterError(f"--scheduler {address}: the scheduler runs {diff}; run it with "
-                           f"the client's versions ({CLUSTER_DOC})")

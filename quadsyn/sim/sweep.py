@@ -196,7 +196,12 @@ class DrawPool:
         index = {f.key: i for i, f in enumerate(futures)}
         try:
             for done, fut in enumerate(dask_completed(futures, loop=client.loop), 1):
-                results[index[fut.key]] = fut.result()
+                try:
+                    results[index[fut.key]] = fut.result()
+                except Exception as exc:    # the cluster lost it: KilledWorker (it crashed
+                    results[index[fut.key]] = {      # its workers), cancelled, ...
+                        "ok": False, "error": f"{type(exc).__name__}: {exc}"[:300],
+                        "where": "dask"}
                 tick(done, n)
         except BaseException:
             client.cancel(futures + extra, force=True)

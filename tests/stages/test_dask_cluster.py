@@ -225,23 +225,31 @@ def test_a_cluster_that_cannot_run_the_sweep_exits_2_before_any_flight(proj, bar
                "silent port": f"tcp://127.0.0.1:{silent.port}" if silent else "",
                "refused port": f"tcp://127.0.0.1:{_refused_port()}",
                "no address": "tcp://127.0.0.1:port"}[case]
+    from quadsyn.errors import ClusterError
+    from quadsyn.sim.sweep import DrawPool
     try:
         code, out, err, dt = _cli("--progress", "validate", proj / "r.yaml", "--controllers",
                                   proj / "synthesize", "--out", tmp_path / "v", "--backend",
                                   "dask", "--scheduler", address, "--connect-timeout",
                                   TIMEOUT_S)
+        t0 = time.perf_counter()                 # the same, without starting Python
+        with pytest.raises(ClusterError, match=r"^--scheduler "):
+            DrawPool("dask", scheduler=address, connect_timeout=TIMEOUT_S).__enter__()
+        inside = time.perf_counter() - t0
     finally:
         if silent:
             silent.close()
-    print(f"{case}: exit {code} after {dt:.2f} s (timeout {TIMEOUT_S:g} s): {err.strip()}")
+    print(f"{case}: exit {code} after {dt:.2f} s, refused in {inside:.2f} s in-process "
+          f"(timeout {TIMEOUT_S:g} s): {err.strip()}")
     assert code == 2
+    assert inside < TIMEOUT_S + 5
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: --scheduler ") and address in lines[0]
     assert {"no workers": "has no workers", "silent port": "did not answer",
             "refused port": "connection refused",
             "no address": "is not a Dask scheduler address"}[case] in lines[0]
     assert "hover" not in err and not (tmp_path / "v").exists()     # no flight, nothing written
-    assert dt < TIMEOUT_S + 20                       # generous: a busy machine starts Python slowly
+    assert dt < TIMEOUT_S + 60                       # generous: a busy machine starts Python slowly
 
 
 def test_a_worker_on_other_code_is_refused_naming_the_package(proj, bare, tmp_path):

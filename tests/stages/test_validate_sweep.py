@@ -187,3 +187,29 @@ def test_quiet_prints_no_sweep_bar_and_progress_counts_the_draws(tiny):
                            "--backend", "serial")
     assert code == 0, err
     assert "sweep (serial): 2/2" in err, err
+
+
+def test_failed_draws_exit_3_after_writing_a_report_that_shows_them_in_red(tiny, tmp_path):
+    # a mass factor of up to 4e8 makes M of eq. 20 singular (condition number > 1e8): seed 0
+    # flies draw 0 and fails draws 1-3 in check_invertible
+    text = (tiny / "r.yaml").read_text().replace("mismatch: {drag: [0.8, 1.2]}",
+                                                 "mismatch: {mass: [1, 4.0e+8]}")
+    text = text.replace("seed: 4", "seed: 0")
+    (tmp_path / "r.yaml").write_text(text.replace("model: model.yaml",
+                                                  f"model: {tiny / 'model.yaml'}"))
+    args = ("validate", tmp_path / "r.yaml", "--controllers", tiny / "synthesize", "--runs", "4",
+            "--backend", "serial")
+    code, out, err = run_cli(*args, "--out", tmp_path / "v")
+    assert code == 3, err
+    assert err.startswith(f"error: {tmp_path / 'v'}: 3 of 4 sweep draws failed (more than the "
+                          "0 allowed by --allow-failed-draws); first: hover x kin draw 1 "
+                          "(seed 0): ModelError: ")
+    assert "singular" in err and out == "" and len(err.strip().splitlines()) == 1
+    draws = pd.read_csv(tmp_path / "v" / "draws.csv")
+    assert draws["ok"].tolist() == [True, False, False, False]
+    page = (tmp_path / "v" / "report.html").read_text()
+    assert "<p class='failtext'>3 of 4 sweep draws failed" in page
+    assert "<h3 class='failtext'>Failed draws: 3 of 4</h3>" in page
+    assert page.count("<tr class='fail'><td>kin</td>") >= 3
+    code, out, err = run_cli(*args, "--out", tmp_path / "ok", "--allow-failed-draws", "3")
+    assert code == 0 and "validate: wrote" in out, err
