@@ -1079,6 +1079,24 @@ def bound_cases():
          stderr=r"150,000 flights, more than the 100,000")
 
 
+def cluster_cases():
+    """Issue 21, item 1: a --scheduler that is no address, or a --connect-timeout that is no
+    duration, is refused at once, naming it, before any flight."""
+    fam = "recipe"
+    sweep = ["validate", "r.yaml", "--controllers", "../_shared/ctrl", "--runs", "2", "--out",
+             "out", "--backend", "dask"]
+    for id_, address, message in (
+            ("scheduler-no-port", "tcp://127.0.0.1:port", r"is not a Dask scheduler address"),
+            ("scheduler-http", "http://127.0.0.1:8786", r"unknown address scheme 'http'"),
+            ("scheduler-port-70000", "tcp://127.0.0.1:70000", r"port 70000 is out of range")):
+        case(id_, fam, "bad cluster address", [*sweep, "--scheduler", address],
+             {"r.yaml": velocity_recipe()}, stderr=r"^error: --scheduler .*" + message)
+    for value in ("nan", "-1"):
+        case(f"connect-timeout-{value}", fam, "bad cluster address",
+             [*sweep, "--scheduler", "tcp://127.0.0.1:1", "--connect-timeout", value],
+             {"r.yaml": velocity_recipe()}, stderr=r"--connect-timeout should be seconds")
+
+
 def main(target: Path | None = None):
     global CORPUS
     CORPUS = Path(target) if target is not None else HERE / "corpus"
@@ -1101,6 +1119,7 @@ def main(target: Path | None = None):
     out_cases()
     unit_cases(d)
     bound_cases()
+    cluster_cases()
     ownership_cases()
     header = ("# The hostile-input corpus (issue 14), written by tests/hostile/make_corpus.py and\n"
               "# replayed by tests/hostile/test_corpus.py. Each case runs `quadsyn <command>` in\n"

@@ -2684,6 +2684,100 @@
   - r.yaml
   exit: 2
   stderr: 150,000 flights, more than the 100,000
+- id: scheduler-no-port
+  family: recipe
+  class: bad cluster address
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ../_shared/ctrl
+  - --runs
+  - '2'
+  - --out
+  - out
+  - --backend
+  - dask
+  - --scheduler
+  - tcp://127.0.0.1:port
+  exit: 2
+  stderr: '^error: --scheduler .*is not a Dask scheduler address'
+- id: scheduler-http
+  family: recipe
+  class: bad cluster address
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ../_shared/ctrl
+  - --runs
+  - '2'
+  - --out
+  - out
+  - --backend
+  - dask
+  - --scheduler
+  - http://127.0.0.1:8786
+  exit: 2
+  stderr: '^error: --scheduler .*unknown address scheme ''http'''
+- id: scheduler-port-70000
+  family: recipe
+  class: bad cluster address
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ../_shared/ctrl
+  - --runs
+  - '2'
+  - --out
+  - out
+  - --backend
+  - dask
+  - --scheduler
+  - tcp://127.0.0.1:70000
+  exit: 2
+  stderr: '^error: --scheduler .*port 70000 is out of range'
+- id: connect-timeout-nan
+  family: recipe
+  class: bad cluster address
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ../_shared/ctrl
+  - --runs
+  - '2'
+  - --out
+  - out
+  - --backend
+  - dask
+  - --scheduler
+  - tcp://127.0.0.1:1
+  - --connect-timeout
+  - nan
+  exit: 2
+  stderr: --connect-timeout should be seconds
+- id: connect-timeout--1
+  family: recipe
+  class: bad cluster address
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ../_shared/ctrl
+  - --runs
+  - '2'
+  - --out
+  - out
+  - --backend
+  - dask
+  - --scheduler
+  - tcp://127.0.0.1:1
+  - --connect-timeout
+  - '-1'
+  exit: 2
+  stderr: --connect-timeout should be seconds
 - id: manifest-foreign-text
   family: cli/out
   class: foreign manifest.json in run --out
