@@ -5,6 +5,7 @@ port that accepts and never answers, a refused port and an address that is none 
 the connect timeout, before any flight; a worker on other code is refused; a worker killed
 mid-sweep leaves the draws table as it was; SIGTERM and Ctrl-C end a sweep within seconds."""
 
+import io
 import json
 import os
 import shutil
@@ -149,13 +150,17 @@ def _validate(proj, out, *args):
 
 
 def test_an_edited_recipe_gives_the_new_results_on_the_same_workers(proj, cluster, tmp_path):
+    from quadsyn.stages.validate import load_controllers, run_sweep
     dask = ("--backend", "dask", "--scheduler", cluster)
     before, t1 = _validate(proj, tmp_path / "before", *dask)
     text = (proj / "r.yaml").read_text()
     try:
         (proj / "r.yaml").write_text(text.replace("drag: [0.8, 1.2]", "drag: [0.3, 0.4]"))
         after, t2 = _validate(proj, tmp_path / "after", *dask)
-        local, _ = _validate(proj, tmp_path / "local", "--backend", "serial")
+        edited = load_recipe(proj / "r.yaml")          # the edited recipe flown here, serially
+        local, _ = run_sweep(edited, load_controllers(edited, proj / "synthesize", None), 3, 4)
+        # as validate writes draws.csv
+        local = pd.read_csv(io.StringIO(local.to_csv(index=False, float_format="%.6g")))
     finally:
         (proj / "r.yaml").write_text(text)
     print(f"dask sweeps: {t1:.1f} s, then {t2:.1f} s after the edit")

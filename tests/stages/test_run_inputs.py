@@ -58,7 +58,7 @@ def fake_stages(monkeypatch):
     ran = []
 
     def fake(stage):
-        def run(recipe, _arg, out, *rest):
+        def run(recipe, _arg, out, *rest, **options):
             ran.append(stage)
             out.mkdir(parents=True, exist_ok=True)
             (out / "model.yaml" if stage == "identify" else out / "x.yaml").write_text(stage)
