@@ -187,7 +187,7 @@ class DrawPool:
         results: list[dict | None] = [None] * n
         extra = []
         with warnings.catch_warnings():     # the content is one task's argument, on purpose
-            warnings.filterwarnings("ignore", message=".*[Ll]arge object")
+            warnings.filterwarnings("ignore", message=r".*[Ll]arge (object|graph)")
             if digest is not None:
                 # a task (not scattered data), so a worker lost with it is recomputed from it
                 extra = [client.submit(_identity, blob, key=f"quadsyn-content-{digest}")]

@@ -335,3 +335,13 @@ def test_a_worker_killed_mid_sweep_leaves_the_table_as_it_was(proj, cluster):
     print(f"killed {killed} after the first draw; the sweep finished in {dt:.1f} s")
     assert killed and killed[0][1] >= 1               # it held draws when it died
     assert draws == serial
+
+
+def test_run_connects_before_synthesize(proj, tmp_path):
+    address = f"tcp://127.0.0.1:{_refused_port()}"
+    code, out, err, dt = _cli("run", proj / "r.yaml", "--out", tmp_path / "run", "--backend",
+                              "dask", "--scheduler", address)
+    print(f"run, refused port: exit {code} after {dt:.2f} s")
+    assert code == 2 and out == "", err
+    assert err.startswith(f"error: --scheduler {address}: connection refused")
+    assert not (tmp_path / "run" / "synthesize").exists()
