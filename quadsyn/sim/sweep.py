@@ -23,6 +23,7 @@ from __future__ import annotations
 import hashlib
 import pickle
 import signal
+import threading
 import traceback
 import warnings
 from collections.abc import Callable, Sequence
@@ -44,6 +45,7 @@ def draw_seed(recipe: str, scenario: str, index: int, seed: int) -> np.random.Se
 
 # -- what a worker holds: contents by digest ---------------------------------------------------
 _CONTENT: dict[str, object] = {}
+_CONTENT_LOCK = threading.Lock()      # a worker with several threads unpacks once
 
 
 def pack(content) -> tuple[str, bytes]:
@@ -57,6 +59,11 @@ def pack(content) -> tuple[str, bytes]:
 def _unpacked(digest: str, blob: bytes | None):
     """The content named ``digest``: kept from an earlier task, else ``blob`` checked against
     the digest and the client's environment, and kept."""
+    with _CONTENT_LOCK:
+        return _unpacked_locked(digest, blob)
+
+
+def _unpacked_locked(digest: str, blob: bytes | None):
     if digest not in _CONTENT:
         if blob is None or hashlib.sha256(blob).hexdigest() != digest:
             raise RuntimeError(f"sweep content {digest[:12]} did not arrive intact")

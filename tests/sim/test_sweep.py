@@ -75,3 +75,37 @@ def test_an_interrupted_local_sweep_starts_no_more_draws(tmp_path):
     ran = len(list(tmp_path.glob("*.ran")))
     # the draws already handed to the two workers finish (at most a few queued), not all 40
     assert 1 <= ran < 10
+
+
+def first_of(content, task):
+    return content[task]
+
+
+def test_content_is_kept_by_digest_and_checked_against_the_clients_versions(monkeypatch):
+    from quadsyn.sim import cluster, sweep
+    monkeypatch.setattr(sweep, "_CONTENT", {})
+    digest, blob = sweep.pack({"k": 1})
+    assert sweep.pack({"k": 2})[0] != digest              # other content, another name
+    bad = sweep._guarded(first_of, "k", digest, blob[:-1] + b"x")
+    assert not bad["ok"] and bad["error"].endswith(f"sweep content {digest[:12]} did not "
+                                                   "arrive intact")
+    client = cluster.environment()
+    monkeypatch.setattr(cluster, "environment", lambda: {**client, "numpy": "0.0.1"})
+    late = sweep._guarded(first_of, "k", digest, blob)    # a worker that joined late
+    assert not late["ok"]
+    assert f"this worker runs numpy 0.0.1 where the client runs {client['numpy']}" in \
+        late["error"]
+    monkeypatch.setattr(cluster, "environment", lambda: client)
+    assert sweep._guarded(first_of, "k", digest, blob) == {"ok": True, "value": 1}
+    assert sweep._guarded(first_of, "k", digest, None) == {"ok": True, "value": 1}  # kept
+
+
+def test_environment_names_the_numerics_and_quadsyns_code():
+    from quadsyn import __version__
+    from quadsyn.sim.cluster import environment, mismatch
+    env = environment()
+    assert env["numpy"] == np.__version__ and env["quadsyn"] == __version__
+    assert len(env["quadsyn code"]) == 16 and int(env["quadsyn code"], 16) >= 0
+    assert mismatch(env, dict(env)) is None
+    assert mismatch(env, {**env, "scipy": "1.0"}) == f"scipy 1.0 where this client runs " \
+                                                     f"{env['scipy']}"
