@@ -16,6 +16,8 @@ import sys
 import time
 from contextlib import contextmanager
 
+LINE_EVERY_S = 10.0     # plain progress: a sweep prints at least this often while draws arrive
+
 _reporter = None
 
 
@@ -125,13 +127,20 @@ class Reporter:
                 tid = prog.add_task(description, total=total)
                 yield lambda done, total: prog.update(tid, completed=done)
         else:
-            shown = [0]
+            shown, t0 = [0, time.perf_counter()], time.perf_counter()
 
             def tick(done: int, total: int):
+                # a line per tenth, the last, and one at least every LINE_EVERY_S while draws
+                # arrive (a slow sweep is never silent for long); elapsed and time left
+                now = time.perf_counter()
                 tenth = done * 10 // max(total, 1)
-                if tenth > shown[0] or done == total:      # a line per tenth, and the last
-                    shown[0] = tenth
-                    self.console.print(f"{description}: {done}/{total}")
+                if tenth > shown[0] or done == total or now - shown[1] >= LINE_EVERY_S:
+                    shown[0], shown[1] = tenth, now
+                    took = now - t0
+                    left = took / done * (total - done) if done else None
+                    self.console.print(f"{description}: {done}/{total} draws, {took:.0f} s"
+                                       + (f", about {left:.0f} s left" if left and done < total
+                                          else ""))
             yield tick
 
     @contextmanager
