@@ -171,3 +171,19 @@ def write_law_csv(path, d):
                             d["desired_rate"]])
     pd.DataFrame(data, columns=LAW_COLUMNS).to_csv(path, index=False, float_format="%.17g")
     return path
+
+
+def _sweep_model():
+    import numpy as np
+
+    from quadsyn.models.velocity import VelocityModel, diagonal_params
+    return VelocityModel(diagonal_params([0.24, 0.23, 0.34, 0.19], [0.90, 0.94, 0.94, 1.05]),
+                         np.array([0.2, 0.2, 0.15, 0.1]))
+
+
+# a small diagonal model and a Gauss-Markov disturbance for the sweep tests (local and Dask)
+SWEEP_MODEL = _sweep_model()
+SWEEP_DISTURBANCE = {"sample_step_s": 1 / 30, "axes": {
+    "u_l": {"sigma": 0.1, "tau_c_s": 0.8}, "u_m": {"sigma": 0.1, "tau_c_s": 0.6},
+    "u_n": {"sigma": 0.2, "tau_c_s": None}, "omega": {"sigma": 0.05, "tau_c_s": 0.3}}}
+

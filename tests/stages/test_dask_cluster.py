@@ -22,17 +22,13 @@ import pandas as pd
 import pytest
 import yaml
 from helpers import ROOT, run_cli
+from helpers import SWEEP_DISTURBANCE as DISTURBANCE
+from helpers import SWEEP_MODEL as MODEL
 
-from quadsyn.models.velocity import VelocityModel, diagonal_params
 from quadsyn.recipe import load_recipe
 
 pytest.importorskip("distributed")
 
-MODEL = VelocityModel(diagonal_params([0.24, 0.23, 0.34, 0.19], [0.90, 0.94, 0.94, 1.05]),
-                      np.array([0.2, 0.2, 0.15, 0.1]))
-DISTURBANCE = {"sample_step_s": 1 / 30, "axes": {
-    "u_l": {"sigma": 0.1, "tau_c_s": 0.8}, "u_m": {"sigma": 0.1, "tau_c_s": 0.6},
-    "u_n": {"sigma": 0.2, "tau_c_s": None}, "omega": {"sigma": 0.05, "tau_c_s": 0.3}}}
 # every draw reads three files on the client: the plant's model.yaml, the reference CSV and the
 # controller's artifact; none of them is on the workers' path
 RECIPE = """
