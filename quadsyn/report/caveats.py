@@ -14,7 +14,8 @@ also asks whether the winner
 * was compared under the same constraints (input bounds, rate bounds, state bounds such as a tilt
   limit, stated side by side when they differ);
 * settled before its steady window opened (a window that opens on a transient scores it);
-* was flown only on its design model (a recipe whose every scenario flies ``plant: model``);
+* was flown only on its design model (a recipe whose every scenario flies ``plant: model``
+  without a logged flight to compare with);
 * was commanded beyond the range the model was identified on (extrapolation).
 """
 

@@ -299,7 +299,9 @@ def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | No
     constraints = {n: stated_constraints(a) for n, a in artifacts.items()}
     items = [("verdict", "Verdict")]
     verdicts, bodies = [], []
-    design_only = all(e.get("plant") == "model" for e in metrics["scenarios"].values())
+    # only the design model, and no logged flight to hold the prediction against
+    design_only = all(e.get("plant") == "model" and not e.get("flown")
+                      for e in metrics["scenarios"].values())
     for scen, entry in metrics["scenarios"].items():
         key = entry.get("rank_by", "steady_rmse.position")
         cs = entry["controllers"]
