@@ -62,6 +62,11 @@ class ScenarioMetrics(Spec):
     flown: dict | None = option(optional(block()), None, doc="the logged flight's errors")
     calibration: dict | None = option(optional(block()), None,
                                       doc="where the flight falls in each band")
+    flight_plan: str | None = option(optional(text()), None,
+                                     doc="digest of what the scenario flies but its plant "
+                                         "(scenarios sharing it differ only in the plant)")
+    sweep_ranking: dict | None = option(optional(block()), None,
+                                        doc="paired wins over the sweep's draws, per controller")
     law_agreement: dict | None = option(optional(block()), None,
                                         doc="whether each controller flies the logged law")
 
