@@ -66,7 +66,7 @@ def test_refused_recipes_exit_2_with_one_line(tmp_path):
             [sys.executable, "-m", "quadsyn.cli", "synthesize", str(path), "--out", str(out)],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))
     for case, (path, out, proc) in procs.items():
-        stdout, stderr = proc.communicate(timeout=120)
+        stdout, stderr = proc.communicate(timeout=900)     # a hang guard: 8 at once on 2 cores
         assert proc.returncode == 2, (case, stderr)
         lines = stderr.strip().splitlines()
         assert len(lines) == 1, (case, stderr)
