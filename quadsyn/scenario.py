@@ -146,6 +146,11 @@ class Scenario(Spec):
     steady_after_s: float | None = option(number(nonnegative=True), None,
                                           doc="start of the steady-state window (null: a third of "
                                               "the duration)", unit="s")
+    implementation: str = option(choice("python", "c"), "python",
+                                 doc="what flies: the controllers' Python step, or their exported "
+                                     "C step (quadsyn export) compiled and called in the same "
+                                     "loop (software in the loop; every controller of the "
+                                     "scenario needs a C export)")
     compare: str = option(choice("none", "flown"), "none",
                           doc="also score the logged flight of a reference of type log (flown)")
     rank_by: str | None = option(optional(rank_metric()), None,

@@ -284,6 +284,24 @@ def _input_columns(traces: dict) -> set:
     return INPUT_COLUMNS & set(next(iter(traces.values())).columns)
 
 
+IMPLEMENTATIONS = {"python": "the Python controller step",
+                   "c": "the exported C step (quadsyn export, compiled and called through "
+                        "ctypes: software in the loop)"}
+
+
+def implementation_line(entry: dict) -> str:
+    """The paragraph saying which implementation of each controller flew ('' for metrics that
+    do not record it)."""
+    by: dict = {}
+    for name, m in entry["controllers"].items():
+        if "implementation" in m:
+            by.setdefault(m["implementation"], []).append(name)
+    if not by:
+        return ""
+    parts = [f"{IMPLEMENTATIONS.get(k, k)} ({', '.join(v)})" for k, v in sorted(by.items())]
+    return text("Flown: " + "; ".join(parts) + ".")
+
+
 @plotting.style()               # the figures drawn and saved on the page take the look
 def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | None = None,
                     draws=None) -> str:
@@ -321,7 +339,8 @@ def validate_report(metrics: dict, artifacts: dict, traces: dict, date: str | No
                         "it)" if abs(entry['steady_after_s'] - entry['duration_s'] / 3) < 1e-9
                         else "")
                      + f" for single-segment references; ranked by {verdict.describe(key)}."),
-                published_table(entry), scenario_tables(entry), sweep_section(scen, entry, draws)]
+                implementation_line(entry), published_table(entry), scenario_tables(entry),
+                sweep_section(scen, entry, draws)]
         body.append("<div class='grid'>" + "".join(
             plotting.figure_html(fig, f"{scen}: {title}")
             for title, fig in scenario_figures(entry, sr, constraints)) + "</div>")

@@ -14,7 +14,7 @@ model, the plant's model.yaml, the reference's log or CSV, the controllers' arti
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +25,7 @@ from ..errors import RecipeError
 from ..evaluate.metrics import extrapolation, run_metrics
 from ..evaluate.replay_band import draw_record
 from ..evaluate.trace_errors import error_metrics, logged_error, logged_metrics
+from ..export.sil import CController, c_library
 from ..models.model_file import read_model_file
 from ..sim.closed_loop import simulate
 from ..sim.perturbations import realize, streams
@@ -64,7 +65,9 @@ def plant_source(scenario, recipe, artifacts: dict) -> PlantSource:
 class Flight:
     """What the draws of one scenario need, every file already read: the recipe's name (it
     seeds the draws) and ``dt``, the parsed scenario, its plant's design model (``source``), its
-    built reference and the artifacts of the controllers it flies."""
+    built reference and the artifacts of the controllers it flies; for ``implementation: c``,
+    the compiled C step of each (``c_libraries``, :class:`quadsyn.export.sil.CLibrary`: the
+    library's bytes travel with the flight to a sweep's workers)."""
 
     recipe: str
     dt: float
@@ -72,15 +75,26 @@ class Flight:
     source: PlantSource
     reference: Reference
     artifacts: dict
+    c_libraries: dict = field(default_factory=dict)
 
 
 def flights(recipe, artifacts: dict) -> dict[str, Flight]:
-    """One :class:`Flight` per scenario of the recipe's validate section."""
-    out = {}
+    """One :class:`Flight` per scenario of the recipe's validate section (the C libraries of
+    ``implementation: c`` scenarios built, once per controller)."""
+    out, libs = {}, {}
     for s in recipe.validate.scenarios:
+        c = {}
+        if s.implementation == "c":
+            for n in s.controllers:
+                if n not in libs:
+                    try:
+                        libs[n] = c_library(n, artifacts[n])
+                    except RecipeError as exc:
+                        raise RecipeError(f"{s.key}.implementation: c: {exc}") from None
+                c[n] = libs[n]
         out[s.name] = Flight(recipe.name, recipe.validate.dt, s,
                              plant_source(s, recipe, artifacts), s.reference.make(),
-                             {n: artifacts[n] for n in s.controllers})
+                             {n: artifacts[n] for n in s.controllers}, c)
     return out
 
 
@@ -116,6 +130,8 @@ def fly(flight: Flight, name: str, index: int = 0, seed: int = 0):
     plant, factors = make_plant(flight, rngs)
     art = flight.artifacts[name]
     controller = build_controller(name, art, checked=True)   # read by read_controller
+    if scenario.implementation == "c":                        # its constants; C flies
+        controller = CController(controller, flight.c_libraries[name])
     dt = flight.dt
     n_steps = int(round(scenario.duration_s / dt))
     spec = scenario.plant
@@ -128,6 +144,7 @@ def fly(flight: Flight, name: str, index: int = 0, seed: int = 0):
                       samples=real.samples, input_disturbance=real.input_disturbance,
                       wind=real.wind, sensor=real.sensor)
     metrics = run_metrics(result, art, plant, scenario.steady_after_s)
+    metrics["implementation"] = scenario.implementation
     beyond = extrapolation(result.control_u, result.input_names,
                            (flight.source.model_yaml or {}).get("excitation"))
     if beyond:

@@ -125,10 +125,14 @@ def law_agreements(scenario: Scenario, artifacts: dict) -> dict:
 
 def flight_plan(scenario: Scenario) -> str:
     """Digest of what a scenario flies apart from its plant (reference, initial state, duration,
-    controllers, steady window): scenarios that share it differ only in the plant."""
-    return digest({"reference": scenario.reference, "initial": scenario.initial,
-                   "duration_s": scenario.duration_s, "controllers": scenario.controllers,
-                   "steady_after_s": scenario.steady_after_s})
+    controllers, steady window, a C implementation): scenarios that share it differ only in
+    the plant."""
+    plan = {"reference": scenario.reference, "initial": scenario.initial,
+            "duration_s": scenario.duration_s, "controllers": scenario.controllers,
+            "steady_after_s": scenario.steady_after_s}
+    if scenario.implementation != "python":      # the C step is not the Python one flown
+        plan["implementation"] = scenario.implementation
+    return digest(plan)
 
 
 def report_date() -> str:
