@@ -252,6 +252,13 @@ def recipe_cases():
     case("scenario-controller-mapping", fam, "field types", ["validate", "r.yaml"],
          {"r.yaml": velocity_recipe(validate=validate_section(controllers="[{kin: 1}]"))},
          stderr=r"scenarios\[0\]\.controllers")
+    sil = validate_section() + "      implementation: "
+    case("scenario-implementation-unknown", fam, "field types", ["validate", "r.yaml"],
+         {"r.yaml": velocity_recipe(validate=sil + "fortran\n")},
+         stderr=r"scenarios\[0\]\.implementation")
+    case("scenario-implementation-list", fam, "field types", ["validate", "r.yaml"],
+         {"r.yaml": velocity_recipe(validate=sil + "[c, python]\n")},
+         stderr=r"scenarios\[0\]\.implementation")
     case("dyn-kinematic-list", fam, "field types", ["synthesize", "r.yaml"],
          {"r.yaml": velocity_recipe([KIN, "{name: dyn, type: dynamic_compensation, "
                                      "kinematic: [kin], K3: [1, 1, 1, 1], K4: [1, 1, 1, 1]}"])},

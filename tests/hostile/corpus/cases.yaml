@@ -166,6 +166,22 @@
   - r.yaml
   exit: 2
   stderr: scenarios\[0\]\.controllers
+- id: scenario-implementation-unknown
+  family: recipe
+  class: field types
+  command:
+  - validate
+  - r.yaml
+  exit: 2
+  stderr: scenarios\[0\]\.implementation
+- id: scenario-implementation-list
+  family: recipe
+  class: field types
+  command:
+  - validate
+  - r.yaml
+  exit: 2
+  stderr: scenarios\[0\]\.implementation
 - id: dyn-kinematic-list
   family: recipe
   class: field types
