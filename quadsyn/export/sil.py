@@ -30,7 +30,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..controllers.solver_cache import _cache_fault, cache_dir
+from ..artifacts import mark_made
+from ..controllers.solver_cache import (
+    _cache_fault,
+    _remove_stale_builds,
+    _swept,
+    cache_dir,
+)
 from ..errors import RecipeError
 
 IMPLEMENTATIONS = ("python", "c")
@@ -134,6 +140,9 @@ def library_path(lib: CLibrary) -> Path:
 
 def _locked_write(path: Path, make) -> None:
     """Create ``path`` once by ``make(tmp_path)`` under a file lock, by an atomic rename."""
+    if path.parent not in _swept:             # a killed compile's folder: removed once
+        _swept.add(path.parent)
+        _remove_stale_builds(path.parent)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         with open(path.with_suffix(".lock"), "w") as lock:
@@ -142,6 +151,7 @@ def _locked_write(path: Path, make) -> None:
                 return
             with tempfile.TemporaryDirectory(prefix=f".build-sil-{os.getpid()}-",
                                              dir=path.parent) as tmp:
+                mark_made(Path(tmp))              # what lets a later start remove it
                 part = Path(tmp) / path.name
                 make(part)
                 os.replace(part, path)

@@ -90,9 +90,11 @@ def test_c_trajectory_equals_python(project, py, c, name):
     assert content[c].c_libraries[name].data[:4] == b"\x7fELF"
 
 
-def test_validate_reports_the_implementation(project, tmp_path):
+def test_validate_reports_the_implementation_and_sweeps_fly_c_on_workers(project, tmp_path):
+    """One validate with a 2-draw sweep on 2 local workers (which receive the C library in the
+    sweep's content): metrics, report, and the C draws equal to the Python ones."""
     folder, recipe, synth, _ = project
-    target = run_validate(recipe, synth, tmp_path / "validate")
+    target = run_validate(recipe, synth, tmp_path / "validate", runs=2, workers=2)
     metrics = json.loads((target / "metrics.json").read_text())
     impl = {s: {n: m["implementation"] for n, m in e["controllers"].items()}
             for s, e in metrics["scenarios"].items()}
@@ -107,6 +109,11 @@ def test_validate_reports_the_implementation(project, tmp_path):
     page = (target / "report.html").read_text()
     assert page.count("Flown: the exported C step") == 2
     assert "Flown: the Python controller step (kin, dyn)" in page
+    for n in ("kin", "dyn"):                # the nominal plant: both draws are the nominal run
+        c_sweep, py_sweep = (metrics["scenarios"][k]["controllers"][n]["sweep"]
+                             for k in ("c", "py"))
+        assert c_sweep["runs"] == py_sweep["runs"] == 2
+        assert json.dumps(c_sweep, sort_keys=True) == json.dumps(py_sweep, sort_keys=True)
 
 
 def test_a_family_without_export_is_refused(project, tmp_path):
@@ -123,16 +130,6 @@ def test_a_family_without_export_is_refused(project, tmp_path):
     assert "validate.scenarios[0].implementation: c: controller ofmpc: type " \
            "'offset_free_mpc' has no C export" in err
     assert not (tmp_path / "v").exists()
-
-
-def test_a_sweep_flies_the_c_library_on_workers(project, tmp_path):
-    _, recipe, synth, _ = project
-    target = run_validate(recipe, synth, tmp_path / "validate", runs=2, workers=2)
-    metrics = json.loads((target / "metrics.json").read_text())
-    c = metrics["scenarios"]["c"]["controllers"]["kin"]["sweep"]
-    py = metrics["scenarios"]["py"]["controllers"]["kin"]["sweep"]
-    assert c["runs"] == py["runs"] == 2
-    assert json.dumps(c, sort_keys=True) == json.dumps(py, sort_keys=True)
 
 
 def test_a_worker_installs_the_library_from_its_bytes(project, tmp_path, monkeypatch):
