@@ -255,11 +255,13 @@ class CController:
         if st < 0:
             raise FloatingPointError(f"{self.lib.prefix}_step failed ({st})")
         u = self._out[:4].copy()
+        self.diagnostics = self._diagnostics(elapsed, u)
         self._u_prev[:] = u
-        self.diagnostics = self._diagnostics(elapsed)
         return u
 
-    def _diagnostics(self, elapsed: float) -> dict:
+    def _diagnostics(self, elapsed: float, u: np.ndarray) -> dict:
+        """The step's diagnostics from its outputs (the NMPC's ``lyapunov_active``,
+        ``late``: not reported by the C step, left out)."""
         o, kind = self._out, self.lib.type
         if kind in BASELINES:
             return {"solve_time_s": 0.0, "status": "closed_form", "fallback": False,
@@ -274,6 +276,12 @@ class CController:
                     "iterations": -1}
         from .nmpc import FALLBACK
         fallback = int(o[4]) == FALLBACK
+        py = self._py
+        lo, hi = py.u_min, py.u_max                 # the box the step saw, as Python's _box
+        if py.du_max is not None:
+            lo = np.maximum(lo, self._u_prev - py.du_max)
+            hi = np.minimum(hi, self._u_prev + py.du_max)
         return {"solve_time_s": elapsed, "status": "over_budget" if fallback else "solved",
                 "fallback": fallback, "iterations": int(o[6]),
-                "lyapunov_relaxed": bool(o[5])}
+                "lyapunov_relaxed": bool(o[5]),
+                "input_saturated": bool((u <= lo + 1e-9).any() or (u >= hi - 1e-9).any())}
