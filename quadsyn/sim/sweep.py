@@ -78,12 +78,14 @@ def _unpacked_locked(digest: str, blob: bytes | None):
     return _CONTENT[digest]
 
 
-def _install(digest: str, blob: bytes) -> None:
-    """A local pool worker's initializer: the sweep's content, and Ctrl-C left to the parent
-    (which stops the workers itself; a terminal sends SIGINT to the whole process group)."""
+def _install(digest: str | None, blob: bytes | None) -> None:
+    """A local pool worker's initializer: the sweep's content (if any), Ctrl-C left to the
+    parent (which stops the workers itself; a terminal sends SIGINT to the whole process
+    group), and SIGTERM back to its default (a forked worker inherits the parent's handlers)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    _unpacked(digest, blob)
+    if digest is not None:
+        _unpacked(digest, blob)
 
 
 def _identity(blob: bytes) -> bytes:
@@ -173,8 +175,8 @@ class DrawPool:
     def _local(self, fn, tasks, digest, blob, tick) -> list[dict]:
         n = len(tasks)
         results: list[dict | None] = [None] * n
-        init = {} if digest is None else {"initializer": _install, "initargs": (digest, blob)}
-        pool = ProcessPoolExecutor(max_workers=self.workers, **init)
+        pool = ProcessPoolExecutor(max_workers=self.workers, initializer=_install,
+                                   initargs=(digest, blob))
         try:
             futures = {pool.submit(_guarded, fn, t, digest): i for i, t in enumerate(tasks)}
             for done, fut in enumerate(as_completed(futures), 1):
@@ -182,7 +184,8 @@ class DrawPool:
                 tick(done, n)
         except BaseException:        # interrupted: stop the workers now, not after their draws
             for proc in list((getattr(pool, "_processes", None) or {}).values()):
-                proc.terminate()         # the pool then fails what is left (none runs)
+                proc.kill()              # SIGKILL: no handler can keep a worker alive; the
+                #   pool then fails what is left (none runs)
             pool.shutdown(wait=True)
             raise
         pool.shutdown(wait=True)

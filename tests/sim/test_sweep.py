@@ -109,3 +109,31 @@ def test_environment_names_the_numerics_and_quadsyns_code():
     assert mismatch(env, dict(env)) is None
     assert mismatch(env, {**env, "scipy": "1.0"}) == f"scipy 1.0 where this client runs " \
                                                      f"{env['scipy']}"
+
+
+INHERITED = r"""
+import signal, sys, pathlib
+sys.path.insert(0, sys.argv[2])
+from test_sweep import slow_marker
+from quadsyn.sim.sweep import run_draws
+signal.signal(signal.SIGTERM, lambda *a: None)     # what an in-process CLI run leaves behind
+def interrupt(done, total):
+    raise KeyboardInterrupt
+try:
+    run_draws(slow_marker, [(pathlib.Path(sys.argv[1]), i) for i in range(40)],
+              backend="local", workers=2, progress=interrupt)
+except KeyboardInterrupt:
+    print("stopped")
+"""
+
+
+def test_an_interrupt_stops_workers_that_inherited_a_sigterm_handler(tmp_path):
+    # forked workers inherit the parent's Python handlers: a SIGTERM the parent catches kept
+    # them alive and the pool's shutdown waited for ever (found in the full suite)
+    import subprocess
+    import sys
+    from pathlib import Path
+    p = subprocess.run([sys.executable, "-c", INHERITED, str(tmp_path),
+                        str(Path(__file__).parent)], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0 and p.stdout.strip() == "stopped", p.stderr
+    assert 1 <= len(list(tmp_path.glob("*.ran"))) < 20
