@@ -262,11 +262,8 @@ def _csv_header(path: Path) -> list[str]:
 
 
 def _ulog(path: Path, names: list[str] | None):
-    try:
-        from pyulog import ULog
-        ulog = ULog(str(path), names)
-    except Exception as exc:  # pyulog raises bare Exceptions on corrupt files
-        raise LogError(f"{path}: not a readable ULog file ({exc})") from None
+    from .ulog_map import open_ulog
+    ulog = open_ulog(path, names)
     if not ulog.message_formats:          # pyulog reads past garbage without a word
         raise LogError(f"{path}: not a readable ULog file (it defines no message formats: "
                        "truncated or not written by a ULog logger)")

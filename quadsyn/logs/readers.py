@@ -269,15 +269,11 @@ def read_ulog(path: Path, instances: dict | None = None,
     log's field}) say where a log names them otherwise (:mod:`quadsyn.logs.ulog_map`; recipe
     keys ``<map_key>.topics`` and ``<map_key>.fields``).
     """
-    from .ulog_map import check_field_map, check_topic_map, file_topic, remap_fields
+    from .ulog_map import check_field_map, check_topic_map, file_topic, open_ulog, remap_fields
     topics = check_topic_map(str(path), topics or {}, f"{map_key}.topics")
     fields = check_field_map(str(path), fields or {}, f"{map_key}.fields")
     wanted = {file_topic(n, topics): n for n in ULOG_TOPICS}
-    try:
-        from pyulog import ULog
-        ulog = ULog(str(path), list(wanted))
-    except Exception as exc:  # pyulog raises bare Exceptions on corrupt files
-        raise LogError(f"{path}: not a readable ULog file ({exc})") from None
+    ulog = open_ulog(path, list(wanted))
     found: dict[str, dict[int, dict]] = {}
     for d in ulog.data_list:
         if d.name in wanted:

@@ -14,6 +14,10 @@ without a mapping (``ALIASES``).
 
 from __future__ import annotations
 
+import contextlib
+import io
+import warnings
+
 from ..errors import LogError
 
 _SETPOINT = ("timestamp", "vx", "vy", "vz", "yawspeed")
@@ -102,3 +106,25 @@ def remap_fields(source: str, name: str, data: dict, fields: dict, key: str) -> 
     out = {k: v for k, v in data.items() if k not in moved}
     out.update({f: data[s] for f, s in sources.items()})
     return out
+
+
+def open_ulog(path, names: list[str] | None):
+    """``pyulog.ULog(path, names)``, quiet: pyulog prints what it finds wrong on stdout (which
+    would corrupt ``--json`` output) and reads on past corrupt bytes. Its words become one
+    :class:`~quadsyn.logs.flightlog.DataWarning` when it found the file corrupt (the data read
+    may then have gaps); a file it cannot read at all is a :class:`LogError`."""
+    from pyulog import ULog
+
+    from .flightlog import DataWarning
+    said = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(said):
+            ulog = ULog(str(path), names)
+    except Exception as exc:  # pyulog raises bare Exceptions on corrupt files
+        raise LogError(f"{path}: not a readable ULog file ({exc})") from None
+    if ulog.file_corruption:
+        first = next((ln.strip() for ln in said.getvalue().splitlines() if ln.strip()), "")
+        warnings.warn(f"{path}: pyulog found corrupt bytes and skipped them"
+                      + (f" ({first[:120]})" if first else "")
+                      + "; the data read may have gaps", DataWarning, stacklevel=2)
+    return ulog

@@ -56,12 +56,14 @@ def _recipe(tmp_path: Path, controller: dict, name: str = "refused") -> Path:
 
 
 def test_refused_recipes_exit_2_with_one_line(tmp_path):
-    """Every refusal, each in its own ``quadsyn synthesize`` subprocess (run concurrently)."""
+    """Every refusal, each in its own ``quadsyn synthesize`` subprocess (run concurrently, each
+    into a folder of its own: one writer per folder, so siblings would refuse each other)."""
     procs = {}
     for case, (overrides, base, _) in REFUSED.items():
         spec = {**copy.deepcopy(base), **overrides}
-        path = _recipe(tmp_path, spec, case)
-        out = tmp_path / f"out-{case}"
+        (tmp_path / case).mkdir()
+        path = _recipe(tmp_path / case, spec, case)
+        out = tmp_path / case / "out"
         procs[case] = (path, out, subprocess.Popen(
             [sys.executable, "-m", "quadsyn.cli", "synthesize", str(path), "--out", str(out)],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))
@@ -74,7 +76,7 @@ def test_refused_recipes_exit_2_with_one_line(tmp_path):
         assert re.search(REFUSED[case][2], lines[0]), (case, lines[0])
         assert "Traceback" not in stderr and stdout == ""
         assert not out.exists(), case                                   # nothing half-written
-        assert not any(p.name.startswith(f".{out.name}") for p in tmp_path.iterdir()), case
+        assert not any(p.name.startswith(f".{out.name}") for p in out.parent.iterdir()), case
 
 
 def _small_recipe(tmp_path: Path) -> Path:

@@ -301,6 +301,22 @@ def _recipe(tmp_path, text):
 
 
 @needs_px4
+def test_corrupt_ulog_is_said_once_as_a_warning_and_never_on_stdout(tmp_path):
+    """pyulog prints what it finds wrong on stdout and reads on: with ``--json`` stdout must
+    stay one JSON document, and the corruption is one warning on stderr, not silence."""
+    raw = bytearray(PX4.read_bytes())
+    raw[2007] = 0xFF                      # a data header byte: pyulog resyncs past it
+    bad = tmp_path / "bad.ulg"
+    bad.write_bytes(raw)
+    code, out, err = run_cli("inspect", bad, "--json")
+    assert code == 0
+    assert json.loads(out)["path"] == str(bad)          # stdout parses: nothing else on it
+    said = [ln for ln in err.splitlines() if "pyulog" in ln]
+    assert said == [f"warning: {bad}: pyulog found corrupt bytes and skipped them (File "
+                    "corruption detected while reading file data!); the data read may have gaps"]
+
+
+@needs_px4
 def test_check_refuses_px4_recipe_identify_would_refuse(tmp_path):
     r = _recipe(tmp_path, f"name: a\nidentify: {{logs: [{PX4}]}}\n")
     code, out, err = run_cli("check", r)
