@@ -171,7 +171,7 @@ def extrapolation(control_u, input_names, excitation: dict | None) -> dict:
     model file's ``excitation``, widened by :data:`quadsyn.identify.adequacy.
     EXTRAPOLATION_MARGIN` of its larger bound): ``{axis: {flown: [lo, hi], identified:
     [lo, hi]}}``; empty when every command stays inside or nothing is known."""
-    from ..identify.adequacy import EXTRAPOLATION_MARGIN
+    from ..identify.adequacy import outside
     U = np.asarray(control_u, float)
     out = {}
     for j, name in enumerate(input_names):
@@ -179,10 +179,8 @@ def extrapolation(control_u, input_names, excitation: dict | None) -> dict:
         rng = ((excitation or {}).get(axis) or {}).get("command")
         if rng is None or U.shape[0] == 0 or not np.all(np.isfinite(U[:, j])):
             continue
-        lo, hi = rng
-        slack = EXTRAPOLATION_MARGIN * max(abs(lo), abs(hi))
         flown = [float(U[:, j].min()), float(U[:, j].max())]
-        if flown[0] < lo - slack or flown[1] > hi + slack:
-            out[axis] = {"flown": flown, "identified": [float(lo), float(hi)]}
+        if outside(rng, flown):
+            out[axis] = {"flown": flown, "identified": [float(rng[0]), float(rng[1])]}
     return out
 

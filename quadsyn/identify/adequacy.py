@@ -100,6 +100,15 @@ def body_demand(p: np.ndarray, dp: np.ndarray) -> dict:
     return {a: [float(body[:, i].min()), float(body[:, i].max())] for i, a in enumerate(AXES)}
 
 
+def outside(identified, demand) -> bool:
+    """True when the range ``demand`` = [lo, hi] leaves ``identified`` = [lo, hi] by more than
+    :data:`EXTRAPOLATION_MARGIN` of the identified range's larger bound: the one rule of
+    extrapolation, for identify's scenarios and validate's flown commands alike."""
+    lo, hi = identified
+    slack = EXTRAPOLATION_MARGIN * max(abs(lo), abs(hi))
+    return demand[0] < lo - slack or demand[1] > hi + slack
+
+
 def adequacy(metrics: dict, val, val_sims, ranges: dict, demands: dict) -> dict:
     """Per axis: the residual tests, the baseline comparison, the excitation check, and the
     ``flags`` (sentences) where the model falls short.
@@ -133,9 +142,7 @@ def adequacy(metrics: dict, val, val_sims, ranges: dict, demands: dict) -> dict:
                                  f"against {other:.3g})")
         lo, hi = min(ranges[a]["command"][0], ranges[a]["velocity"][0]), \
             max(ranges[a]["command"][1], ranges[a]["velocity"][1])
-        slack = EXTRAPOLATION_MARGIN * max(abs(lo), abs(hi))
-        beyond = {name: d[a] for name, d in demands.items()
-                  if d[a][0] < lo - slack or d[a][1] > hi + slack}
+        beyond = {name: d[a] for name, d in demands.items() if outside((lo, hi), d[a])}
         row["excitation"] = {"identified": [lo, hi], "demand": {n: d[a] for n, d in
                                                                 demands.items()},
                              "beyond": sorted(beyond)}
