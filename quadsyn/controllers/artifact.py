@@ -9,6 +9,14 @@ exit 2 naming the file and key, never an error inside a solver.
 
 Every artifact carries ``format`` (:data:`FORMAT`); a file without it is of format 1 (written
 before the key), one of a newer format is refused.
+
+Every artifact is sealed (:data:`SEAL`): the sha256 of all it holds, taken when it was
+synthesized. A certificate is computed on the artifact's values; the families whose certificate
+is cheap recompute it when the file is read (their ``recertify`` hook), and for every family the
+seal says whether the values are still the ones it was computed on. A file edited by hand, even
+consistently (a gain and its margin), is refused: its certificate is never shown as passed.
+The seal is not a signature (whoever edits a file on purpose can recompute it); it catches the
+edits people make, not forgery.
 """
 
 from __future__ import annotations
@@ -37,6 +45,7 @@ from ..spec import (
 from .period import PERIOD_RANGE_S, PERIOD_WHY
 
 FORMAT = 1                              # the controller-artifact format this version writes
+SEAL = "content_sha256"                 # the key of the seal (:func:`content_digest`)
 LEVELS = ("velocity", "thrust_attitude", "motor")
 
 
@@ -123,6 +132,42 @@ class ArtifactSpec(Spec):
     recipe_entry: dict | None = option(optional(kept(nested(RecipeEntry))), None,
                                        doc="the recipe entry it was synthesized from (validate "
                                            "refuses it for a recipe whose entry differs)")
+    content_sha256: str | None = option(optional(_sha256_hex), None,
+                                        doc="the seal: sha256 of everything else in the file "
+                                            "when it was synthesized (content_digest); a file "
+                                            "whose content no longer gives it is refused")
+
+
+def content_digest(doc: dict) -> str:
+    """The seal of artifact ``doc``: :func:`quadsyn.spec.digest` of all it holds but the seal
+    itself and ``model_source.path`` (written relative to the artifact's folder and resolved when
+    read; the model's content is sealed by ``model_source.sha256``)."""
+    from ..spec import digest
+    body = {k: v for k, v in doc.items() if k != SEAL}
+    if isinstance(body.get("model_source"), dict):
+        body["model_source"] = {k: v for k, v in body["model_source"].items() if k != "path"}
+    return digest(body)
+
+
+def seal(doc: dict) -> dict:
+    """``doc`` with its seal (:data:`SEAL`) set to :func:`content_digest`; synthesize seals
+    every artifact it writes, after every other key is set."""
+    doc[SEAL] = content_digest(doc)
+    return doc
+
+
+def check_seal(doc: dict, where: str) -> None:
+    """Refuse an artifact whose content is not what it was synthesized with (its seal differs
+    or is missing). Called after every other check, so that an edit another check names more
+    precisely (a key's range, a certificate margin, the model file) is said that way."""
+    if doc.get(SEAL) is None:
+        raise RecipeError(f"{where}: has no {SEAL} (the seal synthesize writes; this file was "
+                          "written by an older quadsyn or edited): synthesize again")
+    found = content_digest(doc)
+    if found != doc[SEAL]:
+        raise RecipeError(f"{where}: its content is not what it was synthesized with ({SEAL} "
+                          f"{doc[SEAL][:12]}..., the content's {found[:12]}...): edited after "
+                          "synthesis, so its certificate cannot be trusted; synthesize again")
 
 
 def artifact_family(doc: Any, where: str):
@@ -180,6 +225,7 @@ def build_controller(name: str, art: dict, where: str | None = None, checked: bo
     family = artifact_family(art, where)
     if not checked:
         parse_artifact(family, art, where)
+        check_seal(art, where)
     try:
         return family.build(art)
     except QuadsynError as exc:          # e.g. a model with a negative delay
@@ -202,6 +248,7 @@ def read_controller(path, error=RecipeError) -> dict:
             doc["model_source"] = {**src, "path": str(resolve_artifact_path(src["path"],
                                                                              Path(path).parent))}
             check_model_source(doc, str(path))
+        check_seal(doc, str(path))
     except RecipeError as exc:
         raise error(str(exc)) from None
     return doc

@@ -7,7 +7,7 @@ from pathlib import Path
 from .. import progress
 from ..artifacts import artifact_path, check_output, sha256, staged_dir, write_yaml
 from ..controllers import REGISTRY, SynthesisContext
-from ..controllers.artifact import FORMAT, parse_artifact
+from ..controllers.artifact import FORMAT, parse_artifact, seal
 from ..controllers.base import UsedArtifacts
 from ..errors import QuadsynError, RecipeError
 from ..recipe import Recipe
@@ -68,6 +68,7 @@ def synthesize_all(recipe: Recipe, model_path: Path | None = None,
             if uses[entry.name]:
                 artifact["recipe_entry"]["uses"] = list(uses[entry.name])
             artifact["format"] = FORMAT
+            seal(artifact)                # last: the seal covers every key set above
             try:                          # the family's artifact spec holds what it wrote
                 parse_artifact(family, artifact, f"{entry.name}.yaml")
             except QuadsynError as exc:

@@ -170,3 +170,62 @@ def test_export_never_writes_c_with_a_non_finite_constant(tmp_path, monkeypatch)
         export_controller(tmp_path / "ctrl" / "kin.yaml", tmp_path / "o")
     assert not (tmp_path / "o").exists()
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+
+
+def _seal_by_hand(doc: dict) -> str:
+    """The seal computed here, independently of quadsyn.spec: canonical JSON (sorted keys, no
+    spaces) of the file's mapping without the seal and without model_source.path."""
+    import hashlib
+    import json
+    body = {k: v for k, v in doc.items() if k != "content_sha256"}
+    if "model_source" in body:
+        body["model_source"] = {k: v for k, v in body["model_source"].items() if k != "path"}
+    text = json.dumps(body, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def test_the_seal_is_the_digest_of_the_content_as_written():
+    assert KIN["content_sha256"] == _seal_by_hand(KIN)
+
+
+@pytest.fixture(scope="module")
+def lmpc_file(tmp_path_factory):
+    """A linear MPC artifact (terminal sets, certificate by LP and sampling) as synthesize
+    writes it: sealed, then through YAML."""
+    from quadsyn.artifacts import write_yaml
+    from quadsyn.controllers import synthesize_entry
+    from quadsyn.controllers.artifact import FORMAT, seal
+    art = synthesize_entry({"name": "lmpc", "type": "linear_mpc"}, "synthesize.controllers[0]")
+    art["format"] = FORMAT
+    path = tmp_path_factory.mktemp("lmpc") / "lmpc.yaml"
+    write_yaml(path, seal(art))
+    return path
+
+
+def _edit_terminal_set(c):
+    c["subsystems"]["x"]["terminal_set"]["b"][0] *= 1.5        # a larger "invariant" set
+
+
+def _edit_weight(c):
+    c["subsystems"]["z"]["Q"][0][0] = 0.5 * c["subsystems"]["z"]["Q"][0][0]
+
+
+@pytest.mark.parametrize("edit", [_edit_terminal_set, _edit_weight],
+                         ids=["terminal-set", "weight"])
+def test_an_edited_mpc_artifact_is_refused_though_its_margins_still_agree(lmpc_file, tmp_path,
+                                                                           edit):
+    """A linear MPC's certificate is not recomputed on read (an LP per facet); the seal says
+    its values are no longer those it was computed on: refused, never shown as passed."""
+    from quadsyn.controllers.artifact import read_controller
+    from quadsyn.errors import RecipeError
+    doc = yaml.safe_load(lmpc_file.read_text())
+    assert doc["content_sha256"] == _seal_by_hand(doc)
+    assert read_controller(lmpc_file)["certificate"]["passed"]
+    edit(doc)
+    bad = tmp_path / "lmpc.yaml"
+    bad.write_text(yaml.safe_dump(doc, sort_keys=False))
+    with pytest.raises(RecipeError, match=rf"^{re.escape(str(bad))}: its content is not what it "
+                       r"was synthesized with \(content_sha256 [0-9a-f]{12}\.\.\., the "
+                       r"content's [0-9a-f]{12}\.\.\.\): edited after synthesis, so its "
+                       r"certificate cannot be trusted; synthesize again$"):
+        read_controller(bad)

@@ -29,6 +29,7 @@ ROOT = HERE.parents[1]
 CORPUS = HERE / "corpus"          # main(target) writes elsewhere (the test's regeneration)
 sys.path.insert(0, str(ROOT))
 
+from quadsyn.controllers.artifact import seal  # noqa: E402
 from quadsyn.synthetic import synthetic_flight  # noqa: E402
 
 RATE_HZ, DURATION_S = 15.0, 8.0
@@ -684,10 +685,31 @@ def controller_cases(kin_yaml: str):
     case("controller-recipe-entry-removed", fam, "stale results",
          ["validate", "r.yaml", "--controllers", "ctrl"],
          {"r.yaml": r, "ctrl/kin.yaml": edit(lambda c: c.pop("recipe_entry"))},
+         stderr=r"ctrl/kin\.yaml: its content is not what it was synthesized with")
+    case("controller-recipe-entry-removed-resealed", fam, "stale results",
+         ["validate", "r.yaml", "--controllers", "ctrl"],
+         {"r.yaml": r, "ctrl/kin.yaml": edit(lambda c: seal(c.pop("recipe_entry") and c))},
          stderr=r"ctrl/kin\.yaml: has no recipe_entry")
+    case("controller-seal-removed", fam, "tampered artifacts",
+         ["validate", "r.yaml", "--controllers", "ctrl"],
+         {"r.yaml": r, "ctrl/kin.yaml": edit(lambda c: c.pop("content_sha256"))},
+         stderr=r"ctrl/kin\.yaml: has no content_sha256 \(the seal synthesize writes")
+    # a gain and its certificate margin edited together: every margin agrees, the seal does not
+    case("controller-gain-and-margin-edited", fam, "tampered artifacts",
+         ["validate", "r.yaml", "--controllers", "ctrl"],
+         {"r.yaml": r, "ctrl/kin.yaml": edit(_gain_and_margin)},
+         stderr=r"ctrl/kin\.yaml: its content is not what it was synthesized with "
+                r"\(content_sha256 [0-9a-f]{12}\.\.\., the content's [0-9a-f]{12}\.\.\.\)")
     case("controller-missing-file", fam, "missing fields",
          ["validate", "r.yaml", "--controllers", "ctrl"], {"r.yaml": r, "ctrl/dyn.yaml": kin_yaml},
          stderr=r"kin\.yaml")
+
+
+def _gain_and_margin(c):
+    """K2's first gain lowered from 2 to 1.5 and its certificate margin with it (the margin of
+    a positive diagonal gain is its smallest entry)."""
+    c["K2"][0] = 1.5
+    c["certificate"]["checks"]["K2_positive_definite"]["margin"] = 1.5
 
 
 def tampered_controller_cases(kin_yaml: str, recipe: str, edit):

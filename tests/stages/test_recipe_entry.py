@@ -8,6 +8,7 @@ import pytest
 import yaml
 from helpers import ROOT
 
+from quadsyn.controllers.artifact import seal
 from quadsyn.errors import RecipeError
 from quadsyn.recipe import load_recipe
 from quadsyn.spec import digest
@@ -82,5 +83,9 @@ def test_an_artifact_without_its_entry_is_refused(synthesized, tmp_path):
     doc = yaml.safe_load((tmp_path / "ctrl" / "kin.yaml").read_text())
     doc.pop("recipe_entry")
     (tmp_path / "ctrl" / "kin.yaml").write_text(yaml.safe_dump(doc))
+    with pytest.raises(RecipeError, match=r"kin\.yaml: its content is not what it was "
+                                          r"synthesized with"):        # the seal says it first
+        load_controllers(recipe, tmp_path / "ctrl", None)
+    (tmp_path / "ctrl" / "kin.yaml").write_text(yaml.safe_dump(seal(doc)))   # sealed again
     with pytest.raises(RecipeError, match=r"kin\.yaml: has no recipe_entry"):
         load_controllers(recipe, tmp_path / "ctrl", None)

@@ -1727,7 +1727,38 @@
   - --controllers
   - ctrl
   exit: 2
+  stderr: 'ctrl/kin\.yaml: its content is not what it was synthesized with'
+- id: controller-recipe-entry-removed-resealed
+  family: controller yaml
+  class: stale results
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
   stderr: 'ctrl/kin\.yaml: has no recipe_entry'
+- id: controller-seal-removed
+  family: controller yaml
+  class: tampered artifacts
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'ctrl/kin\.yaml: has no content_sha256 \(the seal synthesize writes'
+- id: controller-gain-and-margin-edited
+  family: controller yaml
+  class: tampered artifacts
+  command:
+  - validate
+  - r.yaml
+  - --controllers
+  - ctrl
+  exit: 2
+  stderr: 'ctrl/kin\.yaml: its content is not what it was synthesized with \(content_sha256 [0-9a-f]{12}\.\.\.,
+    the content''s [0-9a-f]{12}\.\.\.\)'
 - id: controller-missing-file
   family: controller yaml
   class: missing fields

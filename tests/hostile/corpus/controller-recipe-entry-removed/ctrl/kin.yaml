@@ -59,3 +59,4 @@ model_source:
   path: ../model.yaml
   sha256: 315242d10017fce581e3c29e8e24feef1de56edb454f15319034084f9033abac
 format: 1
+content_sha256: 84c0ec4cf98d323711def30f1f22b8cd718c428edb75072c71118ea1bba39ec5

@@ -61,3 +61,4 @@ model_source:
 recipe_entry:
   sha256: f16db262637b54f2dffdb624e006ca5f669fc2b81d8ad372c990e1936aa1db19
 format: 1
+content_sha256: 84c0ec4cf98d323711def30f1f22b8cd718c428edb75072c71118ea1bba39ec5
