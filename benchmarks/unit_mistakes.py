@@ -163,6 +163,41 @@ def mistakes_table():
                   f"{fmt(pct[a] for a in ('u_l', 'u_m', 'u_n', 'omega'))} | {shown} |")
 
 
+def one_axis_table():
+    """x2 and x0.5 on one velocity axis at a time of every M100 test flight: what the log
+    reader says (the per-axis band, or the spread against the other axes: AXIS_SPREAD)."""
+    print("\n## one velocity axis scaled alone (M100 Test1-4, measured time)\n")
+    print("| log | axis | factor | said |")
+    print("|---|---|---|---|")
+    caught = total = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(1, 5):
+            for axis in range(3):
+                for factor in (2.0, 0.5):
+                    d = {k: v for k, v in sio.loadmat(M100 / f"Test{i}.mat").items()
+                         if not k.startswith("__")}
+                    d["hp"] = d["hp"].astype(float)
+                    d["hp"][axis] *= factor
+                    path = Path(tmp) / "x.mat"
+                    sio.savemat(path, d)
+                    with warnings.catch_warnings(record=True) as w:
+                        warnings.simplefilter("always", DataWarning)
+                        try:
+                            read_log(path, "mat")
+                            said = [str(x.message).split(": ", 1)[1] for x in w
+                                    if issubclass(x.category, DataWarning)
+                                    and "velocit" in str(x.message)]
+                            said = "warned: " + said[0][:70] if said else "nothing"
+                        except LogError as exc:
+                            said = "refused: " + str(exc).split(": ", 1)[1][:70]
+                    total += 1
+                    caught += said != "nothing"
+                    print(f"| Test{i} | {MU_WORLD[axis]} | x{factor:g} | {said} |")
+    print(f"\n{caught} of {total} single-axis mistakes warned or refused "
+          f"(AXIS_SPREAD = {flightlog.AXIS_SPREAD})")
+
+
 if __name__ == "__main__":
     clean_scales()
+    one_axis_table()
     mistakes_table()

@@ -50,6 +50,10 @@ SCALE_OK = (0.55, 1.4)    # outside: a DataWarning. x2 and x0.5 of every clean l
 #   the clean 0.62-1.09 keeps 13 % / 28 % to its edges
 SCALE_REFUSE = (0.4, 2.5)  # outside: a LogError. km/h (x3.6) puts the slowest clean log's
 #   fastest axis at 3.1; a clean axis is 55 % / 130 % inside
+AXIS_SPREAD = 1.42        # the largest over the smallest scale of the moving translational axes
+#   above which the one farthest from the others is warned (a column scaled alone): clean logs
+#   spread 1.09-1.31 (Test4's 0.86 / 0.65 the widest); x2 or x0.5 of one axis spreads every
+#   clean log by >= 2 / 1.31 = 1.53, inside SCALE_OK on Test4's slow y (1.30); 1.42 is midway
 SHAPE_MIN = 0.7           # correlation of the two below which only SCALE_REFUSE applies (to
 #   their RMS ratio): the clean M100 and hexacopter axes agree at 0.78-1.00; the PX4 sample's
 #   6.5 s hop at 0.49 (its vz estimate lags the position by ~1.5 s while the EKF settles)
@@ -374,12 +378,35 @@ def _check_velocity(source: str, t, eta, vel, body: bool, med: float, notes: lis
             refuse.append(msg)
         elif shaped and not SCALE_OK[0] <= r <= SCALE_OK[1]:
             warn.append(msg)
+    if not refuse and not warn:
+        warn += _odd_axis(scale, shape, names)
     if refuse:
         raise LogError(f"{source}: {refuse[0]} (refused beyond {SCALE_REFUSE[0]:g}-"
                        f"{SCALE_REFUSE[1]:g}; check the units, the time column and which columns "
                        "hold positions and velocities)")
     for msg in warn:
         _note(notes, source, msg + " (the identified gains scale with it)")
+
+
+def _odd_axis(scale, shape, names) -> list[str]:
+    """The translational axis whose velocity scale stands apart from the others' (a column
+    scaled alone, which the per-axis band can miss on a slow axis): warned when the moving,
+    well-shaped axes spread by more than :data:`AXIS_SPREAD`."""
+    ok = [j for j in range(3) if not np.isnan(scale[j]) and abs(shape[j]) >= SHAPE_MIN
+          and scale[j] > 0]
+    if len(ok) < 2:
+        return []
+    s = np.array([scale[j] for j in ok])
+    spread = s.max() / s.min()
+    if spread <= AXIS_SPREAD:
+        return []
+    centre = np.median(s) if len(ok) > 2 else np.sqrt(s.max() * s.min())
+    k = ok[int(np.argmax(np.abs(np.log(s / centre))))]
+    others = ", ".join(f"{names[j]} {scale[j]:.3g}" for j in ok if j != k)
+    factor = scale[k] / np.median([scale[j] for j in ok if j != k])
+    return [f"{names[k]}: the logged velocity is {scale[k]:.3g} times the derivative of the "
+            f"logged position, against {others} on the other axes (clean logs spread by "
+            f"{AXIS_SPREAD:g} at most): " + unit_guess(factor, f"the {names[k]} velocities")]
 
 
 def _note(notes: list, source: str, text: str) -> None:

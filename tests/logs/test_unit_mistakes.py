@@ -5,6 +5,7 @@ import warnings
 
 import numpy as np
 import pytest
+from helpers import M100, needs_m100
 
 from quadsyn.errors import LogError
 from quadsyn.logs.flightlog import DataWarning, make_flight_log
@@ -74,3 +75,33 @@ def test_commands_are_not_checked_here(flight):
 def test_velocity_of_opposite_sign_is_refused(flight):
     with pytest.raises(LogError, match=r"opposite sign: check the frame"):
         _read(flight, -1.0)
+
+
+def _test4(tmp_path, axis=None, factor=1.0):
+    import scipy.io as sio
+    d = {k: v for k, v in sio.loadmat(M100 / "Test4.mat").items() if not k.startswith("__")}
+    if axis is not None:
+        d["hp"] = d["hp"].astype(float)
+        d["hp"][axis] *= factor
+    path = tmp_path / "Test4.mat"
+    sio.savemat(path, d)
+    from quadsyn.logs.readers import read_log
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", DataWarning)
+        read_log(path, "mat")
+    return [str(w.message) for w in caught if issubclass(w.category, DataWarning)
+            and "velocit" in str(w.message)]
+
+
+@needs_m100
+def test_one_slow_axis_doubled_is_warned_against_the_other_axes(tmp_path):
+    """Test4's y velocity reads 0.65 of its position's derivative when clean (the logger's):
+    doubled it is 1.3, inside the per-axis band; against x (0.78) and z (0.86) it stands apart
+    (spread 1.3 / 0.78 = 1.67 > AXIS_SPREAD), and the warning names vy and the factor."""
+    assert _test4(tmp_path) == []
+    said = _test4(tmp_path, axis=1, factor=2.0)
+    assert len(said) == 1, said
+    assert said[0].startswith(f"{tmp_path / 'Test4.mat'}: vy: the logged velocity is 1.3 times "
+                              "the derivative of the logged position, against vx 0.782, vz "
+                              "0.855 on the other axes (clean logs spread by 1.42 at most): are "
+                              "the vy velocities x2?"), said[0]
