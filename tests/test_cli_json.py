@@ -152,7 +152,7 @@ def test_json_errors_exit_2_with_an_error_object(tiny):
     assert set(doc) == {"command", "exit_code", "ok", "error", "lines"}
 
 
-def test_version_module_and_completion():
+def test_version_module_and_completion(monkeypatch):
     code, out, err = run_cli("--version")
     assert code == 0 and out.strip() == f"quadsyn {__version__}"
     p = subprocess.run([sys.executable, "-m", "quadsyn", "--version"], capture_output=True,
@@ -161,7 +161,11 @@ def test_version_module_and_completion():
     p = subprocess.run([sys.executable, "-m", "quadsyn", "inspect", "--help"],
                        capture_output=True, text=True)
     assert p.returncode == 0 and "--json" in p.stdout
-    r = CliRunner().invoke(app, ["--show-completion", "bash"], prog_name="quadsyn")
+    # --show-completion detects the user's shell from the process tree (shellingham), which a
+    # test run under a job runner may not have: the shell is given here as a user's would be
+    import typer.completion
+    monkeypatch.setattr(typer.completion, "_get_shell_name", lambda: "bash")
+    r = CliRunner().invoke(app, ["--show-completion"], prog_name="quadsyn")
     assert r.exit_code == 0, r.output
     assert "_QUADSYN_COMPLETE=complete_bash" in r.stdout
     assert "complete -o default -F _quadsyn_completion quadsyn" in r.stdout
