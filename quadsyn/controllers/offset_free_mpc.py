@@ -17,7 +17,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import solve_discrete_are
-from scipy.signal import place_poles
 
 from ..certificates import check
 from ..checks import check_vector
@@ -48,6 +47,7 @@ def augmented(A, B):
 
 def observer_pole_placement(Ab, Cb, poles) -> np.ndarray:
     """L with eig(A_bar + L C_bar) = poles (placed on the dual pair (A_bar', C_bar'))."""
+    from scipy.signal import place_poles  # here: scipy.signal costs ~1 s to import
     res = place_poles(Ab.T, Cb.T, poles)
     return -res.gain_matrix.T
 

@@ -24,7 +24,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.stats import chi2
 
 from ..models.velocity import AXES
 
@@ -41,14 +40,16 @@ def ljung_box(r_ee, n: int) -> tuple[float, float]:
     r = np.asarray(r_ee, float)[1:]
     k = np.arange(1, r.shape[0] + 1)
     q = n * (n + 2) * np.sum(r ** 2 / (n - k))
-    return float(q), float(chi2.sf(q, r.shape[0]))
+    from scipy.special import chdtrc  # P(chi2(k) > x); here: scipy.special is slow to import
+    return float(q), float(chdtrc(r.shape[0], q))
 
 
 def cross_test(r_ue, n: int) -> tuple[float, float]:
     """(S, p-value) of the command-residual independence test on ``r_ue`` (lags 0..L)."""
     r = np.asarray(r_ue, float)
     s = n * np.sum(r ** 2)
-    return float(s), float(chi2.sf(s, r.shape[0]))
+    from scipy.special import chdtrc
+    return float(s), float(chdtrc(r.shape[0], s))
 
 
 def prewhitened_cross(logs, sims, axis: int, order: int = PREWHITEN_ORDER,

@@ -10,7 +10,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import lfilter, lfiltic
 
 from ..logs.flightlog import FlightLog
 from .freerun import fit_metrics
@@ -34,6 +33,7 @@ def arx_fit(logs: list[FlightLog], axis: int) -> np.ndarray:
 
 def arx_free_run(theta: np.ndarray, log: FlightLog, axis: int) -> np.ndarray:
     """The ARX model driven by the log's commands alone, from its first two measured samples."""
+    from scipy.signal import lfilter, lfiltic  # here: scipy.signal costs ~1 s to import
     a1, a2, b1, b2 = theta
     y, u = log.mu[:, axis], log.mu_ref[:, axis]
     out = y.copy()

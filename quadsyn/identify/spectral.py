@@ -34,7 +34,6 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import cumulative_trapezoid
 from scipy.optimize import minimize
-from scipy.special import expit
 
 from ..logs.flightlog import FlightLog
 from ..models.velocity import AXES, VelocityModel
@@ -175,7 +174,7 @@ def synthesize(centre, density, n: int, h: float, rng: np.random.Generator) -> n
 
 def _tau(z: float, T_max: float) -> float:
     """A correlation time in (T_MIN_S, T_max) from an unbounded parameter."""
-    return T_MIN_S + (T_max - T_MIN_S) * float(expit(z))
+    return T_MIN_S + (T_max - T_MIN_S) * float(0.5 * (1.0 + np.tanh(0.5 * z)))  # logistic(z)
 
 
 def _untau(T: float, T_max: float) -> float:

@@ -8,8 +8,6 @@ absolute distances.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linprog
-from scipy.spatial import ConvexHull, HalfspaceIntersection
 
 TOL = 1e-9
 _BIG = 1e9
@@ -17,6 +15,7 @@ _BIG = 1e9
 
 def _lp(c, A, b, bounds=None):
     """min c'x s.t. A x <= b (free x unless ``bounds``); returns the scipy result."""
+    from scipy.optimize import linprog  # here: scipy.optimize costs ~0.5 s to import
     n = len(c)
     return linprog(c, A_ub=A, b_ub=b, bounds=bounds if bounds is not None else [(None, None)] * n,
                    method="highs")
@@ -152,6 +151,7 @@ class Polytope:
         if self.dim == 1:
             lo, hi = -self.support([-1.0]), self.support([1.0])
             return np.array([[lo], [hi]])
+        from scipy.spatial import ConvexHull, HalfspaceIntersection
         hs = HalfspaceIntersection(np.column_stack([self.A, -self.b]), center)
         pts = hs.intersections
         if pts.shape[0] > self.dim:
@@ -163,6 +163,7 @@ class Polytope:
         pts = self.vertices()[:, list(dims)]
         if pts.shape[0] < 3:
             return pts
+        from scipy.spatial import ConvexHull
         hull = ConvexHull(pts)
         return pts[hull.vertices]
 
@@ -172,6 +173,7 @@ class Polytope:
             return 0.0
         if self.dim == 1:
             return float(v.max() - v.min())
+        from scipy.spatial import ConvexHull
         return float(ConvexHull(v).volume)
 
     def bounding_box(self) -> tuple[np.ndarray, np.ndarray]:

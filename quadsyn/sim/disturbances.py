@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.linalg import expm, solve_continuous_lyapunov
-from scipy.signal import lfilter
 
 
 def discretize_noise(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -53,6 +52,7 @@ def gauss_markov(n: int, dt: float, sigma, tau, rng: np.random.Generator) -> np.
 
     d = σ √(2/τ) / (s + 1/τ) white noise: x+ = a x + σ √(1 - a²) w, a = e^{-dt/τ} (exact).
     """
+    from scipy.signal import lfilter  # here: scipy.signal costs ~1 s to import
     sigma, tau = np.atleast_1d(np.asarray(sigma, float)), np.atleast_1d(np.asarray(tau, float))
     sigma, tau = np.broadcast_arrays(sigma, tau)
     a = np.exp(-dt / tau)

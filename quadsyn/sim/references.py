@@ -14,8 +14,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
-from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
 from ..checks import check_file, check_matrix, check_vector, short
 from ..errors import RecipeError
@@ -102,6 +100,7 @@ class Sampled(Reference):
     """A trajectory read from CSV (t, x, y, z, psi): a C2 cubic spline and its derivatives."""
 
     def __init__(self, t, p):
+        from scipy.interpolate import CubicSpline  # here: it imports scipy.optimize (~0.5 s)
         self.spline = CubicSpline(t, p, axis=0, bc_type="natural")
         self.t0, self.t1 = float(t[0]), float(t[-1])
 
@@ -117,6 +116,7 @@ class SampledWithRate(Reference):
     spline's)."""
 
     def __init__(self, t, p, dp):
+        from scipy.interpolate import CubicHermiteSpline
         self.spline = CubicHermiteSpline(t, p, dp, axis=0)
         self.t0, self.t1 = float(t[0]), float(t[-1])
 
@@ -235,6 +235,7 @@ class FigureEightSpec(TypedSpec):
 
 def read_reference_csv(path: Path, key: str) -> tuple[np.ndarray, np.ndarray]:
     """(t, p) from a reference CSV with columns t, x, y, z, psi (checked)."""
+    import pandas as pd  # here: pandas costs ~0.3 s to import
     try:
         df = pd.read_csv(path)
     except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError,

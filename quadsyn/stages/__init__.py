@@ -1,6 +1,16 @@
-"""The stages: identify, synthesize, validate, and run (all three through their artifacts)."""
+"""The stages: identify, synthesize, validate, and run (all three through their artifacts).
 
-from .identify import run_identify  # noqa: F401
-from .run import run_all  # noqa: F401
-from .synthesize import run_synthesize  # noqa: F401
-from .validate import run_validate  # noqa: F401
+The entry points are imported when first asked for (PEP 562): a command that runs one stage
+does not pay for the others' imports (identify's scipy.optimize and the readers, say).
+"""
+
+_ENTRY = {"run_identify": "identify", "run_all": "run", "run_synthesize": "synthesize",
+          "run_validate": "validate"}
+__all__ = sorted(_ENTRY)
+
+
+def __getattr__(name):
+    if name in _ENTRY:
+        from importlib import import_module
+        return getattr(import_module(f"{__name__}.{_ENTRY[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
