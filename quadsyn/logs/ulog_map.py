@@ -108,20 +108,66 @@ def remap_fields(source: str, name: str, data: dict, fields: dict, key: str) -> 
     return out
 
 
+READ_BUDGET = 16                  # pyulog may read a file this many times over (+ 1 MiB), no more
+
+
+class _Rereading(Exception):
+    """pyulog read more than READ_BUDGET times the file: it is going round in circles."""
+
+
+class _BoundedFile:
+    """The ULog file as pyulog reads it, with a budget of bytes read. pyulog's recovery from a
+    corrupt header seeks back by the size the header claims; at the end of a truncated file
+    that is further back than it read, and it reads the same bytes for ever (pyulog 1.x,
+    ``_read_file_definitions``). Every loop of pyulog reads, so a budget ends any of them."""
+
+    def __init__(self, path):
+        import os
+        self._f = open(path, "rb")        # noqa: SIM115 (closed by pyulog, or by open_ulog)
+        self._left = READ_BUDGET * os.fstat(self._f.fileno()).st_size + (1 << 20)
+
+    def read(self, n=-1):
+        data = self._f.read(n)
+        self._left -= len(data) + 1       # + 1: a read at the end of the file costs too
+        if self._left < 0:
+            raise _Rereading
+        return data
+
+    def seek(self, offset, whence=0):
+        return self._f.seek(offset, whence)
+
+    def tell(self):
+        return self._f.tell()
+
+    def close(self):
+        self._f.close()
+
+
 def open_ulog(path, names: list[str] | None):
-    """``pyulog.ULog(path, names)``, quiet: pyulog prints what it finds wrong on stdout (which
-    would corrupt ``--json`` output) and reads on past corrupt bytes. Its words become one
-    :class:`~quadsyn.logs.flightlog.DataWarning` when it found the file corrupt (the data read
-    may then have gaps); a file it cannot read at all is a :class:`LogError`."""
+    """``pyulog.ULog(path, names)``, quiet and bounded: pyulog prints what it finds wrong on
+    stdout (which would corrupt ``--json`` output) and reads on past corrupt bytes. Its words
+    become one :class:`~quadsyn.logs.flightlog.DataWarning` when it found the file corrupt (the
+    data read may then have gaps); a file it cannot read at all, or would read for ever
+    (:class:`_BoundedFile`), is a :class:`LogError`."""
     from pyulog import ULog
 
     from .flightlog import DataWarning
     said = io.StringIO()
     try:
+        f = _BoundedFile(path)
+    except OSError as exc:
+        raise LogError(f"{path}: cannot read it ({exc.strerror})") from None
+    try:
         with contextlib.redirect_stdout(said):
-            ulog = ULog(str(path), names)
+            ulog = ULog(f, names)
+    except _Rereading:
+        raise LogError(f"{path}: not a readable ULog file (corrupt: its message headers lead "
+                       "pyulog back over the same bytes again and again; the file is probably "
+                       "truncated inside a damaged message)") from None
     except Exception as exc:  # pyulog raises bare Exceptions on corrupt files
         raise LogError(f"{path}: not a readable ULog file ({exc})") from None
+    finally:
+        f.close()
     if ulog.file_corruption:
         first = next((ln.strip() for ln in said.getvalue().splitlines() if ln.strip()), "")
         warnings.warn(f"{path}: pyulog found corrupt bytes and skipped them"

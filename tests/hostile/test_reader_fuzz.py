@@ -94,3 +94,58 @@ def test_generated_ulogs_with_instances_duplicates_and_missing_fields(tmp_path, 
     log = _read_or_refuse(path, instances=instances)
     if n_lp > 1 and chosen is None:
         assert log is None
+
+
+def _definition_boundaries(raw: bytes) -> list[int]:
+    """Offsets of the messages of a ULog's definitions section (header: 16 bytes; a message:
+    uint16 size, uint8 type, payload) and of the first subscription ('A') that ends it."""
+    import struct
+    p, out = 16, []
+    while p + 3 <= len(raw):
+        out.append(p)
+        size, kind = struct.unpack("<HB", raw[p:p + 3])
+        if chr(kind) == "A":
+            break
+        p += 3 + size
+    return out
+
+
+def _cut_in_a_damaged_header(raw: bytes, at: int, back_to: int) -> bytes:
+    """``raw`` cut at message offset ``at``, then a header of type 0 (corrupt, for pyulog)
+    whose claimed size sends pyulog's recovery (seek back 2 + size from 13 bytes on) to the
+    earlier message offset ``back_to``: it parses its way to ``at`` again, and again."""
+    import struct
+    return raw[:at] + struct.pack("<HB", at + 11 - back_to, 0) + bytes(10)
+
+
+def _refused_promptly(path) -> float:
+    import time
+    start = time.monotonic()
+    assert _read_or_refuse(path) is None
+    return time.monotonic() - start
+
+
+@pytest.mark.parametrize("back", [1, 2])
+def test_a_ulog_cut_inside_a_damaged_header_is_refused_not_read_for_ever(tmp_path, back):
+    """pyulog's recovery seeks back by the size a corrupt header claims; at the end of a file
+    that is further back than it read, and it read the same bytes for ever (the fuzz test above
+    hung CI so). The read is bounded (quadsyn.logs.ulog_map.READ_BUDGET): one line, at once."""
+    from ulog_bytes import px4_topics, ulog_bytes
+    lp, sp = px4_topics(synthetic_flight(8.0, 30.0, seed=0))
+    raw = ulog_bytes([("vehicle_local_position", 0, lp), ("trajectory_setpoint", 0, sp)])
+    cuts = _definition_boundaries(raw)                  # ends at the first subscription
+    bad = tmp_path / "cut.ulg"
+    bad.write_bytes(_cut_in_a_damaged_header(raw, cuts[-1], cuts[-1 - back]))
+    took = _refused_promptly(bad)
+    print(f"refused in {took:.3f} s")
+    assert took < 60                        # it never returned before; the budget takes < 1 s
+
+
+@pytest.mark.skipif(not PX4.is_file(), reason="no PX4 log in ../shared/data")
+def test_the_px4_log_cut_inside_a_damaged_header_is_refused(tmp_path):
+    raw = PX4.read_bytes()
+    cuts = _definition_boundaries(raw)
+    bad = tmp_path / "cut.ulg"
+    at = cuts[len(cuts) // 2]
+    bad.write_bytes(_cut_in_a_damaged_header(raw, at, max(c for c in cuts if c < at - 10000)))
+    assert _refused_promptly(bad) < 60
