@@ -682,27 +682,30 @@ def controller_cases(kin_yaml: str):
           "ctrl/kin.yaml": kin_yaml},
          stderr=r"ctrl/kin\.yaml: was synthesized from a different entry than r\.yaml "
                 r"synthesize\.controllers\[0\]")
-    case("controller-recipe-entry-removed", fam, "stale results",
-         ["validate", "r.yaml", "--controllers", "ctrl"],
-         {"r.yaml": r, "ctrl/kin.yaml": edit(lambda c: c.pop("recipe_entry"))},
-         stderr=r"ctrl/kin\.yaml: its content is not what it was synthesized with")
-    case("controller-recipe-entry-removed-resealed", fam, "stale results",
-         ["validate", "r.yaml", "--controllers", "ctrl"],
-         {"r.yaml": r, "ctrl/kin.yaml": edit(lambda c: seal(c.pop("recipe_entry") and c))},
-         stderr=r"ctrl/kin\.yaml: has no recipe_entry")
-    case("controller-seal-removed", fam, "tampered artifacts",
-         ["validate", "r.yaml", "--controllers", "ctrl"],
-         {"r.yaml": r, "ctrl/kin.yaml": edit(lambda c: c.pop("content_sha256"))},
-         stderr=r"ctrl/kin\.yaml: has no content_sha256 \(the seal synthesize writes")
-    # a gain and its certificate margin edited together: every margin agrees, the seal does not
-    case("controller-gain-and-margin-edited", fam, "tampered artifacts",
-         ["validate", "r.yaml", "--controllers", "ctrl"],
-         {"r.yaml": r, "ctrl/kin.yaml": edit(_gain_and_margin)},
-         stderr=r"ctrl/kin\.yaml: its content is not what it was synthesized with "
-                r"\(content_sha256 [0-9a-f]{12}\.\.\., the content's [0-9a-f]{12}\.\.\.\)")
+    seal_edits = (
+        ("recipe-entry-removed", "stale results", lambda c: c.pop("recipe_entry"),
+         r"ctrl/kin\.yaml: its content is not what it was synthesized with"),
+        ("recipe-entry-removed-resealed", "stale results", _resealed_without_entry,
+         r"ctrl/kin\.yaml: has no recipe_entry"),
+        ("seal-removed", "tampered artifacts", lambda c: c.pop("content_sha256"),
+         r"ctrl/kin\.yaml: has no content_sha256 \(the seal synthesize writes"),
+        # a gain and its certificate margin edited together: every margin agrees, the seal not
+        ("gain-and-margin-edited", "tampered artifacts", _gain_and_margin,
+         r"ctrl/kin\.yaml: its content is not what it was synthesized with "
+         r"\(content_sha256 [0-9a-f]{12}\.\.\., the content's [0-9a-f]{12}\.\.\.\)"))
+    for id_, cls, fn, stderr in seal_edits:
+        case(f"controller-{id_}", fam, cls, ["validate", "r.yaml", "--controllers", "ctrl"],
+             {"r.yaml": r, "ctrl/kin.yaml": edit(fn)}, stderr=stderr)
     case("controller-missing-file", fam, "missing fields",
          ["validate", "r.yaml", "--controllers", "ctrl"], {"r.yaml": r, "ctrl/dyn.yaml": kin_yaml},
          stderr=r"kin\.yaml")
+
+
+def _resealed_without_entry(c):
+    """recipe_entry removed and the seal recomputed: what the seal cannot see, validate's
+    recipe-entry check still refuses."""
+    c.pop("recipe_entry")
+    seal(c)
 
 
 def _gain_and_margin(c):
