@@ -59,11 +59,11 @@ def test_refused_recipes_exit_2_with_one_line(tmp_path):
     """Every refusal, each in its own ``quadsyn synthesize`` subprocess (run concurrently, each
     into a folder of its own: one writer per folder, so siblings would refuse each other)."""
     procs = {}
-    for case, (overrides, base, _) in REFUSED.items():
+    for i, (case, (overrides, base, _)) in enumerate(REFUSED.items()):
         spec = {**copy.deepcopy(base), **overrides}
-        (tmp_path / case).mkdir()
-        path = _recipe(tmp_path / case, spec, case)
-        out = tmp_path / case / "out"
+        path = _recipe(tmp_path, spec, case)
+        (tmp_path / f"o{i}").mkdir()
+        out = tmp_path / f"o{i}" / "out"
         procs[case] = (path, out, subprocess.Popen(
             [sys.executable, "-m", "quadsyn.cli", "synthesize", str(path), "--out", str(out)],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))

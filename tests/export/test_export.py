@@ -17,6 +17,7 @@ from helpers import run_cli
 
 from quadsyn.artifacts import write_yaml
 from quadsyn.controllers import REGISTRY, SynthesisContext
+from quadsyn.controllers.artifact import FORMAT, seal
 from quadsyn.controllers.baseline import DynamicSpec, KinematicSpec
 from quadsyn.export import baseline as ex_base
 from quadsyn.export.record import Recorder
@@ -101,8 +102,8 @@ def exports(tmp_path_factory):
     done = {}
 
     def get(name, art):
-        if name not in done:
-            write_yaml(root / f"{name}.yaml", art)
+        if name not in done:                    # sealed, as synthesize writes it
+            write_yaml(root / f"{name}.yaml", seal({**art, "format": FORMAT}))
             code, _, err = run_cli("export", root / f"{name}.yaml", "--out", root / name)
             assert code == 0, err
             done[name] = Built(root / name, art)
@@ -205,7 +206,7 @@ def test_exported_baseline_step_equals_python_on_a_closed_loop_run(baselines, ex
 
 
 def test_export_refusals(baselines, tmp_path):
-    write_yaml(tmp_path / "kin.yaml", baselines["kin"])
+    write_yaml(tmp_path / "kin.yaml", seal({**baselines["kin"], "format": FORMAT}))
     (tmp_path / "keep").mkdir()
     (tmp_path / "keep" / "mine.txt").write_text("user file")
     code, _, err = run_cli("export", tmp_path / "kin.yaml", "--out", tmp_path / "keep")
@@ -323,7 +324,7 @@ def test_exported_nmpc_makes_no_heap_call_with_equal_bound_pairs(exports):
 
 
 def test_nmpc_export_refuses_ipopt(tmp_path):
-    write_yaml(tmp_path / "ipopt.yaml", dict(nmpc_artifact(), solver="ipopt"))
+    write_yaml(tmp_path / "ipopt.yaml", seal(dict(nmpc_artifact(), solver="ipopt", format=FORMAT)))
     code, _, err = run_cli("export", tmp_path / "ipopt.yaml", "--out", tmp_path / "o")
     assert code == 2 and "solver 'ipopt' has no C export" in err
     assert len(err.strip().splitlines()) == 1 and not (tmp_path / "o").exists()
