@@ -143,6 +143,12 @@ def fly(flight: Flight, name: str, index: int = 0, seed: int = 0):
     result = simulate(plant, controller, flight.reference, x0, scenario.duration_s, dt,
                       samples=real.samples, input_disturbance=real.input_disturbance,
                       wind=real.wind, sensor=real.sensor)
+    return result, draw_metrics(flight, art, result, plant, factors), plant
+
+
+def draw_metrics(flight: Flight, art: dict, result, plant, factors: dict | None) -> dict:
+    """The metrics of one flown draw (:func:`fly`'s, and the batched sweep's per draw)."""
+    scenario = flight.scenario
     metrics = run_metrics(result, art, plant, scenario.steady_after_s)
     metrics["implementation"] = scenario.implementation
     beyond = extrapolation(result.control_u, result.input_names,
@@ -153,7 +159,7 @@ def fly(flight: Flight, name: str, index: int = 0, seed: int = 0):
         metrics.update(logged_metrics(result, scenario.steady_after_s))
     if factors:
         metrics["mismatch"] = factors
-    return result, metrics, plant
+    return metrics
 
 
 def fly_task(content: dict, task: tuple) -> dict:
@@ -163,6 +169,12 @@ def fly_task(content: dict, task: tuple) -> dict:
     scen, name, index, seed = task
     flight = content[scen]
     result, m, _ = fly(flight, name, int(index), int(seed))
+    return sweep_record(flight, result, m)
+
+
+def sweep_record(flight: Flight, result, m: dict) -> dict:
+    """What a sweep keeps of a flown draw (:func:`fly_task`); FloatingPointError for a draw
+    that diverged."""
     if m["diverged"]:
         raise FloatingPointError("the closed loop diverged (non-finite state)")
     out = {k: m[k] for k in SWEEP_METRICS if k in m}
