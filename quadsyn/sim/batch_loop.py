@@ -103,24 +103,49 @@ def simulate_batch(plant, controller, reference, x0: np.ndarray, duration_s: flo
     x = np.ascontiguousarray(x0.T, float)         # (nx, B)
     ar = np.arange(B)
     ar_u = np.arange(nu)
-    last = np.full(B, -1)
     wind_t = None if wind is None else np.ascontiguousarray(wind.transpose(1, 2, 0))
     dist_t = None if input_disturbance is None else \
         np.ascontiguousarray(input_disturbance.transpose(1, 2, 0))
+    # a command is needed from the first piece that applies it: the sensor and the law of
+    # a control instant run then, for all instants pending, in as few calls as draws allow
+    need = np.full((B, n_c.max() + 1), P, np.int64)
+    for b, sc in enumerate(scheds):
+        mx = sc.idx.max(axis=1)
+        need[b, :n_c[b]] = np.searchsorted(mx, np.arange(n_c[b]), side="left")
+    pending: list = []                                # (rows, m, y) in event order
+    due = P
+
+    def flush():
+        merged, taken = [], np.zeros(B, bool)
+        for rows, m, y in pending + [(None, None, None)]:
+            if rows is None or taken[rows].any():      # a draw's instants stay in order
+                if merged:
+                    r = np.concatenate([g[0] for g in merged])
+                    mm = np.concatenate([g[1] for g in merged])
+                    yy = np.concatenate([g[2] for g in merged])
+                    if sensor is not None:
+                        yy = sensor(r, mm, yy)
+                        seen[r, mm] = yy[:, :4]
+                    tic = time.perf_counter()
+                    cmd_u[r, mm] = controller.step(r, cmd_t[r, mm], yy, reference)
+                    step_time[r, mm] = (time.perf_counter() - tic) / r.size
+                merged, taken[:] = [], False
+            if rows is not None:
+                merged.append((rows, m, y))
+                taken[rows] = True
+        pending.clear()
+
     with np.errstate(all="ignore"):
         for j in range(P):
             c = ctrl[j]
             crow = np.flatnonzero(c >= 0)
-            if crow.size:                                   # control instants first
+            if crow.size:                                   # control instants: the view now
                 m = c[crow]
-                y = plant.observe(x[:, crow]).T
-                if sensor is not None:
-                    y = sensor(crow, m, y)
-                    seen[crow, m] = y[:, :4]
-                tic = time.perf_counter()
-                u = controller.step(crow, cmd_t[crow, m], y, reference)
-                step_time[crow, m] = (time.perf_counter() - tic) / crow.size
-                cmd_u[crow, m] = u
+                pending.append((crow, m, plant.observe(x[:, crow]).T))
+                due = min(due, int(need[crow, m].min()))
+            if due <= j:
+                flush()
+                due = P
             full = n_pieces[0] > j and bool(np.all(n_pieces > j))
             sel = None if full else np.flatnonzero(n_pieces > j)
             ij = idx[j] if full else idx[j, sel]
@@ -153,7 +178,7 @@ def simulate_batch(plant, controller, reference, x0: np.ndarray, duration_s: flo
                     died[rr[bad]] = kk[bad] - 1
                     good &= ~bad
                 X[rr[good], kk[good]] = xs[:, r][cols][:, good].T
-                last[rr[good]] = kk[good]
+        flush()
     U = np.full((B, n_steps + 1, nu), np.nan)
     for b, sc in enumerate(scheds):
         n_by = sc.n_samples_by_step[:died[b] + 1] if died[b] < n_steps else \

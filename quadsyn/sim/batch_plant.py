@@ -86,7 +86,7 @@ class BatchVelocityLoop:
         f1 = self.kv[1] * e1 + self.ki[1] * x[13]
         f2 = self.kv[2] * e2 + self.ki[2] * x[14] + self.g
         norm = np.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
-        a_d = np.arcsin(np.clip(-f1 / norm, -1.0, 1.0))
+        a_d = np.arcsin(np.minimum(np.maximum(-f1 / norm, -1.0), 1.0))   # np.clip's values
         b_d = np.arctan2(f0, f2)
         yaw_acc = self.k_r * (u[3] - (sa * wb + ca_ * wg) / cb)
         tilt = np.hypot(a_d, b_d)
@@ -94,11 +94,12 @@ class BatchVelocityLoop:
         if over.any():
             a_d = np.where(over, a_d * self.tilt_max / tilt, a_d)
             b_d = np.where(over, b_d * self.tilt_max / tilt, b_d)
-        M = np.stack([mass * norm,
-                      Jx * (self.c_att * _wrap(a_d - a) - self.c_rate * wa),
-                      Jy * (self.c_att * _wrap(b_d - b) - self.c_rate * wb),
-                      Jz * yaw_acc])
-        motors = np.clip(self.T_inv @ M, self.u_min, self.u_max)
+        M = np.empty((4, x.shape[1]))
+        M[0] = mass * norm
+        M[1] = Jx * (self.c_att * _wrap(a_d - a) - self.c_rate * wa)
+        M[2] = Jy * (self.c_att * _wrap(b_d - b) - self.c_rate * wb)
+        M[3] = Jz * yaw_acc
+        motors = np.minimum(np.maximum(self.T_inv @ M, self.u_min), self.u_max)
         F, Ma, Mb, Mg = self.T @ motors
         # the rigid body (rigid_body._dynamics) with drag against the wind
         dx = np.empty_like(x)

@@ -20,6 +20,24 @@ def sensor_noise(rng: np.random.Generator, n_calls: int) -> np.ndarray:
     return rng.standard_normal((n_calls, 8))
 
 
+def kalman_gains(estimator: KalmanEstimator, n_calls: int) -> np.ndarray:
+    """(n, 8, 8): the gain of update m (m >= 1; row 0 unused: the first call initializes),
+    from filterpy itself; the rows stop where the Riccati recursion reaches its fixed point
+    exactly (every later gain is the last row)."""
+    from copy import deepcopy
+    kf = deepcopy(estimator.kf)
+    kf.x, kf.P = np.zeros(8), estimator._P0.copy()
+    gains, P = [np.zeros((8, 8))], None
+    while len(gains) < max(n_calls, 2):
+        kf.predict()
+        kf.update(np.zeros(8))
+        if P is not None and np.array_equal(kf.K, gains[-1]) and np.array_equal(kf.P, P):
+            break
+        gains.append(kf.K.copy())
+        P = kf.P.copy()
+    return np.array(gains)
+
+
 class BatchKalman:
     """:class:`KalmanEstimator` for many draws, each at its own update count.
 
@@ -29,36 +47,14 @@ class BatchKalman:
         The one-draw filter (its F, Q, R and initial covariance).
     n_draws : int
         Draws in the batch.
+    n_calls : int
+        Calls per draw at most (the gains are computed for them).
     """
 
-    def __init__(self, estimator: KalmanEstimator, n_draws: int):
-        self.kf = estimator.kf
-        self._P0 = estimator._P0
-        self.F = self.kf.F
+    def __init__(self, estimator: KalmanEstimator, n_draws: int, n_calls: int):
+        self.F = estimator.kf.F
         self.x = np.zeros((n_draws, 8))
-        self._gains: list[np.ndarray] = [np.zeros((8, 8))]     # gain of update m (m >= 1)
-        self._P = None
-        self._fixed = False
-
-    def _gain_stack(self, m_max: int) -> np.ndarray:
-        """Gains 0..m_max (0 unused: the first call initializes), from filterpy itself."""
-        from copy import deepcopy
-        if len(self._gains) <= m_max and not self._fixed:
-            kf = deepcopy(self.kf)
-            kf.x = np.zeros(8)
-            kf.P = self._P0.copy() if self._P is None else self._P
-            while len(self._gains) <= m_max:
-                kf.predict()
-                kf.update(np.zeros(8))
-                K = kf.K.copy()
-                if np.array_equal(K, self._gains[-1]) and np.array_equal(kf.P, self._P):
-                    self._fixed = True                # the Riccati recursion reached its fixed
-                    break                             # point exactly: every later gain is K
-                self._gains.append(K)
-                self._P = kf.P.copy()
-        if not hasattr(self, "_stack") or self._stack.shape[0] != len(self._gains):
-            self._stack = np.array(self._gains)
-        return self._stack
+        self.gains = kalman_gains(estimator, n_calls)
 
     def __call__(self, rows: np.ndarray, m: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Estimates (n, 8) of the draws ``rows`` at their call ``m`` (n,) from ``y`` (n, 8)."""
@@ -68,7 +64,7 @@ class BatchKalman:
         x = self.x[rows]
         new = m == 0
         if not new.all():
-            K = self._gain_stack(int(m.max()))
+            K = self.gains
             Km = K[np.minimum(m, K.shape[0] - 1)]
             xp = x @ self.F.T                              # x = F x
             xu = xp + np.einsum("nij,nj->ni", Km, z - xp)  # x += K (z - H x), H = I
@@ -115,5 +111,5 @@ def batch_sensor(sensors: list, noise: np.ndarray) -> BatchSensor | None:
     noisy, est = (s0.noisy, s0.estimator) if isinstance(s0, _Chain) else (s0, None)
     if type(noisy) is not NoisySensor or (est is not None and type(est) is not KalmanEstimator):
         raise ValueError("no batched form of this sensor")
-    kalman = BatchKalman(est, len(sensors)) if est is not None else None
+    kalman = BatchKalman(est, len(sensors), noise.shape[1]) if est is not None else None
     return BatchSensor(noisy.std, noise, kalman)

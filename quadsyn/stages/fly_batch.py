@@ -24,6 +24,7 @@ import numpy as np
 from ..sim.batch_loop import POSE_COLS, results, simulate_batch
 from ..sim.batch_plant import BatchVelocityLoop, batchable_plants
 from ..sim.batch_realize import realize_batch
+from ..sim.blas_threads import one_blas_thread
 from ..sim.perturbations import streams
 from ..sim.sweep import _guarded, draw_seed
 from .fly import (
@@ -125,10 +126,11 @@ def fly_batch(flight: Flight, name: str, draws, seed: int, record: str = "pose",
                                  scenario.duration_s, block)
             x0 = np.stack([scenario.initial.state(p) for p in plants])
             plant = BatchVelocityLoop(plants)
-            run = simulate_batch(plant, BatchBaseline(controller, len(ok)), flight.reference,
-                                 x0, scenario.duration_s, dt, real["samples"],
-                                 wind=real["wind"], input_disturbance=real["input_disturbance"],
-                                 sensor=real["sensor"], record=record)
+            with one_blas_thread():
+                run = simulate_batch(plant, BatchBaseline(controller, len(ok)), flight.reference,
+                                     x0, scenario.duration_s, dt, real["samples"],
+                                     wind=real["wind"], sensor=real["sensor"],
+                                     input_disturbance=real["input_disturbance"], record=record)
         except ValueError as exc:          # a case the batched loop does not model
             raise _NotBatchable from exc
         diag = _closed_form()
