@@ -55,27 +55,71 @@ class BatchBaseline:
         self.mu_c_prev = np.zeros((n_draws, 4))
         self.started = np.zeros(n_draws)
         if self.predictor is not None:
-            self._A, self._w, self._n = self.predictor.linear_map()
+            self._maps(*self.predictor.linear_map())
+
+    def _maps(self, A: np.ndarray, weights: np.ndarray, n: int) -> None:
+        """The rows of DelayPredictor's linear map a prediction reads, per block of z.
+
+        Only the quadrature nodes with a weight enter the x-y displacement (a node of zero
+        weight adds an exact zero in DelayPredictor.predict), and every row of the map reads
+        one axis' block of z (mu_j(t) and axis j's commands), so the prediction is four small
+        products instead of one mostly-zero one."""
+        K1 = A.shape[1] // 4
+        self._targets = [np.flatnonzero(weights[i]) for i in range(4)]
+        node_i = np.concatenate([np.full(t.shape[0], i) for i, t in enumerate(self._targets)])
+        node_n = np.concatenate(self._targets)
+        self._wts = weights[node_i, node_n]
+        self._starts = np.concatenate([[0], np.cumsum([t.shape[0] for t in self._targets])[:-1]])
+        rows = {                                           # named rows of v = A z
+            "mu0": node_i * n * 4 + node_n * 4, "mu1": node_i * n * 4 + node_n * 4 + 1,
+            "psi": 16 * n + node_i * n + node_n,
+            "psi_end": 16 * n + np.arange(4) * n + n - 1,
+            "mu_end": (np.arange(4)[:, None] * n * 4 + (n - 1) * 4 + np.arange(4)).ravel(),
+            "z": 20 * n + np.arange(4)}
+        self._rows = rows
+        allrows = np.concatenate(list(rows.values()))
+        block = np.full(allrows.shape[0], -1)
+        for j in range(4):
+            on = np.any(A[allrows][:, j * K1:(j + 1) * K1] != 0, axis=1)
+            off = np.any(np.delete(A[allrows], np.s_[j * K1:(j + 1) * K1], axis=1) != 0,
+                         axis=1)
+            block[on & ~off] = j
+        block[~np.any(A[allrows] != 0, axis=1)] = 0        # an all-zero row: any block
+        self._blocked = bool(np.all(block >= 0))
+        self._A_rows = A[allrows]
+        self._split = np.cumsum([len(v) for v in rows.values()])[:-1]
+        if self._blocked:
+            self._blocks = [(j, np.flatnonzero(block == j),
+                             np.ascontiguousarray(A[allrows[block == j], j * K1:(j + 1) * K1].T))
+                            for j in range(4)]
+        self._n_rows = allrows.shape[0]
 
     def _predict(self, x: np.ndarray, hist: np.ndarray) -> np.ndarray:
         """(n, 4, 8): row i the state predicted at t + tau_i (DelayPredictor.predict)."""
-        n_d, K = x.shape[0], hist.shape[1]
+        n_d = x.shape[0]
         if self.predictor is None:
             return np.repeat(x[:, None, :], 4, axis=1)
-        Z = np.empty((n_d, 4, K + 1))
+        Z = np.empty((n_d, 4, hist.shape[1] + 1))          # row j: (mu_j(t), axis j's commands)
         Z[:, :, 0] = x[:, 4:]
         Z[:, :, 1:] = hist.transpose(0, 2, 1)
-        n = self._n
-        v = Z.reshape(n_d, -1) @ self._A.T
-        mu = v[:, :16 * n].reshape(n_d, 4, n, 4)
-        psi = v[:, 16 * n:20 * n].reshape(n_d, 4, n) + x[:, 3, None, None]
-        disp = (np.exp(1j * psi) * self._w * (mu[..., 0] + 1j * mu[..., 1])).sum(axis=2)
+        if self._blocked:
+            v = np.empty((n_d, self._n_rows))
+            for j, cols, Aj in self._blocks:
+                v[:, cols] = Z[:, j] @ Aj
+        else:
+            v = Z.reshape(n_d, -1) @ self._A_rows.T
+        mu0, mu1, psi, psi_end, mu_end, dz = np.split(v, self._split, axis=1)
+        psi = psi + x[:, 3, None]
+        c, s = np.cos(psi), np.sin(psi)
+        wc, ws = self._wts * c, self._wts * s              # e^{i psi} w, as numpy multiplies it
+        re = np.add.reduceat(wc * mu0 - ws * mu1, self._starts, axis=1)
+        im = np.add.reduceat(wc * mu1 + ws * mu0, self._starts, axis=1)
         out = np.empty((n_d, 4, 8))
-        out[:, :, 0] = x[:, 0, None] + disp.real
-        out[:, :, 1] = x[:, 1, None] + disp.imag
-        out[:, :, 2] = x[:, 2, None] + v[:, 20 * n:]
-        out[:, :, 3] = psi[:, :, -1]
-        out[:, :, 4:] = mu[:, :, -1]
+        out[:, :, 0] = x[:, 0, None] + re
+        out[:, :, 1] = x[:, 1, None] + im
+        out[:, :, 2] = x[:, 2, None] + dz
+        out[:, :, 3] = psi_end + x[:, 3, None]
+        out[:, :, 4:] = mu_end.reshape(n_d, 4, 4)
         return out
 
     def step(self, rows: np.ndarray, t: np.ndarray, y: np.ndarray, reference) -> np.ndarray:
