@@ -155,29 +155,19 @@ def simulate_batch(plant, controller, reference, x0: np.ndarray, duration_s: flo
             if dist_t is not None:
                 u = u + dist_t[k, :, rows].T
             w = None if wind_t is None else wind_t[k, :, rows].T
-            xs = x if full else x[:, sel]
-            hs = h[j] if full else h[j, sel]
-            fc = None if full else sel
-            k1 = plant.f(xs, u, w, fc)
-            k2 = plant.f(xs + 0.5 * hs * k1, u, w, fc)
-            k3 = plant.f(xs + 0.5 * hs * k2, u, w, fc)
-            k4 = plant.f(xs + hs * k3, u, w, fc)
-            xs = xs + (hs / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-            if full:
-                x = xs
-            else:
-                x[:, sel] = xs
+            plant.rk4(x, u, w, h[j] if full else h[j, sel], sel)
             r = rec[j] if full else rec[j, sel]
             if r.any():
                 rr = rows[r]
                 kk = k[r] + 1
+                xr = x[:, rr]
                 good = alive[rr]
-                bad = good & ~np.all(np.isfinite(xs[:, r]), axis=0)
+                bad = good & ~np.all(np.isfinite(xr), axis=0)
                 if bad.any():                               # diverged: stopped after step k
                     alive[rr[bad]] = False
                     died[rr[bad]] = kk[bad] - 1
                     good &= ~bad
-                X[rr[good], kk[good]] = xs[:, r][cols][:, good].T
+                X[rr[good], kk[good]] = xr[cols][:, good].T
         flush()
     U = np.full((B, n_steps + 1, nu), np.nan)
     for b, sc in enumerate(scheds):

@@ -42,9 +42,11 @@ class BatchVelocityLoop:
     ----------
     plants : sequence of VelocityLoopPlant
         One plant per draw (see :func:`batchable_plants`).
+    native : bool
+        Step with the compiled RK4 piece where it can be built (else numpy).
     """
 
-    def __init__(self, plants):
+    def __init__(self, plants, native: bool = True):
         if not batchable_plants(plants):
             raise ValueError("these plants cannot be flown as one batch")
         p0 = plants[0]
@@ -64,6 +66,35 @@ class BatchVelocityLoop:
         self._uniform = bool(np.all(mass == mass[0]) and np.all(inertia == inertia[0])
                              and np.all(drag == drag[0]))
         self._mass, self._inertia, self._drag = mass, inertia.T.copy(), drag.T.copy()
+        from .batch_native import constants, native_rk4
+        self.native = native_rk4() if native else None
+        self._k = constants(self) if self.native is not None else None
+
+    def rk4(self, x: np.ndarray, u: np.ndarray, w: np.ndarray | None, h: np.ndarray,
+            cols: np.ndarray | None = None) -> None:
+        """One RK4 piece of length ``h`` (n,) of the draws ``cols`` (None: all), in place in
+        ``x`` (nx, B), under ``u`` (4, n) and wind ``w`` (3, n): compiled where
+        :func:`quadsyn.sim.batch_native.native_rk4` built it (``native``), else numpy."""
+        if self.native is not None:
+            n = x.shape[1] if cols is None else cols.shape[0]
+            arrs = [np.ascontiguousarray(a, float) for a in (u, h)]
+            wc = None if w is None else np.ascontiguousarray(w, float)
+            cc = None if cols is None else np.ascontiguousarray(cols, np.int64)
+            ptr = (lambda a: None if a is None else a.ctypes.data)
+            self.native(n, x.shape[1], x.ctypes.data, ptr(cc), arrs[0].ctypes.data, ptr(wc),
+                        arrs[1].ctypes.data, self._mass.ctypes.data, self._inertia.ctypes.data,
+                        self._drag.ctypes.data, self._k)
+            return
+        xs = x if cols is None else x[:, cols]
+        k1 = self.f(xs, u, w, cols)
+        k2 = self.f(xs + 0.5 * h * k1, u, w, cols)
+        k3 = self.f(xs + 0.5 * h * k2, u, w, cols)
+        k4 = self.f(xs + h * k3, u, w, cols)
+        xs = xs + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        if cols is None:
+            x[:] = xs
+        else:
+            x[:, cols] = xs
 
     def _params(self, cols):
         if self._uniform:
