@@ -130,13 +130,14 @@ def chattering(control_t, control_u, input_names, tol: float = 1e-6) -> dict:
             "total_variation_per_s": {n: float(v) for n, v in zip(names, tv)}}
 
 
-def run_metrics(result, artifact: dict, plant, steady_after_s: float) -> dict:
-    """All metrics of one scenario x controller run of the controller ``artifact``."""
+def run_errors(result, steady_after_s: float) -> tuple[dict, dict]:
+    """(the error metrics of a run: ``rmse``, ``max_abs_error``, ``steady_max_abs_error``,
+    ``steady_rmse``, ``diverged``; its ``windows`` block): the part of :func:`run_metrics` a
+    sweep keeps, computed once here for both."""
     e = result.error
     finite = np.all(np.isfinite(e), axis=1)
     pos = np.linalg.norm(e[:, :3], axis=1)
     win = windows.window_metrics(result, steady_after_s)
-    failures = sum(1 for d in result.diagnostics if is_failure(d.get("status")))
     with np.errstate(invalid="ignore"):
         rmse = np.sqrt(np.mean(e ** 2, axis=0))
         out = {
@@ -148,6 +149,21 @@ def run_metrics(result, artifact: dict, plant, steady_after_s: float) -> dict:
             # reference from steady_after_s to the end, for set points each segment's own
             "steady_max_abs_error": win["steady_max_abs_error"],
             "steady_rmse": win["steady_rmse"],
+            "diverged": bool(not finite.all()),
+        }
+    return out, win
+
+
+def run_metrics(result, artifact: dict, plant, steady_after_s: float) -> dict:
+    """All metrics of one scenario x controller run of the controller ``artifact``."""
+    errors, win = run_errors(result, steady_after_s)
+    failures = sum(1 for d in result.diagnostics if is_failure(d.get("status")))
+    with np.errstate(invalid="ignore"):
+        out = {
+            "rmse": errors["rmse"],
+            "max_abs_error": errors["max_abs_error"],
+            "steady_max_abs_error": errors["steady_max_abs_error"],
+            "steady_rmse": errors["steady_rmse"],
             "step_time_ms": _stats_ms(result.step_time_s),
             "solver_failures": int(failures),
             "constraint_violations": constraint_violations(result, stated_constraints(artifact),
@@ -155,7 +171,7 @@ def run_metrics(result, artifact: dict, plant, steady_after_s: float) -> dict:
             "settling_time_s": win["settling_time_s"],
             "windows": win,
             "control_period_s": windows.control_period(result, artifact),
-            "diverged": bool(not finite.all()),
+            "diverged": errors["diverged"],
             # over every integration step, not only at the control instants
             "max_tilt_deg": (float(np.rad2deg(np.abs(result.X[:, [
                 result.state_names.index("alpha"), result.state_names.index("beta")]]).max()))

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..controllers.artifact import build_controller
 from ..errors import RecipeError
-from ..evaluate.metrics import extrapolation, run_metrics
+from ..evaluate.metrics import extrapolation, run_errors, run_metrics
 from ..evaluate.replay_band import draw_record
 from ..evaluate.trace_errors import error_metrics, logged_error, logged_metrics
 from ..export.sil import CController, c_library
@@ -159,6 +159,16 @@ def draw_metrics(flight: Flight, art: dict, result, plant, factors: dict | None)
         metrics.update(logged_metrics(result, scenario.steady_after_s))
     if factors:
         metrics["mismatch"] = factors
+    return metrics
+
+
+def sweep_metrics(flight: Flight, result) -> dict:
+    """The metrics a sweep keeps of a flown draw (those of :func:`draw_metrics` that
+    :func:`sweep_record` reads), computed by the same functions: the batched sweep's path."""
+    scenario = flight.scenario
+    metrics, _ = run_errors(result, scenario.steady_after_s)
+    if result.control_pose is not None:
+        metrics.update(logged_metrics(result, scenario.steady_after_s))
     return metrics
 
 

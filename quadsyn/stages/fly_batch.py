@@ -31,9 +31,9 @@ from .fly import (
     Flight,
     _identified_block,
     build_controller,
-    draw_metrics,
     fly_task,
     make_plant,
+    sweep_metrics,
     sweep_record,
 )
 
@@ -102,7 +102,7 @@ def fly_batch(flight: Flight, name: str, draws, seed: int, record: str = "pose",
     art = flight.artifacts[name]
     controller = build_controller(name, art, checked=True)
     records: dict[int, dict] = {}
-    ok, rngs, plants, factors = [], [], [], []
+    ok, rngs, plants = [], [], []
     for i in draws:
         r = streams(draw_seed(flight.recipe, scenario.name, i, seed))
         rec = _guarded(lambda _, r=r: make_plant(flight, r), None)
@@ -112,7 +112,6 @@ def fly_batch(flight: Flight, name: str, draws, seed: int, record: str = "pose",
         ok.append(i)
         rngs.append(r)
         plants.append(rec["value"][0])
-        factors.append(rec["value"][1])
     results_by = {}
     if ok:
         from ..controllers.batch_baseline import BatchBaseline, batchable
@@ -134,12 +133,10 @@ def fly_batch(flight: Flight, name: str, draws, seed: int, record: str = "pose",
         except ValueError as exc:          # a case the batched loop does not model
             raise _NotBatchable from exc
         diag = _closed_form()
-        for i, res, pl, fac in zip(ok, results(run, plant, flight.reference, diag), plants,
-                                   factors):
+        for i, res in zip(ok, results(run, plant, flight.reference, diag)):
             results_by[i] = res
             records[i] = _guarded(
-                lambda _, res=res, pl=pl, fac=fac: sweep_record(
-                    flight, res, draw_metrics(flight, art, res, pl, fac)), None)
+                lambda _, res=res: sweep_record(flight, res, sweep_metrics(flight, res)), None)
     out = [records[i] for i in draws]
     return (out, [results_by.get(i) for i in draws]) if keep_results else out
 
