@@ -105,6 +105,19 @@ def _guarded(fn: Callable, task, digest: str | None = None, blob: bytes | None =
                 "where": f"{last.filename.rsplit('/', 1)[-1]}:{last.lineno}"}
 
 
+class _Counter:
+    """``progress(done, total)`` in draws: task i finished adds ``sizes[i]``."""
+
+    def __init__(self, progress, sizes, n: int):
+        self.progress = progress or (lambda done, total: None)
+        self.sizes = [1] * n if sizes is None else [int(s) for s in sizes]
+        self.total, self.done = sum(self.sizes), 0
+
+    def __call__(self, i: int) -> None:
+        self.done += self.sizes[i]
+        self.progress(self.done, self.total)
+
+
 class DrawPool:
     """Where a sweep's draws run; a context manager opened before the first flight.
 
@@ -152,19 +165,20 @@ class DrawPool:
         self.client = self.cluster = None
 
     def run(self, fn: Callable, tasks: Sequence, content=None,
-            progress: Callable[[int, int], None] | None = None) -> list[dict]:
+            progress: Callable[[int, int], None] | None = None,
+            sizes: Sequence[int] | None = None) -> list[dict]:
         """``[_guarded(fn, t) for t in tasks]``, in task order: ``fn(content, task)`` (``fn``
         a module-level function, so workers import it by name; ``content`` sent once, see the
         module) or ``fn(task)`` without content; ``progress(done, total)`` as results
-        arrive."""
+        arrive, counted in ``sizes`` (the draws each task holds; default one each)."""
         n = len(tasks)
-        tick = progress or (lambda done, total: None)
+        tick = _Counter(progress, sizes, n)
         digest, blob = pack(content) if content is not None else (None, None)
         if self.backend == "serial" or n == 0:
             results = []
             for i, task in enumerate(tasks):
                 results.append(_guarded(fn, task, digest, blob))
-                tick(i + 1, n)
+                tick(i)
             return results
         if self.backend == "local":
             return self._local(fn, tasks, digest, blob, tick)
@@ -179,9 +193,9 @@ class DrawPool:
                                    initargs=(digest, blob))
         try:
             futures = {pool.submit(_guarded, fn, t, digest): i for i, t in enumerate(tasks)}
-            for done, fut in enumerate(as_completed(futures), 1):
+            for fut in as_completed(futures):
                 results[futures[fut]] = fut.result()
-                tick(done, n)
+                tick(futures[fut])
         except BaseException:        # interrupted: stop the workers now, not after their draws
             for proc in list((getattr(pool, "_processes", None) or {}).values()):
                 proc.kill()              # SIGKILL: no handler can keep a worker alive; the
@@ -205,14 +219,14 @@ class DrawPool:
                                  digest=digest, blob=extra[0] if extra else None)
         index = {f.key: i for i, f in enumerate(futures)}
         try:
-            for done, fut in enumerate(dask_completed(futures, loop=client.loop), 1):
+            for fut in dask_completed(futures, loop=client.loop):
                 try:
                     results[index[fut.key]] = fut.result()
                 except Exception as exc:    # the cluster lost it: KilledWorker (it crashed
                     results[index[fut.key]] = {      # its workers), cancelled, ...
                         "ok": False, "error": f"{type(exc).__name__}: {exc}"[:300],
                         "where": "dask"}
-                tick(done, n)
+                tick(index[fut.key])
         except BaseException:
             client.cancel(futures + extra, force=True)
             raise
@@ -223,8 +237,9 @@ class DrawPool:
 def run_draws(fn: Callable, tasks: Sequence, backend: str = "local", *, content=None,
               scheduler: str | None = None, workers: int | None = None,
               connect_timeout: float = CONNECT_TIMEOUT_S,
-              progress: Callable[[int, int], None] | None = None) -> list[dict]:
+              progress: Callable[[int, int], None] | None = None,
+              sizes: Sequence[int] | None = None) -> list[dict]:
     """:meth:`DrawPool.run` on a pool opened for these draws only (parameters as there)."""
     with DrawPool(backend, scheduler=scheduler, workers=workers,
                   connect_timeout=connect_timeout) as pool:
-        return pool.run(fn, tasks, content, progress)
+        return pool.run(fn, tasks, content, progress, sizes)

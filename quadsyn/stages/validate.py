@@ -31,8 +31,8 @@ from .fly import (
     flights,
     flown_metrics,
     fly,
-    fly_task,
 )
+from .fly_batch import fly_draws, sweep_batches
 from .synthesize import entry_digests
 
 
@@ -141,8 +141,10 @@ def report_date() -> str:
 
 
 def sweep_tasks(recipe: Recipe, runs: int, seed: int) -> list[tuple]:
-    """Every scenario x controller x draw as a task ``(scenario, controller, draw, seed)`` for
-    :func:`fly_task` (names and numbers only: what they fly travels as the sweep's content)."""
+    """Every scenario x controller x draw as ``(scenario, controller, draw, seed)``, the rows
+    of the draws table (names and numbers only: what they fly travels as the sweep's content);
+    the sweep ships them in batches (:func:`quadsyn.stages.fly_batch.sweep_batches`), or one
+    by one to :func:`quadsyn.stages.fly.fly_task`."""
     return [(s.name, c, i, seed)
             for s in recipe.validate.scenarios for c in s.controllers for i in range(runs)]
 
@@ -156,9 +158,13 @@ def run_sweep(recipe: Recipe, artifacts: dict, runs: int, seed: int,
     import pandas as pd
     tasks = sweep_tasks(recipe, runs, seed)
     content = content if content is not None else flights(recipe, artifacts)
+    batches = sweep_batches(content, recipe, runs, seed)     # a task: a run of draws
+    sizes = [b[3] - b[2] for b in batches]
     with (DrawPool(pool) if isinstance(pool, str) else nullcontext(pool)) as p:
         with progress.counter(f"sweep ({p.backend})", len(tasks)) as tick:
-            draws = p.run(fly_task, tasks, content, progress=tick)
+            done = p.run(fly_draws, batches, content, progress=tick, sizes=sizes)
+    draws = [d for rec, n in zip(done, sizes)                  # a task lost whole (a killed
+             for d in (rec["value"] if rec["ok"] else [rec] * n)]   # worker): each draw fails
     rows, groups = [], {}
     for task, d in zip(tasks, draws):
         scen, name, i, s = task
