@@ -7,7 +7,7 @@ input disturbance and sensor noise; its RK4 pieces are computed before it flies
 vectorized RK4 step (its own length and held input), and the draws whose piece j starts at one
 of their control instants run their sensor and control law first, as a subset. Nothing is
 approximated: a draw's numbers are those of its one-at-a-time run up to rounding (see
-``tests/sim/test_batch_loop.py``). A draw whose state turns non-finite is stopped at the end of
+``tests/stages/test_fly_batch.py``). A draw whose state turns non-finite is stopped at the end of
 that step, as there.
 
 ``record="full"`` keeps every state on the grid (the SimResult of :func:`results`);

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..sim.batch_loop import POSE_COLS, results, simulate_batch
+from ..sim.batch_loop import results, simulate_batch
 from ..sim.batch_plant import BatchVelocityLoop, batchable_plants
 from ..sim.batch_realize import realize_batch
 from ..sim.blas_threads import one_blas_thread
@@ -37,8 +37,10 @@ from .fly import (
     sweep_record,
 )
 
-MAX_BATCH = 100                   # draws per task
-BATCH_BYTES = 64e6                # a batch's pose traces and records at most this much
+MAX_BATCH = 250                   # draws per task
+BATCH_BYTES = 512e6               # what a batch task may hold in memory
+BYTES_PER_STEP = 320              # per draw and integration step, measured (sweep_cost.py):
+#   the pieces' schedule, the pose and command traces, the wind, the noise
 
 
 def batched(flight: Flight, name: str) -> bool:
@@ -60,8 +62,7 @@ def batched(flight: Flight, name: str) -> bool:
 def batch_size(flight: Flight) -> int:
     """Draws per batch task of this scenario: :data:`MAX_BATCH`, fewer for long flights."""
     n = int(round(flight.scenario.duration_s / flight.dt)) + 1
-    per_draw = 8 * n * (len(POSE_COLS) + 4) + 8 * 20 * n      # traces + schedule and records
-    return int(max(1, min(MAX_BATCH, BATCH_BYTES // per_draw)))
+    return int(max(1, min(MAX_BATCH, BATCH_BYTES // (BYTES_PER_STEP * n))))
 
 
 def sweep_batches(content: dict, recipe, runs: int, seed: int) -> list[tuple]:
@@ -95,9 +96,11 @@ class _NotBatchable(Exception):
 
 
 def fly_batch(flight: Flight, name: str, draws, seed: int, record: str = "pose",
-              keep_results: bool = False):
+              keep_results: bool = False, native: bool = True):
     """Records of ``draws`` (indices) of ``name`` flown as one batch (``keep_results``:
-    ``(records, results)`` with each draw's SimResult, None for a draw that failed setup)."""
+    ``(records, results)`` with each draw's SimResult, None for a draw that failed setup;
+    ``record`` as :func:`quadsyn.sim.batch_loop.simulate_batch`'s; ``native``: the compiled
+    plant step where it builds, else numpy)."""
     scenario, spec = flight.scenario, flight.scenario.plant
     art = flight.artifacts[name]
     controller = build_controller(name, art, checked=True)
@@ -124,7 +127,7 @@ def fly_batch(flight: Flight, name: str, draws, seed: int, record: str = "pose",
             real = realize_batch(spec, rngs, n_steps, dt, controller.period,
                                  scenario.duration_s, block)
             x0 = np.stack([scenario.initial.state(p) for p in plants])
-            plant = BatchVelocityLoop(plants)
+            plant = BatchVelocityLoop(plants, native)
             with one_blas_thread():
                 run = simulate_batch(plant, BatchBaseline(controller, len(ok)), flight.reference,
                                      x0, scenario.duration_s, dt, real["samples"],
