@@ -36,11 +36,11 @@ def error_metrics(t: np.ndarray, e: np.ndarray, steady_after_s: float) -> dict:
         return {**{a: float(fn(e[sel, j])) for j, a in enumerate(axes)},
                 "position": float(fn(pos[sel]))}
 
-    def rms(v):
-        return np.sqrt(np.mean(v ** 2))
+    def rms(v):                        # an empty window (a run that stopped early): nan
+        return np.sqrt(np.mean(v ** 2)) if v.size else np.nan
 
     def mx(v):
-        return np.abs(v).max()
+        return np.abs(v).max() if v.size else np.nan
     everything = np.ones_like(steady)
     return {"rmse": block(rms, everything), "steady_rmse": block(rms, steady),
             "max_abs_error": block(mx, everything), "steady_max_abs_error": block(mx, steady),
