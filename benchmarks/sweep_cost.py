@@ -9,6 +9,9 @@ behind its velocity loop, 6 m/s wind with Dryden gusts, noisy pose and velocity 
 Kalman filter, 10 % loop jitter, dt = 0.01 s; the kinematic (kin) and dynamic-compensation
 (dyn) controllers synthesized on the model identified from the quickstart log. Printed:
 
+0. which plant step wins: the batched path with the numpy step and with the compiled one, and
+   the one-at-a-time loop with the plant step made free (what compiling that step alone, with
+   the draws still one at a time, could give at best);
 1. draws x controller, each in a fresh process on one core (serial pool): wall time, CPU time,
    simulated seconds per wall second, peak memory (the child's max RSS), for the one-at-a-time
    path (``fly_task`` per draw: the sweep before batching) and the batched path (``fly_draws``
@@ -77,9 +80,14 @@ def child(path: str, folder: str, mode: str, n: int, controller: str) -> None:
     recipe = load_recipe(Path(path))
     arts = load_controllers(recipe, Path(folder), None)
     content = flights(recipe, arts)
+    if mode == "one-free":                # the plant's step free: the loop's own cost
+        import numpy as np
+
+        from quadsyn.models.velocity_loop import VelocityLoopPlant
+        VelocityLoopPlant.f = lambda self, x, u, d=None: np.zeros_like(x)
     t0, c0 = time.perf_counter(), time.process_time()
     with DrawPool("serial") as pool:
-        if mode == "one":
+        if mode.startswith("one"):
             tasks = [t for t in sweep_tasks(recipe, n, 1) if t[1] == controller]
             out = pool.run(fly_task, tasks, content)
             ok = sum(r["ok"] for r in out)
@@ -93,8 +101,9 @@ def child(path: str, folder: str, mode: str, n: int, controller: str) -> None:
 
 
 def measure(path: Path, folder: Path, mode: str, n: int, controller: str) -> dict:
+    env = {**ENV, "QUADSYN_BATCH_NATIVE": "0"} if mode == "batch-numpy" else ENV
     p = subprocess.run([sys.executable, __file__, "--child", str(path), str(folder), mode,
-                        str(n), controller], env=ENV, capture_output=True, text=True)
+                        str(n), controller], env=env, capture_output=True, text=True)
     if p.returncode:
         raise SystemExit(p.stderr[-2000:])
     return json.loads(p.stdout.strip().splitlines()[-1])
@@ -130,6 +139,20 @@ def cost_table(path: Path, folder: Path, duration: float, counts, baseline_max: 
             f"{n} draws {by[('batch', ctrl, n)]['rate'] / by[('one', ctrl, n)]['rate']:.0f}x"
             for n in counts))
     return rows
+
+
+def plant_step(path: Path, folder: Path, duration: float, n: int) -> None:
+    """Which plant step wins: numpy vectorized over draws or compiled, and what compiling the
+    step alone would give the one-at-a-time loop (its cost with a free plant)."""
+    print(f"\n0. the plant step, dyn, one core, {duration:g} s flights")
+    rows = [("one-by-one (the sweep before)", "one", 10),
+            ("one-by-one, plant step free (bound of a compiled step)", "one-free", 10),
+            ("batched, numpy plant step", "batch-numpy", n),
+            ("batched, compiled plant step", "batch", n)]
+    for label, mode, k in rows:
+        r = measure(path, folder, mode, k, "dyn")
+        print(f"  {label:56s} {k:5d} draws {r['wall']:8.2f} s  "
+              f"{k * duration / r['wall']:6.0f} sim-s/s  cpu {r['cpu']:7.2f} s", flush=True)
 
 
 def two_workers(path: Path, folder: Path, n: int, duration: float) -> dict:
@@ -194,7 +217,7 @@ def dask_cluster(path: Path, folder: Path, n: int) -> None:
           f"in {wall:.1f} s; draws table identical to the local pool's: True")
 
 
-def table7(d: Path, runs: int, per_draw_60s: float) -> None:
+def table7(d: Path, runs: int, per_draw_60s: float | None) -> None:
     import yaml
     doc = yaml.safe_load((ROOT / "recipes" / "paper_table7_wind.yaml").read_text())
     doc["identify"]["logs"] = [str(ROOT / "data" / "quickstart_flight.csv")]
@@ -221,8 +244,9 @@ def table7(d: Path, runs: int, per_draw_60s: float) -> None:
     print(f"\n4. paper_table7_wind (kin, dyn), {runs} draws of 60 s through `quadsyn validate "
           f"--runs {runs} --backend local` (2 workers): {wall:.1f} s for the whole command "
           f"({work / wall / 2:.0f} sim-s/s per core over it); {int(draws['ok'].sum())} of "
-          f"{len(draws)} draws ok; one-by-one estimate {per_draw_60s * 2 * runs / 2 / 60:.0f} "
-          "min on 2 workers (per-draw cost of section 1 x 2 for 60 s)")
+          f"{len(draws)} draws ok" + ("" if per_draw_60s is None else
+                                       f"; one-by-one estimate {per_draw_60s * runs / 60:.0f} "
+                                       "min on 2 workers (section 1's per-draw cost, 60 s)"))
 
 
 def main() -> None:
@@ -235,18 +259,27 @@ def main() -> None:
     ap.add_argument("--baseline-max", type=int, default=100)
     ap.add_argument("--table7-runs", type=int, default=1000)
     ap.add_argument("--dask-runs", type=int, default=100)
+    ap.add_argument("--sections", default="01234", help="which sections to run")
     a = ap.parse_args()
     counts = [int(v) for v in a.draws.split(",")]
     print(f"sweep cost: {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f} at start")
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)
-        path = setup(d, a.duration)
-        rows = cost_table(path, d / "synthesize", a.duration, counts, a.baseline_max)
-        two_workers(path, d / "synthesize", max(counts), a.duration)
-        dask_cluster(path, d / "synthesize", a.dask_runs)
-        one = [r for r in rows if r["path"] == "one" and "extrapolated" not in r["note"]]
-        per_draw = max(one, key=lambda r: r["n"])
-        table7(d, a.table7_runs, 2 * per_draw["wall"] / per_draw["n"] * 30.0 / a.duration)
+        path, folder = setup(d, a.duration), d / "synthesize"
+        if "0" in a.sections:
+            plant_step(path, folder, a.duration, 100)
+        per_draw = None
+        if "1" in a.sections:
+            rows = cost_table(path, folder, a.duration, counts, a.baseline_max)
+            one = [r for r in rows if r["path"] == "one" and "extrapolated" not in r["note"]]
+            best = max(one, key=lambda r: r["n"])
+            per_draw = best["wall"] / best["n"] * 60.0 / a.duration    # one 60 s draw
+        if "2" in a.sections:
+            two_workers(path, folder, max(counts), a.duration)
+        if "3" in a.sections:
+            dask_cluster(path, folder, a.dask_runs)
+        if "4" in a.sections:
+            table7(d, a.table7_runs, per_draw)
     print(f"\nload {os.getloadavg()[0]:.1f} at the end")
 
 
