@@ -163,18 +163,25 @@ def two_workers(path: Path, folder: Path, n: int, duration: float) -> dict:
     recipe = load_recipe(path)
     arts = load_controllers(recipe, folder, None)
     content = flights(recipe, arts)
-    out, tables = {}, {}
+    out, cpu, load, tables = {}, {}, {}, {}
     for w in (1, 2):
+        c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         with DrawPool("local", workers=w) as pool:
             t0 = time.perf_counter()
             tables[w], _ = run_sweep(recipe, arts, n, 1, pool, content)
             out[w] = time.perf_counter() - t0
+        c1 = resource.getrusage(resource.RUSAGE_CHILDREN)      # the workers, reaped
+        cpu[w] = (c1.ru_utime + c1.ru_stime) - (c0.ru_utime + c0.ru_stime)
+        load[w] = os.getloadavg()[0]
     work = 2 * n * duration
     eff = out[1] / (2 * out[2])
     print(f"\n2. batched sweep, {n} draws x (kin, dyn) on a local pool: 1 worker "
-          f"{out[1]:.1f} s ({work / out[1]:.0f} sim-s/s), 2 workers {out[2]:.1f} s "
-          f"({work / out[2] / 2:.0f} sim-s/s per core); 2-worker efficiency "
-          f"{eff:.2f} (t1 / (2 t2)); tables identical: {tables[1].equals(tables[2])}")
+          f"{out[1]:.1f} s ({work / out[1]:.0f} sim-s/s; workers' cpu {cpu[1]:.1f} s, load "
+          f"{load[1]:.1f}), 2 workers {out[2]:.1f} s ({work / out[2] / 2:.0f} sim-s/s per core; "
+          f"workers' cpu {cpu[2]:.1f} s = {cpu[2] / out[2]:.2f} cores busy on average, load "
+          f"{load[2]:.1f}); 2-worker efficiency {eff:.2f} (t1 / (2 t2)), "
+          f"{work / cpu[2]:.0f} sim-s per cpu-s with 2 against {work / cpu[1]:.0f} with 1; "
+          f"tables identical: {tables[1].equals(tables[2])}")
     return {"t1": out[1], "t2": out[2], "eff": eff, "table": tables[2]}
 
 

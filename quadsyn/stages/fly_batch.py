@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..controllers.base import closed_form_diagnostics
 from ..sim.batch_loop import results, simulate_batch
 from ..sim.batch_plant import BatchVelocityLoop, batchable_plants
 from ..sim.batch_realize import realize_batch
@@ -135,15 +136,10 @@ def fly_batch(flight: Flight, name: str, draws, seed: int, record: str = "pose",
                                      input_disturbance=real["input_disturbance"], record=record)
         except ValueError as exc:          # a case the batched loop does not model
             raise _NotBatchable from exc
-        diag = _closed_form()
+        diag = closed_form_diagnostics()              # what the laws report at every step
         for i, res in zip(ok, results(run, plant, flight.reference, diag)):
             results_by[i] = res
             records[i] = _guarded(
                 lambda _, res=res: sweep_record(flight, res, sweep_metrics(flight, res)), None)
     out = [records[i] for i in draws]
     return (out, [results_by.get(i) for i in draws]) if keep_results else out
-
-
-def _closed_form() -> dict:
-    from ..controllers.base import closed_form_diagnostics
-    return closed_form_diagnostics()
