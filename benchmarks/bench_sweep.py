@@ -5,10 +5,11 @@
 The sweep: the paper's Table 7 trajectory from (2, 0, 1, 0) on the M100-class rigid body behind
 its velocity loop, 6 m/s wind with Dryden gusts, noisy measurements through a Kalman filter and
 10 % loop jitter; the kinematic and dynamic-compensation controllers synthesized on the model
-identified from the quickstart log. The same tasks run one after another in this process
-(``serial``, the baseline), on a process pool (``local``) and on a dask.distributed
-LocalCluster (``dask``); the script prints each wall time, its ratio to the serial one, and
-whether the draws tables are identical.
+identified from the quickstart log. The same sweep (its draws in batches,
+:mod:`quadsyn.stages.fly_batch`) runs in this process (``serial``), on a process pool
+(``local``) and on a dask.distributed LocalCluster (``dask``); the script prints each wall
+time, its ratio to the serial one, and whether the draws tables are identical.
+``sweep_cost.py`` measures the batches against the draws flown one at a time.
 """
 
 from __future__ import annotations
@@ -58,9 +59,10 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args()
     from quadsyn.recipe import load_recipe
+    from quadsyn.sim.sweep import DrawPool
     from quadsyn.stages.identify import run_identify
     from quadsyn.stages.synthesize import run_synthesize
-    from quadsyn.stages.validate import run_sweep
+    from quadsyn.stages.validate import load_controllers, run_sweep
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         path = tmp / "bench.yaml"
@@ -72,12 +74,13 @@ def main() -> None:
         n = args.runs * 2
         print(f"sweep: {args.runs} draws x 2 controllers = {n} runs of {args.duration:g} s "
               f"on the rigid body behind its velocity loop; {args.workers} workers")
+        arts = load_controllers(recipe, tmp / "synthesize", None)
         tables, times = {}, {}
         for backend in ("serial", "local", "dask"):
-            tic = time.perf_counter()
-            tables[backend], _ = run_sweep(recipe, tmp / "synthesize", args.runs, args.seed,
-                                           backend, workers=args.workers)
-            times[backend] = time.perf_counter() - tic
+            with DrawPool(backend, workers=args.workers) as pool:
+                tic = time.perf_counter()
+                tables[backend], _ = run_sweep(recipe, arts, args.runs, args.seed, pool)
+                times[backend] = time.perf_counter() - tic
         base = times["serial"]
         print(f"{'backend':8s} {'wall [s]':>9s} {'vs serial':>10s} {'per run [s]':>12s}  "
               "identical to serial")
