@@ -28,6 +28,7 @@ from ..errors import ClusterError
 
 PACKAGES = ("numpy", "scipy", "pandas", "casadi", "distributed", "dask", "cloudpickle")
 CLUSTER_DOC = "docs/cluster.md"
+BATCH_STEP = "batched plant step"      # a worker without a C compiler flies batches in numpy
 
 
 def _code_digest() -> str:
@@ -53,6 +54,8 @@ def environment() -> dict:
             out[name] = "not installed"
     out["quadsyn"] = __version__
     out["quadsyn code"] = _code_digest()
+    from .batch_native import native_rk4  # compiled or numpy: equal only to rounding
+    out[BATCH_STEP] = "compiled" if native_rk4() is not None else "numpy"
     return out
 
 
@@ -172,8 +175,9 @@ def check_versions(client, address: str) -> None:
                            f"quadsyn's code ({type(exc).__name__}: {exc}); install quadsyn "
                            f"{__version__} with the client's packages on the scheduler and "
                            f"every worker ({CLUSTER_DOC})") from None
-    for machine, env in theirs.items():
-        diff = mismatch(mine, env)
+    for machine, env in theirs.items():     # the scheduler flies nothing: its compiler is its own
+        diff = mismatch(mine, env, [k for k in mine if k != BATCH_STEP]
+                        if machine == "scheduler" else None)
         if diff:
             raise ClusterError(f"--scheduler {address}: the Dask {machine} runs {diff}; "
                                "install the same versions on the scheduler and every worker "

@@ -181,3 +181,15 @@ def test_batch_size_depends_on_the_scenario_only(proj):
     long = dataclasses.replace(flight, scenario=dataclasses.replace(flight.scenario,
                                                                     duration_s=3600.0))
     assert 1 <= batch_size(long) < MAX_BATCH
+
+
+def test_a_worker_flying_batches_in_numpy_is_told_from_a_compiled_one():
+    """The compiled and the numpy batched step agree only to rounding: the cluster check
+    compares which one a machine uses (the scheduler's own is not compared: it flies nothing)."""
+    from quadsyn.sim.batch_native import native_rk4
+    from quadsyn.sim.cluster import BATCH_STEP, environment, mismatch
+    env = environment()
+    assert env[BATCH_STEP] == ("compiled" if native_rk4() is not None else "numpy")
+    other = "numpy" if env[BATCH_STEP] == "compiled" else "compiled"
+    assert mismatch(env, {**env, BATCH_STEP: other}, who="this client") == \
+        f"batched plant step {other} where this client runs {env[BATCH_STEP]}"
