@@ -389,6 +389,18 @@ def _standard_streams() -> None:
             setattr(sys, name, open(os.devnull, "r" if fd == 0 else "w", encoding="utf-8"))
 
 
+BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def _one_blas_thread() -> None:
+    """numpy's BLAS on one thread for this process and the workers it starts, unless the user
+    set it: quadsyn's matrices are small (tens of rows), where threads only add their
+    synchronization, and on a busy machine they wait on each other (a law-recovery fit measured
+    3x slower beside two busy processes). Set before numpy is first imported."""
+    for var in BLAS_THREADS:
+        os.environ.setdefault(var, "1")
+
+
 def main():
     """The ``quadsyn`` command. A closed stdout or stderr (``quadsyn run r.yaml | head -1``, a
     reader gone, ``2>&-``) never stops the work or loses an artifact: what is written to it is
@@ -397,6 +409,7 @@ def main():
     whose reader went away) and every artifact is written; 2 when stdout could not be written
     for another reason (a full disk), said on stderr."""
     _standard_streams()
+    _one_blas_thread()
     from .progress import SafeStream
     out = sys.stdout = SafeStream(sys.stdout, 1)
     sys.stderr = SafeStream(sys.stderr, 2)
