@@ -135,7 +135,7 @@ def adequacy(metrics: dict, val, val_sims, ranges: dict, demands: dict) -> dict:
                              "dynamics the model misses")
         rm = model[f"{a}"] if a in model else None
         for key, label in (("arx22", "ARX(2, 2)"), ("command", "response = command")):
-            if "validation" in base.get(key, {}):
+            if rm is not None and "validation" in base.get(key, {}):
                 other = base[key]["validation"]["rmse"][a]
                 row[key] = {"rmse": other, "model_rmse": rm, "model_wins": rm <= other}
                 if rm > other:
