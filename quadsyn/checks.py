@@ -93,6 +93,13 @@ def closest_hint(name: Any, allowed: Iterable[Any]) -> str:
     return f"did you mean {short(close[0])}?" if close else ""
 
 
+def hint_or_choices(name: Any, allowed: Iterable[Any]) -> str:
+    """:func:`closest_hint` for ``name``, or ``"expected one of ..."`` (all of ``allowed``)
+    when none is close: a long list only when there is no better word to give."""
+    allowed = list(allowed)
+    return closest_hint(name, allowed) or f"expected one of {', '.join(map(str, allowed))}"
+
+
 def unknown_key(key: str, name: Any, allowed: Iterable[str],
                 error: type[Exception] = RecipeError) -> Exception:
     """The error for an unknown key of the mapping at ``key``, naming the closest allowed one."""

@@ -146,8 +146,9 @@ def _signal(path: Path, d: dict, canon: str, ref: str, key: str) -> np.ndarray:
 def _read_mapped(path: Path, d: dict, variables: dict, time: str, key: str) -> FlightLog:
     unknown = [c for c in variables if c not in SIGNALS]
     if unknown:
-        raise LogError(f"{path}: {key} maps unknown canonical name '{unknown[0]}' (expected one "
-                       f"of {', '.join(SIGNALS)})")
+        from ..checks import hint_or_choices, short
+        raise LogError(f"{path}: {key} maps unknown canonical name {short(unknown[0])} "
+                       f"({hint_or_choices(unknown[0], SIGNALS)})")
     sig = {c: _signal(path, d, c, ref, key) for c, ref in variables.items()}
     for group, what in ((ETA, "position/yaw"), (MU_REF, "commands")):
         missing = [c for c in group if c not in sig]

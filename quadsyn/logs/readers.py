@@ -209,8 +209,9 @@ def read_csv(path: Path, columns: dict) -> FlightLog:
     known = ("t", *ETA, *MU, *MU_WORLD, *MU_REF, *DESIRED, *DESIRED_RATE, *MU_CMD)
     for canon, col in columns.items():
         if canon not in known:
-            raise LogError(f"{path}: identify.columns maps unknown canonical name '{canon}' "
-                           f"(expected one of {', '.join(known)})")
+            from ..checks import hint_or_choices, short
+            raise LogError(f"{path}: identify.columns maps unknown canonical name "
+                           f"{short(canon)} ({hint_or_choices(canon, known)})")
         if col not in df.columns:
             raise LogError(f"{path}: identify.columns.{canon} names column '{col}', which the "
                            f"file does not have (it has {', '.join(map(str, df.columns[:12]))})")

@@ -45,7 +45,10 @@ def test_mapped_mat_reads_to_the_same_log_as_its_csv_twin(tmp_path):
     ({"x": "nope[0]"}, r"variables.x names variable 'nope', which the file does not have"),
     ({"x": "h[7]"}, r"variables.x = 'h\[7\]': variable 'h' has only 4 rows"),
     ({"x": "h"}, r"variables.x: variable 'h' has shape \(4, \d+\); give a row, e.g. h\[0\]"),
-    ({"speed": "h[0]"}, r"maps unknown canonical name 'speed'"),
+    ({"speed": "h[0]"}, r"maps unknown canonical name 'speed' \(expected one of t, dt, x, "),
+    # a misspelt name gets the closest one, not the list of all 30 (the line stays short)
+    ({"ome\"a_ref": "h[0]"}, r"maps unknown canonical name 'ome\"a_ref' \(did you mean "
+                             r"'omega_ref'\?\)$"),
     ({"dt": None}, r"has no time: map 't'"),
 ])
 def test_mapped_mat_errors_name_the_key(tmp_path, change, message):
