@@ -162,11 +162,7 @@ class VelocityLoopPlant:
     # -- what the controller and the metrics see ---------------------------------------------
     def observe(self, x: np.ndarray) -> np.ndarray:
         """(x, y, z, ψ, u_l, u_m, u_n, ω) of the state: the velocity-level controller's view."""
-        a, b, g = x[3], x[4], x[5]
-        cg, sg = np.cos(g), np.sin(g)
-        psi_rate = (np.sin(a) * x[1] + np.cos(a) * x[2]) / np.cos(b)
-        return np.array([x[9], x[10], x[11], g, cg * x[6] + sg * x[7], -sg * x[6] + cg * x[7],
-                         x[8], psi_rate])
+        return observe_state(x)
 
     def pose(self, X) -> np.ndarray:
         X = np.atleast_2d(X)
@@ -243,3 +239,14 @@ class AttitudeLoopPlant:
         if self.loop.motor_tau > 0:
             x[12:16] = self._hover_thrust
         return x
+
+
+def observe_state(x: np.ndarray) -> np.ndarray:
+    """(x, y, z, ψ, u_l, u_m, u_n, ω) of the rigid-body state ``x`` (15,), or of each column of
+    ``x`` (15, n): the position, the yaw, the world velocity turned into the heading frame, and
+    the yaw rate from the body rates (Euler kinematics)."""
+    a, b, g = x[3], x[4], x[5]
+    cg, sg = np.cos(g), np.sin(g)
+    psi_rate = (np.sin(a) * x[1] + np.cos(a) * x[2]) / np.cos(b)
+    return np.array([x[9], x[10], x[11], g, cg * x[6] + sg * x[7], -sg * x[6] + cg * x[7],
+                     x[8], psi_rate])

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..models.velocity_loop import VelocityLoopPlant
+from ..models.velocity_loop import VelocityLoopPlant, observe_state
 
 _SHARED = ("k_v", "k_i", "xi_max", "att_wn", "att_zeta", "k_r", "tilt_max", "motor_tau")
 
@@ -156,12 +156,8 @@ class BatchVelocityLoop:
         return dx
 
     def observe(self, x: np.ndarray) -> np.ndarray:
-        """(8, n): :meth:`VelocityLoopPlant.observe` of every column."""
-        a, b, g = x[3], x[4], x[5]
-        cg, sg = np.cos(g), np.sin(g)
-        psi_rate = (np.sin(a) * x[1] + np.cos(a) * x[2]) / np.cos(b)
-        return np.stack([x[9], x[10], x[11], g, cg * x[6] + sg * x[7], -sg * x[6] + cg * x[7],
-                         x[8], psi_rate])
+        """(8, n): :meth:`VelocityLoopPlant.observe` of every column (the same function)."""
+        return observe_state(x)
 
 
 def _wrap(a):
